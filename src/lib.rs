@@ -1,0 +1,9 @@
+//! duet: physics-based tracking of two interacting characters.
+//!
+//! Data flow: `humanoid` (the body, parsed once) -> `sim` (two characters in one rapier world)
+//! -> read-outs used by the task, the trainer and the node. `export` writes the same body as MJCF/URDF.
+
+pub mod error;
+pub mod humanoid;
+
+pub use error::{Error, Result};
