@@ -1,0 +1,3 @@
+//! Benchmarks that print their figures (speed goals are measured here, never asserted in tests).
+
+pub mod physics;
