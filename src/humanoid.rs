@@ -528,24 +528,21 @@ pub fn hinge_angles(q: &UnitQuaternion<f64>) -> [f64; 3] {
     [a, b, c]
 }
 
-/// The hinge angles of `q` for a joint with `limits`: of the two x-y-z triples in (-pi, pi] that give
-/// every rotation ((a, b, c) and (a + pi, pi - b, c + pi), wrapped), the one inside the limits, or if
-/// both are (wide joints), the one nearer `near` (the previous read-out), so read-outs stay continuous
-/// where |y| passes pi/2 (e.g. a knee bent past 90 degrees).
-pub fn hinge_angles_near(q: &UnitQuaternion<f64>, limits: &[[f64; 2]; 3], near: [f64; 3]) -> [f64; 3] {
+/// The hinge angles of `q` for a joint with `limits`. Every rotation has two x-y-z triples in (-pi, pi]:
+/// the principal one (|y| <= pi/2) and (a + pi, pi - y, c + pi). Take the principal one unless it lies
+/// outside the limits and the other does not (e.g. a knee bent past 90 degrees), else the one
+/// violating the limits least. A rotation decides its hinge angles; no history is needed.
+pub fn hinge_angles_within(q: &UnitQuaternion<f64>, limits: &[[f64; 2]; 3]) -> [f64; 3] {
     use std::f64::consts::{PI, TAU};
-    let [a, b, c] = hinge_angles(q);
+    let principal = hinge_angles(q);
     let wrap = |v: f64| v - TAU * (v / TAU).round();
-    let candidates = [[a, b, c], [wrap(a + PI), wrap(PI - b), wrap(c + PI)]];
-    let score = |t: &[f64; 3]| {
-        let outside: f64 = (0..3).map(|k| (limits[k][0] - t[k]).max(0.0) + (t[k] - limits[k][1]).max(0.0)).sum();
-        let dist: f64 = (0..3).map(|k| (t[k] - near[k]).powi(2)).sum();
-        100.0 * outside + dist
-    };
-    if score(&candidates[0]) <= score(&candidates[1]) {
-        candidates[0]
+    let [a, b, c] = principal;
+    let other = [wrap(a + PI), wrap(PI - b), wrap(c + PI)];
+    let outside = |t: &[f64; 3]| -> f64 { (0..3).map(|k| (limits[k][0] - t[k]).max(0.0) + (t[k] - limits[k][1]).max(0.0)).sum() };
+    if outside(&other) < outside(&principal) {
+        other
     } else {
-        candidates[1]
+        principal
     }
 }
 
@@ -601,23 +598,20 @@ mod tests {
     }
 
     #[test]
-    fn hinge_angles_near_picks_the_continuous_triple() {
-        // Past y = pi/2 the principal triple jumps; the near one does not.
-        let t = [0.3, 1.8, -0.4];
-        let q = hinge_rotation(t);
-        let wide = [[-3.0, 3.0]; 3];
-        let got = hinge_angles_near(&q, &wide, [0.25, 1.75, -0.35]);
-        for k in 0..3 {
-            assert!((got[k] - t[k]).abs() < 1e-9, "{got:?}");
-        }
-        assert!(hinge_rotation(hinge_angles(&q)).angle_to(&q) < 1e-9);
-        // A knee bent past 90 degrees: the limits pick the triple, whatever the previous read-out.
+    fn hinge_angles_within_picks_the_triple_inside_the_limits() {
+        // A knee bent past 90 degrees: the principal triple has |x|, |z| near pi, outside the limits.
         let knee = [[-0.3, 0.3], [-0.1, 2.6], [-0.4, 0.4]];
         let t = [0.1, 1.9, -0.2];
-        let got = hinge_angles_near(&hinge_rotation(t), &knee, [0.0; 3]);
+        let got = hinge_angles_within(&hinge_rotation(t), &knee);
         for k in 0..3 {
             assert!((got[k] - t[k]).abs() < 1e-9, "{got:?}");
         }
+        // A wide joint keeps the principal triple; both describe the same rotation.
+        let wide = [[-3.0, 3.0]; 3];
+        let q = hinge_rotation(t);
+        let got = hinge_angles_within(&q, &wide);
+        assert!(got[1].abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
+        assert!(hinge_rotation(got).angle_to(&q) < 1e-9);
     }
 
     #[test]

@@ -76,7 +76,7 @@ impl Plans {
 }
 
 /// Score one engine's trajectories (in `Plans::all` order); `walls` are the timed scenes' wall times.
-pub fn score(plans: &Plans, trajs: &[Trajectory]) -> EngineScores {
+pub fn score(h: &Humanoid, plans: &Plans, trajs: &[Trajectory]) -> EngineScores {
     let timed_steps: usize = plans.all()[..3].iter().map(|p| p.targets.len()).sum();
     let timed_wall: f64 = trajs[..3].iter().map(|t| t.wall_s).sum();
     let (swing_period_s, swing_decay) = scenes::swing_figures(&plans.swing, &trajs[3]);
@@ -89,7 +89,7 @@ pub fn score(plans: &Plans, trajs: &[Trajectory]) -> EngineScores {
         push_up: scenes::both_up(&trajs[2]),
         swing_period_s,
         swing_decay,
-        fall_time_s: scenes::fall_time(&trajs[4]),
+        fall_time_s: scenes::fall_time(h, &plans.fall, &trajs[4]),
         nonfinite: trajs.iter().map(|t| t.nonfinite).sum(),
     }
 }
@@ -201,10 +201,10 @@ pub fn run(h: &Humanoid, cfg: &SimConfig, bench: &PhysicsBench) -> Result<serde_
     let rapier_trajs = run_rapier(h, cfg, &plans, bench.repeat);
     let joint_gap_max = rapier_trajs[..3].iter().map(|t| t.joint_gap_max).fold(0.0, f64::max);
     let contact_push = rapier_trajs[2].partner_impulse;
-    let rapier = score(&plans, &rapier_trajs);
+    let rapier = score(h, &plans, &rapier_trajs);
     eprintln!("mujoco: {} scenes x {} runs ...", plans.all().len(), bench.repeat);
     let mujoco_trajs = run_mujoco(&plans.all(), &models, steps_per_control, bench.repeat, &bench.work_dir)?;
-    let mujoco = score(&plans, &mujoco_trajs);
+    let mujoco = score(h, &plans, &mujoco_trajs);
 
     println!("| figure | rapier | MuJoCo |");
     println!("|---|---|---|");

@@ -47,9 +47,12 @@ impl Default for SimConfig {
             control_hz: 30.0,
             physics_hz: 60.0,
             substeps: 4,
-            pgs_iterations: 4,
+            pgs_iterations: 8,
             stabilization_iterations: 1,
-            armature: BTreeMap::new(),
+            armature: ["L_Shoulder", "R_Shoulder", "L_Elbow", "R_Elbow", "L_Wrist", "R_Wrist", "L_Hand", "R_Hand"]
+                .iter()
+                .map(|b| (b.to_string(), 0.02))
+                .collect(),
             armature_default: 0.1,
             friction: 1.0,
             self_collision: false,

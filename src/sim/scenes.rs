@@ -310,9 +310,20 @@ pub fn swing_figures(plan: &ScenePlan, traj: &Trajectory) -> (f64, f64) {
     (period, swing2 / swing1)
 }
 
-/// Time until character `a`'s head joint is below 0.8 m, s (NaN if it never is).
-pub fn fall_time(traj: &Trajectory) -> f64 {
-    traj.head_z.iter().position(|z| z[0] < 0.8).map(|t| (t + 1) as f64 / CONTROL_HZ).unwrap_or(f64::NAN)
+/// Time until character `a`'s head joint is below 0.8 m, s, linearly interpolated between control
+/// steps (NaN if it never is).
+pub fn fall_time(humanoid: &Humanoid, plan: &ScenePlan, traj: &Trajectory) -> f64 {
+    const LEVEL: f64 = 0.8;
+    let head = BodyId::from_name("Head").expect("canonical body").0;
+    let head0 = plan.initial[0].to_pose().world_frames(humanoid).0[head].z;
+    let z: Vec<f64> = std::iter::once(head0).chain(traj.head_z.iter().map(|z| z[0])).collect();
+    for t in 1..z.len() {
+        if z[t] < LEVEL {
+            let frac = (z[t - 1] - LEVEL) / (z[t - 1] - z[t]);
+            return (t as f64 - 1.0 + frac) / CONTROL_HZ;
+        }
+    }
+    f64::NAN
 }
 
 /// Whether both pelvises are above 0.8 m at the end.

@@ -18,7 +18,7 @@ use rapier3d::math::{Pose, Rotation as RRot, Vector as RVec};
 use rapier3d::prelude::*;
 
 use super::config::SimConfig;
-use crate::humanoid::{hinge_angles, hinge_angles_near, hinge_rates, hinge_rotation, BodyId, Humanoid, Shape, NUM_BODIES, NUM_DOFS};
+use crate::humanoid::{hinge_angles, hinge_angles_within, hinge_rates, hinge_rotation, BodyId, Humanoid, Shape, NUM_BODIES, NUM_DOFS};
 
 /// The two characters. Everything per character is indexed by this.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -340,8 +340,6 @@ impl World {
             }
         }
         self.set_pd_targets(c, &targets);
-        // Read-outs unwrap hinge angles near the previous ones: start from the pose's own.
-        self.states[c.index()].hinge_angle = targets;
         self.nonfinite = false;
         self.refresh_state(c, 0.0, 0.0);
     }
@@ -360,16 +358,13 @@ impl World {
                 a[k] = t.clamp(limits[k][0], limits[k][1]);
                 state.pd_target[d[k].0] = a[k];
             }
-            // Rapier's motor coordinate per axis is 2 asin(q_i) of the relative rotation (w >= 0).
-            let mut q = hinge_rotation(a).into_inner();
-            if q.w < 0.0 {
-                q = -q;
-            }
+            // The motors drive the joint frame on the parent, rotated to the target, onto the child's:
+            // rapier's per-axis motor coordinate (2 asin(q_i) of the remaining rotation) is then the
+            // rotation error itself, small near the target, where its jacobian (the frame's axes) is exact.
+            let target = rq(&hinge_rotation(a));
             let joint = self.physics.impulse_joints.get_mut(handles.joints[b.0].expect("non-root"), true).expect("joint exists");
-            for (k, axis) in ANG_AXES.iter().enumerate() {
-                let coord = 2.0 * q.imag()[k].clamp(-1.0, 1.0).asin();
-                joint.data.motors[*axis as usize].target_pos = coord as f32;
-            }
+            let anchor = joint.data.local_frame1.translation;
+            joint.data.set_local_frame1(Pose::from_parts(anchor, target));
         }
     }
 
@@ -505,9 +500,8 @@ impl World {
             let p = b.parent().expect("non-root").0;
             let local = s.body_rot[p].inverse() * s.body_rot[b.0];
             let d = b.dofs().expect("non-root");
-            let prev = [s.hinge_angle[d[0].0], s.hinge_angle[d[1].0], s.hinge_angle[d[2].0]];
             let limits = self.humanoid.joint(b).expect("non-root").limits();
-            let angles = hinge_angles_near(&local, &limits, prev);
+            let angles = hinge_angles_within(&local, &limits);
             let omega_child = s.body_rot[b.0].inverse() * (s.body_angvel[b.0] - s.body_angvel[p]);
             let rates = hinge_rates(angles, omega_child);
             let joint = &self.physics.impulse_joints.get(handles.joints[b.0].expect("non-root")).expect("joint exists").data;
