@@ -85,7 +85,9 @@ impl SimConfig {
         };
         positive("control_hz", self.control_hz)?;
         positive("physics_hz", self.physics_hz)?;
-        positive("gravity", self.gravity)?;
+        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+            return Err(invalid("gravity", format!("must be a non-negative number of m/s^2, got {}", self.gravity)));
+        }
         let ratio = self.physics_hz / self.control_hz;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
             return Err(invalid("physics_hz", format!("must be a whole multiple of control_hz ({})", self.control_hz)));

@@ -320,6 +320,8 @@ impl World {
         let handles = &self.chars[c.index()];
         for b in BodyId::all() {
             let rb = self.physics.bodies.get_mut(handles.bodies[b.0]).expect("character body exists");
+            // A body quarantined for non-finite state comes back with the new pose.
+            rb.set_enabled(true);
             rb.set_position(Pose::from_parts(rv(&pos[b.0].coords), rq(&rot[b.0])), true);
             let (lin, ang) = match &pose.velocities {
                 Some(v) => (v.linear[b.0], v.angular[b.0]),
