@@ -156,7 +156,7 @@ fn swing_dof() -> usize {
 
 /// Tilt of the falling character, rad: pitched forward about the toe tips (past the ~0.2 rad at which
 /// the centre of mass is over them) and released with PD holding the rest pose, it falls like a stiff body.
-pub const FALL_TILT: f64 = 0.3;
+pub const FALL_TILT: f64 = 0.5;
 
 /// Both characters, 3 m apart, start pitched forward by [`FALL_TILT`] about their toe tips and fall.
 pub fn fall(humanoid: &Humanoid) -> ScenePlan {
