@@ -608,7 +608,7 @@ mod tests {
         }
         // A wide joint keeps the principal triple; both describe the same rotation.
         let wide = [[-3.0, 3.0]; 3];
-        let q = hinge_rotation(t);
+        let q = hinge_rotation([1.0, 1.9, 1.0]);
         let got = hinge_angles_within(&q, &wide);
         assert!(got[1].abs() <= std::f64::consts::FRAC_PI_2 + 1e-12);
         assert!(hinge_rotation(got).angle_to(&q) < 1e-9);
