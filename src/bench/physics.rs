@@ -19,7 +19,8 @@ use crate::sim::SimConfig;
 pub struct PhysicsBench {
     /// Timing repetitions per engine (the median wall time is used).
     pub repeat: usize,
-    /// MuJoCo timestep, s (60 Hz: PHC's physics rate; 2 steps per control step).
+    /// MuJoCo timestep, s. 1/240 s: with armature 0.02 MuJoCo diverges on this body at 1/60 and 1/120 s
+    /// (docs/physics.md); 1/240 s is the cheapest stable rate, and the same substep length as ours.
     pub mujoco_timestep: f64,
     /// MuJoCo hinge armature, kg m^2.
     pub mujoco_armature: f64,
@@ -31,7 +32,7 @@ pub struct PhysicsBench {
 
 impl Default for PhysicsBench {
     fn default() -> Self {
-        PhysicsBench { repeat: 3, mujoco_timestep: 1.0 / 60.0, mujoco_armature: 0.02, seconds: 10.0, work_dir: std::env::temp_dir().join("duet-bench-physics") }
+        PhysicsBench { repeat: 3, mujoco_timestep: 1.0 / 240.0, mujoco_armature: 0.02, seconds: 10.0, work_dir: std::env::temp_dir().join("duet-bench-physics") }
     }
 }
 

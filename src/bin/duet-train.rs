@@ -66,8 +66,8 @@ struct PhysicsArgs {
     /// Seconds of the stand and push scenes, and 1 s holds of the pinned scene.
     #[arg(long, default_value_t = 10.0)]
     seconds: f64,
-    /// MuJoCo timestep, s.
-    #[arg(long, default_value_t = 1.0 / 60.0)]
+    /// MuJoCo timestep, s (1/240: the cheapest rate at which MuJoCo is stable on this body).
+    #[arg(long, default_value_t = 1.0 / 240.0)]
     mujoco_timestep: f64,
     /// MuJoCo hinge armature, kg m^2.
     #[arg(long, default_value_t = 0.02)]
