@@ -3,6 +3,8 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+mod motion_cli;
+
 #[derive(Parser)]
 #[command(name = "duet-train", version, about = "duet offline tools: import, train, eval, render, bench")]
 struct Cli {
@@ -11,9 +13,20 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Import mocap (BVH, DeepMimic, AMASS/InterHuman .npz) as a clip; two inputs make a pair (a, b).
+    Import(motion_cli::ImportArgs),
+    /// Print a clip's frames, fps, duration, root heights, foot penetration, retargeting error (last line: JSON).
+    Inspect(motion_cli::InspectArgs),
+    /// Motion data set: `data rebuild` rebuilds data/ from ../shared/data.
+    Data(motion_cli::DataArgs),
+}
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Import(args) => motion_cli::import(args),
+        Command::Inspect(args) => motion_cli::inspect(args),
+        Command::Data(args) => motion_cli::data(args),
+    }
 }

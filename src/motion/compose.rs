@@ -1,0 +1,140 @@
+//! Composed interactions: two single-character clips placed facing each other at a chosen distance and
+//! sideways offset (e.g. a DeepMimic punch against a standing partner), stored with `synthetic: true`.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::error::{Error, Result};
+use crate::humanoid::{Humanoid, NUM_BODIES};
+use crate::motion::clip::{CharacterMotion, Clip, ClipMeta, RetargetStats};
+use crate::motion::fk::Skeleton;
+
+/// Where and when to place the two characters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComposeOptions {
+    /// Initial horizontal distance between the two roots, m.
+    pub distance: f64,
+    /// Sideways offset of b from a's heading line (positive: to a's left), m.
+    pub offset: f64,
+    /// b holds its first frame (a standing partner).
+    pub hold_b: bool,
+    /// Start times in a's and b's clips, s.
+    pub a_start: f64,
+    pub b_start: f64,
+    /// Length of the result, s (None: as long as both inputs last).
+    pub duration: Option<f64>,
+}
+
+impl Default for ComposeOptions {
+    fn default() -> Self {
+        ComposeOptions { distance: 1.0, offset: 0.0, hold_b: false, a_start: 0.0, b_start: 0.0, duration: None }
+    }
+}
+
+/// What composition measured: the closest approach between any joint of a and any joint of b.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComposeReport {
+    pub closest_m: f64,
+    pub closest_t: f64,
+}
+
+/// Heading (yaw about z) of a root rotation: the direction its forward (+x) axis points, projected.
+pub fn heading(q: &UnitQuaternion<f64>) -> f64 {
+    let f = q * Vector3::x();
+    f.y.atan2(f.x)
+}
+
+/// Frames `start..start + n` of `m`, rotated about z by `yaw` and moved so the first root lands at `at`
+/// (horizontally; heights are kept). With `hold`, frame `start` repeated.
+fn place(m: &CharacterMotion, start: usize, n: usize, hold: bool, target_heading: f64, at: Vector3<f64>) -> CharacterMotion {
+    let yaw = target_heading - heading(&m.rot(start, 0));
+    let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+    let p0 = m.root(start);
+    let mut out = CharacterMotion::default();
+    for k in 0..n {
+        let f = if hold { start } else { start + k };
+        let mut rots = m.rots(f);
+        rots[0] = r * rots[0];
+        let mut d = m.root(f) - p0;
+        d.z = 0.0;
+        let p = r * d + Vector3::new(at.x, at.y, m.root(f).z);
+        out.push(p, &rots);
+    }
+    out
+}
+
+pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
+    for (name, c) in [("a", a), ("b", b)] {
+        if c.is_pair() {
+            return Err(Error::Invalid { file: c.meta.source.clone(), field: format!("input {name}"), msg: "composition takes single-character clips".into() });
+        }
+    }
+    if a.meta.fps != b.meta.fps {
+        return Err(Error::Other(format!("composition needs one frame rate, got {} and {}", a.meta.fps, b.meta.fps)));
+    }
+    if !(opts.distance.is_finite() && opts.distance > 0.0 && opts.offset.is_finite()) {
+        return Err(Error::Other(format!("--distance must be positive and --offset finite, got {} and {}", opts.distance, opts.offset)));
+    }
+    let fps = a.meta.fps;
+    let frame = |t: f64, c: &Clip, name: &str| -> Result<usize> {
+        let f = (t * fps).round();
+        if !(t >= 0.0) || f as usize >= c.frames() {
+            return Err(Error::Other(format!("--{name}-start {t} s is outside the clip ({:.2} s)", c.duration())));
+        }
+        Ok(f as usize)
+    };
+    let (sa, sb) = (frame(opts.a_start, a, "a")?, frame(opts.b_start, b, "b")?);
+    let avail_a = a.frames() - sa;
+    let avail_b = if opts.hold_b { usize::MAX } else { b.frames() - sb };
+    let avail = avail_a.min(avail_b);
+    let n = match opts.duration {
+        Some(d) => {
+            let n = (d * fps).round() as usize + 1;
+            if !(d > 0.0) || n > avail {
+                return Err(Error::Other(format!("--duration {d} s: the inputs last {:.2} s from the start times", (avail - 1) as f64 / fps)));
+            }
+            n
+        }
+        None => avail,
+    };
+    let ma = place(&a.characters[0], sa, n, false, 0.0, Vector3::zeros());
+    let mb = place(&b.characters[0], sb, n, opts.hold_b, std::f64::consts::PI, Vector3::new(opts.distance, opts.offset, 0.0));
+    let sk = Skeleton::new(humanoid);
+    let mut report = ComposeReport { closest_m: f64::INFINITY, closest_t: 0.0 };
+    for f in 0..n {
+        let (pa, pb) = (sk.forward(ma.root(f), &ma.rots(f)), sk.forward(mb.root(f), &mb.rots(f)));
+        for i in 0..NUM_BODIES {
+            for j in 0..NUM_BODIES {
+                let d = (pa.pos[i] - pb.pos[j]).norm();
+                if d < report.closest_m {
+                    report = ComposeReport { closest_m: d, closest_t: f as f64 / fps };
+                }
+            }
+        }
+    }
+    let stats = |c: &Clip| c.meta.retarget.clone();
+    let retarget = match (stats(a), stats(b)) {
+        (Some(x), Some(y)) => Some(RetargetStats {
+            bone_dir_err_deg_mean: [x.bone_dir_err_deg_mean, y.bone_dir_err_deg_mean].concat(),
+            bone_dir_err_deg_max: [x.bone_dir_err_deg_max, y.bone_dir_err_deg_max].concat(),
+            scale: [x.scale, y.scale].concat(),
+            source_hand_dist_min_m: None,
+            hand_dist_min_m: None,
+        }),
+        _ => None,
+    };
+    let licence = if a.meta.licence == b.meta.licence { a.meta.licence.clone() } else { format!("a: {}; b: {}", a.meta.licence, b.meta.licence) };
+    let meta = ClipMeta {
+        fps,
+        source: format!("composed: a = {} from {:.2} s, b = {} from {:.2} s{}", a.meta.source, opts.a_start, b.meta.source, opts.b_start, if opts.hold_b { " (held)" } else { "" }),
+        licence,
+        synthetic: true,
+        description: format!(
+            "synthetic interaction: b placed {:.2} m ahead of a, {:.2} m to the side, facing a; closest joint approach {:.3} m at {:.2} s",
+            opts.distance, opts.offset, report.closest_m, report.closest_t
+        ),
+        retarget,
+    };
+    let clip = Clip { meta, characters: vec![ma, mb] };
+    clip.validate("composed clip")?;
+    Ok((clip, report))
+}
