@@ -4,7 +4,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
-use crate::humanoid::{Humanoid, NUM_BODIES};
+use crate::humanoid::{BodyId, Humanoid, NUM_BODIES};
 use crate::motion::clip::{CharacterMotion, Clip, ClipMeta, RetargetStats};
 use crate::motion::fk::Skeleton;
 
@@ -13,8 +13,11 @@ use crate::motion::fk::Skeleton;
 pub struct ComposeOptions {
     /// Initial horizontal distance between the two roots, m.
     pub distance: f64,
-    /// Sideways offset of b from a's heading line (positive: to a's left), m.
+    /// Sideways offset of b from the line a -> b (positive: to the left), m.
     pub offset: f64,
+    /// Direction of b from a, relative to a's initial heading, rad (positive: to a's left). `None`:
+    /// straight ahead for [`compose`]; the direction a's hands and feet reach furthest for [`compose_at_gap`].
+    pub bearing: Option<f64>,
     /// b holds its first frame (a standing partner).
     pub hold_b: bool,
     /// Start times in a's and b's clips, s.
@@ -26,16 +29,22 @@ pub struct ComposeOptions {
 
 impl Default for ComposeOptions {
     fn default() -> Self {
-        ComposeOptions { distance: 1.0, offset: 0.0, hold_b: false, a_start: 0.0, b_start: 0.0, duration: None }
+        ComposeOptions { distance: 1.0, offset: 0.0, bearing: None, hold_b: false, a_start: 0.0, b_start: 0.0, duration: None }
     }
 }
 
-/// What composition measured: the closest approach between any joint of a and any joint of b.
+/// What composition measured: the closest approach of a's hands and feet to b's trunk and head (the
+/// strike landing), and the closest approach between any two joints of the two characters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ComposeReport {
     pub closest_m: f64,
     pub closest_t: f64,
+    pub any_joints_m: f64,
 }
+
+/// Joints of a that strike, joints of b that are struck.
+const EFFECTORS: [&str; 8] = ["L_Wrist", "L_Hand", "R_Wrist", "R_Hand", "L_Ankle", "L_Toe", "R_Ankle", "R_Toe"];
+const TARGETS: [&str; 6] = ["Pelvis", "Torso", "Spine", "Chest", "Neck", "Head"];
 
 /// Heading (yaw about z) of a root rotation: the direction its forward (+x) axis points, projected.
 pub fn heading(q: &UnitQuaternion<f64>) -> f64 {
@@ -97,16 +106,25 @@ pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -
         None => avail,
     };
     let ma = place(&a.characters[0], sa, n, false, 0.0, Vector3::zeros());
-    let mb = place(&b.characters[0], sb, n, opts.hold_b, std::f64::consts::PI, Vector3::new(opts.distance, opts.offset, 0.0));
+    let bearing = opts.bearing.unwrap_or(0.0);
+    let at = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), bearing) * Vector3::new(opts.distance, opts.offset, 0.0);
+    let mb = place(&b.characters[0], sb, n, opts.hold_b, bearing + std::f64::consts::PI, at);
     let sk = Skeleton::new(humanoid);
-    let mut report = ComposeReport { closest_m: f64::INFINITY, closest_t: 0.0 };
+    let mut report = ComposeReport { closest_m: f64::INFINITY, closest_t: 0.0, any_joints_m: f64::INFINITY };
+    let id = |n: &str| BodyId::from_name(n).expect("canonical body name").0;
     for f in 0..n {
         let (pa, pb) = (sk.forward(ma.root(f), &ma.rots(f)), sk.forward(mb.root(f), &mb.rots(f)));
         for i in 0..NUM_BODIES {
             for j in 0..NUM_BODIES {
-                let d = (pa.pos[i] - pb.pos[j]).norm();
+                report.any_joints_m = report.any_joints_m.min((pa.pos[i] - pb.pos[j]).norm());
+            }
+        }
+        for e in EFFECTORS {
+            for t in TARGETS {
+                let d = (pa.pos[id(e)] - pb.pos[id(t)]).norm();
                 if d < report.closest_m {
-                    report = ComposeReport { closest_m: d, closest_t: f as f64 / fps };
+                    report.closest_m = d;
+                    report.closest_t = f as f64 / fps;
                 }
             }
         }
@@ -129,12 +147,56 @@ pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -
         licence,
         synthetic: true,
         description: format!(
-            "synthetic interaction: b placed {:.2} m ahead of a, {:.2} m to the side, facing a; closest joint approach {:.3} m at {:.2} s",
-            opts.distance, opts.offset, report.closest_m, report.closest_t
+            "synthetic interaction: b placed {:.2} m from a at {:.0} deg from a's heading, {:.2} m to the side, facing a; closest approach of a's hands/feet to b's trunk/head {:.3} m at {:.2} s; closest joints {:.3} m",
+            opts.distance, bearing.to_degrees(), opts.offset, report.closest_m, report.closest_t, report.any_joints_m
         ),
         retarget,
     };
     let clip = Clip { meta, characters: vec![ma, mb] };
     clip.validate("composed clip")?;
     Ok((clip, report))
+}
+
+/// Compose with the distance chosen (bisection) so the closest approach of a's hands and feet to b's
+/// trunk and head is `gap` m: close enough that the bodies (capsules of 4-10 cm radius) touch.
+pub fn compose_at_gap(a: &Clip, b: &Clip, opts: &ComposeOptions, gap: f64, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
+    let bearing = opts.bearing.unwrap_or_else(|| strike_bearing(a, opts, humanoid));
+    let (mut lo, mut hi) = (0.05, 4.0);
+    let at = |d: f64| compose(a, b, &ComposeOptions { distance: d, bearing: Some(bearing), ..opts.clone() }, humanoid);
+    if at(hi)?.1.closest_m < gap {
+        return Err(Error::Other(format!("composition: even {hi} m apart the characters come closer than {gap} m")));
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if at(mid)?.1.closest_m < gap {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    at(hi)
+}
+
+/// Direction (relative to a's initial heading) of the strike: where, seen from a's initial root, the hand
+/// or foot is at the frame it reaches furthest from a's own current root.
+fn strike_bearing(a: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -> f64 {
+    let m = &a.characters[0];
+    let start = ((opts.a_start * a.meta.fps).round() as usize).min(m.frames() - 1);
+    let p0 = m.root(start);
+    let yaw = heading(&m.rot(start, 0));
+    let sk = Skeleton::new(humanoid);
+    let horizontal = |v: Vector3<f64>| Vector3::new(v.x, v.y, 0.0);
+    let mut best = (0.0, 0.0);
+    for f in start..m.frames() {
+        let poses = sk.forward(m.root(f), &m.rots(f));
+        for e in EFFECTORS {
+            let p = poses.pos[BodyId::from_name(e).expect("canonical body name").0].coords;
+            let reach = horizontal(p - m.root(f)).norm();
+            if reach > best.0 {
+                let d = horizontal(p - p0);
+                best = (reach, d.y.atan2(d.x) - yaw);
+            }
+        }
+    }
+    best.1
 }

@@ -42,6 +42,11 @@ struct MotionFile {
     looping: String,
     #[serde(rename = "Frames")]
     frames: Vec<Vec<f64>>,
+    /// Joint lists for mirroring (in some clips); not needed here.
+    #[serde(rename = "RightJoints", default)]
+    _right_joints: Option<Vec<usize>>,
+    #[serde(rename = "LeftJoints", default)]
+    _left_joints: Option<Vec<usize>>,
 }
 
 fn quat(v: &[f64], file: &str, field: String) -> Result<UnitQuaternion<f64>> {

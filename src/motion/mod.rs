@@ -18,4 +18,5 @@ pub mod source;
 
 pub use clip::{CharacterMotion, Clip, ClipMeta, RetargetStats, CLIP_FPS};
 pub use fk::{BodyPoses, Skeleton};
+pub use library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
 

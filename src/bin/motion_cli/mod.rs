@@ -7,7 +7,7 @@ use clap::{Args, Subcommand, ValueEnum};
 
 use duet::humanoid::Humanoid;
 use duet::motion::clip::Clip;
-use duet::motion::compose::{compose, ComposeOptions};
+use duet::motion::compose::{compose, compose_at_gap, ComposeOptions};
 use duet::motion::dataset;
 use duet::motion::import::{self, ImportOptions};
 use duet::motion::npz::UpAxis;
@@ -32,9 +32,17 @@ pub struct ImportArgs {
     /// Composition: initial horizontal distance between the two roots, m.
     #[arg(long, default_value_t = 1.0)]
     distance: f64,
+    /// Composition: instead of --distance, choose the distance so the closest approach between the two
+    /// characters' joints is this many metres (contact).
+    #[arg(long)]
+    gap: Option<f64>,
     /// Composition: sideways offset of b from a's heading line (positive: to a's left), m.
     #[arg(long, default_value_t = 0.0)]
     offset: f64,
+    /// Composition: direction of b from a relative to a's heading, degrees (default: straight ahead, or
+    /// with --gap the direction a's hands and feet reach furthest).
+    #[arg(long)]
+    bearing_deg: Option<f64>,
     /// Composition: b holds its first frame (a standing partner) instead of playing its clip.
     #[arg(long)]
     hold_b: bool,
@@ -106,13 +114,20 @@ pub fn import(a: ImportArgs) -> Result<()> {
         let copts = ComposeOptions {
             distance: a.distance,
             offset: a.offset,
+            bearing: a.bearing_deg.map(f64::to_radians),
             hold_b: a.hold_b,
             a_start: a.a_start,
             b_start: a.b_start,
             duration: a.duration,
         };
-        let (clip, report) = compose(&ca, &cb, &copts, &humanoid)?;
-        println!("composed: closest approach between the characters {:.3} m at t = {:.2} s", report.closest_m, report.closest_t);
+        let (clip, report) = match a.gap {
+            Some(gap) => compose_at_gap(&ca, &cb, &copts, gap, &humanoid)?,
+            None => compose(&ca, &cb, &copts, &humanoid)?,
+        };
+        println!(
+            "composed: a's hands/feet come within {:.3} m of b's trunk/head at t = {:.2} s (closest joints {:.3} m)",
+            report.closest_m, report.closest_t, report.any_joints_m
+        );
         clip
     } else {
         let inputs: Vec<&std::path::Path> = a.inputs.iter().map(|p| p.as_path()).collect();
