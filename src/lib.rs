@@ -7,6 +7,7 @@ pub mod bench;
 pub mod error;
 pub mod export;
 pub mod humanoid;
+pub mod motion;
 pub mod sim;
 
 pub use error::{Error, Result};

@@ -7,6 +7,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use duet::humanoid::Humanoid;
 use duet::sim::SimConfig;
 
+mod motion_cli;
+
 #[derive(Parser)]
 #[command(name = "duet-train", version, about = "duet offline tools: import, train, eval, render, bench")]
 struct Cli {
@@ -23,6 +25,12 @@ enum Command {
     },
     /// Write the humanoid as MJCF (MuJoCo) or URDF (RViz).
     Export(ExportArgs),
+    /// Import mocap (BVH, DeepMimic, AMASS/InterHuman .npz) as a clip; two inputs make a pair (a, b).
+    Import(motion_cli::ImportArgs),
+    /// Print a clip's frames, fps, duration, root heights, foot penetration, retargeting error (last line: JSON).
+    Inspect(motion_cli::InspectArgs),
+    /// Motion data set: `data rebuild` rebuilds data/ from ../shared/data.
+    Data(motion_cli::DataArgs),
 }
 
 #[derive(Subcommand)]
@@ -127,6 +135,9 @@ fn main() -> Result<()> {
             std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
             eprintln!("wrote {}", args.out.display());
         }
+        Command::Import(args) => motion_cli::import(args)?,
+        Command::Inspect(args) => motion_cli::inspect(args)?,
+        Command::Data(args) => motion_cli::data(args)?,
     }
     Ok(())
 }
