@@ -7,3 +7,11 @@ pub mod error;
 pub mod humanoid;
 
 pub use error::{Error, Result};
+pub mod policy;
+pub mod ppo;
+pub mod train_config;
+
+/// mimalloc: page faults were ~18% of candle's CPU training time; it gained 15-25% (docs/learning.md).
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -11,9 +11,18 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// PPO update throughput of a network on this machine (one JSON line; docs/learning.md).
+    BenchUpdate(duet::ppo::bench::BenchArgs),
+}
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::BenchUpdate(args) => {
+            let r = duet::ppo::bench_update(&args)?;
+            println!("{}", serde_json::to_string(&r)?);
+        }
+    }
+    Ok(())
 }

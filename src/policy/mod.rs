@@ -1,0 +1,385 @@
+//! The tracking policy: observation normalisation, the actor of the chosen architecture with its
+//! Gaussian (learnable log sigma, one per expert), the critic and, for the progressive mixture, the
+//! gating network. Everything the node needs to act travels in one policy directory:
+//! `policy.safetensors` (weights and normaliser) + `policy.yaml` ([`PolicySpec`], the resolved config).
+//!
+//! Parameter names: `actor.experts.{i}.l{0,1,2}.{weight,bias}`, `actor.experts.{i}.adapters.{layer}.{j}.*`,
+//! `actor.log_std.{i}`, `actor.gate.*` (MoE), `critic.*`, `gating.*`, `obs_norm.{mean,var,count}` (f64).
+
+pub mod experts;
+pub mod layers;
+pub mod normalizer;
+pub mod store;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use candle_core::{DType, Device, Tensor, Var};
+use candle_nn::VarMap;
+use serde::{Deserialize, Serialize};
+
+use crate::train_config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig, TrainConfig};
+use crate::{Error, Result};
+use experts::{route_lowest, routed_fraction, Combine, ExpertStack, Gating, SoftMoe};
+use layers::{seeded_builder, Grad, Mlp};
+use normalizer::ObsNormalizer;
+
+impl From<candle_core::Error> for Error {
+    fn from(e: candle_core::Error) -> Error {
+        Error::Other(format!("tensor computation: {e}"))
+    }
+}
+
+/// The resolved configuration saved as `policy.yaml` beside the weights.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicySpec {
+    pub arch: Arch,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub network: NetworkConfig,
+    pub moe: MoeConfig,
+    pub pnn: PnnConfig,
+    pub progressive: ProgressiveConfig,
+    /// Expert (column) slots allocated: 1 for the MLP.
+    pub expert_slots: usize,
+    /// Experts in use (progressive: experts 0..active; PNN: columns trained so far).
+    pub experts_in_use: usize,
+    /// `Humanoid::hash()` of the body it was trained on.
+    pub humanoid_hash: String,
+    /// Hash of the observation layout (term order and sizes) the task produced in training.
+    pub obs_layout_hash: String,
+    /// Data-set manifest it was trained on (eval's default), relative to the repository root.
+    #[serde(default)]
+    pub dataset: Option<String>,
+}
+
+impl PolicySpec {
+    pub fn from_train_config(cfg: &TrainConfig, obs_dim: usize, act_dim: usize, humanoid_hash: &str, obs_layout_hash: &str) -> PolicySpec {
+        PolicySpec {
+            arch: cfg.network.arch,
+            obs_dim,
+            act_dim,
+            network: cfg.network.clone(),
+            moe: cfg.moe.clone(),
+            pnn: cfg.pnn.clone(),
+            progressive: cfg.progressive.clone(),
+            expert_slots: cfg.expert_slots(),
+            experts_in_use: 1,
+            humanoid_hash: humanoid_hash.to_string(),
+            obs_layout_hash: obs_layout_hash.to_string(),
+            dataset: None,
+        }
+    }
+}
+
+/// The actor network of each architecture.
+#[derive(Clone, Debug)]
+pub enum Actor {
+    Mlp(Mlp),
+    Moe(SoftMoe),
+    /// PNN columns or progressive experts.
+    Stack(ExpertStack),
+}
+
+/// Which samples the active expert serves this step (progressive mixture; all rows otherwise).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Route {
+    /// 1 where the sample goes through the active expert, 0 where only the earlier ones act.
+    pub mask: Vec<f32>,
+    /// The routed fraction beta_k.
+    pub beta: f64,
+    /// Batch mean of the gating network's predicted reward for the active expert (progressive only).
+    pub predicted_active: Option<f64>,
+}
+
+pub struct Policy {
+    pub spec: PolicySpec,
+    device: Device,
+    varmap: VarMap,
+    pub normalizer: ObsNormalizer,
+    norm_tensors: (Tensor, Tensor),
+    actor: Actor,
+    log_std: Vec<Var>,
+    critic: Mlp,
+    gating: Option<Gating>,
+}
+
+impl Policy {
+    /// Builds a freshly initialised policy; the same `seed` gives the same parameters.
+    pub fn new(spec: PolicySpec, seed: u64, device: &Device) -> Result<Policy> {
+        let varmap = VarMap::new();
+        let vb = seeded_builder(&varmap, seed, device);
+        let n = &spec.network;
+        let (obs, act, slope) = (spec.obs_dim, spec.act_dim, n.leaky_slope);
+        let actor_vb = vb.pp("actor");
+        let actor = match spec.arch {
+            Arch::Mlp => Actor::Mlp(Mlp::new(obs, n.hidden, act, slope, n.actor_out_scale, actor_vb.pp("experts").pp(0))?),
+            Arch::Moe => Actor::Moe(SoftMoe::new(spec.expert_slots, obs, n.hidden, spec.moe.gate_hidden, act, slope, n.actor_out_scale, actor_vb.clone())?),
+            Arch::Pnn => Actor::Stack(ExpertStack::new(spec.expert_slots, obs, n.hidden, act, slope, n.actor_out_scale, Combine::Last, true, actor_vb.clone())?),
+            Arch::Progressive => Actor::Stack(ExpertStack::new(
+                spec.expert_slots,
+                obs,
+                n.hidden,
+                act,
+                slope,
+                n.actor_out_scale,
+                Combine::Sum,
+                spec.progressive.adapters,
+                actor_vb.clone(),
+            )?),
+        };
+        let sigma_slots = match spec.arch {
+            Arch::Pnn | Arch::Progressive => spec.expert_slots,
+            Arch::Mlp | Arch::Moe => 1,
+        };
+        let log_std = (0..sigma_slots)
+            .map(|i| layers::var_of(actor_vb.pp("log_std").get_with_hints(act, &i.to_string(), candle_nn::Init::Const(n.init_log_std))?))
+            .collect::<candle_core::Result<Vec<_>>>()?;
+        let critic = Mlp::new(obs, n.critic_hidden, 1, slope, 1.0, vb.pp("critic"))?;
+        let gating = match spec.arch {
+            Arch::Progressive => Some(Gating::new(obs, spec.progressive.gating_hidden, spec.expert_slots, slope, vb.pp("gating"))?),
+            _ => None,
+        };
+        let normalizer = ObsNormalizer::new(obs, n.obs_clip);
+        let norm_tensors = normalizer.tensors(device)?;
+        Ok(Policy { spec, device: device.clone(), varmap, normalizer, norm_tensors, actor, log_std, critic, gating })
+    }
+
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
+    /// Index of the expert (column) being trained; 0 for MLP and MoE.
+    pub fn active(&self) -> usize {
+        self.spec.experts_in_use - 1
+    }
+
+    /// Uses the fused LeakyReLU (default) or candle_nn's, for the benchmark's stock configuration.
+    pub fn set_fused_activation(&mut self, fused: bool) {
+        let mut mlps: Vec<&mut Mlp> = vec![&mut self.critic];
+        match &mut self.actor {
+            Actor::Mlp(m) => mlps.push(m),
+            Actor::Moe(m) => {
+                mlps.extend(m.experts.iter_mut());
+                mlps.push(&mut m.gate);
+            }
+            Actor::Stack(s) => mlps.extend(s.experts.iter_mut().map(|e| &mut e.mlp)),
+        }
+        if let Some(g) = &mut self.gating {
+            mlps.push(&mut g.mlp);
+        }
+        for m in mlps {
+            m.fused = fused;
+        }
+    }
+
+    /// Merges raw observations (`rows x obs_dim`) into the running statistics.
+    pub fn update_normalizer(&mut self, obs: &[f32]) -> Result<()> {
+        self.normalizer.update(obs);
+        self.norm_tensors = self.normalizer.tensors(&self.device)?;
+        Ok(())
+    }
+
+    /// Raw observations [N, obs_dim] -> normalised and clipped.
+    pub fn normalize(&self, obs: &Tensor) -> Result<Tensor> {
+        let (mean, inv_std) = &self.norm_tensors;
+        let c = self.normalizer.clip;
+        Ok(obs.broadcast_sub(mean)?.broadcast_mul(inv_std)?.clamp(-c, c)?)
+    }
+
+    /// The action mean [N, act_dim] for normalised observations. `route` [N, 1] selects the rows the
+    /// active progressive expert serves (ignored by other architectures). With `Grad::Track` gradients
+    /// reach only what is trained now; frozen experts are constants.
+    pub fn mean(&self, obs_n: &Tensor, route: &Tensor, grad: Grad) -> Result<Tensor> {
+        let active = self.active();
+        Ok(match &self.actor {
+            Actor::Mlp(m) => m.forward(obs_n, grad)?,
+            Actor::Moe(m) => m.mean(obs_n, grad)?,
+            Actor::Stack(s) => s.mean(obs_n, active, route, if grad == Grad::Track { active } else { usize::MAX })?,
+        })
+    }
+
+    /// The active expert's log sigma [act_dim]; only it enters the Gaussian.
+    pub fn log_std(&self, grad: Grad) -> Tensor {
+        let v = &self.log_std[self.active().min(self.log_std.len() - 1)];
+        match grad {
+            Grad::Track => v.as_tensor().clone(),
+            Grad::Frozen => v.as_detached_tensor(),
+        }
+    }
+
+    /// State values [N] for normalised observations.
+    pub fn value(&self, obs_n: &Tensor, grad: Grad) -> Result<Tensor> {
+        Ok(self.critic.forward(obs_n, grad)?.squeeze(1)?)
+    }
+
+    pub fn gating(&self) -> Option<&Gating> {
+        self.gating.as_ref()
+    }
+
+    /// Chooses the rows the active expert serves (DESIGN section 6, progressive sampling).
+    pub fn route(&self, obs_n: &Tensor) -> Result<Route> {
+        let n = obs_n.dim(0)?;
+        let (Some(g), Arch::Progressive) = (&self.gating, self.spec.arch) else {
+            return Ok(Route { mask: vec![1.0; n], beta: 1.0, predicted_active: None });
+        };
+        let k = self.active();
+        let pred: Vec<Vec<f32>> = g.predict(obs_n, Grad::Frozen)?.to_vec2()?;
+        let column_mean = |c: usize| pred.iter().map(|r| r[c] as f64).sum::<f64>() / n.max(1) as f64;
+        let predicted_active = Some(column_mean(k));
+        if k == 0 || !self.spec.progressive.progressive_sampling {
+            return Ok(Route { mask: vec![1.0; n], beta: 1.0, predicted_active });
+        }
+        let beta = routed_fraction(column_mean(k), column_mean(k - 1), self.spec.progressive.ratio_rule);
+        let prev: Vec<f32> = pred.iter().map(|r| r[k - 1]).collect();
+        Ok(Route { mask: route_lowest(&prev, beta), beta, predicted_active })
+    }
+
+    /// Deterministic action (the mean) for raw observations, `rows x obs_dim`: what the node runs.
+    pub fn act(&self, obs: &[f32]) -> Result<Vec<f32>> {
+        let rows = obs.len() / self.spec.obs_dim;
+        let x = self.normalize(&Tensor::from_slice(obs, (rows, self.spec.obs_dim), &self.device)?)?;
+        let route = self.route(&x)?;
+        let mask = Tensor::from_vec(route.mask, (rows, 1), &self.device)?;
+        Ok(self.mean(&x, &mask, Grad::Frozen)?.flatten_all()?.to_vec1()?)
+    }
+
+    /// Parameters the PPO step updates now, as two groups clipped separately: the actor's trained part
+    /// with the active log sigma, and the critic (so the value loss's scale cannot shrink the policy step).
+    pub fn trainable_groups(&self) -> [Vec<(String, Var)>; 2] {
+        let k = self.active();
+        let mut actor = match &self.actor {
+            Actor::Mlp(m) => m.vars(),
+            Actor::Moe(m) => m.vars(),
+            Actor::Stack(s) => s.trained_vars(k),
+        };
+        actor.push(self.log_std[k.min(self.log_std.len() - 1)].clone());
+        [self.named(actor), self.named(self.critic.vars())]
+    }
+
+    /// The parameter called `name` (see the module doc for the naming scheme).
+    pub fn var(&self, name: &str) -> Option<Var> {
+        self.varmap.data().lock().expect("var map lock").get(name).cloned()
+    }
+
+    /// Attaches each variable's name in the var map (names key the optimiser state in checkpoints).
+    pub fn named(&self, vars: Vec<Var>) -> Vec<(String, Var)> {
+        let data = self.varmap.data().lock().expect("var map lock");
+        let names: HashMap<candle_core::TensorId, &String> = data.iter().map(|(k, v)| (v.as_tensor().id(), k)).collect();
+        vars.into_iter().map(|v| (names.get(&v.as_tensor().id()).map(|s| s.to_string()).unwrap_or_default(), v)).collect()
+    }
+
+    /// Parameters of the gating network (its own optimiser and loss).
+    pub fn gating_vars(&self) -> Vec<(String, Var)> {
+        self.named(self.gating.as_ref().map(|g| g.mlp.vars()).unwrap_or_default())
+    }
+
+    /// The adapter-usage loss of the active expert, if the architecture and config use it.
+    pub fn adapter_loss(&self) -> Result<Option<Tensor>> {
+        match (&self.actor, self.spec.arch) {
+            (Actor::Stack(s), Arch::Progressive) if self.spec.progressive.adapter_loss_weight > 0.0 => Ok(s.adapter_loss(self.active())?),
+            _ => Ok(None),
+        }
+    }
+
+    /// Starts training the next expert (progressive: copy-and-zero activation, so the action is
+    /// unchanged; PNN: the next column, freshly initialised). The new log sigma starts from the
+    /// previous one. Returns false when all slots are in use or the architecture has no experts to add.
+    pub fn activate_next_expert(&mut self) -> Result<bool> {
+        let k = self.spec.experts_in_use;
+        let Actor::Stack(stack) = &self.actor else { return Ok(false) };
+        if k >= self.spec.expert_slots {
+            return Ok(false);
+        }
+        if self.spec.arch == Arch::Progressive {
+            stack.activate_progressive(k)?;
+        }
+        self.log_std[k].set(&self.log_std[k - 1].as_tensor().copy()?)?;
+        self.spec.experts_in_use = k + 1;
+        Ok(true)
+    }
+
+    /// Every tensor of the policy by name, sorted (the parameters, then the normaliser in f64).
+    pub fn named_tensors(&self) -> Result<Vec<(String, Tensor)>> {
+        let mut out: Vec<(String, Tensor)> =
+            self.varmap.data().lock().expect("var map lock").iter().map(|(k, v)| (k.clone(), v.as_tensor().copy())).map(|(k, t)| t.map(|t| (k, t))).collect::<candle_core::Result<_>>()?;
+        let d = self.normalizer.dim();
+        out.push(("obs_norm.mean".into(), Tensor::from_slice(&self.normalizer.mean, d, &Device::Cpu)?));
+        out.push(("obs_norm.var".into(), Tensor::from_slice(&self.normalizer.var, d, &Device::Cpu)?));
+        out.push(("obs_norm.count".into(), Tensor::from_slice(&[self.normalizer.count], 1, &Device::Cpu)?));
+        out.sort_by(|a, b| a.0.cmp(&b.0));
+        Ok(out)
+    }
+
+    /// Sets every tensor from `tensors` (as written by [`Policy::named_tensors`]); `file` names the
+    /// source in errors. Missing or mis-shaped tensors are refused.
+    pub fn load_tensors(&mut self, tensors: &mut HashMap<String, Tensor>, file: &Path) -> Result<()> {
+        let bad = |name: &str, msg: String| Error::Invalid { file: file.display().to_string(), field: name.to_string(), msg };
+        {
+            let data = self.varmap.data().lock().expect("var map lock");
+            for (name, var) in data.iter() {
+                let t = store::take(tensors, name, file)?;
+                if t.shape() != var.shape() || t.dtype() != DType::F32 {
+                    return Err(bad(name, format!("shape {:?} {:?}, expected {:?} f32", t.shape(), t.dtype(), var.shape())));
+                }
+                var.set(&t.to_device(&self.device)?)?;
+            }
+        }
+        let d = self.normalizer.dim();
+        let mut vec64 = |name: &str, len: usize| -> Result<Vec<f64>> {
+            let t = store::take(tensors, name, file)?;
+            let v: Vec<f64> = t.to_dtype(DType::F64)?.flatten_all()?.to_vec1()?;
+            if v.len() != len {
+                return Err(bad(name, format!("{} values, expected {len}", v.len())));
+            }
+            Ok(v)
+        };
+        self.normalizer.mean = vec64("obs_norm.mean", d)?;
+        self.normalizer.var = vec64("obs_norm.var", d)?;
+        self.normalizer.count = vec64("obs_norm.count", 1)?[0];
+        self.norm_tensors = self.normalizer.tensors(&self.device)?;
+        Ok(())
+    }
+
+    /// Writes `dir/policy.safetensors` and `dir/policy.yaml` (each atomically).
+    pub fn save_dir(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let meta = HashMap::from([("format".to_string(), "duet-policy-1".to_string())]);
+        store::write_atomic(&dir.join("policy.safetensors"), &self.named_tensors()?, meta)?;
+        let yaml = serde_yaml::to_string(&self.spec).map_err(|e| Error::Other(format!("policy.yaml: {e}")))?;
+        store::write_bytes_atomic(&dir.join("policy.yaml"), yaml.as_bytes())
+    }
+
+    /// Loads a policy directory and checks it fits: the humanoid and the observation layout the caller
+    /// runs must be the ones it was trained with, else an error says which differs.
+    pub fn load_dir(dir: &Path, humanoid_hash: &str, obs_layout_hash: &str, device: &Device) -> Result<Policy> {
+        let yaml_path = dir.join("policy.yaml");
+        let text = std::fs::read_to_string(&yaml_path).map_err(|e| Error::io(&yaml_path, e))?;
+        let spec: PolicySpec =
+            serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: yaml_path.display().to_string(), msg: e.to_string() })?;
+        let mismatch = |field: &str, have: &str, want: &str, what: &str| Error::Invalid {
+            file: yaml_path.display().to_string(),
+            field: field.to_string(),
+            msg: format!("policy was trained for {what} {have}, this run uses {want}"),
+        };
+        if spec.humanoid_hash != humanoid_hash {
+            return Err(mismatch("humanoid_hash", &spec.humanoid_hash, humanoid_hash, "humanoid"));
+        }
+        if spec.obs_layout_hash != obs_layout_hash {
+            return Err(mismatch("obs_layout_hash", &spec.obs_layout_hash, obs_layout_hash, "observation layout"));
+        }
+        if spec.experts_in_use == 0 || spec.experts_in_use > spec.expert_slots {
+            return Err(Error::Invalid {
+                file: yaml_path.display().to_string(),
+                field: "experts_in_use".into(),
+                msg: format!("must be in 1..={}, got {}", spec.expert_slots, spec.experts_in_use),
+            });
+        }
+        let mut policy = Policy::new(spec, 0, device)?;
+        let weights = dir.join("policy.safetensors");
+        let (mut tensors, _) = store::read(&weights, &Device::Cpu)?;
+        policy.load_tensors(&mut tensors, &weights)?;
+        Ok(policy)
+    }
+}

@@ -1,0 +1,158 @@
+//! PPO (Schulman et al. 2017) in candle: rollouts from any [`RolloutEnv`], GAE, the clipped surrogate,
+//! value loss, gradient-norm clipping, Adam, minibatches and epochs, plus the progressive mixture's
+//! gating update and expert schedule, and resumable checkpoints.
+//!
+//! Data flow of one update: `RolloutEnv::observe` -> policy (normalise, route, mean, value) -> Gaussian
+//! sample -> `RolloutEnv::step` -> [`Rollout`] -> [`gae`] -> epochs of minibatch [`loss`] steps.
+
+pub mod adam;
+pub mod bench;
+pub mod checkpoint;
+pub mod gae;
+pub mod trainer;
+
+pub use bench::bench_update;
+pub use gae::gae;
+pub use trainer::{Trainer, UpdateStats};
+
+use candle_core::Tensor;
+
+use crate::policy::{layers::Grad, Policy};
+use crate::Result;
+
+/// What one environment step reports per row, in buffers the trainer owns and the environment fills.
+#[derive(Clone, Debug, Default)]
+pub struct StepOutput {
+    /// Reward PPO maximises (tracking terms and penalties).
+    pub reward: Vec<f32>,
+    /// Tracking reward in [0, 1] (no penalties): what the gating network learns to predict.
+    pub track_reward: Vec<f32>,
+    /// The episode failed (early termination): no bootstrap.
+    pub terminated: Vec<bool>,
+    /// The episode hit its time limit: bootstrapped from `final_obs`.
+    pub truncated: Vec<bool>,
+    /// Observation reached before the automatic reset, `rows x obs_dim`; read only where truncated.
+    pub final_obs: Vec<f32>,
+}
+
+impl StepOutput {
+    pub fn resize(&mut self, rows: usize, obs_dim: usize) {
+        self.reward.resize(rows, 0.0);
+        self.track_reward.resize(rows, 0.0);
+        self.terminated.resize(rows, false);
+        self.truncated.resize(rows, false);
+        self.final_obs.resize(rows * obs_dim, 0.0);
+    }
+}
+
+/// A batch of environment rows the trainer collects rollouts from. The tracking task (N worlds of
+/// two characters, one row per character) implements it; so does the test's point-mass task.
+///
+/// Determinism contract, for exact resume: everything the environment does after `reset(seed)` is a
+/// function of the seed, the state restored by `load_state`, and the actions it is given.
+pub trait RolloutEnv {
+    fn obs_dim(&self) -> usize;
+    fn act_dim(&self) -> usize;
+    /// Rows stepped together (e.g. 2 characters x N worlds).
+    fn rows(&self) -> usize;
+    /// Starts a fresh episode on every row. Called at the start of training and after every checkpoint.
+    fn reset(&mut self, seed: u64) -> Result<()>;
+    /// Current raw observations, `rows x obs_dim`.
+    fn observe(&mut self, obs: &mut [f32]) -> Result<()>;
+    /// Applies `rows x act_dim` actions, advances one control step, fills `out`, and restarts the
+    /// episodes that ended (their observation before the restart goes to `out.final_obs`).
+    fn step(&mut self, actions: &[f32], out: &mut StepOutput) -> Result<()>;
+    /// PNN baseline: train on data subset `stage` from now on.
+    fn set_stage(&mut self, _stage: usize) -> Result<()> {
+        Ok(())
+    }
+    /// Long-lived state beyond the episodes (e.g. motion-sampler statistics), saved in checkpoints.
+    fn save_state(&self) -> Vec<u8> {
+        Vec::new()
+    }
+    fn load_state(&mut self, _bytes: &[u8]) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// One minibatch of a rollout as tensors (observations already normalised when collected).
+pub struct Minibatch {
+    pub obs: Tensor,
+    pub actions: Tensor,
+    pub old_logp: Tensor,
+    pub advantages: Tensor,
+    pub returns: Tensor,
+    /// [B, 1]: 1 where the active progressive expert served the sample.
+    pub route: Tensor,
+}
+
+/// The loss terms of one minibatch.
+pub struct Losses {
+    pub total: Tensor,
+    pub policy: f64,
+    pub value: f64,
+    pub entropy: f64,
+    pub adapter: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+}
+
+/// Weights and clip of the PPO objective.
+#[derive(Clone, Copy, Debug)]
+pub struct LossWeights {
+    pub clip: f64,
+    pub value: f64,
+    pub entropy: f64,
+    pub adapter: f64,
+}
+
+/// log N(a; mean, exp(log_std)^2) summed over action dimensions: [B].
+pub fn gaussian_log_prob(actions: &Tensor, mean: &Tensor, log_std: &Tensor) -> Result<Tensor> {
+    let d = actions.dim(1)? as f64;
+    let z = actions.sub(mean)?.broadcast_div(&log_std.exp()?)?;
+    let quad = (z.sqr()?.sum(1)? * -0.5)?;
+    Ok((quad.broadcast_sub(&log_std.sum_all()?)? - 0.5 * d * (2.0 * std::f64::consts::PI).ln())?)
+}
+
+/// The PPO loss on a minibatch: clipped surrogate on per-minibatch normalised advantages, squared
+/// value error, entropy bonus, and the progressive adapter-usage loss.
+pub fn loss(policy: &Policy, mb: &Minibatch, w: LossWeights) -> Result<Losses> {
+    let mean = policy.mean(&mb.obs, &mb.route, Grad::Track)?;
+    let log_std = policy.log_std(Grad::Track);
+    let d = mean.dim(1)? as f64;
+    let logp = gaussian_log_prob(&mb.actions, &mean, &log_std)?;
+    let log_ratio = (&logp - &mb.old_logp)?;
+    let ratio = log_ratio.exp()?;
+
+    let adv = &mb.advantages;
+    let adv_mean = adv.mean_all()?;
+    let adv_std = adv.broadcast_sub(&adv_mean)?.sqr()?.mean_all()?.sqrt()?;
+    let adv = adv.broadcast_sub(&adv_mean)?.broadcast_div(&(adv_std + 1e-8)?)?;
+    let unclipped = (&ratio * &adv)?;
+    let clipped = (ratio.clamp(1.0 - w.clip, 1.0 + w.clip)? * &adv)?;
+    let policy_loss = unclipped.minimum(&clipped)?.mean_all()?.neg()?;
+
+    let value = policy.value(&mb.obs, Grad::Track)?;
+    let value_loss = value.sub(&mb.returns)?.sqr()?.mean_all()?;
+    let entropy = (log_std.sum_all()? + 0.5 * d * (1.0 + (2.0 * std::f64::consts::PI).ln()))?;
+
+    let mut total = ((&policy_loss + (&value_loss * w.value)?)? - (&entropy * w.entropy)?)?;
+    let mut adapter = 0.0;
+    if let Some(la) = policy.adapter_loss()? {
+        adapter = la.to_scalar::<f32>()? as f64;
+        total = (total + (la * w.adapter)?)?;
+    }
+
+    // Diagnostics (no gradient): KL estimate (ratio - 1) - log ratio, and the clipped share.
+    let kl = ((ratio.detach() - 1.0)? - log_ratio.detach())?.mean_all()?.to_scalar::<f32>()? as f64;
+    let outside = ratio.detach().affine(1.0, -1.0)?.abs()?.gt(w.clip)?.to_dtype(candle_core::DType::F32)?.mean_all()?;
+    Ok(Losses {
+        total,
+        policy: policy_loss.to_scalar::<f32>()? as f64,
+        value: value_loss.to_scalar::<f32>()? as f64,
+        entropy: entropy.to_scalar::<f32>()? as f64,
+        adapter,
+        approx_kl: kl,
+        clip_fraction: outside.to_scalar::<f32>()? as f64,
+    })
+}

@@ -1,0 +1,415 @@
+//! The training loop: collect a rollout, estimate advantages, run PPO epochs, train the gating network,
+//! grow the expert set, checkpoint. All randomness comes from one ChaCha stream whose state is saved in
+//! every checkpoint, so a resumed run continues exactly as the uninterrupted one would.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use candle_core::{DType, Device, Tensor};
+use rand::seq::SliceRandom;
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::Serialize;
+
+use super::adam::{clip_factor, Adam};
+use super::{gae, gaussian_log_prob, loss, LossWeights, Minibatch, RolloutEnv, StepOutput};
+use crate::policy::experts::{stagnated, Gating};
+use crate::policy::{layers::Grad, Policy, PolicySpec};
+use crate::train_config::{Arch, TrainConfig};
+use crate::{Error, Result};
+
+/// Figures of one update, for the progress display, the metrics CSV and the curves.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct UpdateStats {
+    pub update: u64,
+    pub samples: u64,
+    pub mean_reward: f64,
+    pub mean_track_reward: f64,
+    /// Episodes that ended in this rollout, and how many of them by early termination.
+    pub episodes_ended: usize,
+    pub terminated: usize,
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub adapter_loss: f64,
+    pub gating_loss: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+    pub grad_norm: f64,
+    /// Minibatches skipped because a gradient was not finite (the parameters stay as they were).
+    pub skipped_minibatches: usize,
+    /// Routed fraction beta_k (1 when not progressive), mean over the rollout.
+    pub beta: f64,
+    /// Mean predicted reward of the active expert (progressive), the stagnation signal.
+    pub predicted_active: f64,
+    pub experts_in_use: usize,
+    /// A new expert (column) was activated after this update.
+    pub activated: bool,
+    pub rollout_s: f64,
+    pub update_s: f64,
+}
+
+/// Everything besides tensors that a checkpoint restores.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
+pub struct Progress {
+    pub updates: u64,
+    pub samples: u64,
+    /// PNN data subset being trained.
+    pub stage: usize,
+    /// Seed of the last environment reset.
+    pub env_seed: u64,
+    /// Active expert's predicted reward per update since its activation.
+    pub predicted_history: Vec<f64>,
+    /// Updates after which an expert was activated (for the reward figure).
+    pub activations: Vec<u64>,
+}
+
+/// The rollout of one update, time-major (`t * rows + row`).
+#[derive(Default)]
+struct Rollout {
+    raw_obs: Vec<f32>,
+    obs: Vec<Tensor>,
+    actions: Vec<f32>,
+    logp: Vec<f32>,
+    values: Vec<f32>,
+    rewards: Vec<f32>,
+    track: Vec<f32>,
+    dones: Vec<bool>,
+    route: Vec<f32>,
+    chain: Vec<usize>,
+}
+
+pub struct Trainer {
+    pub cfg: TrainConfig,
+    pub policy: Policy,
+    pub progress: Progress,
+    pub(crate) adam: Adam,
+    pub(crate) gating_adam: Adam,
+    pub(crate) rng: ChaCha8Rng,
+    step_out: StepOutput,
+    obs_buf: Vec<f32>,
+}
+
+impl Trainer {
+    /// A fresh run: parameters from `cfg.seed`.
+    pub fn new(cfg: TrainConfig, spec: PolicySpec, device: &Device) -> Result<Trainer> {
+        let policy = Policy::new(spec, cfg.seed, device)?;
+        let rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(0x5eed));
+        Ok(Trainer::assemble(cfg, policy, Progress::default(), rng))
+    }
+
+    pub(crate) fn assemble(cfg: TrainConfig, policy: Policy, progress: Progress, rng: ChaCha8Rng) -> Trainer {
+        let p = &cfg.ppo;
+        let adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
+        let gating_adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
+        Trainer { cfg, policy, progress, adam, gating_adam, rng, step_out: StepOutput::default(), obs_buf: Vec::new() }
+    }
+
+    /// Starts fresh episodes on every row with a seed drawn from the run's stream.
+    pub fn reset_env(&mut self, env: &mut dyn RolloutEnv) -> Result<()> {
+        self.progress.env_seed = self.rng.next_u64();
+        self.apply_env_seed(env)
+    }
+
+    pub(crate) fn apply_env_seed(&mut self, env: &mut dyn RolloutEnv) -> Result<()> {
+        if self.cfg.network.arch == Arch::Pnn {
+            env.set_stage(self.progress.stage)?;
+        }
+        env.reset(self.progress.env_seed)
+    }
+
+    /// Trains until `ppo.total_samples`, checkpointing into `ckpt_dir` every `checkpoint.every_updates`
+    /// updates and when `stop` is raised (Ctrl-C), after which it returns. `env` must have been reset
+    /// by [`Trainer::reset_env`] (fresh run) or restored by [`Trainer::resume`].
+    pub fn run(
+        &mut self,
+        env: &mut dyn RolloutEnv,
+        ckpt_dir: Option<&Path>,
+        stop: &AtomicBool,
+        on_update: &mut dyn FnMut(&UpdateStats),
+    ) -> Result<()> {
+        while self.progress.samples < self.cfg.ppo.total_samples {
+            let stats = self.update(env)?;
+            on_update(&stats);
+            let stopping = stop.load(Ordering::SeqCst);
+            if let Some(dir) = ckpt_dir {
+                if stopping || self.progress.updates % self.cfg.checkpoint.every_updates == 0 {
+                    self.checkpoint(env, dir)?;
+                }
+            }
+            if stopping {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes a checkpoint and then starts fresh episodes from a newly drawn seed (saved in it), so a
+    /// run resumed from this checkpoint sees exactly the environment the uninterrupted run sees.
+    pub fn checkpoint(&mut self, env: &mut dyn RolloutEnv, dir: &Path) -> Result<()> {
+        self.progress.env_seed = self.rng.next_u64();
+        self.write_checkpoint(dir, &env.save_state())?;
+        self.apply_env_seed(env)
+    }
+
+    /// One PPO update: rollout, advantages, epochs, gating, expert schedule.
+    pub fn update(&mut self, env: &mut dyn RolloutEnv) -> Result<UpdateStats> {
+        let t0 = Instant::now();
+        let (rows, obs_dim, act_dim) = (env.rows(), env.obs_dim(), env.act_dim());
+        let spec = &self.policy.spec;
+        if obs_dim != spec.obs_dim || act_dim != spec.act_dim {
+            return Err(Error::Other(format!(
+                "environment has {obs_dim} observations and {act_dim} actions, the policy {} and {}",
+                spec.obs_dim, spec.act_dim
+            )));
+        }
+        let horizon = self.cfg.ppo.horizon;
+        let mut stats = UpdateStats::default();
+        let ro = self.collect(env, rows, horizon, &mut stats)?;
+        let dev = self.policy.device().clone();
+
+        let last = self.observe_normalized(env, rows)?;
+        let last_values: Vec<f32> = self.policy.value(&last, Grad::Frozen)?.to_vec1()?;
+        let (adv, ret) = gae(&ro.rewards, &ro.values, &ro.dones, &last_values, self.cfg.ppo.gamma, self.cfg.ppo.gae_lambda);
+        self.policy.update_normalizer(&ro.raw_obs)?;
+        stats.rollout_s = t0.elapsed().as_secs_f64();
+
+        let t1 = Instant::now();
+        let m = rows * horizon;
+        let all = Batch {
+            obs: Tensor::cat(&ro.obs, 0)?,
+            actions: Tensor::from_vec(ro.actions, (m, act_dim), &dev)?,
+            logp: Tensor::from_vec(ro.logp, m, &dev)?,
+            adv: Tensor::from_vec(adv, m, &dev)?,
+            ret: Tensor::from_vec(ret, m, &dev)?,
+            route: Tensor::from_vec(ro.route, (m, 1), &dev)?,
+            track: Tensor::from_vec(ro.track, m, &dev)?,
+            chain: one_hot(&ro.chain, self.policy.spec.expert_slots, &dev)?,
+        };
+        self.ppo_epochs(&all, m, &mut stats)?;
+        if self.policy.gating().is_some() {
+            stats.gating_loss = self.gating_epochs(&all, m)?;
+        }
+        stats.update_s = t1.elapsed().as_secs_f64();
+
+        self.progress.updates += 1;
+        self.progress.samples += m as u64;
+        stats.activated = self.schedule_experts(env, stats.predicted_active)?;
+        stats.update = self.progress.updates;
+        stats.samples = self.progress.samples;
+        stats.experts_in_use = self.policy.spec.experts_in_use;
+        Ok(stats)
+    }
+
+    fn observe_normalized(&mut self, env: &mut dyn RolloutEnv, rows: usize) -> Result<Tensor> {
+        self.obs_buf.resize(rows * env.obs_dim(), 0.0);
+        env.observe(&mut self.obs_buf)?;
+        let raw = Tensor::from_slice(&self.obs_buf, (rows, env.obs_dim()), self.policy.device())?;
+        self.policy.normalize(&raw)
+    }
+
+    /// Steps the environment `horizon` times with actions sampled from the current policy.
+    fn collect(&mut self, env: &mut dyn RolloutEnv, rows: usize, horizon: usize, stats: &mut UpdateStats) -> Result<Rollout> {
+        let (obs_dim, act_dim) = (env.obs_dim(), env.act_dim());
+        let dev = self.policy.device().clone();
+        let gamma = self.cfg.ppo.gamma as f32;
+        let mut ro = Rollout::default();
+        let log_std = self.policy.log_std(Grad::Frozen);
+        let std: Vec<f32> = log_std.exp()?.to_vec1()?;
+        let active = self.policy.active();
+        let mut actions = vec![0.0f32; rows * act_dim];
+        let mut beta_sum = 0.0;
+        let mut pred_sum = 0.0;
+        self.step_out.resize(rows, obs_dim);
+        for _ in 0..horizon {
+            let x = self.observe_normalized(env, rows)?;
+            ro.raw_obs.extend_from_slice(&self.obs_buf);
+            let route = self.policy.route(&x)?;
+            beta_sum += route.beta;
+            pred_sum += route.predicted_active.unwrap_or(0.0);
+            let route_t = Tensor::from_slice(&route.mask, (rows, 1), &dev)?;
+            let mean = self.policy.mean(&x, &route_t, Grad::Frozen)?;
+            let mean_v: Vec<f32> = mean.flatten_all()?.to_vec1()?;
+            for (i, a) in actions.iter_mut().enumerate() {
+                *a = mean_v[i] + std[i % act_dim] * self.rng.sample::<f32, _>(StandardNormal);
+            }
+            let a_t = Tensor::from_slice(&actions, (rows, act_dim), &dev)?;
+            ro.logp.extend(gaussian_log_prob(&a_t, &mean, &log_std)?.to_vec1::<f32>()?);
+            ro.values.extend(self.policy.value(&x, Grad::Frozen)?.to_vec1::<f32>()?);
+            ro.actions.extend_from_slice(&actions);
+            ro.obs.push(x);
+
+            env.step(&actions, &mut self.step_out)?;
+            let out = &self.step_out;
+            let mut reward = out.reward.clone();
+            let cut: Vec<usize> = (0..rows).filter(|&r| out.truncated[r] && !out.terminated[r]).collect();
+            if !cut.is_empty() {
+                // A time-out is not a failure: bootstrap the reward with the value of where it stopped.
+                let fin: Vec<f32> = cut.iter().flat_map(|&r| out.final_obs[r * obs_dim..(r + 1) * obs_dim].iter().copied()).collect();
+                let fin = self.policy.normalize(&Tensor::from_vec(fin, (cut.len(), obs_dim), &dev)?)?;
+                let v: Vec<f32> = self.policy.value(&fin, Grad::Frozen)?.to_vec1()?;
+                for (&r, v) in cut.iter().zip(v) {
+                    reward[r] += gamma * v;
+                }
+            }
+            for r in 0..rows {
+                let done = out.terminated[r] || out.truncated[r];
+                stats.episodes_ended += done as usize;
+                stats.terminated += out.terminated[r] as usize;
+                stats.mean_reward += out.reward[r] as f64;
+                stats.mean_track_reward += out.track_reward[r] as f64;
+                ro.dones.push(done);
+                ro.chain.push(if route.mask[r] > 0.5 || active == 0 { active } else { active - 1 });
+            }
+            ro.rewards.extend(reward);
+            ro.track.extend_from_slice(&out.track_reward);
+            ro.route.extend_from_slice(&route.mask);
+        }
+        let n = (rows * horizon) as f64;
+        stats.mean_reward /= n;
+        stats.mean_track_reward /= n;
+        stats.beta = beta_sum / horizon as f64;
+        stats.predicted_active = pred_sum / horizon as f64;
+        Ok(ro)
+    }
+
+    /// `ppo.epochs` passes over the rollout in shuffled minibatches.
+    fn ppo_epochs(&mut self, all: &Batch, m: usize, stats: &mut UpdateStats) -> Result<()> {
+        let p = self.cfg.ppo.clone();
+        let weights = LossWeights { clip: p.clip, value: p.value_coef, entropy: p.entropy_coef, adapter: self.cfg.progressive.adapter_loss_weight };
+        let groups = self.policy.trainable_groups();
+        let mut n = 0.0;
+        let mut order: Vec<u32> = (0..m as u32).collect();
+        for _ in 0..p.epochs {
+            order.shuffle(&mut self.rng);
+            for chunk in order.chunks(p.minibatch_size.min(m)) {
+                let mb = all.select(chunk, self.policy.device())?;
+                let l = loss(&self.policy, &mb, weights)?;
+                let grads = l.total.backward()?;
+                let clips = [clip_factor(&groups[0], &grads, p.max_grad_norm)?, clip_factor(&groups[1], &grads, p.max_grad_norm)?];
+                if clips.iter().any(|(norm, _)| !norm.is_finite()) {
+                    stats.skipped_minibatches += 1;
+                    continue;
+                }
+                for (group, (_, factor)) in groups.iter().zip(clips) {
+                    self.adam.step(group, &grads, p.learning_rate, factor)?;
+                }
+                n += 1.0;
+                stats.policy_loss += l.policy;
+                stats.value_loss += l.value;
+                stats.entropy += l.entropy;
+                stats.adapter_loss += l.adapter;
+                stats.approx_kl += l.approx_kl;
+                stats.clip_fraction += l.clip_fraction;
+                stats.grad_norm += clips[0].0;
+            }
+        }
+        if n > 0.0 {
+            for v in [
+                &mut stats.policy_loss,
+                &mut stats.value_loss,
+                &mut stats.entropy,
+                &mut stats.adapter_loss,
+                &mut stats.approx_kl,
+                &mut stats.clip_fraction,
+                &mut stats.grad_norm,
+            ] {
+                *v /= n;
+            }
+        }
+        Ok(())
+    }
+
+    /// Trains the gating network on its own loss against the observed tracking rewards.
+    fn gating_epochs(&mut self, all: &Batch, m: usize) -> Result<f64> {
+        let p = self.cfg.ppo.clone();
+        let vars = self.policy.gating_vars();
+        let lr = self.cfg.progressive.gating_learning_rate;
+        let mut order: Vec<u32> = (0..m as u32).collect();
+        let (mut sum, mut n) = (0.0, 0.0);
+        for _ in 0..p.epochs {
+            order.shuffle(&mut self.rng);
+            for chunk in order.chunks(p.minibatch_size.min(m)) {
+                let idx = Tensor::from_slice(chunk, chunk.len(), self.policy.device())?;
+                let gating = self.policy.gating().expect("progressive policy has a gating network");
+                let pred = gating.predict(&all.obs.index_select(&idx, 0)?, Grad::Track)?;
+                let l = Gating::loss(&pred, &all.track.index_select(&idx, 0)?, &all.chain.index_select(&idx, 0)?)?;
+                let grads = l.backward()?;
+                let (norm, factor) = clip_factor(&vars, &grads, p.max_grad_norm)?;
+                if !norm.is_finite() {
+                    continue;
+                }
+                self.gating_adam.step(&vars, &grads, lr, factor)?;
+                sum += l.to_scalar::<f32>()? as f64;
+                n += 1.0;
+            }
+        }
+        Ok(if n > 0.0 { sum / n } else { 0.0 })
+    }
+
+    /// Progressive: activate the next expert when the active one's predicted reward stagnates.
+    /// PNN: the next column and data subset after each equal share of the sample budget.
+    fn schedule_experts(&mut self, env: &mut dyn RolloutEnv, predicted_active: f64) -> Result<bool> {
+        let activated = match self.cfg.network.arch {
+            Arch::Progressive => {
+                self.progress.predicted_history.push(predicted_active);
+                let g = &self.cfg.progressive;
+                stagnated(&self.progress.predicted_history, g.stagnation_window, g.stagnation_threshold)
+                    && self.policy.activate_next_expert()?
+            }
+            Arch::Pnn => {
+                let share = self.cfg.ppo.total_samples / self.cfg.pnn.columns as u64;
+                let due = self.progress.samples >= share * (self.progress.stage as u64 + 1);
+                if due && self.policy.activate_next_expert()? {
+                    self.progress.stage += 1;
+                    env.set_stage(self.progress.stage)?;
+                    true
+                } else {
+                    false
+                }
+            }
+            Arch::Mlp | Arch::Moe => false,
+        };
+        if activated {
+            self.progress.predicted_history.clear();
+            self.progress.activations.push(self.progress.updates);
+        }
+        Ok(activated)
+    }
+}
+
+/// The whole rollout as tensors, from which minibatches are gathered.
+struct Batch {
+    obs: Tensor,
+    actions: Tensor,
+    logp: Tensor,
+    adv: Tensor,
+    ret: Tensor,
+    route: Tensor,
+    track: Tensor,
+    chain: Tensor,
+}
+
+impl Batch {
+    fn select(&self, idx: &[u32], dev: &Device) -> Result<Minibatch> {
+        let idx = Tensor::from_slice(idx, idx.len(), dev)?;
+        Ok(Minibatch {
+            obs: self.obs.index_select(&idx, 0)?,
+            actions: self.actions.index_select(&idx, 0)?,
+            old_logp: self.logp.index_select(&idx, 0)?,
+            advantages: self.adv.index_select(&idx, 0)?,
+            returns: self.ret.index_select(&idx, 0)?,
+            route: self.route.index_select(&idx, 0)?,
+        })
+    }
+}
+
+fn one_hot(chain: &[usize], slots: usize, dev: &Device) -> Result<Tensor> {
+    let mut v = vec![0.0f32; chain.len() * slots];
+    for (i, &c) in chain.iter().enumerate() {
+        v[i * slots + c] = 1.0;
+    }
+    Ok(Tensor::from_vec(v, (chain.len(), slots), dev)?.to_dtype(DType::F32)?)
+}

@@ -1,0 +1,46 @@
+//! The training config refuses unknown keys and out-of-range values, naming the field and the file.
+
+use duet::train_config::{Arch, RatioRule, TrainConfig};
+
+fn err(yaml: &str) -> String {
+    TrainConfig::from_yaml_str(yaml, "cfg.yaml").expect_err("must be refused").to_string()
+}
+
+#[test]
+fn unknown_key_is_refused_by_name() {
+    let e = err("ppo:\n  gamm: 0.9\n");
+    assert!(e.contains("cfg.yaml") && e.contains("gamm"), "{e}");
+    let e = err("progresive:\n  max_experts: 4\n");
+    assert!(e.contains("progresive"), "{e}");
+}
+
+#[test]
+fn out_of_range_values_are_refused_by_field() {
+    for (yaml, field) in [
+        ("ppo:\n  clip: 1.5\n", "ppo.clip"),
+        ("ppo:\n  learning_rate: .nan\n", "ppo.learning_rate"),
+        ("ppo:\n  minibatch_size: 0\n", "ppo.minibatch_size"),
+        ("ppo:\n  gamma: -0.1\n", "ppo.gamma"),
+        ("network:\n  hidden: [0, 256]\n", "network.hidden[0]"),
+        ("progressive:\n  adapter_loss_weight: -1\n", "progressive.adapter_loss_weight"),
+        ("checkpoint:\n  keep: 1\n", "checkpoint.keep"),
+    ] {
+        let e = err(yaml);
+        assert!(e.contains(field) && e.contains("cfg.yaml"), "{yaml}: {e}");
+    }
+}
+
+#[test]
+fn bad_enum_value_is_refused_naming_the_value_and_choices() {
+    let e = err("network:\n  arch: transformer\n");
+    assert!(e.contains("transformer") && e.contains("progressive") && e.contains("network"), "{e}");
+}
+
+#[test]
+fn partial_file_keeps_defaults_and_reads_choices() {
+    let cfg = TrainConfig::from_yaml_str("network:\n  arch: progressive\nprogressive:\n  ratio_rule: paper_max\n", "cfg.yaml").unwrap();
+    assert_eq!(cfg.network.arch, Arch::Progressive);
+    assert_eq!(cfg.progressive.ratio_rule, RatioRule::PaperMax);
+    assert_eq!(cfg.ppo, TrainConfig::default().ppo);
+    assert_eq!(cfg.expert_slots(), 4);
+}

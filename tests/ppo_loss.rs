@@ -1,0 +1,58 @@
+//! The PPO loss decreases when the update is applied repeatedly to one fixed batch.
+
+use candle_core::{Device, Tensor};
+use duet::policy::{layers::Grad, Policy, PolicySpec};
+use duet::ppo::adam::{clip_factor, Adam};
+use duet::ppo::{gaussian_log_prob, loss, LossWeights, Minibatch};
+use duet::train_config::{Arch, TrainConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn fixed_batch(policy: &Policy, n: usize, rng: &mut ChaCha8Rng) -> Minibatch {
+    let dev = Device::Cpu;
+    let (o, a) = (policy.spec.obs_dim, policy.spec.act_dim);
+    let obs = Tensor::from_vec((0..n * o).map(|_| rng.random_range(-1.0f32..1.0)).collect(), (n, o), &dev).unwrap();
+    let route = Tensor::ones((n, 1), candle_core::DType::F32, &dev).unwrap();
+    let mean = policy.mean(&obs, &route, Grad::Frozen).unwrap();
+    let actions = (&mean + Tensor::from_vec((0..n * a).map(|_| rng.random_range(-0.3f32..0.3)).collect(), (n, a), &dev).unwrap()).unwrap();
+    let old_logp = gaussian_log_prob(&actions, &mean, &policy.log_std(Grad::Frozen)).unwrap();
+    let advantages = Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &dev).unwrap();
+    let returns = Tensor::from_vec((0..n).map(|_| rng.random_range(0.0f32..3.0)).collect(), n, &dev).unwrap();
+    Minibatch { obs, actions, old_logp, advantages, returns, route }
+}
+
+#[test]
+fn ppo_loss_decreases_on_a_fixed_batch() {
+    for arch in [Arch::Mlp, Arch::Moe, Arch::Progressive] {
+        let mut cfg = TrainConfig::default();
+        cfg.network.arch = arch;
+        cfg.network.hidden = [32, 32];
+        cfg.network.critic_hidden = [32, 32];
+        cfg.moe.gate_hidden = [16, 16];
+        cfg.progressive.gating_hidden = [16, 16];
+        let mut policy = Policy::new(PolicySpec::from_train_config(&cfg, 8, 3, "h", "o"), 7, &Device::Cpu).unwrap();
+        if arch == Arch::Progressive {
+            assert!(policy.activate_next_expert().unwrap(), "train a residual expert with its adapter loss");
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mb = fixed_batch(&policy, 256, &mut rng);
+        let w = LossWeights { clip: 0.2, value: 1.0, entropy: 0.0, adapter: 0.03 };
+        let mut adam = Adam::new(0.9, 0.999, 1e-8);
+        let first = loss(&policy, &mb, w).unwrap();
+        let first_total = first.total.to_scalar::<f32>().unwrap();
+        let groups = policy.trainable_groups();
+        for _ in 0..60 {
+            let l = loss(&policy, &mb, w).unwrap();
+            let grads = l.total.backward().unwrap();
+            for g in &groups {
+                let (_, factor) = clip_factor(g, &grads, 1.0).unwrap();
+                adam.step(g, &grads, 3e-3, factor).unwrap();
+            }
+        }
+        let last = loss(&policy, &mb, w).unwrap();
+        let last_total = last.total.to_scalar::<f32>().unwrap();
+        assert!(last_total < first_total - 0.1, "{arch:?}: total {first_total} -> {last_total}");
+        assert!(last.policy < first.policy - 0.01, "{arch:?}: surrogate {} -> {}", first.policy, last.policy);
+        assert!(last.value < 0.5 * first.value, "{arch:?}: value {} -> {}", first.value, last.value);
+    }
+}

@@ -1,0 +1,256 @@
+//! Checkpoints: an interrupted run resumed from its checkpoint ends with the same parameters as an
+//! uninterrupted one, and a cut-off checkpoint is refused with an error while the previous one is used.
+//!
+//! The environment is a real, small control task rather than a mock: point masses tracking a moving
+//! target (random phase per episode, early termination when too far, a time limit). It exercises what
+//! resuming must reproduce (episode randomness, termination and time-out bootstrapping, saved
+//! environment state) while a PPO update on it takes milliseconds; the humanoid task would take minutes.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use candle_core::Device;
+use duet::policy::PolicySpec;
+use duet::ppo::{RolloutEnv, StepOutput, Trainer};
+use duet::train_config::{Arch, TrainConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const DT: f32 = 0.1;
+const LIMIT: u32 = 40;
+
+/// Point masses in the plane following target(t) = (sin(w t + phase), cos(w t + phase)).
+/// Observation: position error (2), velocity (2), target velocity (2). Action: acceleration (2).
+struct PointMass {
+    rows: usize,
+    pos: Vec<[f32; 2]>,
+    vel: Vec<[f32; 2]>,
+    phase: Vec<f32>,
+    t: Vec<u32>,
+    rng: ChaCha8Rng,
+    /// Episodes started since construction: long-lived state that checkpoints carry.
+    episodes: u64,
+}
+
+impl PointMass {
+    fn new(rows: usize) -> PointMass {
+        PointMass { rows, pos: vec![[0.0; 2]; rows], vel: vec![[0.0; 2]; rows], phase: vec![0.0; rows], t: vec![0; rows], rng: ChaCha8Rng::seed_from_u64(0), episodes: 0 }
+    }
+
+    fn target(&self, r: usize) -> ([f32; 2], [f32; 2]) {
+        let a = 0.5 * self.t[r] as f32 * DT + self.phase[r];
+        ([a.sin(), a.cos()], [0.5 * a.cos(), -0.5 * a.sin()])
+    }
+
+    fn start(&mut self, r: usize) {
+        self.phase[r] = self.rng.random_range(0.0..std::f32::consts::TAU);
+        self.t[r] = 0;
+        let (p, _) = self.target(r);
+        self.pos[r] = [p[0] + self.rng.random_range(-0.2..0.2), p[1] + self.rng.random_range(-0.2..0.2)];
+        self.vel[r] = [0.0, 0.0];
+        self.episodes += 1;
+    }
+
+    fn obs_row(&self, r: usize, out: &mut [f32]) {
+        let (p, v) = self.target(r);
+        out.copy_from_slice(&[self.pos[r][0] - p[0], self.pos[r][1] - p[1], self.vel[r][0], self.vel[r][1], v[0], v[1]]);
+    }
+}
+
+impl RolloutEnv for PointMass {
+    fn obs_dim(&self) -> usize {
+        6
+    }
+    fn act_dim(&self) -> usize {
+        2
+    }
+    fn rows(&self) -> usize {
+        self.rows
+    }
+    fn reset(&mut self, seed: u64) -> duet::Result<()> {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        for r in 0..self.rows {
+            self.start(r);
+        }
+        Ok(())
+    }
+    fn observe(&mut self, obs: &mut [f32]) -> duet::Result<()> {
+        for r in 0..self.rows {
+            self.obs_row(r, &mut obs[r * 6..(r + 1) * 6]);
+        }
+        Ok(())
+    }
+    fn step(&mut self, actions: &[f32], out: &mut StepOutput) -> duet::Result<()> {
+        for r in 0..self.rows {
+            for d in 0..2 {
+                self.vel[r][d] += actions[r * 2 + d].clamp(-3.0, 3.0) * DT;
+                self.pos[r][d] += self.vel[r][d] * DT;
+            }
+            self.t[r] += 1;
+            let (p, _) = self.target(r);
+            let err2 = (self.pos[r][0] - p[0]).powi(2) + (self.pos[r][1] - p[1]).powi(2);
+            out.reward[r] = (-4.0 * err2).exp();
+            out.track_reward[r] = out.reward[r];
+            out.terminated[r] = err2 > 1.0;
+            out.truncated[r] = !out.terminated[r] && self.t[r] >= LIMIT;
+            if out.terminated[r] || out.truncated[r] {
+                let mut fin = [0.0; 6];
+                self.obs_row(r, &mut fin);
+                out.final_obs[r * 6..(r + 1) * 6].copy_from_slice(&fin);
+                self.start(r);
+            }
+        }
+        Ok(())
+    }
+    fn save_state(&self) -> Vec<u8> {
+        self.episodes.to_le_bytes().to_vec()
+    }
+    fn load_state(&mut self, bytes: &[u8]) -> duet::Result<()> {
+        self.episodes = u64::from_le_bytes(bytes.try_into().map_err(|_| duet::Error::Other("point-mass state: 8 bytes".into()))?);
+        Ok(())
+    }
+}
+
+const ROWS: usize = 4;
+
+fn config(arch: Arch, updates: u64) -> TrainConfig {
+    let mut cfg = TrainConfig::default();
+    cfg.seed = 5;
+    cfg.network.arch = arch;
+    cfg.network.hidden = [16, 16];
+    cfg.network.critic_hidden = [16, 16];
+    cfg.progressive.gating_hidden = [8, 8];
+    cfg.progressive.max_experts = 3;
+    // Small windows so that the run activates experts (and the resume must carry that too).
+    cfg.progressive.stagnation_window = 1;
+    cfg.progressive.stagnation_threshold = 1.0;
+    cfg.pnn.columns = 2;
+    cfg.ppo.horizon = 8;
+    cfg.ppo.minibatch_size = 16;
+    cfg.ppo.epochs = 2;
+    cfg.ppo.learning_rate = 1e-3;
+    cfg.ppo.total_samples = (ROWS * 8) as u64 * updates;
+    cfg.checkpoint.every_updates = 2;
+    cfg.checkpoint.keep = 2;
+    cfg
+}
+
+fn spec(cfg: &TrainConfig) -> PolicySpec {
+    PolicySpec::from_train_config(cfg, 6, 2, "point-mass", "point-mass-v1")
+}
+
+/// Trains from scratch for `updates` updates, checkpointing into `dir`.
+fn fresh_run(arch: Arch, updates: u64, dir: &Path) -> (Trainer, PointMass) {
+    let cfg = config(arch, updates);
+    let mut trainer = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
+    let mut env = PointMass::new(ROWS);
+    trainer.reset_env(&mut env).unwrap();
+    trainer.run(&mut env, Some(dir), &AtomicBool::new(false), &mut |_| {}).unwrap();
+    (trainer, env)
+}
+
+/// The same run killed right after update `die_after` (a panic out of the progress callback, as
+/// abrupt as a killed process: no final checkpoint).
+fn killed_run(arch: Arch, updates: u64, die_after: u64, dir: &Path) {
+    let cfg = config(arch, updates);
+    let mut trainer = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
+    let mut env = PointMass::new(ROWS);
+    trainer.reset_env(&mut env).unwrap();
+    let died = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        trainer
+            .run(&mut env, Some(dir), &AtomicBool::new(false), &mut |s| {
+                if s.update == die_after {
+                    panic!("simulated kill after update {die_after}");
+                }
+            })
+            .unwrap();
+    }));
+    assert!(died.is_err());
+}
+
+fn params(t: &Trainer) -> Vec<(String, Vec<f64>)> {
+    t.policy
+        .named_tensors()
+        .unwrap()
+        .into_iter()
+        .map(|(k, v)| (k, v.to_dtype(candle_core::DType::F64).unwrap().flatten_all().unwrap().to_vec1().unwrap()))
+        .collect()
+}
+
+#[test]
+fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
+    for arch in [Arch::Mlp, Arch::Progressive, Arch::Pnn] {
+        let tmp = std::env::temp_dir().join(format!("duet-resume-{}-{}", arch.name(), std::process::id()));
+        let (full_dir, cut_dir) = (tmp.join("full"), tmp.join("cut"));
+        let _ = std::fs::remove_dir_all(&tmp);
+
+        let (full, full_env) = fresh_run(arch, 6, &full_dir);
+
+        // The interrupted run dies after update 3: its last checkpoint is from update 2.
+        killed_run(arch, 6, 3, &cut_dir);
+        let cfg = config(arch, 6);
+        let mut env = PointMass::new(ROWS);
+        let resumed = Trainer::resume(&cut_dir, &cfg, &Device::Cpu, &mut env).unwrap();
+        assert!(resumed.refused.is_empty());
+        assert!(resumed.path.ends_with("ckpt-00000002.safetensors"), "{}", resumed.path.display());
+        let mut trainer = resumed.trainer;
+        assert_eq!(trainer.progress.updates, 2);
+        trainer.run(&mut env, Some(&cut_dir), &AtomicBool::new(false), &mut |_| {}).unwrap();
+
+        assert_eq!(trainer.progress, full.progress, "{arch:?}");
+        assert_eq!(env.episodes, full_env.episodes, "{arch:?}: environment state carried over");
+        let (a, b) = (params(&full), params(&trainer));
+        assert_eq!(a.len(), b.len());
+        for ((na, va), (nb, vb)) in a.iter().zip(&b) {
+            assert_eq!(na, nb);
+            assert!(va == vb, "{arch:?}: parameter {na} differs after resume");
+        }
+        // The comparison is not vacuous: training moved the parameters away from their initial values.
+        let init = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
+        assert!(params(&init) != a, "{arch:?}: training changed nothing");
+        if arch != Arch::Mlp {
+            assert!(full.policy.spec.experts_in_use > 1, "{arch:?}: the run activated experts");
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+}
+
+#[test]
+fn truncated_checkpoint_is_refused_and_the_previous_one_is_used() {
+    let dir = std::env::temp_dir().join(format!("duet-truncated-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    fresh_run(Arch::Progressive, 6, &dir);
+    let newest = dir.join("ckpt-00000006.safetensors");
+    let previous = dir.join("ckpt-00000004.safetensors");
+    assert!(newest.exists() && previous.exists());
+    let len = std::fs::metadata(&newest).unwrap().len();
+    std::fs::OpenOptions::new().write(true).open(&newest).unwrap().set_len(len / 2).unwrap();
+
+    let err = Trainer::load_checkpoint(&newest, &config(Arch::Progressive, 6), &Device::Cpu).err().expect("cut-off file refused");
+    assert!(err.to_string().contains("ckpt-00000006.safetensors"), "{err}");
+
+    let mut env = PointMass::new(ROWS);
+    let resumed = Trainer::resume(&dir, &config(Arch::Progressive, 8), &Device::Cpu, &mut env).unwrap();
+    assert_eq!(resumed.path, previous);
+    assert_eq!(resumed.trainer.progress.updates, 4);
+    assert_eq!(resumed.refused.len(), 1);
+    assert!(resumed.refused[0].to_string().contains("ckpt-00000006.safetensors"), "{}", resumed.refused[0]);
+
+    // With every checkpoint damaged, resuming fails and names them.
+    std::fs::OpenOptions::new().write(true).open(&previous).unwrap().set_len(100).unwrap();
+    let err = Trainer::resume(&dir, &config(Arch::Progressive, 8), &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("nothing usable");
+    assert!(err.to_string().contains("ckpt-00000004.safetensors") && err.to_string().contains("ckpt-00000006.safetensors"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn checkpoint_with_a_different_network_is_refused_naming_the_section() {
+    let dir = std::env::temp_dir().join(format!("duet-mismatch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    fresh_run(Arch::Mlp, 2, &dir);
+    let mut cfg = config(Arch::Mlp, 4);
+    cfg.network.hidden = [32, 16];
+    let err = Trainer::resume(&dir, &cfg, &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("refused");
+    assert!(err.to_string().contains("network"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
