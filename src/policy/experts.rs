@@ -163,13 +163,15 @@ impl ExpertStack {
         for l in &e.mlp.layers[1..] {
             expert_sq = (expert_sq + l.weight.as_tensor().sqr()?.sum_all()?)?;
         }
-        let u = (&adapter_sum / (&adapter_sum + expert_sq.sqrt()?)?)?;
+        let u = (&adapter_sum / (&adapter_sum + (expert_sq + 1e-12)?.sqrt()?)?)?;
         Ok(Some((u + 1e-6)?.log()?.neg()?))
     }
 }
 
+/// Frobenius norm, with 1e-12 under the root so that a zero matrix (the adapter zeroed at
+/// activation) has a finite gradient.
 fn frobenius(w: &Tensor) -> candle_core::Result<Tensor> {
-    w.sqr()?.sum_all()?.sqrt()
+    (w.sqr()?.sum_all()? + 1e-12)?.sqrt()
 }
 
 /// The gating network: an MLP with one output per expert slot, sigmoid -> predicted tracking reward.
