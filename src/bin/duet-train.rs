@@ -37,6 +37,8 @@ enum Command {
 enum BenchCommand {
     /// Rapier world vs MuJoCo on the exported MJCF: speed, PD tracking, joint gaps, swing and fall.
     Physics(PhysicsArgs),
+    /// PPO update throughput of a network on this machine (one JSON line; docs/learning.md).
+    Update(duet::ppo::bench::BenchArgs),
 }
 
 /// The body and simulation settings every command shares.
@@ -115,6 +117,10 @@ fn main() -> Result<()> {
             }
             let summary = duet::bench::physics::run(&h, &cfg, &bench)?;
             println!("{summary}");
+        }
+        Command::Bench { which: BenchCommand::Update(args) } => {
+            let r = duet::ppo::bench_update(&args)?;
+            println!("{}", serde_json::to_string(&r)?);
         }
         Command::Export(args) => {
             let (h, cfg) = args.model.load()?;

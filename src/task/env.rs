@@ -1,0 +1,288 @@
+//! N two-character worlds stepped in parallel (rayon), one policy row per character: the tracking
+//! task as a [`RolloutEnv`] for the PPO trainer.
+//!
+//! A pair clip gives each character its own reference. A single-character clip is tracked by both
+//! characters, `b` 5 m to the side of `a` (twice the samples; no partner term, as they do not meet).
+//! Episodes start at a random frame of a sampled clip (reference state initialisation), end early when
+//! either character's mean body distance exceeds the threshold (that row terminated, the other
+//! truncated and bootstrapped), and are truncated at the clip's end or the episode limit.
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+
+use super::{action_to_targets, observe, reward, terminated, TaskConfig, OBS_DIM};
+use crate::humanoid::{Humanoid, NUM_DOFS};
+use crate::motion::library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
+use crate::ppo::{RolloutEnv, StepOutput};
+use crate::sim::{BodyVelocities, Character, Pose3d, SimConfig, World};
+use crate::Result;
+
+/// Lateral offset of `b` when both characters track the same single-character clip, m.
+const SOLO_OFFSET: f64 = 5.0;
+
+/// A reference frame moved by `offset` (the solo copy for character `b`).
+pub fn shifted(frame: &RefFrame, offset: Vector3<f64>) -> RefFrame {
+    let mut f = frame.clone();
+    f.root_pos += offset;
+    for p in f.body_pos.iter_mut() {
+        *p += offset;
+    }
+    f
+}
+
+/// The simulator pose (with velocities) of a reference frame.
+pub fn pose_of(frame: &RefFrame) -> Pose3d {
+    Pose3d {
+        root_pos: frame.root_pos,
+        root_rot: frame.local_rot[0],
+        local_rot: frame.local_rot,
+        velocities: Some(BodyVelocities { linear: frame.body_linvel, angular: frame.body_angvel }),
+    }
+}
+
+/// The references of both characters of clip `clip` at time `t`.
+pub fn references(lib: &MotionLibrary, clip: usize, t: f64) -> [RefFrame; 2] {
+    let a = lib.frame_at(clip, 0, t);
+    let b = if lib.clips[clip].clip.is_pair() { lib.frame_at(clip, 1, t) } else { shifted(&a, Vector3::new(0.0, SOLO_OFFSET, 0.0)) };
+    [a, b]
+}
+
+struct Episode {
+    world: World,
+    rng: ChaCha8Rng,
+    clip: usize,
+    t: f64,
+    steps: usize,
+    /// Sum of both characters' tracking rewards and the step count, for the clip statistics.
+    track_sum: f64,
+    obs: [Vec<f32>; 2],
+    /// The observation reached when the episode ended, before the restart overwrote `obs`.
+    final_obs: [Vec<f32>; 2],
+    targets: Vec<f64>,
+    result: [StepResult; 2],
+    /// Set when the episode ended this step: (clip, mean tracking reward, failed).
+    finished: Option<(usize, f64, bool)>,
+}
+
+#[derive(Clone, Copy, Default)]
+struct StepResult {
+    reward: f32,
+    track: f32,
+    terminated: bool,
+    truncated: bool,
+}
+
+/// The tracking task over `worlds` parallel two-character worlds.
+pub struct TrackingEnv {
+    lib: Arc<MotionLibrary>,
+    sim: SimConfig,
+    task: TaskConfig,
+    strategy: SamplingStrategy,
+    stats: Vec<ClipStats>,
+    /// Per clip: (episodes, failures, sum of episode mean tracking rewards), for `stats`.
+    counts: Vec<(f64, f64, f64)>,
+    episodes: Vec<Episode>,
+}
+
+impl TrackingEnv {
+    pub fn new(lib: Arc<MotionLibrary>, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, strategy: SamplingStrategy, worlds: usize) -> TrackingEnv {
+        let n = lib.clips.len();
+        let episodes = (0..worlds)
+            .map(|_| Episode {
+                world: World::new(humanoid, sim),
+                rng: ChaCha8Rng::seed_from_u64(0),
+                clip: 0,
+                t: 0.0,
+                steps: 0,
+                track_sum: 0.0,
+                obs: [vec![0.0; OBS_DIM], vec![0.0; OBS_DIM]],
+                final_obs: [vec![0.0; OBS_DIM], vec![0.0; OBS_DIM]],
+                targets: vec![0.0; NUM_DOFS],
+                result: [StepResult::default(); 2],
+                finished: None,
+            })
+            .collect();
+        TrackingEnv {
+            lib,
+            sim: sim.clone(),
+            task: task.clone(),
+            strategy,
+            stats: vec![ClipStats::default(); n],
+            counts: vec![(0.0, 0.0, 0.0); n],
+            episodes,
+        }
+    }
+
+    pub fn clip_stats(&self) -> &[ClipStats] {
+        &self.stats
+    }
+
+    fn dt(&self) -> f64 {
+        1.0 / self.sim.control_hz
+    }
+}
+
+fn start_episode(ep: &mut Episode, lib: &MotionLibrary, strategy: SamplingStrategy, stats: &[ClipStats]) -> Result<()> {
+    let (clip, t) = lib.sample(strategy, stats, &mut ep.rng)?;
+    // Leave at least one control step before the clip's end.
+    let end = (lib.clips[clip].clip.duration() - 1.0 / 30.0).max(0.0);
+    ep.clip = clip;
+    ep.t = t.min(end);
+    ep.steps = 0;
+    ep.track_sum = 0.0;
+    for (c, r) in Character::ALL.iter().zip(references(lib, clip, ep.t)) {
+        ep.world.set_pose(*c, &pose_of(&r));
+    }
+    Ok(())
+}
+
+fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) {
+    let goal = references(lib, ep.clip, ep.t + dt);
+    let pair = lib.clips[ep.clip].clip.is_pair() && task.partner_obs;
+    for c in Character::ALL {
+        let partner = pair.then(|| ep.world.state(c.partner()));
+        observe(ep.world.state(c), &goal[c.index()], partner, &mut ep.obs[c.index()]);
+        if task.obs_noise > 0.0 {
+            let normal = Normal::new(0.0, task.obs_noise as f32).expect("finite positive sigma");
+            for v in ep.obs[c.index()].iter_mut() {
+                *v += normal.sample(&mut ep.rng);
+            }
+        }
+    }
+}
+
+fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &TaskConfig, dt: f64, strategy: SamplingStrategy, stats: &[ClipStats]) -> Result<()> {
+    let goal = references(lib, ep.clip, ep.t + dt);
+    for c in Character::ALL {
+        let a = &actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS];
+        action_to_targets(a, &goal[c.index()], task, &mut ep.targets);
+        ep.world.set_pd_targets(c, &ep.targets);
+    }
+    ep.world.step_control();
+    ep.t += dt;
+    ep.steps += 1;
+    let clip_end = lib.clips[ep.clip].clip.duration();
+    let time_up = ep.steps >= task.episode_steps || ep.t + dt > clip_end + 1e-9;
+    let nonfinite = ep.world.nonfinite();
+    let mut failed = [false; 2];
+    for c in Character::ALL {
+        let s = ep.world.state(c);
+        let r = reward(s, &goal[c.index()], &task.reward);
+        failed[c.index()] = nonfinite || terminated(s, &goal[c.index()], task.termination_distance);
+        let finite = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
+        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), terminated: false, truncated: false };
+        ep.track_sum += r.track / 2.0;
+    }
+    let done = time_up || failed.iter().any(|f| *f);
+    ep.finished = None;
+    if done {
+        for c in 0..2 {
+            ep.result[c].terminated = failed[c];
+            ep.result[c].truncated = !failed[c];
+        }
+        ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f)));
+    }
+    // Observation of the state reached (the final one if the episode ended).
+    write_obs(ep, lib, task, dt);
+    if done {
+        let [a, b] = &ep.obs;
+        ep.final_obs[0].copy_from_slice(a);
+        ep.final_obs[1].copy_from_slice(b);
+        start_episode(ep, lib, strategy, stats)?;
+        write_obs(ep, lib, task, dt);
+    }
+    Ok(())
+}
+
+impl RolloutEnv for TrackingEnv {
+    fn obs_dim(&self) -> usize {
+        OBS_DIM
+    }
+
+    fn act_dim(&self) -> usize {
+        NUM_DOFS
+    }
+
+    fn rows(&self) -> usize {
+        2 * self.episodes.len()
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<()> {
+        let dt = self.dt();
+        for (i, ep) in self.episodes.iter_mut().enumerate() {
+            ep.rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64));
+            start_episode(ep, &self.lib, self.strategy, &self.stats)?;
+            write_obs(ep, &self.lib, &self.task, dt);
+        }
+        Ok(())
+    }
+
+    fn observe(&mut self, obs: &mut [f32]) -> Result<()> {
+        for (i, ep) in self.episodes.iter().enumerate() {
+            for c in 0..2 {
+                let row = 2 * i + c;
+                obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.obs[c]);
+            }
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, actions: &[f32], out: &mut StepOutput) -> Result<()> {
+        let rows = self.rows();
+        out.resize(rows, OBS_DIM);
+        let dt = self.dt();
+        let (lib, task, strategy, stats) = (&self.lib, &self.task, self.strategy, &self.stats);
+        self.episodes
+            .par_iter_mut()
+            .zip(actions.par_chunks(2 * NUM_DOFS))
+            .try_for_each(|(ep, a)| step_episode(ep, a, lib, task, dt, strategy, stats))?;
+        for (i, ep) in self.episodes.iter().enumerate() {
+            for c in 0..2 {
+                let row = 2 * i + c;
+                let r = ep.result[c];
+                out.reward[row] = r.reward;
+                out.track_reward[row] = r.track;
+                out.terminated[row] = r.terminated;
+                out.truncated[row] = r.truncated;
+                if ep.finished.is_some() {
+                    out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c]);
+                }
+            }
+            if let Some((clip, mean_track, failed)) = ep.finished {
+                let n = &mut self.counts[clip];
+                n.0 += 1.0;
+                n.1 += failed as u8 as f64;
+                n.2 += mean_track;
+                self.stats[clip] = ClipStats { success_rate: Some(1.0 - n.1 / n.0), mean_reward: Some(n.2 / n.0) };
+            }
+        }
+        Ok(())
+    }
+
+    fn save_state(&self) -> Vec<u8> {
+        serde_json::to_vec(&self.counts).expect("plain data")
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<()> {
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        let counts: Vec<(f64, f64, f64)> = serde_json::from_slice(bytes).map_err(|e| crate::Error::Other(format!("environment state: {e}")))?;
+        if counts.len() != self.counts.len() {
+            return Err(crate::Error::Other(format!("environment state has {} clips, the library {}", counts.len(), self.counts.len())));
+        }
+        for (i, n) in counts.iter().enumerate() {
+            if n.0 > 0.0 {
+                self.stats[i] = ClipStats { success_rate: Some(1.0 - n.1 / n.0), mean_reward: Some(n.2 / n.0) };
+            }
+        }
+        self.counts = counts;
+        Ok(())
+    }
+}
+
