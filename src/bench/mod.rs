@@ -1,3 +1,4 @@
 //! Benchmarks that print their figures (speed goals are measured here, never asserted in tests).
 
+pub mod env;
 pub mod physics;

@@ -39,6 +39,23 @@ enum BenchCommand {
     Physics(PhysicsArgs),
     /// PPO update throughput of a network on this machine (one JSON line; docs/learning.md).
     Update(duet::ppo::bench::BenchArgs),
+    /// Control steps/s of one two-character world: physics alone, and the full task on 1 and 2 threads.
+    Env(EnvArgs),
+}
+
+#[derive(Args)]
+struct EnvArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Data-set manifest; the bench tracks its first clip (physics alone) and samples all (task).
+    #[arg(long, default_value = "data/manifest.yaml")]
+    data: PathBuf,
+    /// Worlds stepped together.
+    #[arg(long, default_value_t = 16)]
+    worlds: usize,
+    /// Control steps per world per configuration.
+    #[arg(long, default_value_t = 150)]
+    steps: usize,
 }
 
 /// The body and simulation settings every command shares.
@@ -116,6 +133,13 @@ fn main() -> Result<()> {
                 bench.work_dir = dir;
             }
             let summary = duet::bench::physics::run(&h, &cfg, &bench)?;
+            println!("{summary}");
+        }
+        Command::Bench { which: BenchCommand::Env(args) } => {
+            let (h, cfg) = args.model.load()?;
+            let lib = duet::motion::library::MotionLibrary::from_manifest(&args.data, &h, None)?;
+            let bench = duet::bench::env::EnvBench { worlds: args.worlds, steps: args.steps };
+            let summary = duet::bench::env::run(std::sync::Arc::new(lib), &h, &cfg, &bench)?;
             println!("{summary}");
         }
         Command::Bench { which: BenchCommand::Update(args) } => {

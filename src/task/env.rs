@@ -60,6 +60,9 @@ struct Episode {
     steps: usize,
     /// Sum of both characters' tracking rewards and the step count, for the clip statistics.
     track_sum: f64,
+    /// The reference frame the next step aims at (time `t + dt`), used by the observation, the action
+    /// mapping and the reward: computed once per step.
+    goal: [RefFrame; 2],
     obs: [Vec<f32>; 2],
     /// The observation reached when the episode ended, before the restart overwrote `obs`.
     final_obs: [Vec<f32>; 2],
@@ -94,6 +97,7 @@ impl TrackingEnv {
         let n = lib.clips.len();
         let episodes = (0..worlds)
             .map(|_| Episode {
+                goal: references(&lib, 0, 0.0),
                 world: World::new(humanoid, sim),
                 rng: ChaCha8Rng::seed_from_u64(0),
                 clip: 0,
@@ -142,7 +146,8 @@ fn start_episode(ep: &mut Episode, lib: &MotionLibrary, strategy: SamplingStrate
 }
 
 fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) {
-    let goal = references(lib, ep.clip, ep.t + dt);
+    ep.goal = references(lib, ep.clip, ep.t + dt);
+    let goal = &ep.goal;
     let pair = lib.clips[ep.clip].clip.is_pair() && task.partner_obs;
     for c in Character::ALL {
         let partner = pair.then(|| ep.world.state(c.partner()));
@@ -157,7 +162,7 @@ fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) 
 }
 
 fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &TaskConfig, dt: f64, strategy: SamplingStrategy, stats: &[ClipStats]) -> Result<()> {
-    let goal = references(lib, ep.clip, ep.t + dt);
+    let goal = &ep.goal;
     for c in Character::ALL {
         let a = &actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS];
         action_to_targets(a, &goal[c.index()], task, &mut ep.targets);

@@ -1,0 +1,84 @@
+//! The tracking environment on the shipped data set: finite observations, rewards in range, early
+//! termination and restart, determinism from the seed, and the evaluation's bookkeeping (issue 7).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use duet::humanoid::{Humanoid, NUM_DOFS};
+use duet::motion::library::{MotionLibrary, SamplingStrategy};
+use duet::ppo::{RolloutEnv, StepOutput};
+use duet::sim::SimConfig;
+use duet::task::env::TrackingEnv;
+use duet::task::{eval, TaskConfig, OBS_DIM};
+
+fn library(h: &Humanoid) -> Arc<MotionLibrary> {
+    Arc::new(MotionLibrary::from_manifest(Path::new("data/manifest.yaml"), h, None).expect("shipped data set"))
+}
+
+/// Zero residual actions: PD targets at the reference, no balance, so characters fall and restart.
+fn run(env: &mut TrackingEnv, steps: usize) -> (Vec<f32>, Vec<f32>, usize) {
+    let rows = env.rows();
+    let mut obs = vec![0.0f32; rows * OBS_DIM];
+    let mut out = StepOutput::default();
+    let actions = vec![0.0f32; rows * NUM_DOFS];
+    let (mut all_obs, mut rewards, mut ended) = (Vec::new(), Vec::new(), 0);
+    for _ in 0..steps {
+        env.observe(&mut obs).unwrap();
+        assert!(obs.iter().all(|v| v.is_finite()), "observation not finite");
+        all_obs.extend_from_slice(&obs[..OBS_DIM]);
+        env.step(&actions, &mut out).unwrap();
+        for r in 0..rows {
+            assert!(out.track_reward[r] >= 0.0 && out.track_reward[r] <= 1.0 + 1e-6, "track {}", out.track_reward[r]);
+            assert!(out.reward[r] <= out.track_reward[r] + 1e-6, "energy is a penalty");
+            if out.terminated[r] || out.truncated[r] {
+                ended += 1;
+                assert!(out.final_obs[r * OBS_DIM..(r + 1) * OBS_DIM].iter().all(|v| v.is_finite()));
+            }
+        }
+        rewards.extend_from_slice(&out.reward);
+    }
+    (all_obs, rewards, ended)
+}
+
+#[test]
+fn episodes_run_end_and_restart_with_finite_observations() {
+    let h = Humanoid::default_description();
+    let mut env = TrackingEnv::new(library(&h), &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Uniform, 3);
+    env.reset(5).unwrap();
+    let (_, rewards, ended) = run(&mut env, 90);
+    assert!(ended > 0, "without a policy the characters must fall or reach a clip's end within 3 s");
+    let mean: f32 = rewards.iter().sum::<f32>() / rewards.len() as f32;
+    assert!(mean > 0.05 && mean < 1.0, "mean reward {mean}");
+    assert!(env.clip_stats().iter().any(|s| s.success_rate.is_some()), "finished episodes update the clip statistics");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_rollout() {
+    let h = Humanoid::default_description();
+    let lib = library(&h);
+    let mk = || TrackingEnv::new(lib.clone(), &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Duration, 2);
+    let (mut e1, mut e2) = (mk(), mk());
+    e1.reset(9).unwrap();
+    e2.reset(9).unwrap();
+    let (o1, r1, _) = run(&mut e1, 40);
+    let (o2, r2, _) = run(&mut e2, 40);
+    assert_eq!(o1, o2);
+    assert_eq!(r1, r2);
+}
+
+#[test]
+fn evaluation_runs_every_clip_to_its_end() {
+    let h = Humanoid::default_description();
+    let full = library(&h);
+    // The hand-shake pair only, to keep the test short.
+    let mut lib = MotionLibrary::new(&h);
+    let hs = full.clips.iter().find(|c| c.clip.is_pair() && !c.clip.meta.synthetic).expect("the real pair");
+    lib.add(&hs.name, hs.clip.clone(), hs.split, hs.tags.clone());
+    let mut zero = |obs: &[f32]| -> duet::Result<Vec<f32>> { Ok(vec![0.0; obs.len() / OBS_DIM * NUM_DOFS]) };
+    let report = eval::evaluate(&lib, &h, &SimConfig::default(), &TaskConfig::default(), &mut zero).unwrap();
+    assert_eq!(report.clips.len(), 1);
+    let frames = (hs.clip.duration() * 30.0 + 1e-9).floor() as usize;
+    assert_eq!(report.frames, frames);
+    assert!(report.mpjpe_mm.is_finite() && report.mpjpe_mm > 0.0, "{}", report.mpjpe_mm);
+    assert!(report.success == 0.0 || report.success == 1.0);
+}
