@@ -49,4 +49,28 @@ checkpoint:
   every_updates: 25
   keep: 2
 
-# task: the tracking task's section (observation, reward terms, episodes) is added with the task code.
+task:                      # src/task/config.rs documents each field and its source
+  sampling: duration         # uniform | duration | success_rate | softmax
+  temperature: 0.1           # softmax strategy only
+  worlds: 64                 # 128 rows x horizon 32 = 4096 samples per update
+  reward:
+    w_pos: 0.4               # PHC 0.5
+    k_pos: 100.0             # PHC
+    w_rot: 0.25              # PHC 0.3
+    k_rot: 10.0              # PHC
+    w_vel: 0.1               # PHC
+    k_vel: 0.1               # PHC
+    w_angvel: 0.1            # PHC
+    k_angvel: 0.1            # PHC
+    w_joint_pos: 0.1         # ours (the paper's term; weights in its unpublished supplement)
+    k_joint_pos: 5.0         # ours
+    w_joint_vel: 0.05        # ours
+    k_joint_vel: 0.05        # ours
+    energy_coef: 0.0001      # per W; PHC 5e-4, ProtoMotions 1e-5 (src/task/config.rs)
+    energy_weight: 0.5       # paper
+  termination_distance: 0.5  # m, mean body distance (DESIGN section 5)
+  episode_steps: 300         # PHC: 10 s
+  residual_action: true
+  action_scale: 1.0
+  partner_obs: true
+  obs_noise: 0.0

@@ -60,6 +60,8 @@ pub struct TrainConfig {
     pub pnn: PnnConfig,
     pub progressive: ProgressiveConfig,
     pub checkpoint: CheckpointConfig,
+    /// The tracking task: reward, episodes, actions, sampling, worlds (src/task/config.rs).
+    pub task: crate::task::TaskConfig,
 }
 
 impl Default for TrainConfig {
@@ -72,6 +74,7 @@ impl Default for TrainConfig {
             pnn: PnnConfig::default(),
             progressive: ProgressiveConfig::default(),
             checkpoint: CheckpointConfig::default(),
+            task: crate::task::TaskConfig::default(),
         }
     }
 }
@@ -330,7 +333,7 @@ impl TrainConfig {
             return bad("checkpoint.every_updates", "must be >= 1".into());
         }
         at_least("checkpoint.keep", self.checkpoint.keep, 2)?;
-        Ok(())
+        self.task.validate(source)
     }
 
     /// The number of experts (columns) the chosen architecture allocates.

@@ -70,7 +70,7 @@ fn reward_terms_match_hand_computed_values() {
     s.hinge_angle[0] = 0.69;
     // Hinge 1 rate 3 rad/s: mean dqd^2 = 9 / 69 -> r_joint_vel = exp(-0.05 * 9 / 69).
     s.hinge_vel[1] = 3.0;
-    // Power |10 N m * 3 rad/s| = 30 W -> r_energy = -0.0005 * 30 = -0.015.
+    // Power |10 N m * 3 rad/s| = 30 W -> r_energy = -0.0001 * 30 = -0.003.
     s.torque[1] = -10.0;
     let t = reward(&s, &r, &TaskConfig::default().reward);
     let e = |x: f64| x.exp();
@@ -81,14 +81,14 @@ fn reward_terms_match_hand_computed_values() {
         (t.angvel, e(-0.2)),
         (t.joint_pos, e(-5.0 * 0.4761 / 69.0)),
         (t.joint_vel, e(-0.05 * 9.0 / 69.0)),
-        (t.energy, -0.015),
+        (t.energy, -0.003),
     ];
     for (got, want) in expected {
         assert!((got - want).abs() < 1e-9, "{got} vs {want}");
     }
     let track = 0.4 * e(-1.0) + 0.25 * e(-0.4) + 0.1 * e(-0.1) + 0.1 * e(-0.2) + 0.1 * e(-5.0 * 0.4761 / 69.0) + 0.05 * e(-0.05 * 9.0 / 69.0);
     assert!((t.track - track).abs() < 1e-9);
-    assert!((t.total - (track - 0.5 * 0.015)).abs() < 1e-9);
+    assert!((t.total - (track - 0.5 * 0.003)).abs() < 1e-9);
 }
 
 #[test]

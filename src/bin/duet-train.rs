@@ -8,6 +8,7 @@ use duet::humanoid::Humanoid;
 use duet::sim::SimConfig;
 
 mod motion_cli;
+mod train_cli;
 
 #[derive(Parser)]
 #[command(name = "duet-train", version, about = "duet offline tools: import, train, eval, render, bench")]
@@ -25,6 +26,10 @@ enum Command {
     },
     /// Write the humanoid as MJCF (MuJoCo) or URDF (RViz).
     Export(ExportArgs),
+    /// Train a policy with PPO on the tracking task (progress bar, metrics.csv, curves.png, checkpoints).
+    Train(train_cli::TrainArgs),
+    /// Success rate and MPJPE of a policy on a data set (table; last line: JSON).
+    Eval(train_cli::EvalArgs),
     /// Import mocap (BVH, DeepMimic, AMASS/InterHuman .npz) as a clip; two inputs make a pair (a, b).
     Import(motion_cli::ImportArgs),
     /// Print a clip's frames, fps, duration, root heights, foot penetration, retargeting error (last line: JSON).
@@ -165,6 +170,8 @@ fn main() -> Result<()> {
             std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
             eprintln!("wrote {}", args.out.display());
         }
+        Command::Train(args) => train_cli::train(args)?,
+        Command::Eval(args) => train_cli::eval(args)?,
         Command::Import(args) => motion_cli::import(args)?,
         Command::Inspect(args) => motion_cli::inspect(args)?,
         Command::Data(args) => motion_cli::data(args)?,

@@ -10,8 +10,10 @@ use crate::error::{Error, Result};
 /// Sources: the four body terms' coefficients are PHC's (100, 10, 0.1, 0.1; notes/anchors.md); PHC
 /// weights them 0.5/0.3/0.1/0.1. The paper adds joint-position and joint-velocity terms without
 /// publishing weights (its supplement): we take 0.1 and 0.05 from the body terms' share (ours, so the
-/// weights sum to 1 and the tracking reward stays in [0, 1] for the gating network). Energy: PHC's power
-/// coefficient 0.0005 per W, weighted 0.5 as in the paper's r = r_track + 0.5 r_energy.
+/// weights sum to 1 and the tracking reward stays in [0, 1] for the gating network). Energy: 1e-4 per W,
+/// between PHC's 5e-4 and ProtoMotions' 1e-5 (measured: PD tracking of the CMU walk draws 100-900 W,
+/// and with the initial exploration noise ~1,600 W, where PHC's value made the penalty 4x the
+/// tracking reward), weighted 0.5 as in the paper's r = r_track + 0.5 r_energy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RewardConfig {
@@ -48,15 +50,33 @@ impl Default for RewardConfig {
             k_joint_pos: 5.0,
             w_joint_vel: 0.05,
             k_joint_vel: 0.05,
-            energy_coef: 0.0005,
+            energy_coef: 0.0001,
             energy_weight: 0.5,
         }
     }
 }
 
+/// Which clip an episode starts from (DESIGN section 5).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    Uniform,
+    Duration,
+    SuccessRate,
+    /// p_m = softmax(-mean tracking reward_m / `temperature`).
+    Softmax,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TaskConfig {
+    /// Motion sampling strategy. Duration: every second of data equally likely (the paper samples by
+    /// its softmax rule; that is `softmax` with `temperature`).
+    pub sampling: Sampling,
+    /// Temperature of the softmax strategy (tracking rewards are in [0, 1]).
+    pub temperature: f64,
+    /// Two-character worlds stepped in parallel: rows = 2 x worlds; ppo.horizon x rows samples per update.
+    pub worlds: usize,
     pub reward: RewardConfig,
     /// Early termination when a character's mean body distance to its reference exceeds this, m.
     pub termination_distance: f64,
@@ -77,6 +97,9 @@ pub struct TaskConfig {
 impl Default for TaskConfig {
     fn default() -> Self {
         TaskConfig {
+            sampling: Sampling::Duration,
+            temperature: 0.1,
+            worlds: 64,
             reward: RewardConfig::default(),
             termination_distance: 0.5,
             episode_steps: 300,
@@ -124,9 +147,28 @@ impl TaskConfig {
         if !(self.action_scale > 0.0 && self.action_scale.is_finite()) {
             return Err(bad("action_scale", self.action_scale, "a positive number"));
         }
+        if !(self.temperature > 0.0 && self.temperature.is_finite()) {
+            return Err(bad("temperature", self.temperature, "a positive number"));
+        }
+        if self.worlds == 0 {
+            return Err(bad("worlds", 0.0, "at least 1"));
+        }
         if self.episode_steps == 0 {
             return Err(bad("episode_steps", 0.0, "at least 1"));
         }
         Ok(())
+    }
+}
+
+impl TaskConfig {
+    /// The motion library's strategy for this config.
+    pub fn strategy(&self) -> crate::motion::library::SamplingStrategy {
+        use crate::motion::library::SamplingStrategy as S;
+        match self.sampling {
+            Sampling::Uniform => S::Uniform,
+            Sampling::Duration => S::Duration,
+            Sampling::SuccessRate => S::SuccessRate,
+            Sampling::Softmax => S::Softmax { temperature: self.temperature },
+        }
     }
 }

@@ -70,18 +70,45 @@ struct Episode {
     result: [StepResult; 2],
     /// Set when the episode ended this step: (clip, mean tracking reward, failed).
     finished: Option<(usize, f64, bool)>,
+    /// The clip the last step ran on (an ended episode has already restarted on another).
+    scored_clip: usize,
 }
 
 #[derive(Clone, Copy, Default)]
 struct StepResult {
     reward: f32,
     track: f32,
+    /// Mean body distance to the reference, m (NaN if not finite).
+    distance: f64,
     terminated: bool,
     truncated: bool,
 }
 
+/// Tracking figures since the last [`EnvMetrics::take`], shared with the training display.
+#[derive(Clone, Debug, Default)]
+pub struct EnvMetrics {
+    /// Sum of per-step mean body distances (m) over scored rows, and their count.
+    pub distance_sum: f64,
+    pub distance_n: u64,
+    /// Episodes ended, and how many by early termination.
+    pub episodes: u64,
+    pub failures: u64,
+}
+
+impl EnvMetrics {
+    /// (MPJPE mm, success rate of ended episodes), then reset. NaN where nothing was measured.
+    pub fn take(&mut self) -> (f64, f64) {
+        let mpjpe = 1000.0 * self.distance_sum / self.distance_n as f64;
+        let success = 1.0 - self.failures as f64 / self.episodes as f64;
+        *self = EnvMetrics::default();
+        (mpjpe, success)
+    }
+}
+
 /// The tracking task over `worlds` parallel two-character worlds.
 pub struct TrackingEnv {
+    /// Shared with the caller (progress display, metrics CSV).
+    pub metrics: Arc<std::sync::Mutex<EnvMetrics>>,
     lib: Arc<MotionLibrary>,
     sim: SimConfig,
     task: TaskConfig,
@@ -109,9 +136,11 @@ impl TrackingEnv {
                 targets: vec![0.0; NUM_DOFS],
                 result: [StepResult::default(); 2],
                 finished: None,
+                scored_clip: 0,
             })
             .collect();
         TrackingEnv {
+            metrics: Arc::default(),
             lib,
             sim: sim.clone(),
             task: task.clone(),
@@ -169,6 +198,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         ep.world.set_pd_targets(c, &ep.targets);
     }
     ep.world.step_control();
+    ep.scored_clip = ep.clip;
     ep.t += dt;
     ep.steps += 1;
     let clip_end = lib.clips[ep.clip].clip.duration();
@@ -180,7 +210,8 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         let r = reward(s, &goal[c.index()], &task.reward);
         failed[c.index()] = nonfinite || terminated(s, &goal[c.index()], task.termination_distance);
         let finite = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
-        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), terminated: false, truncated: false };
+        let distance = super::mean_body_distance(s, &goal[c.index()]);
+        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance, terminated: false, truncated: false };
         ep.track_sum += r.track / 2.0;
     }
     let done = time_up || failed.iter().any(|f| *f);
@@ -246,10 +277,17 @@ impl RolloutEnv for TrackingEnv {
             .par_iter_mut()
             .zip(actions.par_chunks(2 * NUM_DOFS))
             .try_for_each(|(ep, a)| step_episode(ep, a, lib, task, dt, strategy, stats))?;
+        let mut metrics = self.metrics.lock().expect("metrics lock");
         for (i, ep) in self.episodes.iter().enumerate() {
+            // A single-character clip scores `a` only (b tracks a shifted copy of the same motion).
+            let scored = if self.lib.clips[ep.scored_clip].clip.is_pair() { 2 } else { 1 };
             for c in 0..2 {
                 let row = 2 * i + c;
                 let r = ep.result[c];
+                if c < scored && r.distance.is_finite() {
+                    metrics.distance_sum += r.distance;
+                    metrics.distance_n += 1;
+                }
                 out.reward[row] = r.reward;
                 out.track_reward[row] = r.track;
                 out.terminated[row] = r.terminated;
@@ -259,6 +297,8 @@ impl RolloutEnv for TrackingEnv {
                 }
             }
             if let Some((clip, mean_track, failed)) = ep.finished {
+                metrics.episodes += 1;
+                metrics.failures += failed as u64;
                 let n = &mut self.counts[clip];
                 n.0 += 1.0;
                 n.1 += failed as u8 as f64;

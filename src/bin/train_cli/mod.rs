@@ -1,0 +1,311 @@
+//! `duet-train train` and `duet-train eval`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use candle_core::Device;
+use clap::Args;
+use duet::curves::{self, CurvePoint};
+use duet::humanoid::{Humanoid, NUM_DOFS};
+use duet::motion::dataset::Split;
+use duet::motion::library::MotionLibrary;
+use duet::policy::{Policy, PolicySpec};
+use duet::ppo::{Trainer, UpdateStats};
+use duet::sim::SimConfig;
+use duet::task::env::TrackingEnv;
+use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
+use duet::train_config::{Arch, TrainConfig};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+
+/// What a policy directory records about the run that made it (`run.yaml`), so `eval` and the node
+/// rebuild the same task and data without being told.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRecord {
+    pub train: TrainConfig,
+    pub sim: SimConfig,
+    /// Data-set manifest, relative to the repository root.
+    pub manifest: String,
+    /// `train`, `test` or `all`.
+    pub split: String,
+    /// Clip names the run was restricted to (all of the split if absent).
+    #[serde(default)]
+    pub clips: Option<Vec<String>>,
+}
+
+#[derive(Args)]
+pub struct TrainArgs {
+    #[arg(long, default_value = "params/train.yaml")]
+    config: PathBuf,
+    /// Data-set manifest.
+    #[arg(long, default_value = "data/manifest.yaml")]
+    data: PathBuf,
+    /// train | test | all.
+    #[arg(long, default_value = "train")]
+    split: String,
+    /// Only these clips of the manifest (comma-separated names).
+    #[arg(long)]
+    clips: Option<String>,
+    /// Run directory: checkpoints/, metrics.csv, curves.png, policy/.
+    #[arg(long)]
+    out: PathBuf,
+    /// Continue from the newest loadable checkpoint in OUT/checkpoints.
+    #[arg(long)]
+    resume: bool,
+    /// Override ppo.total_samples.
+    #[arg(long)]
+    samples: Option<u64>,
+    /// Override network.arch (mlp | moe | pnn | progressive).
+    #[arg(long)]
+    arch: Option<Arch>,
+    /// Override task.worlds.
+    #[arg(long)]
+    worlds: Option<usize>,
+    /// Simulation settings (default: the measured defaults).
+    #[arg(long)]
+    sim: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct EvalArgs {
+    /// Policy directory (policy.safetensors, policy.yaml, run.yaml).
+    #[arg(long)]
+    policy: PathBuf,
+    /// Data-set manifest (default: the one the policy was trained on).
+    #[arg(long)]
+    data: Option<PathBuf>,
+    /// train | test | all (default: the policy's training split).
+    #[arg(long)]
+    split: Option<String>,
+    /// Only these clips (comma-separated; default: the policy's training clips when evaluating its
+    /// own manifest and split).
+    #[arg(long)]
+    clips: Option<String>,
+}
+
+fn parse_split(s: &str) -> Result<Option<Split>> {
+    match s {
+        "train" => Ok(Some(Split::Train)),
+        "test" => Ok(Some(Split::Test)),
+        "all" => Ok(None),
+        other => bail!("--split: expected train | test | all, got `{other}`"),
+    }
+}
+
+fn load_library(manifest: &Path, h: &Humanoid, split: &str, clips: Option<&[String]>) -> Result<MotionLibrary> {
+    let mut lib = MotionLibrary::from_manifest(manifest, h, parse_split(split)?).with_context(|| format!("loading {}", manifest.display()))?;
+    if let Some(names) = clips {
+        for n in names {
+            if !lib.clips.iter().any(|c| &c.name == n) {
+                bail!("{}: no clip `{n}` in split {split}", manifest.display());
+            }
+        }
+        lib.clips.retain(|c| names.contains(&c.name));
+    }
+    if lib.clips.is_empty() {
+        bail!("{}: split {split} has no clips", manifest.display());
+    }
+    Ok(lib)
+}
+
+fn split_names(s: &Option<String>) -> Option<Vec<String>> {
+    s.as_ref().map(|s| s.split(',').map(|n| n.trim().to_string()).filter(|n| !n.is_empty()).collect())
+}
+
+const CSV_HEADER: &str = "update,samples,mean_reward,mean_track_reward,mpjpe_mm,success,episodes_ended,terminated,policy_loss,value_loss,approx_kl,clip_fraction,beta,predicted_active,experts_in_use,activated,rollout_s,update_s";
+
+fn csv_row(s: &UpdateStats, mpjpe: f64, success: f64) -> String {
+    format!(
+        "{},{},{:.6},{:.6},{:.2},{:.4},{},{},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{},{},{:.3},{:.3}",
+        s.update, s.samples, s.mean_reward, s.mean_track_reward, mpjpe, success, s.episodes_ended, s.terminated, s.policy_loss, s.value_loss, s.approx_kl, s.clip_fraction, s.beta, s.predicted_active, s.experts_in_use, s.activated as u8, s.rollout_s, s.update_s
+    )
+}
+
+/// Curve points and expert activations read back from metrics.csv (so a resumed run plots its whole history).
+fn read_curves(csv: &Path) -> Result<(Vec<CurvePoint>, Vec<f64>)> {
+    let text = std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
+    let mut points = Vec::new();
+    let mut activations = Vec::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        points.push(CurvePoint { samples: num(1), reward: num(2), mpjpe_mm: num(4), success: num(5) });
+        if f.get(15) == Some(&"1") {
+            activations.push(num(1));
+        }
+    }
+    Ok((points, activations))
+}
+
+pub fn train(args: TrainArgs) -> Result<()> {
+    let mut cfg = TrainConfig::from_file(&args.config)?;
+    if let Some(n) = args.samples {
+        cfg.ppo.total_samples = n;
+    }
+    if let Some(a) = args.arch {
+        cfg.network.arch = a;
+    }
+    if let Some(w) = args.worlds {
+        cfg.task.worlds = w;
+    }
+    cfg.validate(&args.config.display().to_string())?;
+    let sim = match &args.sim {
+        Some(p) => SimConfig::from_file(p)?,
+        None => SimConfig::default(),
+    };
+    let h = Humanoid::default_description();
+    let clips = split_names(&args.clips);
+    let lib = Arc::new(load_library(&args.data, &h, &args.split, clips.as_deref())?);
+    eprintln!("data: {} clips from {} ({}), {:.1} s", lib.clips.len(), args.data.display(), args.split, lib.durations().iter().sum::<f64>());
+    let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
+    let metrics = env.metrics.clone();
+    let device = Device::Cpu;
+    let ckpt_dir = args.out.join("checkpoints");
+    std::fs::create_dir_all(&ckpt_dir).with_context(|| format!("creating {}", ckpt_dir.display()))?;
+    let csv_path = args.out.join("metrics.csv");
+
+    let mut trainer = if args.resume {
+        let r = Trainer::resume(&ckpt_dir, &cfg, &device, &mut env)?;
+        for e in &r.refused {
+            eprintln!("refused newer checkpoint: {e}");
+        }
+        eprintln!("resumed from {} at {} samples", r.path.display(), r.trainer.progress.samples);
+        r.trainer
+    } else {
+        if duet::ppo::checkpoint::list(&ckpt_dir)?.first().is_some() {
+            bail!("{} already holds checkpoints: pass --resume to continue, or choose another --out", ckpt_dir.display());
+        }
+        let mut spec = PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+        spec.dataset = Some(args.data.display().to_string());
+        let mut t = Trainer::new(cfg.clone(), spec, &device)?;
+        t.reset_env(&mut env)?;
+        std::fs::write(&csv_path, format!("{CSV_HEADER}\n")).with_context(|| format!("writing {}", csv_path.display()))?;
+        t
+    };
+    // Keep the metrics rows the checkpoint covers (a resumed run repeats the updates after it).
+    truncate_csv(&csv_path, trainer.progress.updates)?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
+    }
+    let bar = ProgressBar::new(cfg.ppo.total_samples);
+    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} samples  {msg}  ETA {eta}").expect("valid template"));
+    bar.set_position(trainer.progress.samples);
+    let mut csv = std::fs::OpenOptions::new().append(true).open(&csv_path).with_context(|| format!("opening {}", csv_path.display()))?;
+    let started = Instant::now();
+    let start_samples = trainer.progress.samples;
+    let title = format!("{} on {} clip(s)", cfg.network.arch.name(), lib.clips.len());
+    let curves_path = args.out.join("curves.png");
+    let mut last_error: Option<anyhow::Error> = None;
+    let mut on_update = |s: &UpdateStats| {
+        let (mpjpe, success) = metrics.lock().expect("metrics lock").take();
+        let rate = (s.samples - start_samples) as f64 / started.elapsed().as_secs_f64();
+        bar.set_position(s.samples);
+        bar.set_message(format!("reward {:.3}  MPJPE {:.0} mm  success {:.2}  {:.0} samples/s  experts {}", s.mean_reward, mpjpe, success, rate, s.experts_in_use));
+        if let Err(e) = writeln!(csv, "{}", csv_row(s, mpjpe, success)) {
+            last_error = Some(e.into());
+        }
+        if s.update % 10 == 0 {
+            if let Err(e) = plot_curves(&csv_path, &curves_path, &title) {
+                last_error = Some(e);
+            }
+        }
+    };
+    trainer.run(&mut env, Some(&ckpt_dir), &stop, &mut on_update)?;
+    bar.finish();
+    if let Some(e) = last_error {
+        return Err(e.context("writing metrics or curves"));
+    }
+    plot_curves(&csv_path, &curves_path, &title)?;
+    let policy_dir = args.out.join("policy");
+    trainer.policy.save_dir(&policy_dir)?;
+    let record = RunRecord { train: cfg.clone(), sim, manifest: args.data.display().to_string(), split: args.split.clone(), clips };
+    std::fs::write(policy_dir.join("run.yaml"), serde_yaml::to_string(&record)?).context("writing run.yaml")?;
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "{}",
+        serde_json::json!({"samples": trainer.progress.samples, "updates": trainer.progress.updates, "wall_s": wall, "samples_per_s": (trainer.progress.samples - start_samples) as f64 / wall, "policy": policy_dir, "stopped": stop.load(Ordering::SeqCst)})
+    );
+    Ok(())
+}
+
+fn truncate_csv(path: &Path, updates: u64) -> Result<()> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return std::fs::write(path, format!("{CSV_HEADER}\n")).with_context(|| format!("writing {}", path.display()));
+    };
+    let kept: Vec<&str> = text.lines().take(1 + updates as usize).collect();
+    std::fs::write(path, kept.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))
+}
+
+fn plot_curves(csv: &Path, png: &Path, title: &str) -> Result<()> {
+    let (points, activations) = read_curves(csv)?;
+    if let Some(w) = curves::plot(png, title, &points, &activations)? {
+        eprintln!("{w}");
+    }
+    Ok(())
+}
+
+pub fn eval(args: EvalArgs) -> Result<()> {
+    let h = Humanoid::default_description();
+    let run_path = args.policy.join("run.yaml");
+    let record: Option<RunRecord> = match std::fs::read_to_string(&run_path) {
+        Ok(text) => Some(serde_yaml::from_str(&text).with_context(|| format!("parsing {}", run_path.display()))?),
+        Err(_) => None,
+    };
+    let policy = Policy::load_dir(&args.policy, &h.hash(), &ObsLayout::hash(), &Device::Cpu)?;
+    let (task, sim) = match &record {
+        Some(r) => (r.train.task.clone(), r.sim.clone()),
+        None => (TaskConfig::default(), SimConfig::default()),
+    };
+    let manifest = match (&args.data, &record) {
+        (Some(d), _) => d.clone(),
+        (None, Some(r)) => PathBuf::from(&r.manifest),
+        (None, None) => bail!("{}: no run.yaml records the data set; pass --data", args.policy.display()),
+    };
+    let split = args.split.clone().or_else(|| record.as_ref().map(|r| r.split.clone())).unwrap_or_else(|| "train".into());
+    // The policy's own clip list applies when evaluating the data it was trained on.
+    let same_data = record.as_ref().is_some_and(|r| Path::new(&r.manifest) == manifest && (r.split == split || split == "train"));
+    let clips = split_names(&args.clips).or_else(|| if same_data { record.as_ref().and_then(|r| r.clips.clone()) } else { None });
+    let lib = load_library(&manifest, &h, &split, clips.as_deref())?;
+    let mut act = |obs: &[f32]| policy.act(obs);
+    let report = eval::evaluate(&lib, &h, &sim, &task, &mut act)?;
+    println!("| clip | kind | frames | success | MPJPE mm |");
+    println!("|---|---|---|---|---|");
+    for c in &report.clips {
+        println!("| {} | {} | {} | {} | {:.1} |", c.name, if c.synthetic { "composed" } else { "real" }, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm);
+    }
+    let part = |synthetic: bool| {
+        let cs: Vec<&eval::ClipResult> = report.clips.iter().filter(|c| c.synthetic == synthetic).collect();
+        let frames: usize = cs.iter().map(|c| c.frames).sum();
+        if cs.is_empty() {
+            return serde_json::Value::Null;
+        }
+        serde_json::json!({
+            "clips": cs.len(),
+            "frames": frames,
+            "success": cs.iter().filter(|c| c.success).count() as f64 / cs.len() as f64,
+            "mpjpe_mm": cs.iter().map(|c| c.mpjpe_mm * c.frames as f64).sum::<f64>() / frames.max(1) as f64,
+        })
+    };
+    println!("| all ({split}) | | {} | {:.0}% | {:.1} |", report.frames, 100.0 * report.success, report.mpjpe_mm);
+    println!(
+        "{}",
+        serde_json::json!({
+            "success": report.success,
+            "mpjpe_mm": report.mpjpe_mm,
+            "clips": report.clips.len(),
+            "frames": report.frames,
+            "split": split,
+            "real": part(false),
+            "synthetic": part(true),
+        })
+    );
+    Ok(())
+}
