@@ -306,3 +306,60 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_clip(pair: bool) -> Clip {
+        let mut chars = Vec::new();
+        for c in 0..(1 + pair as usize) {
+            let mut m = CharacterMotion::default();
+            for f in 0..5 {
+                let rots = std::array::from_fn(|j| {
+                    UnitQuaternion::from_euler_angles(0.1 * f as f64, 0.05 * j as f64, 0.3 * c as f64 - 0.01 * j as f64)
+                });
+                m.push(Vector3::new(f as f64 * 0.1, c as f64, 0.9 + 0.001 * f as f64), &rots);
+            }
+            chars.push(m);
+        }
+        Clip {
+            meta: ClipMeta {
+                fps: 30.0,
+                source: "unit test".into(),
+                licence: "CC0".into(),
+                synthetic: pair,
+                description: "d".into(),
+                retarget: Some(RetargetStats {
+                    bone_dir_err_deg_mean: vec![1.5],
+                    bone_dir_err_deg_max: vec![9.0],
+                    scale: vec![0.97],
+                    source_hand_dist_min_m: None,
+                    hand_dist_min_m: None,
+                }),
+            },
+            characters: chars,
+        }
+    }
+
+    #[test]
+    fn motion_clip_bytes_round_trip_exactly() {
+        for pair in [false, true] {
+            let clip = sample_clip(pair);
+            let bytes = clip.to_bytes("mem").unwrap();
+            assert_eq!(Clip::from_bytes(&bytes, "mem").unwrap(), clip);
+        }
+    }
+
+    #[test]
+    fn motion_clip_rejects_nan_and_bad_quaternions() {
+        let mut clip = sample_clip(false);
+        clip.characters[0].root_pos[3][1] = f32::NAN;
+        let e = clip.to_bytes("x.safetensors").unwrap_err().to_string();
+        assert!(e.contains("x.safetensors") && e.contains("a.root_pos[3]"), "{e}");
+        let mut clip = sample_clip(true);
+        clip.characters[1].local_rot[2][7] = [0.0, 0.0, 0.0, 2.0];
+        let e = clip.to_bytes("y").unwrap_err().to_string();
+        assert!(e.contains("b.local_rot[2][7]"), "{e}");
+    }
+}

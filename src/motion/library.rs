@@ -207,3 +207,84 @@ impl MotionLibrary {
         Ok((i, t))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn stats(rewards: &[f64]) -> Vec<ClipStats> {
+        rewards.iter().map(|r| ClipStats { success_rate: None, mean_reward: Some(*r) }).collect()
+    }
+
+    #[test]
+    fn uniform_and_duration_probabilities() {
+        let d = [1.0, 2.0, 5.0];
+        let s = vec![ClipStats::default(); 3];
+        let p = probabilities(SamplingStrategy::Uniform, &d, &s).unwrap();
+        assert!(p.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-12));
+        let p = probabilities(SamplingStrategy::Duration, &d, &s).unwrap();
+        assert_eq!(p, vec![0.125, 0.25, 0.625]);
+    }
+
+    #[test]
+    fn success_rate_weights_failures_with_a_floor() {
+        let d = [1.0; 4];
+        let s: Vec<ClipStats> = [Some(0.0), Some(0.5), Some(1.0), None]
+            .iter()
+            .map(|r| ClipStats { success_rate: *r, mean_reward: None })
+            .collect();
+        let p = probabilities(SamplingStrategy::SuccessRate, &d, &s).unwrap();
+        // weights 1, 0.5, 0.01 (floor), 1 (unmeasured = never succeeded)
+        let total = 2.51;
+        for (got, w) in p.iter().zip([1.0, 0.5, 0.01, 1.0]) {
+            assert!((got - w / total).abs() < 1e-12, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn softmax_matches_formula_and_temperature_limits() {
+        let d = [1.0; 3];
+        let r = [0.2, 0.5, 0.9];
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 0.5 }, &d, &stats(&r)).unwrap();
+        let e: Vec<f64> = r.iter().map(|x| (-x / 0.5f64).exp()).collect();
+        let z: f64 = e.iter().sum();
+        for (a, b) in p.iter().zip(&e) {
+            assert!((a - b / z).abs() < 1e-12);
+        }
+        // T -> 0: all mass on the worst-tracked clip (lowest reward), no NaN from overflow.
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 1e-6 }, &d, &stats(&r)).unwrap();
+        assert!((p[0] - 1.0).abs() < 1e-12 && p[1] < 1e-12 && p[2] < 1e-12, "{p:?}");
+        // T -> inf: uniform.
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 1e9 }, &d, &stats(&r)).unwrap();
+        assert!(p.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-8), "{p:?}");
+        // Lower reward always more likely at finite T.
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 0.1 }, &d, &stats(&r)).unwrap();
+        assert!(p[0] > p[1] && p[1] > p[2]);
+    }
+
+    #[test]
+    fn bad_temperature_and_empty_library_are_errors() {
+        for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = probabilities(SamplingStrategy::Softmax { temperature: t }, &[1.0], &stats(&[0.5])).unwrap_err();
+            assert!(e.to_string().contains("temperature"), "{e}");
+        }
+        assert!(probabilities(SamplingStrategy::Uniform, &[], &[]).is_err());
+    }
+
+    #[test]
+    fn draws_follow_the_probabilities() {
+        let p = [0.1, 0.6, 0.3];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut counts = [0usize; 3];
+        let n = 20000;
+        for _ in 0..n {
+            counts[draw(&p, &mut rng)] += 1;
+        }
+        for (c, q) in counts.iter().zip(p) {
+            let freq = *c as f64 / n as f64;
+            // 5 standard deviations of a binomial frequency.
+            assert!((freq - q).abs() < 5.0 * (q * (1.0 - q) / n as f64).sqrt(), "{counts:?}");
+        }
+    }
+}

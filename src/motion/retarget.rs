@@ -38,6 +38,9 @@ pub struct Rig {
     pub drive: [Option<usize>; NUM_BODIES],
     /// The bones that are fitted per frame and measured by the bone-direction error.
     pub bones: Vec<BoneMap>,
+    /// Rest alignment of end bodies with no fitted bone of their own: (our body, bone standing for its
+    /// direction). Used only to align the body's frame to its driving joint's frame at rest.
+    pub leaf_align: Vec<(usize, BoneMap)>,
     /// Source joints at the thigh's top, knee and ankle of each leg, for the leg length.
     pub legs: [[usize; 3]; 2],
     /// Source joints standing for our L_Hand and R_Hand (for the pair's closest hand distance).
@@ -52,6 +55,8 @@ struct RigTable {
     drive: [(&'static str, Option<&'static str>); NUM_BODIES],
     /// (our from, our to, source from, source to, fitted or only measured).
     bones: &'static [(&'static str, &'static str, &'static str, &'static str, bool)],
+    /// (our body, our from, our to, source from, source to): see [`Rig::leaf_align`].
+    leaf_align: &'static [(&'static str, &'static str, &'static str, &'static str, &'static str)],
     legs: [[&'static str; 3]; 2],
     hands: Option<[&'static str; 2]>,
 }
@@ -118,6 +123,10 @@ const CMU_MB: RigTable = RigTable {
         ("R_Elbow", "R_Wrist", "RightForeArm", "RightHand", FIT),
         ("R_Wrist", "R_Hand", "RightHand", "RightHandIndex1", FIT),
     ],
+    leaf_align: &[
+        ("L_Hand", "L_Wrist", "L_Hand", "LeftHand", "LeftHandIndex1"),
+        ("R_Hand", "R_Wrist", "R_Hand", "RightHand", "RightHandIndex1"),
+    ],
     legs: [["LeftUpLeg", "LeftLeg", "LeftFoot"], ["RightUpLeg", "RightLeg", "RightFoot"]],
     hands: Some(["LeftHandIndex1", "RightHandIndex1"]),
 };
@@ -178,6 +187,10 @@ const CMU_MAX: RigTable = RigTable {
         ("R_Elbow", "R_Wrist", "RightElbow", "RightWrist", FIT),
         ("R_Wrist", "R_Hand", "RightWrist", "RFingers", FIT),
     ],
+    leaf_align: &[
+        ("L_Hand", "L_Wrist", "L_Hand", "LeftWrist", "LFingers"),
+        ("R_Hand", "R_Wrist", "R_Hand", "RightWrist", "RFingers"),
+    ],
     legs: [["LeftHip", "LeftKnee", "LeftAnkle"], ["RightHip", "RightKnee", "RightAnkle"]],
     hands: Some(["LFingers", "RFingers"]),
 };
@@ -227,6 +240,10 @@ const DEEPMIMIC: RigTable = RigTable {
         ("L_Elbow", "L_Wrist", "left_elbow", "left_wrist", FIT),
         ("R_Shoulder", "R_Elbow", "right_shoulder", "right_elbow", FIT),
         ("R_Elbow", "R_Wrist", "right_elbow", "right_wrist", FIT),
+    ],
+    leaf_align: &[
+        ("L_Wrist", "L_Elbow", "L_Wrist", "left_elbow", "left_wrist"),
+        ("R_Wrist", "R_Elbow", "R_Wrist", "right_elbow", "right_wrist"),
     ],
     legs: [["left_hip", "left_knee", "left_ankle"], ["right_hip", "right_knee", "right_ankle"]],
     hands: Some(["left_wrist", "right_wrist"]),
@@ -285,10 +302,15 @@ impl Rig {
             .iter()
             .map(|(of, ot, sf, st, fit)| Ok(BoneMap { ours: (body(of), body(ot)), source: (find(sf)?, find(st)?), fit: *fit }))
             .collect::<Result<Vec<_>>>()?;
+        let leaf_align = table
+            .leaf_align
+            .iter()
+            .map(|(j, of, ot, sf, st)| Ok((body(j), BoneMap { ours: (body(of), body(ot)), source: (find(sf)?, find(st)?), fit: false })))
+            .collect::<Result<Vec<_>>>()?;
         let leg = |l: &[&str; 3]| -> Result<[usize; 3]> { Ok([find(l[0])?, find(l[1])?, find(l[2])?]) };
         let legs = [leg(&table.legs[0])?, leg(&table.legs[1])?];
         let hands = table.hands.map(|h| Ok::<_, Error>([find(h[0])?, find(h[1])?])).transpose()?;
-        Ok(Rig { kind: table.kind, drive, bones, legs, hands })
+        Ok(Rig { kind: table.kind, drive, bones, leaf_align, legs, hands })
     }
 
     /// SMPL topology (AMASS, InterHuman): joint j drives body j, no bone fitting (the source's bone
@@ -298,6 +320,7 @@ impl Rig {
             kind: "SMPL (rotations copied)",
             drive: std::array::from_fn(Some),
             bones: Vec::new(),
+            leaf_align: Vec::new(),
             legs: [[1, 2, 3], [5, 6, 7]],
             hands: Some([18, 23]),
         }
@@ -351,15 +374,42 @@ const DRIVE_WEIGHT: f64 = 1e-3;
 /// Per-body rest alignment: the rotation taking our rest bone directions to the source's rest bone
 /// directions (every source rotation at identity), relative to the driving joint. Identity for bodies
 /// with no fitted bone (their source frame at rest already matches ours: upright, facing forward).
-fn rest_alignment(rig: &Rig, m: &SourceMotion, ours: &Skeleton) -> [UnitQuaternion<f64>; NUM_BODIES] {
+pub fn rest_alignment(rig: &Rig, m: &SourceMotion, ours: &Skeleton) -> [UnitQuaternion<f64>; NUM_BODIES] {
     let (src_pos, _) = rest_pose(m).fk(0);
     let our_rest = ours.rest_positions();
     std::array::from_fn(|j| {
-        let pairs: Vec<_> = fitted_pairs(rig, j, &our_rest, &src_pos)
-            .chain([Vector3::x(), Vector3::y(), Vector3::z()].map(|e| (e, e, DRIVE_WEIGHT)))
-            .collect();
-        wahba(&pairs)
+        let mut pairs: Vec<_> = fitted_pairs(rig, j, &our_rest, &src_pos).collect();
+        for (_, b) in rig.leaf_align.iter().filter(|(body, _)| *body == j) {
+            if let (Some(u), Some(v)) = (
+                (our_rest[b.ours.1] - our_rest[b.ours.0]).try_normalize(1e-9),
+                (src_pos[b.source.1] - src_pos[b.source.0]).try_normalize(1e-9),
+            ) {
+                pairs.push((u, v, 1.0));
+            }
+        }
+        fit(UnitQuaternion::identity(), pairs)
     })
+}
+
+/// The world rotation of a body: `base` (the driving joint's rotation with the rest alignment) turned so
+/// our bones point along the source's. One bone: the smallest such turn, exact. Several: Wahba's best fit
+/// with a weak pull towards `base`.
+fn fit(base: UnitQuaternion<f64>, pairs: Vec<(Vector3<f64>, Vector3<f64>, f64)>) -> UnitQuaternion<f64> {
+    match pairs.as_slice() {
+        [] => base,
+        [(u, v, _)] => {
+            let swing = UnitQuaternion::rotation_between(&(base * u), v).unwrap_or_else(|| {
+                // Opposite directions: half a turn about any axis perpendicular to the bone.
+                let axis = (base * u).cross(&Vector3::x()).try_normalize(1e-6).unwrap_or_else(Vector3::y);
+                UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), std::f64::consts::PI)
+            });
+            swing * base
+        }
+        _ => {
+            let prior = [Vector3::x(), Vector3::y(), Vector3::z()].map(|e| (e, base * e, DRIVE_WEIGHT));
+            wahba(&pairs.into_iter().chain(prior).collect::<Vec<_>>())
+        }
+    }
 }
 
 /// (our rest direction, source direction, weight 1) for the fitted bones of body `j`.
@@ -409,13 +459,7 @@ pub fn retarget(m: &SourceMotion, rig: &Rig, ours: &Skeleton, scale: f64) -> Cha
                 (None, Some(p)) => world[p.0],
                 (None, None) => UnitQuaternion::identity(),
             };
-            let pairs: Vec<_> = fitted_pairs(rig, j, &our_rest, &src_pos).collect();
-            world[j] = if pairs.is_empty() {
-                base
-            } else {
-                let prior = [Vector3::x(), Vector3::y(), Vector3::z()].map(|e| (e, base * e, DRIVE_WEIGHT));
-                wahba(&pairs.into_iter().chain(prior).collect::<Vec<_>>())
-            };
+            world[j] = fit(base, fitted_pairs(rig, j, &our_rest, &src_pos).collect());
         }
         // Our root goes where the midpoint of our hip joints lands on the source's (scaled): the source's
         // root joint may sit elsewhere in the pelvis (CMU's is ~5 cm behind and ~10 cm above the hips).

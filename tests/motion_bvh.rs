@@ -1,0 +1,128 @@
+//! BVH reading: real CMU excerpts (data/fixtures), line endings, units and axes, channel order, the fake
+//! T-pose frame, and every kind of malformed file.
+
+use std::path::{Path, PathBuf};
+
+use duet::motion::bvh::{self, CMU_UNIT_M};
+use nalgebra::{UnitQuaternion, Vector3};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/fixtures").join(name)
+}
+
+fn read(name: &str) -> String {
+    std::fs::read_to_string(fixture(name)).unwrap()
+}
+
+#[test]
+fn crlf_and_lf_parse_identically() {
+    let crlf = read("16_11_first40.bvh");
+    assert!(crlf.contains("\r\n"));
+    let lf = crlf.replace("\r\n", "\n");
+    let a = bvh::parse(&crlf, "f", CMU_UNIT_M).unwrap();
+    let b = bvh::parse(&lf, "f", CMU_UNIT_M).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.frames(), 40, "16_11 has no converter T-pose frame");
+    assert_eq!(a.skeleton.len(), 31);
+}
+
+#[test]
+fn converter_tpose_frame_is_dropped() {
+    let m = bvh::load(&fixture("18_01_first150.bvh"), CMU_UNIT_M).unwrap();
+    assert_eq!(m.frames(), 149);
+    assert!(m.notes.iter().any(|n| n.contains("T-pose")));
+    assert!((m.times[1] - 1.0 / 120.0).abs() < 1e-12);
+}
+
+/// A two-joint BVH written by hand: units, axes and a non-commuting channel order.
+const TINY: &str = "HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
+  JOINT Spine
+  {
+    OFFSET 0 10 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+      OFFSET 0 5 0
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: 0.0333333
+1 2 3 0 0 0 30 40 50
+1 2 3 0 0 0 30 40 50
+";
+
+#[test]
+fn units_axes_and_channel_order() {
+    let m = bvh::parse(TINY, "tiny.bvh", CMU_UNIT_M).unwrap();
+    // y-up, +z forward, +x left  ->  ours: x forward, y left, z up.
+    let u = CMU_UNIT_M;
+    assert!((m.skeleton.offsets[1] - Vector3::new(0.0, 0.0, 10.0 * u)).norm() < 1e-12);
+    assert!((m.root_pos[0] - Vector3::new(3.0 * u, 1.0 * u, 2.0 * u)).norm() < 1e-12);
+    assert_eq!(m.times, vec![0.0, 1.0 / 30.0]);
+    // Z then X then Y (intrinsic): R = Rz(30) Rx(40) Ry(50) in BVH axes; BVH x, y, z are our y, z, x.
+    let d = f64::to_radians;
+    let expected = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), d(30.0))
+        * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), d(40.0))
+        * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d(50.0));
+    assert!(m.local_rot[0][1].angle_to(&expected) < 1e-9, "{:?}", m.local_rot[0][1]);
+}
+
+fn expect_err(text: &str, needles: &[&str]) {
+    let e = bvh::parse(text, "bad.bvh", CMU_UNIT_M).unwrap_err().to_string();
+    assert!(e.contains("bad.bvh"), "error should name the file: {e}");
+    for n in needles {
+        assert!(e.contains(n), "error should contain `{n}`: {e}");
+    }
+}
+
+/// Line number (1-based) of the `k`-th frame row of a BVH text.
+fn row_line(text: &str, k: usize) -> usize {
+    let motion = text.lines().position(|l| l.trim() == "MOTION").unwrap();
+    motion + 1 + 3 + k
+}
+
+#[test]
+fn truncated_file_names_the_line() {
+    let text = read("16_11_first40.bvh");
+    let cut: Vec<&str> = text.split_inclusive('\n').collect();
+    let truncated: String = cut[..cut.len() - 5].concat();
+    expect_err(&truncated, &["truncated", "Frames: 40", "35 frame rows", &format!("line {}", cut.len() - 5)]);
+    // Cut inside the hierarchy.
+    let head: String = text.lines().take(20).collect::<Vec<_>>().join("\n");
+    expect_err(&head, &["MOTION"]);
+}
+
+#[test]
+fn wrong_channel_count_names_the_line() {
+    let text = read("16_11_first40.bvh").replace("\r\n", "\n");
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let l = row_line(&text, 10);
+    let mut values: Vec<&str> = lines[l - 1].split_whitespace().collect();
+    values.pop();
+    lines[l - 1] = values.join(" ");
+    expect_err(&lines.join("\n"), &[&format!("line {l}"), "95 values", "96 channels"]);
+    // A joint declaring the wrong number of channels in the hierarchy.
+    let bad = text.replacen("CHANNELS 3 Zrotation Yrotation Xrotation", "CHANNELS 2 Zrotation Yrotation", 1);
+    expect_err(&bad, &["line", "2 channels"]);
+}
+
+#[test]
+fn non_numeric_and_nan_name_the_line() {
+    let text = read("16_11_first40.bvh").replace("\r\n", "\n");
+    for bad_token in ["abc", "nan", "NaN", "inf"] {
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        let l = row_line(&text, 7);
+        let mut values: Vec<String> = lines[l - 1].split_whitespace().map(String::from).collect();
+        values[12] = bad_token.into();
+        lines[l - 1] = values.join(" ");
+        expect_err(&lines.join("\n"), &[&format!("line {l}"), &format!("`{bad_token}`"), "value 13"]);
+    }
+    let bad_offset = text.replacen("OFFSET", "OFFSET x", 2);
+    expect_err(&bad_offset, &["line", "`x`"]);
+}
