@@ -173,8 +173,9 @@ impl Clip {
                 (n.clone(), view)
             })
             .collect();
-        safetensors::serialize(views, Some(self.meta.to_map()))
-            .map_err(|e| Error::Other(format!("{file}: cannot serialise clip: {e}")))
+        let bytes = safetensors::serialize(views, Some(self.meta.to_map()))
+            .map_err(|e| Error::Other(format!("{file}: cannot serialise clip: {e}")))?;
+        Ok(canonical_header(bytes))
     }
 
     /// Write atomically (temporary file in the same folder, then rename): a failed write leaves nothing.
@@ -230,6 +231,22 @@ impl Clip {
         clip.validate(file)?;
         Ok(clip)
     }
+}
+
+/// Rewrite the JSON header with sorted keys (the crate writes its metadata map in hash order), so the
+/// same clip always gives the same bytes and `data rebuild` diffs cleanly.
+fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
+    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8-byte length")) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).expect("the crate writes valid JSON");
+    let mut text = serde_json::to_string(&header).expect("JSON value serialises");
+    while (8 + text.len()) % 8 != 0 {
+        text.push(' ');
+    }
+    let mut out = Vec::with_capacity(bytes.len());
+    out.extend((text.len() as u64).to_le_bytes());
+    out.extend(text.as_bytes());
+    out.extend(&bytes[8 + n..]);
+    out
 }
 
 /// Read an f32 tensor and check its shape (`None` = any length).
