@@ -236,6 +236,8 @@ const DEEPMIMIC: RigTable = RigTable {
         ("R_Hip", "R_Knee", "right_hip", "right_knee", FIT),
         ("R_Knee", "R_Ankle", "right_knee", "right_ankle", FIT),
         ("Chest", "Neck", "chest", "neck", FIT),
+        ("Chest", "L_Shoulder", "chest", "left_shoulder", MEASURE),
+        ("Chest", "R_Shoulder", "chest", "right_shoulder", MEASURE),
         ("L_Shoulder", "L_Elbow", "left_shoulder", "left_elbow", FIT),
         ("L_Elbow", "L_Wrist", "left_elbow", "left_wrist", FIT),
         ("R_Shoulder", "R_Elbow", "right_shoulder", "right_elbow", FIT),
