@@ -98,3 +98,32 @@ fn body_and_joint_velocities_by_finite_differences() {
     // World angular velocity of the forearm = root's + elbow's (about z too).
     assert!((f.body_angvel[id("L_Elbow")] - Vector3::new(0.0, 0.0, w - e)).norm() < 1e-5);
 }
+
+#[test]
+fn reference_frames_match_the_simulator_frames() {
+    // Teleport both characters onto reference frames and read the simulator's own read-outs back.
+    // (Linear velocities are not compared here: right after `set_pose` the world reports them about a
+    // stale centre of mass until the next step, a simulator matter.)
+    use duet::sim::{Character, SimConfig, World};
+    let h = Humanoid::default_description();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/manifest.yaml");
+    let lib = MotionLibrary::from_manifest(&path, &h, None).unwrap();
+    let pair = lib.clips.iter().position(|c| c.name == "cmu_18_01_19_01_handshake").unwrap();
+    let mut world = World::new(&h, &SimConfig::default());
+    for t in [0.0, 0.83, 1.2] {
+        for (ch, c) in [(0, Character::A), (1, Character::B)] {
+            let r = lib.frame_at(pair, ch, t);
+            world.set_pose(c, &r.sim_pose());
+            let s = world.state(c);
+            for j in 0..NUM_BODIES {
+                assert!((s.body_pos[j] - r.body_pos[j]).norm() < 1e-4, "t {t} body {j}: position");
+                assert!(s.body_rot[j].angle_to(&r.body_rot[j]) < 1e-4, "t {t} body {j}: rotation");
+                assert!((s.body_angvel[j] - r.body_angvel[j]).norm() < 1e-3, "t {t} body {j}: angular velocity");
+            }
+            for d in 0..duet::humanoid::NUM_DOFS {
+                assert!((s.hinge_angle[d] - r.hinge_angle[d]).abs() < 1e-3, "t {t} dof {d}: hinge angle");
+                assert!((s.hinge_vel[d] - r.hinge_vel[d]).abs() < 1e-2, "t {t} dof {d}: hinge rate {} vs {}", s.hinge_vel[d], r.hinge_vel[d]);
+            }
+        }
+    }
+}

@@ -30,6 +30,19 @@ pub struct RefFrame {
     pub hinge_vel: [f64; NUM_DOFS],
 }
 
+impl RefFrame {
+    /// The simulator pose of this frame, with the reference's body velocities (to teleport a character
+    /// onto its reference, e.g. at the start of an episode).
+    pub fn sim_pose(&self) -> crate::sim::Pose3d {
+        crate::sim::Pose3d {
+            root_pos: self.root_pos,
+            root_rot: self.local_rot[0],
+            local_rot: self.local_rot,
+            velocities: Some(crate::sim::BodyVelocities { linear: self.body_linvel, angular: self.body_angvel }),
+        }
+    }
+}
+
 /// A clip in the library with its data-set entry.
 #[derive(Clone, Debug)]
 pub struct LibraryClip {
@@ -183,15 +196,17 @@ impl MotionLibrary {
                 frame.body_linvel[j] = (pb.pos[j] - pa.pos[j]) / dt;
                 frame.body_angvel[j] = angular_velocity(&pa.rot[j], &pb.rot[j], dt);
             }
-            if j > 0 {
-                let angles = hinge_angles(&local[j]);
-                // Relative angular velocity of the child, in the child frame.
-                let omega = if dt > 0.0 { (la[j].inverse() * lb[j]).scaled_axis() / dt } else { Vector3::zeros() };
-                let rates = hinge_rates(angles, omega);
-                for a in 0..3 {
-                    frame.hinge_angle[3 * (j - 1) + a] = angles[a];
-                    frame.hinge_vel[3 * (j - 1) + a] = rates[a];
-                }
+        }
+        // Hinge angles and rates as the simulator defines them: the joint's relative angular velocity
+        // in the child frame, mapped through the x-y-z hinge Jacobian.
+        for j in 1..NUM_BODIES {
+            let p = crate::humanoid::BODY_PARENTS[j].expect("non-root bodies have parents");
+            let angles = hinge_angles(&local[j]);
+            let omega = frame.body_rot[j].inverse() * (frame.body_angvel[j] - frame.body_angvel[p]);
+            let rates = hinge_rates(angles, omega);
+            for a in 0..3 {
+                frame.hinge_angle[3 * (j - 1) + a] = angles[a];
+                frame.hinge_vel[3 * (j - 1) + a] = rates[a];
             }
         }
         frame
