@@ -31,6 +31,9 @@ pub struct RetargetStats {
     pub bone_dir_err_deg_max: Vec<f64>,
     /// Root translation scale (our leg length / source leg length), per character.
     pub scale: Vec<f64>,
+    /// Mean error per measured bone (`ours_from->ours_to`, degrees), per character.
+    #[serde(default)]
+    pub bone_dir_err_deg_per_bone: Vec<Vec<(String, f64)>>,
     /// Closest distance between a hand of `a` and a hand of `b` in the source (pairs only), m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source_hand_dist_min_m: Option<f64>,
@@ -239,7 +242,7 @@ fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
     let n = u64::from_le_bytes(bytes[..8].try_into().expect("8-byte length")) as usize;
     let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).expect("the crate writes valid JSON");
     let mut text = serde_json::to_string(&header).expect("JSON value serialises");
-    while (8 + text.len()) % 8 != 0 {
+    while !(8 + text.len()).is_multiple_of(8) {
         text.push(' ');
     }
     let mut out = Vec::with_capacity(bytes.len());
@@ -351,6 +354,7 @@ mod tests {
                     bone_dir_err_deg_mean: vec![1.5],
                     bone_dir_err_deg_max: vec![9.0],
                     scale: vec![0.97],
+                    bone_dir_err_deg_per_bone: vec![vec![("L_Hip->L_Knee".into(), 0.5)]],
                     source_hand_dist_min_m: None,
                     hand_dist_min_m: None,
                 }),

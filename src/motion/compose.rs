@@ -1,5 +1,6 @@
 //! Composed interactions: two single-character clips placed facing each other at a chosen distance and
 //! sideways offset (e.g. a DeepMimic punch against a standing partner), stored with `synthetic: true`.
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` on purpose: it also rejects NaN
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -135,6 +136,7 @@ pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -
             bone_dir_err_deg_mean: [x.bone_dir_err_deg_mean, y.bone_dir_err_deg_mean].concat(),
             bone_dir_err_deg_max: [x.bone_dir_err_deg_max, y.bone_dir_err_deg_max].concat(),
             scale: [x.scale, y.scale].concat(),
+            bone_dir_err_deg_per_bone: [x.bone_dir_err_deg_per_bone, y.bone_dir_err_deg_per_bone].concat(),
             source_hand_dist_min_m: None,
             hand_dist_min_m: None,
         }),

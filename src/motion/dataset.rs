@@ -187,12 +187,12 @@ pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifes
 /// The data-set table (Markdown), real pairs, composed pairs and single clips apart.
 pub fn table(m: &Manifest) -> String {
     let mut s = String::from("| clip | characters | frames | duration (s) | real / synthetic | split | source |\n|---|---|---|---|---|---|---|\n");
-    let groups: [(&str, fn(&ManifestEntry) -> bool); 3] = [
-        ("real pair", |e| e.characters == 2 && !e.synthetic),
-        ("composed pair", |e| e.characters == 2 && e.synthetic),
-        ("single", |e| e.characters == 1),
+    let groups: [fn(&ManifestEntry) -> bool; 3] = [
+        |e| e.characters == 2 && !e.synthetic, // real pairs
+        |e| e.characters == 2 && e.synthetic,  // composed pairs
+        |e| e.characters == 1,                 // single clips
     ];
-    for (_, keep) in groups {
+    for keep in groups {
         for e in m.clips.iter().filter(|e| keep(e)) {
             s += &format!(
                 "| {} | {} | {} | {:.2} | {} | {} | {} |\n",

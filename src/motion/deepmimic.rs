@@ -4,6 +4,7 @@
 //!
 //! The joint offsets are those of DeepMimic's `data/characters/humanoid3d.txt` (MIT, X. B. Peng 2018),
 //! written here as numbers so the importer needs no other file.
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` on purpose: it also rejects NaN
 
 use std::path::Path;
 

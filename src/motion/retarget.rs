@@ -668,6 +668,7 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
         bone_dir_err_deg_mean: Vec::new(),
         bone_dir_err_deg_max: Vec::new(),
         scale: vec![scale; sources.len()],
+        bone_dir_err_deg_per_bone: Vec::new(),
         source_hand_dist_min_m: None,
         hand_dist_min_m: None,
     };
@@ -685,11 +686,8 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
         if let Some((mean, max, per_bone)) = bone_errors(motion, m, rig, ours) {
             stats.bone_dir_err_deg_mean.push(mean);
             stats.bone_dir_err_deg_max.push(max);
-            if std::env::var_os("DUET_DEBUG_RETARGET").is_some() {
-                for (b, e) in rig.bones.iter().zip(&per_bone) {
-                    eprintln!("{} {}->{}: {e:.2} deg", m.file, crate::humanoid::BODY_NAMES[b.ours.0], crate::humanoid::BODY_NAMES[b.ours.1]);
-                }
-            }
+            let names = |b: &BoneMap| format!("{}->{}", crate::humanoid::BODY_NAMES[b.ours.0], crate::humanoid::BODY_NAMES[b.ours.1]);
+            stats.bone_dir_err_deg_per_bone.push(rig.bones.iter().zip(per_bone).map(|(b, e)| (names(b), e)).collect());
         }
     }
     Ok((motions, stats))

@@ -1,5 +1,6 @@
 //! A source skeleton and its motion, already in our world axes (z-up, x-forward, y-left) and metres:
 //! what every importer (BVH, DeepMimic, AMASS, InterHuman) produces and what retargeting consumes.
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > 0.0)` on purpose: it also rejects NaN
 
 use nalgebra::{Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 

@@ -154,7 +154,15 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
     }
     println!("foot penetration max {:.2} cm", r.foot_penetration_cm_max);
     match (r.bone_dir_err_deg_mean, r.bone_dir_err_deg_max) {
-        (Some(m), Some(x)) => println!("bone direction error mean {m:.2} deg, max {x:.2} deg (measured at import)"),
+        (Some(m), Some(x)) => {
+            println!("bone direction error mean {m:.2} deg, max {x:.2} deg (measured at import)");
+            for (c, bones) in clip.meta.retarget.iter().flat_map(|r| r.bone_dir_err_deg_per_bone.iter().enumerate()) {
+                let worst: Vec<String> = bones.iter().filter(|(_, e)| *e >= 1.0).map(|(n, e)| format!("{n} {e:.1}")).collect();
+                if !worst.is_empty() {
+                    println!("  {}: bones over 1 deg: {}", ["a", "b"][c.min(1)], worst.join(", "));
+                }
+            }
+        }
         _ => println!("bone direction error: not measured (source has no skeleton of its own to compare)"),
     }
     if let Some(h) = r.hand_dist_min_m {
