@@ -54,6 +54,8 @@ fn shipped_manifest_and_clips_load_and_meet_the_goals() {
             assert!((ours - src).abs() <= 0.05, "{}: hand distance {ours} vs source {src}", e.name);
         }
     }
+    let demo = duet::motion::dataset::demo_clip();
+    assert!(demo.is_pair() && !demo.meta.synthetic);
     let lib = MotionLibrary::from_manifest(&repo("data/manifest.yaml"), &h, Some(Split::Test)).unwrap();
     assert_eq!(lib.clips.len(), m.clips.iter().filter(|e| e.split == Split::Test).count());
 }
@@ -141,5 +143,12 @@ fn bad_input_fails_naming_file_and_line_and_writes_nothing() {
         assert!(stderr.contains(name) && stderr.contains("line") && stderr.contains(needle), "{name}: {stderr}");
         assert!(!out.exists(), "{name}: nothing may be written");
     }
+    // An .npz missing an array.
+    let npz = dir.join("poses_only.npz");
+    duet::motion::npz::write_npz(&npz, &[("poses", duet::motion::npz::Array { shape: vec![2, 156], data: vec![0.0; 312] })]).unwrap();
+    let out = dir.join("npz.safetensors");
+    let (ok, _, stderr) = train(&["import", "--out", out.to_str().unwrap(), npz.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("poses_only.npz") && stderr.contains("`trans`"), "{stderr}");
+    assert!(!out.exists());
     assert_eq!(std::fs::read_dir(&dir).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "safetensors")).count(), 0);
 }

@@ -103,8 +103,8 @@ pub fn parse(text: &str, file: &str, unit_m: f64) -> Result<SourceMotion> {
     let line_no = |i: usize| motion_line + i;
     let mut it = lines.iter().enumerate().filter(|(_, l)| !l.trim().is_empty());
     let perr = |line: usize, msg: String| Error::Parse { file: file.into(), msg: format!("line {line}: {msg}") };
-    let (i, _) = it.next().ok_or_else(|| perr(line_no(0), "file ends early: expected `MOTION`".into()))?;
-    let _ = i;
+    // The MOTION keyword itself.
+    it.next().ok_or_else(|| perr(line_no(0), "file ends early: expected `MOTION`".into()))?;
     let (i, l) = it.next().ok_or_else(|| perr(line_no(1), "file ends early: expected `Frames:`".into()))?;
     let frames: usize = l
         .trim()

@@ -82,6 +82,12 @@ impl Manifest {
     }
 }
 
+/// The hand-shake pair, embedded at build time so the node's demo needs no file at run time.
+pub fn demo_clip() -> Clip {
+    Clip::from_bytes(include_bytes!("../../data/cmu_18_01_19_01_handshake.safetensors"), "data/cmu_18_01_19_01_handshake.safetensors")
+        .expect("the shipped demo clip is valid (checked by tests)")
+}
+
 /// One clip to build: from one or two raw files, or composed from two built clips.
 enum Recipe {
     Import { inputs: &'static [&'static str] },

@@ -52,11 +52,9 @@ impl Skeleton {
                 }
             }
         }
-        let len = |a: &str, b: &str| {
-            let _ = a;
-            offsets[BodyId::from_name(b).expect("canonical body").0].norm()
-        };
-        let leg_length = 0.5 * (len("L_Hip", "L_Knee") + len("L_Knee", "L_Ankle") + len("R_Hip", "R_Knee") + len("R_Knee", "R_Ankle"));
+        // A bone's length is its child's offset: thigh = knee offset, shin = ankle offset.
+        let len = |child: &str| offsets[BodyId::from_name(child).expect("canonical body").0].norm();
+        let leg_length = 0.5 * (len("L_Knee") + len("L_Ankle") + len("R_Knee") + len("R_Ankle"));
         Skeleton { offsets, foot_points, leg_length }
     }
 
