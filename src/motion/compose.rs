@@ -159,16 +159,28 @@ pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -
     Ok((clip, report))
 }
 
-/// Compose with the distance chosen (bisection) so the closest approach of a's hands and feet to b's
-/// trunk and head is `gap` m: close enough that the bodies (capsules of 4-10 cm radius) touch.
+/// Compose with the distance chosen so the closest approach of a's hands and feet to b's trunk and head
+/// is `gap` m: close enough that the bodies (capsules of 4-10 cm radius) touch. The distance is the
+/// largest one at which they come that close (scanning inwards from 4 m in 2 cm steps, then bisection),
+/// so for a strike that travels, b stands where the strike first reaches it.
 pub fn compose_at_gap(a: &Clip, b: &Clip, opts: &ComposeOptions, gap: f64, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
     let bearing = opts.bearing.unwrap_or_else(|| strike_bearing(a, opts, humanoid));
-    let (mut lo, mut hi) = (0.05, 4.0);
     let at = |d: f64| compose(a, b, &ComposeOptions { distance: d, bearing: Some(bearing), ..opts.clone() }, humanoid);
-    if at(hi)?.1.closest_m < gap {
-        return Err(Error::Other(format!("composition: even {hi} m apart the characters come closer than {gap} m")));
+    const FAR: f64 = 4.0;
+    const STEP: f64 = 0.02;
+    if at(FAR)?.1.closest_m < gap {
+        return Err(Error::Other(format!("composition: even {FAR} m apart the characters come closer than {gap} m")));
     }
-    for _ in 0..40 {
+    let mut hi = FAR;
+    while at(hi - STEP)?.1.closest_m >= gap {
+        hi -= STEP;
+        if hi - STEP <= 0.0 {
+            return Err(Error::Other(format!("composition: a's hands and feet never come within {gap} m of b's trunk or head")));
+        }
+    }
+    // Contact at hi - STEP, none at hi: bisect between them.
+    let mut lo = hi - STEP;
+    for _ in 0..30 {
         let mid = 0.5 * (lo + hi);
         if at(mid)?.1.closest_m < gap {
             lo = mid;

@@ -32,8 +32,8 @@ pub struct ImportArgs {
     /// Composition: initial horizontal distance between the two roots, m.
     #[arg(long, default_value_t = 1.0)]
     distance: f64,
-    /// Composition: instead of --distance, choose the distance so the closest approach between the two
-    /// characters' joints is this many metres (contact).
+    /// Composition: instead of --distance, the largest distance at which a's hands and feet come within
+    /// this many metres of b's trunk or head (contact).
     #[arg(long)]
     gap: Option<f64>,
     /// Composition: sideways offset of b from a's heading line (positive: to a's left), m.
