@@ -373,6 +373,23 @@ mod tests {
     }
 
     #[test]
+    fn motion_clip_bad_files_name_the_field() {
+        let bytes = sample_clip(false).to_bytes("mem").unwrap();
+        // Unknown metadata key.
+        let mut renamed = bytes.clone();
+        let at = renamed.windows(9).position(|w| w == b"\"licence\"").expect("key in header");
+        renamed[at + 1..at + 8].copy_from_slice(b"licensX");
+        let e = Clip::from_bytes(&renamed, "k.safetensors").unwrap_err().to_string();
+        assert!(e.contains("k.safetensors") && e.contains("metadata.licensX"), "{e}");
+        // Truncated data.
+        let e = Clip::from_bytes(&bytes[..bytes.len() - 10], "t.safetensors").unwrap_err().to_string();
+        assert!(e.contains("t.safetensors"), "{e}");
+        // Not a clip at all.
+        let e = Clip::from_bytes(b"HIERARCHY", "h.bvh").unwrap_err().to_string();
+        assert!(e.contains("h.bvh") && e.contains("safetensors"), "{e}");
+    }
+
+    #[test]
     fn motion_clip_rejects_nan_and_bad_quaternions() {
         let mut clip = sample_clip(false);
         clip.characters[0].root_pos[3][1] = f32::NAN;

@@ -49,6 +49,11 @@ pub fn detect(path: &Path) -> Result<Format> {
         let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         f.read(&mut head).map_err(|e| Error::io(path, e))?
     };
+    // safetensors: an 8-byte little-endian header length, then the JSON header.
+    let header_len = (n >= 9).then(|| u64::from_le_bytes(head[..8].try_into().expect("8 bytes")));
+    if head.get(8) == Some(&b'{') && header_len.is_some_and(|l| l > 1 && l < 100_000_000) {
+        return Ok(Format::Clip);
+    }
     let text = String::from_utf8_lossy(&head[..n]);
     let trimmed = text.trim_start_matches('\u{feff}').trim_start();
     if trimmed.to_ascii_uppercase().starts_with("HIERARCHY") {
@@ -61,9 +66,6 @@ pub fn detect(path: &Path) -> Result<Format> {
         let arrays = npz::read_npz(path)?;
         let interhuman = arrays.keys().any(|k| k.starts_with("person1"));
         return Ok(if interhuman { Format::InterHuman } else { Format::Amass });
-    }
-    if path.extension().is_some_and(|e| e == "safetensors") {
-        return Ok(Format::Clip);
     }
     Err(Error::Parse {
         file: path.display().to_string(),
