@@ -31,6 +31,9 @@ pub struct RetargetStats {
     pub bone_dir_err_deg_max: Vec<f64>,
     /// Root translation scale (our leg length / source leg length), per character.
     pub scale: Vec<f64>,
+    /// Mean error per measured bone (`ours_from->ours_to`, degrees), per character.
+    #[serde(default)]
+    pub bone_dir_err_deg_per_bone: Vec<Vec<(String, f64)>>,
     /// Closest distance between a hand of `a` and a hand of `b` in the source (pairs only), m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source_hand_dist_min_m: Option<f64>,
@@ -173,8 +176,9 @@ impl Clip {
                 (n.clone(), view)
             })
             .collect();
-        safetensors::serialize(views, Some(self.meta.to_map()))
-            .map_err(|e| Error::Other(format!("{file}: cannot serialise clip: {e}")))
+        let bytes = safetensors::serialize(views, Some(self.meta.to_map()))
+            .map_err(|e| Error::Other(format!("{file}: cannot serialise clip: {e}")))?;
+        Ok(canonical_header(bytes))
     }
 
     /// Write atomically (temporary file in the same folder, then rename): a failed write leaves nothing.
@@ -230,6 +234,22 @@ impl Clip {
         clip.validate(file)?;
         Ok(clip)
     }
+}
+
+/// Rewrite the JSON header with sorted keys (the crate writes its metadata map in hash order), so the
+/// same clip always gives the same bytes and `data rebuild` diffs cleanly.
+fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
+    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8-byte length")) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).expect("the crate writes valid JSON");
+    let mut text = serde_json::to_string(&header).expect("JSON value serialises");
+    while !(8 + text.len()).is_multiple_of(8) {
+        text.push(' ');
+    }
+    let mut out = Vec::with_capacity(bytes.len());
+    out.extend((text.len() as u64).to_le_bytes());
+    out.extend(text.as_bytes());
+    out.extend(&bytes[8 + n..]);
+    out
 }
 
 /// Read an f32 tensor and check its shape (`None` = any length).
@@ -305,4 +325,79 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         return Err(Error::io(path, e));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_clip(pair: bool) -> Clip {
+        let mut chars = Vec::new();
+        for c in 0..(1 + pair as usize) {
+            let mut m = CharacterMotion::default();
+            for f in 0..5 {
+                let rots = std::array::from_fn(|j| {
+                    UnitQuaternion::from_euler_angles(0.1 * f as f64, 0.05 * j as f64, 0.3 * c as f64 - 0.01 * j as f64)
+                });
+                m.push(Vector3::new(f as f64 * 0.1, c as f64, 0.9 + 0.001 * f as f64), &rots);
+            }
+            chars.push(m);
+        }
+        Clip {
+            meta: ClipMeta {
+                fps: 30.0,
+                source: "unit test".into(),
+                licence: "CC0".into(),
+                synthetic: pair,
+                description: "d".into(),
+                retarget: Some(RetargetStats {
+                    bone_dir_err_deg_mean: vec![1.5],
+                    bone_dir_err_deg_max: vec![9.0],
+                    scale: vec![0.97],
+                    bone_dir_err_deg_per_bone: vec![vec![("L_Hip->L_Knee".into(), 0.5)]],
+                    source_hand_dist_min_m: None,
+                    hand_dist_min_m: None,
+                }),
+            },
+            characters: chars,
+        }
+    }
+
+    #[test]
+    fn motion_clip_bytes_round_trip_exactly() {
+        for pair in [false, true] {
+            let clip = sample_clip(pair);
+            let bytes = clip.to_bytes("mem").unwrap();
+            assert_eq!(Clip::from_bytes(&bytes, "mem").unwrap(), clip);
+        }
+    }
+
+    #[test]
+    fn motion_clip_bad_files_name_the_field() {
+        let bytes = sample_clip(false).to_bytes("mem").unwrap();
+        // Unknown metadata key.
+        let mut renamed = bytes.clone();
+        let at = renamed.windows(9).position(|w| w == b"\"licence\"").expect("key in header");
+        renamed[at + 1..at + 8].copy_from_slice(b"licensX");
+        let e = Clip::from_bytes(&renamed, "k.safetensors").unwrap_err().to_string();
+        assert!(e.contains("k.safetensors") && e.contains("metadata.licensX"), "{e}");
+        // Truncated data.
+        let e = Clip::from_bytes(&bytes[..bytes.len() - 10], "t.safetensors").unwrap_err().to_string();
+        assert!(e.contains("t.safetensors"), "{e}");
+        // Not a clip at all.
+        let e = Clip::from_bytes(b"HIERARCHY", "h.bvh").unwrap_err().to_string();
+        assert!(e.contains("h.bvh") && e.contains("safetensors"), "{e}");
+    }
+
+    #[test]
+    fn motion_clip_rejects_nan_and_bad_quaternions() {
+        let mut clip = sample_clip(false);
+        clip.characters[0].root_pos[3][1] = f32::NAN;
+        let e = clip.to_bytes("x.safetensors").unwrap_err().to_string();
+        assert!(e.contains("x.safetensors") && e.contains("a.root_pos[3]"), "{e}");
+        let mut clip = sample_clip(true);
+        clip.characters[1].local_rot[2][7] = [0.0, 0.0, 0.0, 2.0];
+        let e = clip.to_bytes("y").unwrap_err().to_string();
+        assert!(e.contains("b.local_rot[2][7]"), "{e}");
+    }
 }

@@ -30,6 +30,19 @@ pub struct RefFrame {
     pub hinge_vel: [f64; NUM_DOFS],
 }
 
+impl RefFrame {
+    /// The simulator pose of this frame, with the reference's body velocities (to teleport a character
+    /// onto its reference, e.g. at the start of an episode).
+    pub fn sim_pose(&self) -> crate::sim::Pose3d {
+        crate::sim::Pose3d {
+            root_pos: self.root_pos,
+            root_rot: self.local_rot[0],
+            local_rot: self.local_rot,
+            velocities: Some(crate::sim::BodyVelocities { linear: self.body_linvel, angular: self.body_angvel }),
+        }
+    }
+}
+
 /// A clip in the library with its data-set entry.
 #[derive(Clone, Debug)]
 pub struct LibraryClip {
@@ -183,15 +196,17 @@ impl MotionLibrary {
                 frame.body_linvel[j] = (pb.pos[j] - pa.pos[j]) / dt;
                 frame.body_angvel[j] = angular_velocity(&pa.rot[j], &pb.rot[j], dt);
             }
-            if j > 0 {
-                let angles = hinge_angles(&local[j]);
-                // Relative angular velocity of the child, in the child frame.
-                let omega = if dt > 0.0 { (la[j].inverse() * lb[j]).scaled_axis() / dt } else { Vector3::zeros() };
-                let rates = hinge_rates(angles, omega);
-                for a in 0..3 {
-                    frame.hinge_angle[3 * (j - 1) + a] = angles[a];
-                    frame.hinge_vel[3 * (j - 1) + a] = rates[a];
-                }
+        }
+        // Hinge angles and rates as the simulator defines them: the joint's relative angular velocity
+        // in the child frame, mapped through the x-y-z hinge Jacobian.
+        for j in 1..NUM_BODIES {
+            let p = crate::humanoid::BODY_PARENTS[j].expect("non-root bodies have parents");
+            let angles = hinge_angles(&local[j]);
+            let omega = frame.body_rot[j].inverse() * (frame.body_angvel[j] - frame.body_angvel[p]);
+            let rates = hinge_rates(angles, omega);
+            for a in 0..3 {
+                frame.hinge_angle[3 * (j - 1) + a] = angles[a];
+                frame.hinge_vel[3 * (j - 1) + a] = rates[a];
             }
         }
         frame
@@ -205,5 +220,86 @@ impl MotionLibrary {
         let d = self.clips[i].clip.duration();
         let t = if d > 0.0 { rng.random_range(0.0..d) } else { 0.0 };
         Ok((i, t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn stats(rewards: &[f64]) -> Vec<ClipStats> {
+        rewards.iter().map(|r| ClipStats { success_rate: None, mean_reward: Some(*r) }).collect()
+    }
+
+    #[test]
+    fn uniform_and_duration_probabilities() {
+        let d = [1.0, 2.0, 5.0];
+        let s = vec![ClipStats::default(); 3];
+        let p = probabilities(SamplingStrategy::Uniform, &d, &s).unwrap();
+        assert!(p.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-12));
+        let p = probabilities(SamplingStrategy::Duration, &d, &s).unwrap();
+        assert_eq!(p, vec![0.125, 0.25, 0.625]);
+    }
+
+    #[test]
+    fn success_rate_weights_failures_with_a_floor() {
+        let d = [1.0; 4];
+        let s: Vec<ClipStats> = [Some(0.0), Some(0.5), Some(1.0), None]
+            .iter()
+            .map(|r| ClipStats { success_rate: *r, mean_reward: None })
+            .collect();
+        let p = probabilities(SamplingStrategy::SuccessRate, &d, &s).unwrap();
+        // weights 1, 0.5, 0.01 (floor), 1 (unmeasured = never succeeded)
+        let total = 2.51;
+        for (got, w) in p.iter().zip([1.0, 0.5, 0.01, 1.0]) {
+            assert!((got - w / total).abs() < 1e-12, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn softmax_matches_formula_and_temperature_limits() {
+        let d = [1.0; 3];
+        let r = [0.2, 0.5, 0.9];
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 0.5 }, &d, &stats(&r)).unwrap();
+        let e: Vec<f64> = r.iter().map(|x| (-x / 0.5f64).exp()).collect();
+        let z: f64 = e.iter().sum();
+        for (a, b) in p.iter().zip(&e) {
+            assert!((a - b / z).abs() < 1e-12);
+        }
+        // T -> 0: all mass on the worst-tracked clip (lowest reward), no NaN from overflow.
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 1e-6 }, &d, &stats(&r)).unwrap();
+        assert!((p[0] - 1.0).abs() < 1e-12 && p[1] < 1e-12 && p[2] < 1e-12, "{p:?}");
+        // T -> inf: uniform.
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 1e9 }, &d, &stats(&r)).unwrap();
+        assert!(p.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-8), "{p:?}");
+        // Lower reward always more likely at finite T.
+        let p = probabilities(SamplingStrategy::Softmax { temperature: 0.1 }, &d, &stats(&r)).unwrap();
+        assert!(p[0] > p[1] && p[1] > p[2]);
+    }
+
+    #[test]
+    fn bad_temperature_and_empty_library_are_errors() {
+        for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = probabilities(SamplingStrategy::Softmax { temperature: t }, &[1.0], &stats(&[0.5])).unwrap_err();
+            assert!(e.to_string().contains("temperature"), "{e}");
+        }
+        assert!(probabilities(SamplingStrategy::Uniform, &[], &[]).is_err());
+    }
+
+    #[test]
+    fn draws_follow_the_probabilities() {
+        let p = [0.1, 0.6, 0.3];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut counts = [0usize; 3];
+        let n = 20000;
+        for _ in 0..n {
+            counts[draw(&p, &mut rng)] += 1;
+        }
+        for (c, q) in counts.iter().zip(p) {
+            let freq = *c as f64 / n as f64;
+            // 5 standard deviations of a binomial frequency.
+            assert!((freq - q).abs() < 5.0 * (q * (1.0 - q) / n as f64).sqrt(), "{counts:?}");
+        }
     }
 }
