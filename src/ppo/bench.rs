@@ -66,6 +66,25 @@ pub struct BenchResult {
     pub gradient_samples_per_s: f64,
     /// Policy + value forward during rollouts, per row-step, microseconds.
     pub rollout_forward_us_per_sample: f64,
+    /// Rollout samples per CPU-second of this process (user + system) during the timed updates: less
+    /// sensitive than wall time to other processes sharing the cores (Linux only, else null).
+    pub samples_per_cpu_s: Option<f64>,
+    /// 1-minute load average when the benchmark ended (Linux only): how busy the machine was.
+    pub load_average: Option<f64>,
+}
+
+/// CPU seconds (user + system) used by this process so far, from /proc/self/stat (clock ticks of 1/100 s).
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
 }
 
 /// A load generator: Gaussian observations (drawn once into a pool and cycled, so the generator costs
@@ -141,11 +160,13 @@ pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
     trainer.reset_env(&mut env)?;
     trainer.update(&mut env)?;
     let (mut update_s, mut rollout_s) = (0.0, 0.0);
+    let cpu_start = process_cpu_s();
     for _ in 0..args.updates.max(1) {
         let s = trainer.update(&mut env)?;
         update_s += s.update_s;
         rollout_s += s.rollout_s;
     }
+    let cpu_s = cpu_start.zip(process_cpu_s()).map(|(a, b)| b - a);
     let samples = (args.rows * cfg.ppo.horizon * args.updates.max(1)) as f64;
     Ok(BenchResult {
         bench: "ppo_update",
@@ -163,5 +184,7 @@ pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
         update_samples_per_s: samples / update_s,
         gradient_samples_per_s: samples * args.epochs as f64 / update_s,
         rollout_forward_us_per_sample: rollout_s / samples * 1e6,
+        samples_per_cpu_s: cpu_s.filter(|&c| c > 0.0).map(|c| samples / c),
+        load_average: load_average(),
     })
 }
