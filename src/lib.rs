@@ -3,13 +3,18 @@
 //! Data flow: `humanoid` (the body, parsed once) -> `sim` (two characters in one rapier world)
 //! -> read-outs used by the task, the trainer and the node. `export` writes the same body as MJCF/URDF.
 
+pub mod bench;
 pub mod error;
+pub mod export;
 pub mod humanoid;
-
-pub use error::{Error, Result};
+pub mod motion;
 pub mod policy;
 pub mod ppo;
+pub mod sim;
+pub mod task;
 pub mod train_config;
+
+pub use error::{Error, Result};
 
 /// mimalloc: page faults were ~18% of candle's CPU training time; it gained 15-25% (docs/learning.md).
 #[cfg(feature = "mimalloc")]

@@ -1,0 +1,37 @@
+//! The tracking task (DESIGN section 5, paper section 3.1) as pure functions over plain data, used
+//! unchanged by the trainer's environments and by the node: observation, action mapping, reward terms,
+//! termination. `env` steps N worlds with them for PPO; `eval` measures success and MPJPE.
+
+pub mod config;
+pub mod env;
+pub mod eval;
+pub mod obs;
+pub mod reward;
+
+pub use config::TaskConfig;
+pub use obs::{observe, ObsLayout, OBS_DIM};
+pub use reward::{reward, RewardTerms};
+
+use crate::humanoid::NUM_BODIES;
+use crate::motion::library::RefFrame;
+use crate::sim::CharacterState;
+
+/// Mean distance between simulated and reference body positions, m (termination and success use it).
+pub fn mean_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
+    (0..NUM_BODIES).map(|j| (sim.body_pos[j] - reference.body_pos[j]).norm()).sum::<f64>() / NUM_BODIES as f64
+}
+
+/// DESIGN section 5: an episode ends early when a character's mean body distance to its reference
+/// exceeds the threshold (0.5 m; the paper's "lower than 0.5 m" is a typo).
+pub fn terminated(sim: &CharacterState, reference: &RefFrame, threshold: f64) -> bool {
+    !(mean_body_distance(sim, reference) <= threshold)
+}
+
+/// PD targets from a policy action: the reference's hinge angles plus `scale * action` when `residual`,
+/// else `scale * action` alone. The simulation clamps the result to the joint limits.
+pub fn action_to_targets(action: &[f32], reference: &RefFrame, cfg: &TaskConfig, out: &mut [f64]) {
+    for (d, (o, a)) in out.iter_mut().zip(action).enumerate() {
+        let base = if cfg.residual_action { reference.hinge_angle[d] } else { 0.0 };
+        *o = base + cfg.action_scale * *a as f64;
+    }
+}
