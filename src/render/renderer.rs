@@ -1,0 +1,340 @@
+//! Drawing one [`Frame`]: ray-cast ground with grid and blob shadows, shaded solid characters, the
+//! translucent reference ghost, then (at output resolution) contacts and the caption.
+//!
+//! The renderer owns its meshes and scratch layers and reuses them every frame (nothing is allocated
+//! per frame once the first frame is drawn).
+
+use nalgebra::{Point3, Vector3};
+
+use super::camera::{Camera, NEAR};
+use super::font;
+use super::mesh::Mesh;
+use super::raster::{linear, Image, Layer, ScreenVertex};
+use super::scene::{BodyPoses, Frame};
+use crate::error::{Error, Result};
+use crate::humanoid::{Humanoid, NUM_BODIES};
+
+/// Character colours (sRGB): `a` blue, `b` orange; any other name grey-green.
+pub const COLOUR_A: [u8; 3] = [60, 120, 230];
+pub const COLOUR_B: [u8; 3] = [240, 120, 40];
+const COLOUR_OTHER: [u8; 3] = [120, 160, 120];
+/// The reference ghost: a pale surface at this opacity over whatever lies behind it.
+const GHOST_COLOUR: [u8; 3] = [235, 240, 255];
+const GHOST_ALPHA: f32 = 0.45;
+/// A ghost surface this close behind a solid one (m) still shows, so a perfectly tracked body is tinted
+/// rather than hiding its reference.
+const GHOST_DEPTH_SLACK: f32 = 0.03;
+const GROUND: [u8; 3] = [196, 196, 192];
+const GRID: [u8; 3] = [120, 120, 118];
+const SKY_HORIZON: [u8; 3] = [226, 228, 232];
+const SKY_TOP: [u8; 3] = [182, 188, 198];
+pub const CONTACT: [u8; 3] = [220, 30, 40];
+const CAPTION_BAND: [u8; 3] = [20, 22, 30];
+const CAPTION_TEXT: [u8; 3] = [245, 245, 245];
+/// Grid spacing (m), every second line drawn darker.
+const GRID_SPACING: f64 = 0.5;
+/// Force arrows: metres of arrow per newton, and the longest arrow drawn (m).
+const ARROW_M_PER_N: f64 = 0.002;
+const ARROW_MAX_M: f64 = 0.6;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Output size in pixels.
+    pub width: usize,
+    pub height: usize,
+    /// Internal resolution factor for anti-aliasing (1 = none; 2 = 4 samples per pixel).
+    pub supersample: usize,
+}
+
+impl Default for RenderOptions {
+    fn default() -> RenderOptions {
+        // 640 x 400 keeps a two-person scene and a readable caption; 2x supersampling smooths edges and
+        // still renders 300 frames well under their 10 s (docs/render.md has the figure).
+        RenderOptions { width: 640, height: 400, supersample: 2 }
+    }
+}
+
+impl RenderOptions {
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, msg: String| Error::Invalid { file: "render options".into(), field: field.into(), msg };
+        if !(64..=4096).contains(&self.width) {
+            return Err(bad("width", format!("must be 64..=4096 pixels, got {}", self.width)));
+        }
+        if !(64..=4096).contains(&self.height) {
+            return Err(bad("height", format!("must be 64..=4096 pixels, got {}", self.height)));
+        }
+        if !(1..=4).contains(&self.supersample) {
+            return Err(bad("supersample", format!("must be 1..=4, got {}", self.supersample)));
+        }
+        Ok(())
+    }
+
+    /// Font scale of the caption: 2 from 400 px wide, else 1.
+    pub fn font_scale(&self) -> usize {
+        if self.width >= 400 { 2 } else { 1 }
+    }
+
+    /// Height of the caption band holding `lines` lines of text.
+    pub fn caption_height(&self, lines: usize) -> usize {
+        let s = self.font_scale();
+        2 * CAPTION_PAD * s + lines * line_height(s)
+    }
+}
+
+const CAPTION_PAD: usize = 3;
+
+fn line_height(scale: usize) -> usize {
+    (font::GLYPH_H + 3) * scale
+}
+
+/// The colour a character is drawn in.
+pub fn character_colour(name: &str) -> [u8; 3] {
+    match name {
+        "a" => COLOUR_A,
+        "b" => COLOUR_B,
+        _ => COLOUR_OTHER,
+    }
+}
+
+pub struct Renderer {
+    opts: RenderOptions,
+    meshes: Vec<Mesh>,
+    solid: Layer,
+    ghost: Layer,
+    image: Image,
+    scratch: Vec<ScreenVertex>,
+    scratch_world: Vec<Point3<f32>>,
+}
+
+impl Renderer {
+    pub fn new(humanoid: &Humanoid, opts: RenderOptions) -> Result<Renderer> {
+        opts.validate()?;
+        let (w, h) = (opts.width * opts.supersample, opts.height * opts.supersample);
+        Ok(Renderer {
+            opts,
+            meshes: Mesh::for_humanoid(humanoid),
+            solid: Layer::new(w, h),
+            ghost: Layer::new(w, h),
+            image: Image::new(opts.width, opts.height, [0; 3]),
+            scratch: Vec::new(),
+            scratch_world: Vec::new(),
+        })
+    }
+
+    pub fn options(&self) -> &RenderOptions {
+        &self.opts
+    }
+
+    /// Draw `frame` as seen by `camera` (made for the output size) and return the picture.
+    pub fn render(&mut self, frame: &Frame, camera: &Camera) -> Result<&Image> {
+        if (camera.width, camera.height) != (self.opts.width, self.opts.height) {
+            return Err(Error::Other(format!(
+                "camera made for {}x{} but the renderer draws {}x{}",
+                camera.width, camera.height, self.opts.width, self.opts.height
+            )));
+        }
+        for c in frame.characters.iter().chain(&frame.ghosts) {
+            c.validate(&frame.caption.clip)?;
+        }
+        let hi = camera.scaled(self.opts.supersample);
+        let shadow_casters = if frame.characters.is_empty() { &frame.ghosts } else { &frame.characters };
+        draw_ground(&mut self.solid, &hi, shadow_casters);
+        for c in &frame.characters {
+            let base = linear(character_colour(&c.name));
+            self.draw_character(c, &hi, base, false);
+        }
+        if !frame.ghosts.is_empty() {
+            self.ghost.clear_depth();
+            for g in &frame.ghosts {
+                self.draw_character(g, &hi, linear(GHOST_COLOUR), true);
+            }
+            composite_ghost(&mut self.solid, &self.ghost);
+        }
+        self.solid.downsample_into(self.opts.supersample, &mut self.image);
+        draw_contacts(&mut self.image, frame, camera);
+        draw_caption(&mut self.image, frame, &self.opts);
+        Ok(&self.image)
+    }
+
+    fn draw_character(&mut self, c: &BodyPoses, cam: &Camera, base: [f32; 3], ghost: bool) {
+        let target = if ghost { &mut self.ghost } else { &mut self.solid };
+        let eye = cam.eye.cast::<f32>();
+        let fwd = cam.forward.cast::<f32>();
+        let (right, up) = (cam.right.cast::<f32>(), cam.up.cast::<f32>());
+        // Key light from above, left and behind the camera; the view direction for the highlight.
+        let light = (up * 0.7 - fwd * 0.5 - right * 0.5).normalize();
+        let view = -fwd;
+        let half = (light + view).normalize();
+        let shade = move |n: [f32; 3]| -> [f32; 3] {
+            let n = Vector3::new(n[0], n[1], n[2]);
+            let n = n / n.norm().max(1e-12);
+            let diffuse = n.dot(&light).max(0.0);
+            let ambient = 0.22 + 0.12 * (0.5 + 0.5 * n.z);
+            let spec = n.dot(&half).max(0.0).powi(32) * 0.25;
+            let k = ambient + 0.78 * diffuse;
+            [base[0] * k + spec, base[1] * k + spec, base[2] * k + spec]
+        };
+        for b in 0..NUM_BODIES {
+            let mesh = &self.meshes[b];
+            let rot = c.rot[b].to_rotation_matrix().matrix().cast::<f32>();
+            let pos = c.pos[b].coords.cast::<f32>();
+            self.scratch.clear();
+            self.scratch_world.clear();
+            for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+                let w = rot * p.coords + pos;
+                let nw = rot * n;
+                let q = w - eye.coords;
+                let z = q.dot(&fwd);
+                let sv = if z < NEAR as f32 {
+                    ScreenVertex { inv_z: -1.0, ..Default::default() }
+                } else {
+                    let iz = 1.0 / z;
+                    ScreenVertex {
+                        x: cam.cx as f32 + cam.focal as f32 * q.dot(&right) * iz,
+                        y: cam.cy as f32 - cam.focal as f32 * q.dot(&up) * iz,
+                        inv_z: iz,
+                        n_over_z: [nw.x * iz, nw.y * iz, nw.z * iz],
+                    }
+                };
+                self.scratch.push(sv);
+                self.scratch_world.push(Point3::from(w));
+            }
+            for t in &mesh.triangles {
+                let v = [self.scratch[t[0] as usize], self.scratch[t[1] as usize], self.scratch[t[2] as usize]];
+                if v.iter().any(|v| v.inv_z < 0.0) {
+                    continue; // crosses the near plane: the camera is inside the scene there
+                }
+                // Back faces (outward normal pointing away from the eye) are hidden on closed shapes.
+                let n = mesh.normals[t[0] as usize] + mesh.normals[t[1] as usize] + mesh.normals[t[2] as usize];
+                let to_eye = eye - self.scratch_world[t[0] as usize];
+                if (rot * n).dot(&to_eye) < -0.25 * (rot * n).norm() * to_eye.norm() {
+                    continue;
+                }
+                target.triangle(v, &shade);
+            }
+        }
+    }
+}
+
+/// Sky gradient, or the ground plane z = 0 with its grid, blob shadows and distance fog, per pixel.
+fn draw_ground(layer: &mut Layer, cam: &Camera, casters: &[BodyPoses]) {
+    let (sky_h, sky_t, ground, grid) = (linear(SKY_HORIZON), linear(SKY_TOP), linear(GROUND), linear(GRID));
+    // Soft shadows under each pelvis and each ankle: (x, y, radius).
+    let mut blobs: Vec<(f64, f64, f64)> = Vec::with_capacity(3 * casters.len());
+    for c in casters {
+        for (body, radius) in [(0, 0.45), (3, 0.16), (7, 0.16)] {
+            let p = c.pos[body];
+            // Fainter and wider the higher the body is above the ground.
+            blobs.push((p.x, p.y, radius * (1.0 + 0.3 * p.z.max(0.0))));
+        }
+    }
+    for py in 0..layer.height {
+        for px in 0..layer.width {
+            let i = py * layer.width + px;
+            let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
+            let dn = d.norm();
+            if d.z >= -1e-6 * dn || cam.eye.z <= 0.0 {
+                let up = (d.z / dn).clamp(0.0, 1.0) as f32;
+                let k = up.powf(0.6);
+                layer.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
+                layer.inv_z[i] = 0.0;
+                continue;
+            }
+            let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
+            let (x, y) = (cam.eye.x + d.x * t, cam.eye.y + d.y * t);
+            // Ground footprint of one pixel (m), to anti-alias and fade the grid.
+            let footprint = t * dn / cam.focal / (-d.z / dn).max(0.15);
+            let line = |v: f64, spacing: f64| -> f64 {
+                let dist = (v - (v / spacing).round() * spacing).abs();
+                (0.5 + (0.008 + 0.5 * footprint - dist) / footprint).clamp(0.0, 1.0)
+            };
+            let fade = (1.5 - footprint / (0.2 * GRID_SPACING)).clamp(0.0, 1.0);
+            let major = line(x, 2.0 * GRID_SPACING).max(line(y, 2.0 * GRID_SPACING));
+            let minor = line(x, GRID_SPACING).max(line(y, GRID_SPACING));
+            let ink = ((0.45 * minor).max(0.85 * major) * fade) as f32;
+            let mut shadow = 1.0f64;
+            for &(bx, by, r) in &blobs {
+                let q = ((x - bx).powi(2) + (y - by).powi(2)).sqrt() / r;
+                if q < 1.0 {
+                    shadow = shadow.min(1.0 - 0.45 * (1.0 - q * q));
+                }
+            }
+            let fog = (1.0 - (-t / 30.0).exp()) as f32;
+            let s = shadow as f32;
+            layer.colour[i] = [0, 1, 2].map(|c| {
+                let g = (ground[c] + (grid[c] - ground[c]) * ink) * s;
+                g + (sky_h[c] - g) * fog
+            });
+            layer.inv_z[i] = (1.0 / t) as f32;
+        }
+    }
+}
+
+/// Blend the ghost layer over the solid layer wherever the ghost is in front (or within the slack).
+fn composite_ghost(solid: &mut Layer, ghost: &Layer) {
+    for i in 0..solid.colour.len() {
+        let g = ghost.inv_z[i];
+        if g <= 0.0 {
+            continue;
+        }
+        let s = solid.inv_z[i];
+        let visible = s <= 0.0 || 1.0 / g <= 1.0 / s + GHOST_DEPTH_SLACK;
+        if visible {
+            let (c, gc) = (solid.colour[i], ghost.colour[i]);
+            solid.colour[i] = [0, 1, 2].map(|k| c[k] + (gc[k] - c[k]) * GHOST_ALPHA);
+        }
+    }
+}
+
+/// Contact points as red discs with a white rim, forces as red arrows (drawn over everything).
+fn draw_contacts(img: &mut Image, frame: &Frame, cam: &Camera) {
+    for c in &frame.contacts {
+        let Some([x, y, _]) = cam.project(&c.point) else { continue };
+        let mag = c.force.norm();
+        if mag > 1e-9 {
+            let len = (mag * ARROW_M_PER_N).min(ARROW_MAX_M);
+            let tip = c.point + c.force / mag * len;
+            if let Some([tx, ty, _]) = cam.project(&tip) {
+                img.line(x, y, tx, ty, 2.5, CONTACT);
+                let (dx, dy) = (tx - x, ty - y);
+                let l = (dx * dx + dy * dy).sqrt().max(1e-9);
+                let (ux, uy) = (dx / l, dy / l);
+                let head = 8.0f64.min(0.5 * l);
+                for s in [-1.0, 1.0] {
+                    let (hx, hy) = (tx - head * (ux + s * 0.5 * uy), ty - head * (uy - s * 0.5 * ux));
+                    img.line(tx, ty, hx, hy, 2.5, CONTACT);
+                }
+            }
+        }
+        img.disc(x, y, 5.5, [255, 255, 255]);
+        img.disc(x, y, 4.0, CONTACT);
+    }
+}
+
+/// The caption band: clip and time, then per character a colour swatch, MPJPE and routed expert; and
+/// a `ghost = reference` note when a ghost is drawn.
+fn draw_caption(img: &mut Image, frame: &Frame, opts: &RenderOptions) {
+    let lines = frame.caption.lines();
+    let s = opts.font_scale();
+    let band = opts.caption_height(lines.len());
+    img.blend_rect(0, 0, img.width, band, CAPTION_BAND, 0.8);
+    let pad = (CAPTION_PAD * s) as i64;
+    let swatch = (font::GLYPH_H * s) as i64;
+    for (k, line) in lines.iter().enumerate() {
+        let y = pad + (k * line_height(s)) as i64 + s as i64;
+        let mut x = pad + s as i64;
+        if k > 0 {
+            let name = &frame.caption.characters[k - 1].name;
+            img.fill_rect(x, y - 1, swatch as usize, swatch as usize, character_colour(name));
+            x += swatch + 2 * s as i64;
+        }
+        font::draw_text(img, x, y, line, s, CAPTION_TEXT);
+    }
+    if !frame.ghosts.is_empty() {
+        let note = "ghost = reference";
+        let x = img.width as i64 - font::text_width(note, s) as i64 - pad;
+        let y = img.height as i64 - (font::GLYPH_H * s) as i64 - pad;
+        img.blend_rect(x - pad, y - pad, font::text_width(note, s) + 2 * pad as usize, (font::GLYPH_H * s) + 2 * pad as usize, CAPTION_BAND, 0.6);
+        font::draw_text(img, x, y, note, s, CAPTION_TEXT);
+    }
+}
