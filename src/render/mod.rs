@@ -1,18 +1,20 @@
 //! Headless rendering of simulated versus reference motion: a small software rasteriser with a
 //! z-buffer, pure Rust, no display needed.
 //!
-//! Data flow: a producer (the simulation, the motion library's forward kinematics) fills plain
-//! [`Frame`]s (`scene`) -> a [`CameraRig`] is fitted to the clip (`camera`) -> the [`Renderer`] draws each
+//! Data flow: a producer fills plain [`Frame`]s (`scene`; `rollout` makes them from a reference, from
+//! the simulation tracking it under a [`Controller`], or from a physics scene; `contact` marks touches) -> a [`CameraRig`] is fitted to the clip (`camera`) -> the [`Renderer`] draws each
 //! frame from the humanoid's shapes (`mesh`, `raster`, `font`) -> [`Output`] writes a PNG, a filmstrip,
 //! an animated GIF or a directory of PNGs (`output`). [`render_clip`] runs the whole chain.
 //! See `docs/render.md`.
 
 pub mod camera;
+pub mod contact;
 pub mod font;
 pub mod mesh;
 pub mod output;
 pub mod raster;
 pub mod renderer;
+pub mod rollout;
 pub mod scene;
 
 use std::path::PathBuf;
@@ -22,6 +24,7 @@ pub use camera::{Camera, CameraKind, CameraRig};
 pub use output::Output;
 pub use raster::Image;
 pub use renderer::{character_colour, RenderOptions, Renderer};
+pub use rollout::{Controller, Reference, ReferencePd};
 pub use scene::{BodyPoses, Caption, CaptionCharacter, Contact, Frame};
 
 use crate::error::{Error, Result};

@@ -116,33 +116,54 @@ pub struct ScreenVertex {
     pub n_over_z: [f32; 3],
 }
 
-/// Linear-light colour plus inverse depth per pixel, at the internal (supersampled) resolution.
+/// Linear-light colour plus inverse depth per pixel, at the internal (supersampled) resolution, and a
+/// tag per pixel saying what was drawn there (0 = nothing / background, else the caller's tag).
 pub struct Layer {
     pub width: usize,
     pub height: usize,
     pub colour: Vec<[f32; 3]>,
     pub inv_z: Vec<f32>,
+    pub tag: Vec<u8>,
 }
 
 impl Layer {
     pub fn new(width: usize, height: usize) -> Layer {
-        Layer { width, height, colour: vec![[0.0; 3]; width * height], inv_z: vec![0.0; width * height] }
+        let n = width * height;
+        Layer { width, height, colour: vec![[0.0; 3]; n], inv_z: vec![0.0; n], tag: vec![0; n] }
     }
 
-    pub fn resize(&mut self, width: usize, height: usize) {
-        self.width = width;
-        self.height = height;
-        self.colour.resize(width * height, [0.0; 3]);
-        self.inv_z.resize(width * height, 0.0);
-    }
-
-    pub fn clear_depth(&mut self) {
+    /// Forget depth and tags (colour is overwritten wherever something is drawn).
+    pub fn clear(&mut self) {
         self.inv_z.fill(0.0);
+        self.tag.fill(0);
     }
 
-    /// Fill one triangle, depth-tested against this layer; `shade` maps the interpolated world normal
-    /// (not normalised) to a colour.
-    pub fn triangle(&mut self, v: [ScreenVertex; 3], shade: &impl Fn([f32; 3]) -> [f32; 3]) {
+    /// Per block of `factor` x `factor` pixels, the tag drawn on at least half of them (else 0).
+    pub fn majority_tags(&self, factor: usize) -> Vec<u8> {
+        let (w, h) = (self.width / factor, self.height / factor);
+        let mut out = vec![0; w * h];
+        let mut counts = [0usize; 256];
+        for y in 0..h {
+            for x in 0..w {
+                counts.fill(0);
+                for sy in 0..factor {
+                    let row = (y * factor + sy) * self.width + x * factor;
+                    for t in &self.tag[row..row + factor] {
+                        counts[*t as usize] += 1;
+                    }
+                }
+                let (best, n) = counts.iter().enumerate().skip(1).max_by_key(|(_, n)| **n).expect("255 tags");
+                if 2 * n >= factor * factor {
+                    out[y * w + x] = best as u8;
+                }
+            }
+        }
+        out
+    }
+
+    /// Fill one triangle, depth-tested against this layer, tagging its pixels with `tag`; `shade` maps
+    /// the interpolated world normal (not normalised) to a colour.
+    pub fn triangle(&mut self, v: [ScreenVertex; 3], tag: u8, shade: &impl Fn([f32; 3]) -> [f32; 3]) {
         let [a, b, c] = v;
         let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
         if area.abs() < 1e-12 {
@@ -178,6 +199,7 @@ impl Layer {
                     w0 * a.n_over_z[2] + w1 * b.n_over_z[2] + w2 * c.n_over_z[2],
                 ];
                 self.inv_z[i] = iz;
+                self.tag[i] = tag;
                 self.colour[i] = shade(n);
             }
         }
@@ -229,14 +251,15 @@ mod tests {
         for flip in [false, true] {
             let mut layer = Layer::new(20, 20);
             let (p, q) = if flip { (vert(18.0, 2.0, 2.0), vert(2.0, 18.0, 2.0)) } else { (vert(2.0, 18.0, 2.0), vert(18.0, 2.0, 2.0)) };
-            layer.triangle([vert(2.0, 2.0, 2.0), p, q], &|_| [1.0, 0.0, 0.0]);
+            layer.triangle([vert(2.0, 2.0, 2.0), p, q], 1, &|_| [1.0, 0.0, 0.0]);
             assert!(layer.inv_z[5 * 20 + 5] > 0.0);
             assert_eq!(layer.inv_z[17 * 20 + 17], 0.0, "outside the hypotenuse");
             // A farther triangle over the same pixels changes nothing; a nearer one wins.
-            layer.triangle([vert(0.0, 0.0, 5.0), vert(0.0, 19.0, 5.0), vert(19.0, 0.0, 5.0)], &|_| [0.0, 1.0, 0.0]);
+            layer.triangle([vert(0.0, 0.0, 5.0), vert(0.0, 19.0, 5.0), vert(19.0, 0.0, 5.0)], 2, &|_| [0.0, 1.0, 0.0]);
             assert_eq!(layer.colour[5 * 20 + 5], [1.0, 0.0, 0.0]);
-            layer.triangle([vert(0.0, 0.0, 1.0), vert(0.0, 19.0, 1.0), vert(19.0, 0.0, 1.0)], &|_| [0.0, 0.0, 1.0]);
+            layer.triangle([vert(0.0, 0.0, 1.0), vert(0.0, 19.0, 1.0), vert(19.0, 0.0, 1.0)], 3, &|_| [0.0, 0.0, 1.0]);
             assert_eq!(layer.colour[5 * 20 + 5], [0.0, 0.0, 1.0]);
+            assert_eq!(layer.tag[5 * 20 + 5], 3);
         }
     }
 

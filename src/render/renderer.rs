@@ -139,15 +139,15 @@ impl Renderer {
         let hi = camera.scaled(self.opts.supersample);
         let shadow_casters = if frame.characters.is_empty() { &frame.ghosts } else { &frame.characters };
         draw_ground(&mut self.solid, &hi, shadow_casters);
-        for c in &frame.characters {
+        for (k, c) in frame.characters.iter().enumerate() {
             let base = linear(character_colour(&c.name));
-            self.draw_character(c, &hi, base, false);
+            self.draw_character(c, &hi, base, tag(k), false);
+        }
+        self.ghost.clear();
+        for (k, g) in frame.ghosts.iter().enumerate() {
+            self.draw_character(g, &hi, linear(GHOST_COLOUR), tag(k), true);
         }
         if !frame.ghosts.is_empty() {
-            self.ghost.clear_depth();
-            for g in &frame.ghosts {
-                self.draw_character(g, &hi, linear(GHOST_COLOUR), true);
-            }
             composite_ghost(&mut self.solid, &self.ghost);
         }
         self.solid.downsample_into(self.opts.supersample, &mut self.image);
@@ -156,7 +156,15 @@ impl Renderer {
         Ok(&self.image)
     }
 
-    fn draw_character(&mut self, c: &BodyPoses, cam: &Camera, base: [f32; 3], ghost: bool) {
+    /// What the last [`Renderer::render`] drew at each output pixel (row-major): 0 for ground, sky or
+    /// nothing, `k + 1` for the frame's `k`-th solid character (or, with `ghosts`, its `k`-th ghost,
+    /// whether or not a solid body hides it). A pixel counts when at least half its samples agree.
+    pub fn coverage(&self, ghosts: bool) -> Vec<u8> {
+        let layer = if ghosts { &self.ghost } else { &self.solid };
+        layer.majority_tags(self.opts.supersample)
+    }
+
+    fn draw_character(&mut self, c: &BodyPoses, cam: &Camera, base: [f32; 3], tag: u8, ghost: bool) {
         let target = if ghost { &mut self.ghost } else { &mut self.solid };
         let eye = cam.eye.cast::<f32>();
         let fwd = cam.forward.cast::<f32>();
@@ -210,10 +218,15 @@ impl Renderer {
                 if (rot * n).dot(&to_eye) < -0.25 * (rot * n).norm() * to_eye.norm() {
                     continue;
                 }
-                target.triangle(v, &shade);
+                target.triangle(v, tag, &shade);
             }
         }
     }
+}
+
+/// The coverage tag of the `k`-th character of a frame.
+fn tag(k: usize) -> u8 {
+    (k + 1).min(255) as u8
 }
 
 /// Sky gradient, or the ground plane z = 0 with its grid, blob shadows and distance fog, per pixel.
@@ -238,6 +251,7 @@ fn draw_ground(layer: &mut Layer, cam: &Camera, casters: &[BodyPoses]) {
                 let k = up.powf(0.6);
                 layer.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
                 layer.inv_z[i] = 0.0;
+                layer.tag[i] = 0;
                 continue;
             }
             let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
@@ -266,6 +280,7 @@ fn draw_ground(layer: &mut Layer, cam: &Camera, casters: &[BodyPoses]) {
                 g + (sky_h[c] - g) * fog
             });
             layer.inv_z[i] = (1.0 / t) as f32;
+            layer.tag[i] = 0;
         }
     }
 }

@@ -4,6 +4,8 @@
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
+use crate::sim::{CharacterState, Pose3d};
+
 use crate::error::{Error, Result};
 use crate::humanoid::{Humanoid, NUM_BODIES};
 
@@ -18,12 +20,21 @@ pub struct BodyPoses {
 }
 
 impl BodyPoses {
-    /// The humanoid's rest pose (T-pose facing +x) moved by `offset` and turned by `yaw` about z.
-    pub fn rest(name: &str, humanoid: &Humanoid, offset: Vector3<f64>, yaw: f64) -> BodyPoses {
-        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
-        let root = humanoid.rest_positions()[0];
-        let pos = humanoid.rest_positions().map(|p| root + turn * (p - root) + offset);
-        BodyPoses { name: name.to_string(), pos, rot: [turn; NUM_BODIES] }
+    /// A kinematic pose (a reference frame) through the humanoid's forward kinematics.
+    pub fn from_pose(name: &str, humanoid: &Humanoid, pose: &Pose3d) -> BodyPoses {
+        let (pos, rot) = pose.world_frames(humanoid);
+        BodyPoses { name: name.to_string(), pos, rot }
+    }
+
+    /// A simulated character's read-outs.
+    pub fn from_state(name: &str, state: &CharacterState) -> BodyPoses {
+        BodyPoses { name: name.to_string(), pos: state.body_pos, rot: state.body_rot }
+    }
+
+    /// Mean distance between the bodies of two poses, in millimetres (MPJPE of one frame).
+    pub fn mpjpe_mm(&self, other: &BodyPoses) -> f64 {
+        let sum: f64 = (0..NUM_BODIES).map(|b| (self.pos[b] - other.pos[b]).norm()).sum();
+        1000.0 * sum / NUM_BODIES as f64
     }
 
     /// An error naming the body when a position or rotation is not finite.

@@ -1,33 +1,34 @@
 //! Shared by the `render_*` tests: poses computed independently of any producer, and image checks.
 #![allow(dead_code)]
 
-use duet::humanoid::{hinge_rotation, BodyId, Humanoid, NUM_BODIES};
+use duet::humanoid::{hinge_rotation, BodyId, Humanoid};
 use duet::render::{BodyPoses, Caption, CaptionCharacter, Frame, Image};
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use duet::sim::Pose3d;
+use nalgebra::Vector3;
 
-/// Forward kinematics written out for the tests: world joint frames from a root pose and per-body
-/// hinge angles (x, y, z) relative to the parent.
-pub fn pose(h: &Humanoid, name: &str, root_pos: Vector3<f64>, yaw: f64, hinges: &[(&str, [f64; 3])]) -> BodyPoses {
-    let mut pos = [Point3::origin(); NUM_BODIES];
-    let mut rot = [UnitQuaternion::identity(); NUM_BODIES];
-    for b in BodyId::all() {
-        let local = hinges
-            .iter()
-            .find(|(n, _)| *n == b.name())
-            .map_or(UnitQuaternion::identity(), |(_, a)| hinge_rotation(*a));
-        match b.parent() {
-            None => {
-                rot[0] = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw) * local;
-                pos[0] = Point3::from(root_pos);
-            }
-            Some(p) => {
-                rot[b.0] = rot[p.0] * local;
-                pos[b.0] = pos[p.0] + rot[p.0] * h.offset(b);
-            }
-        }
+/// A kinematic pose: root position and heading, and hinge angles (x, y, z) for some bodies.
+pub fn kinematic(root_pos: Vector3<f64>, yaw: f64, hinges: &[(&str, [f64; 3])]) -> Pose3d {
+    let mut p = Pose3d::rest(root_pos, yaw);
+    for (name, angles) in hinges {
+        p.local_rot[BodyId::from_name(name).expect("canonical body").0] = hinge_rotation(*angles);
     }
-    BodyPoses { name: name.to_string(), pos, rot }
+    p
 }
+
+pub fn pose(h: &Humanoid, name: &str, root_pos: Vector3<f64>, yaw: f64, hinges: &[(&str, [f64; 3])]) -> BodyPoses {
+    BodyPoses::from_pose(name, h, &kinematic(root_pos, yaw, hinges))
+}
+
+/// Hinge angles of a hand-shake: right arm forward and down, left arm down, a little knee bend.
+pub const HANDSHAKE: &[(&str, [f64; 3])] = &[
+    ("R_Shoulder", [0.0, 0.3, 1.2]),
+    ("R_Elbow", [0.0, 0.0, 0.5]),
+    ("L_Shoulder", [-1.3, 0.0, 0.0]),
+    ("L_Hip", [0.0, -0.2, 0.0]),
+    ("L_Knee", [0.0, 0.3, 0.0]),
+    ("R_Hip", [0.0, -0.1, 0.0]),
+    ("R_Knee", [0.0, 0.15, 0.0]),
+];
 
 /// `a` at x = -0.5 facing +x, `b` at x = +0.5 facing -x, both in the rest pose.
 pub fn facing_pair(h: &Humanoid) -> (BodyPoses, BodyPoses) {
@@ -35,21 +36,12 @@ pub fn facing_pair(h: &Humanoid) -> (BodyPoses, BodyPoses) {
     (pose(h, "a", Vector3::new(-0.5, 0.0, z), 0.0, &[]), pose(h, "b", Vector3::new(0.5, 0.0, z), std::f64::consts::PI, &[]))
 }
 
-/// A pair reaching for a hand-shake: right arms forward and down, a little knee bend.
+/// A pair reaching for a hand-shake.
 pub fn handshake_pair(h: &Humanoid) -> (BodyPoses, BodyPoses) {
     let z = h.rest_positions()[0].z - 0.02;
-    let arms: &[(&str, [f64; 3])] = &[
-        ("R_Shoulder", [0.0, 0.3, 1.2]),
-        ("R_Elbow", [0.0, 0.0, 0.5]),
-        ("L_Shoulder", [-1.3, 0.0, 0.0]),
-        ("L_Hip", [0.0, -0.2, 0.0]),
-        ("L_Knee", [0.0, 0.3, 0.0]),
-        ("R_Hip", [0.0, -0.1, 0.0]),
-        ("R_Knee", [0.0, 0.15, 0.0]),
-    ];
     (
-        pose(h, "a", Vector3::new(-0.45, 0.1, z), 0.0, arms),
-        pose(h, "b", Vector3::new(0.45, -0.1, z), std::f64::consts::PI, arms),
+        pose(h, "a", Vector3::new(-0.45, 0.1, z), 0.0, HANDSHAKE),
+        pose(h, "b", Vector3::new(0.45, -0.1, z), std::f64::consts::PI, HANDSHAKE),
     )
 }
 

@@ -1,0 +1,201 @@
+//! Producers of [`Frame`]s from motion: the reference alone (kinematic), the simulation tracking the
+//! reference under a [`Controller`] with the reference drawn as a ghost, or one of the physics core's
+//! scene plans. Contacts come from the characters' shapes ([`ContactFinder`]); with a simulation, the
+//! partner contact impulse gives the arrows their force.
+
+use super::contact::ContactFinder;
+use super::scene::{BodyPoses, Caption, CaptionCharacter, Frame};
+use crate::error::{Error, Result};
+use crate::humanoid::{hinge_angles, BodyId, Humanoid, NUM_DOFS};
+use crate::sim::scenes::ScenePlan;
+use crate::sim::{Character, Pose3d, SimConfig, World};
+
+/// Reference motion to show or track: per frame, one kinematic pose per character (`a`, then `b`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    pub clip: String,
+    pub fps: f64,
+    pub poses: Vec<Vec<Pose3d>>,
+}
+
+impl Reference {
+    /// Frame count > 0, 1 or 2 characters in every frame, positive fps, finite poses.
+    pub fn validate(&self) -> Result<()> {
+        let err = |msg: String| Error::Other(format!("{}: {msg}", self.clip));
+        if !(self.fps.is_finite() && self.fps > 0.0) {
+            return Err(err(format!("frame rate must be positive, got {}", self.fps)));
+        }
+        let n = self.characters();
+        if self.poses.is_empty() || !(1..=2).contains(&n) {
+            return Err(err(format!("needs at least one frame of 1 or 2 characters, got {} frames of {n}", self.poses.len())));
+        }
+        for (t, frame) in self.poses.iter().enumerate() {
+            if frame.len() != n {
+                return Err(err(format!("frame {t} has {} characters, frame 0 has {n}", frame.len())));
+            }
+            for (c, p) in frame.iter().enumerate() {
+                let finite = p.root_pos.iter().all(|v| v.is_finite())
+                    && p.root_rot.coords.iter().all(|v| v.is_finite())
+                    && p.local_rot.iter().all(|q| q.coords.iter().all(|v| v.is_finite()));
+                if !finite {
+                    return Err(err(format!("frame {t}, character `{}`: non-finite pose", Character::ALL[c].name())));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn characters(&self) -> usize {
+        self.poses.first().map_or(0, |f| f.len())
+    }
+}
+
+/// Chooses PD targets each control step. The policy implements this to be rendered tracking a clip.
+pub trait Controller {
+    /// Targets (69 hinge angles per character) for the step that should reach reference frame `next`,
+    /// and the expert routed per character (`None` where the controller has no experts).
+    fn act(&mut self, world: &World, next: &[Pose3d], targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()>;
+}
+
+/// No policy: every hinge's PD target is the reference's own angle, i.e. what the servos do unaided.
+pub struct ReferencePd;
+
+impl Controller for ReferencePd {
+    fn act(&mut self, _world: &World, next: &[Pose3d], targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {
+        for (c, pose) in next.iter().enumerate() {
+            targets[c] = pose_hinges(pose);
+            experts[c] = None;
+        }
+        Ok(())
+    }
+}
+
+/// The 69 hinge angles of a pose's local rotations.
+pub fn pose_hinges(pose: &Pose3d) -> [f64; NUM_DOFS] {
+    let mut out = [0.0; NUM_DOFS];
+    for b in BodyId::all().skip(1) {
+        let a = hinge_angles(&pose.local_rot[b.0]);
+        for (k, d) in b.dofs().expect("non-root bodies have joints").iter().enumerate() {
+            out[d.0] = a[k];
+        }
+    }
+    out
+}
+
+/// The reference alone, drawn solid, with contacts where its characters touch.
+pub fn reference_frames(h: &Humanoid, reference: &Reference) -> Result<Vec<Frame>> {
+    reference.validate()?;
+    let finder = ContactFinder::new(h);
+    Ok(reference
+        .poses
+        .iter()
+        .enumerate()
+        .map(|(t, poses)| {
+            let characters: Vec<BodyPoses> =
+                poses.iter().enumerate().map(|(c, p)| BodyPoses::from_pose(Character::ALL[c].name(), h, p)).collect();
+            let contacts = match characters.as_slice() {
+                [a, b] => finder.find(a, b, 0.0),
+                _ => Vec::new(),
+            };
+            let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |_| (None, None));
+            Frame { characters, ghosts: Vec::new(), contacts, caption }
+        })
+        .collect())
+}
+
+/// The simulation tracking `reference` under `controller`, starting from the reference's first frame;
+/// the reference is the ghost, the caption carries per-character MPJPE (simulation vs reference) and the
+/// routed expert. A single-character clip leaves `b` pinned far away, out of the picture.
+pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, controller: &mut dyn Controller) -> Result<Vec<Frame>> {
+    reference.validate()?;
+    let n = reference.characters();
+    let mut world = World::new(h, cfg);
+    for (c, pose) in reference.poses[0].iter().enumerate() {
+        world.set_pose(Character::ALL[c], pose);
+    }
+    if n == 1 {
+        world.set_pose(Character::B, &Pose3d::rest(nalgebra::Vector3::new(0.0, 100.0, h.rest_positions()[0].z), 0.0));
+        world.set_root_fixed(Character::B, true);
+    }
+    let finder = ContactFinder::new(h);
+    let mut targets = vec![[0.0; NUM_DOFS]; n];
+    let mut experts = vec![None; n];
+    let mut frames = Vec::with_capacity(reference.poses.len());
+    for t in 0..reference.poses.len() {
+        if t > 0 {
+            controller.act(&world, &reference.poses[t], &mut targets, &mut experts)?;
+            for c in 0..n {
+                world.set_pd_targets(Character::ALL[c], &targets[c]);
+            }
+            world.step_control();
+            if world.nonfinite() {
+                return Err(Error::Other(format!(
+                    "{}: the simulation went non-finite at frame {t} ({:.2} s); nothing was written",
+                    reference.clip,
+                    t as f64 / reference.fps
+                )));
+            }
+        }
+        let characters: Vec<BodyPoses> =
+            (0..n).map(|c| BodyPoses::from_state(Character::ALL[c].name(), world.state(Character::ALL[c]))).collect();
+        let ghosts: Vec<BodyPoses> =
+            reference.poses[t].iter().enumerate().map(|(c, p)| BodyPoses::from_pose(Character::ALL[c].name(), h, p)).collect();
+        let contacts = match characters.as_slice() {
+            [a, b] => finder.find(a, b, world.state(Character::A).partner_contact_impulse * cfg.control_hz),
+            _ => Vec::new(),
+        };
+        let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |c| {
+            (Some(characters[c].mpjpe_mm(&ghosts[c])), experts[c])
+        });
+        frames.push(Frame { characters, ghosts, contacts, caption });
+    }
+    Ok(frames)
+}
+
+/// One of the physics core's scene plans (`stand`, `push`, `fall`, ...) run in the simulation; the
+/// pictures of what the physics alone does, with no reference.
+pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Result<Vec<Frame>> {
+    let mut world = World::new(h, cfg);
+    for c in Character::ALL {
+        world.set_pose(c, &plan.initial[c.index()].to_pose());
+        world.set_root_fixed(c, plan.pinned);
+    }
+    for (c, body, kp, kd) in &plan.gains {
+        let ch = Character::from_name(c).ok_or_else(|| Error::Other(format!("scene `{}`: unknown character `{c}`", plan.name)))?;
+        let b = BodyId::from_name(body).ok_or_else(|| Error::Other(format!("scene `{}`: unknown body `{body}`", plan.name)))?;
+        world.set_joint_gains(ch, b, *kp, *kd);
+    }
+    let finder = ContactFinder::new(h);
+    let mut frames = Vec::with_capacity(plan.targets.len() + 1);
+    for t in 0..=plan.targets.len() {
+        if t > 0 {
+            for c in Character::ALL {
+                world.set_pd_targets(c, &plan.targets[t - 1][c.index()]);
+            }
+            world.step_control();
+            if world.nonfinite() {
+                return Err(Error::Other(format!("scene `{}`: the simulation went non-finite at step {t}", plan.name)));
+            }
+        }
+        let characters: Vec<BodyPoses> = Character::ALL.iter().map(|c| BodyPoses::from_state(c.name(), world.state(*c))).collect();
+        let contacts = finder.find(&characters[0], &characters[1], world.state(Character::A).partner_contact_impulse * cfg.control_hz);
+        let caption = caption(&plan.name, world.time(), &characters, |_| (None, None));
+        frames.push(Frame { characters, ghosts: Vec::new(), contacts, caption });
+    }
+    Ok(frames)
+}
+
+fn caption(clip: &str, time: f64, characters: &[BodyPoses], figures: impl Fn(usize) -> (Option<f64>, Option<usize>)) -> Caption {
+    Caption {
+        clip: clip.to_string(),
+        time,
+        characters: characters
+            .iter()
+            .enumerate()
+            .map(|(c, ch)| {
+                let (mpjpe_mm, expert) = figures(c);
+                CaptionCharacter { name: ch.name.clone(), mpjpe_mm, expert }
+            })
+            .collect(),
+    }
+}
