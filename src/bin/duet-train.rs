@@ -23,6 +23,9 @@ enum Command {
     },
     /// Write the humanoid as MJCF (MuJoCo) or URDF (RViz).
     Export(ExportArgs),
+    /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
+    /// DIR/ (one PNG per frame). See docs/render.md.
+    Render(RenderArgs),
 }
 
 #[derive(Subcommand)]
@@ -77,6 +80,48 @@ struct PhysicsArgs {
     work_dir: Option<PathBuf>,
 }
 
+#[derive(Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["motion", "scene"])))]
+struct RenderArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Motion clip (safetensors) to show.
+    #[arg(long)]
+    motion: Option<PathBuf>,
+    /// A physics scene instead of a clip: stand, push, fall, swing.
+    #[arg(long)]
+    scene: Option<String>,
+    /// Length of the stand and push scenes, s.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// Trained policy directory: the simulation tracks the clip, the clip is the ghost.
+    #[arg(long)]
+    policy: Option<PathBuf>,
+    /// No policy, but simulate: PD servos on the clip's angles track it, the clip is the ghost.
+    #[arg(long)]
+    pd: bool,
+    /// FILE.gif, FILE.png or DIR/.
+    #[arg(long)]
+    out: PathBuf,
+    /// side, front or follow.
+    #[arg(long, default_value = "side")]
+    camera: String,
+    /// A PNG of N frames side by side, spread over the clip.
+    #[arg(long)]
+    filmstrip: Option<usize>,
+    /// Time of the frame a single PNG shows, s.
+    #[arg(long, default_value_t = 0.0)]
+    at: f64,
+    /// Image size per frame, pixels.
+    #[arg(long, default_value_t = duet::render::RenderOptions::default().width)]
+    width: usize,
+    #[arg(long, default_value_t = duet::render::RenderOptions::default().height)]
+    height: usize,
+    /// Anti-aliasing: samples per pixel along each axis (1..=4).
+    #[arg(long, default_value_t = duet::render::RenderOptions::default().supersample)]
+    supersample: usize,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ExportFormat {
     Mjcf,
@@ -126,6 +171,45 @@ fn main() -> Result<()> {
             };
             std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
             eprintln!("wrote {}", args.out.display());
+        }
+        Command::Render(args) => {
+            let (h, cfg) = args.model.load()?;
+            let source = match (args.motion, args.scene) {
+                (Some(clip), _) => duet::render::command::Source::Motion(clip),
+                (None, Some(name)) => duet::render::command::Source::Scene { name, seconds: args.seconds },
+                (None, None) => unreachable!("clap requires --motion or --scene"),
+            };
+            let cmd = duet::render::command::RenderCommand {
+                source,
+                policy: args.policy,
+                pd: args.pd,
+                out: args.out,
+                camera: args.camera,
+                filmstrip: args.filmstrip,
+                at: args.at,
+                options: duet::render::RenderOptions { width: args.width, height: args.height, supersample: args.supersample },
+            };
+            let report = cmd.run(&h, &cfg).context("render")?;
+            let r = &report.render;
+            let total = r.render_s + r.encode_s;
+            print!(
+                "rendered {} of {} frames in {:.2} s (draw {:.2} s + encode {:.2} s; {:.1} ms/frame); frames produced in {:.2} s",
+                r.frames_rendered,
+                r.frames_in_clip,
+                total,
+                r.render_s,
+                r.encode_s,
+                1000.0 * total / r.frames_rendered.max(1) as f64,
+                report.produce_s
+            );
+            if r.frames_rendered == r.frames_in_clip {
+                print!("; the clip lasts {:.2} s: {:.1}x real time", r.clip_s, r.clip_s / total.max(1e-9));
+            }
+            println!();
+            match r.files.as_slice() {
+                [one] => println!("wrote {}", one.display()),
+                files => println!("wrote {} files under {}", files.len(), files.first().and_then(|f| f.parent()).map_or(String::new(), |p| p.display().to_string())),
+            }
         }
     }
     Ok(())

@@ -8,6 +8,7 @@
 //! See `docs/render.md`.
 
 pub mod camera;
+pub mod command;
 pub mod contact;
 pub mod font;
 pub mod mesh;
@@ -39,6 +40,7 @@ pub struct RenderReport {
     pub encode_s: f64,
     /// Duration of the clip (frames / fps), to compare with the time taken.
     pub clip_s: f64,
+    pub frames_in_clip: usize,
     pub files: Vec<PathBuf>,
 }
 
@@ -118,5 +120,5 @@ pub fn render_clip(
             frames.len()
         }
     };
-    Ok(RenderReport { frames_rendered, render_s, encode_s, clip_s: frames.len() as f64 / fps, files })
+    Ok(RenderReport { frames_rendered, render_s, encode_s, clip_s: frames.len() as f64 / fps, frames_in_clip: frames.len(), files })
 }

@@ -213,6 +213,7 @@ impl Layer {
         out.height = h;
         out.rgb.resize(w * h * 3, 0);
         let norm = 1.0 / (factor * factor) as f32;
+        let to_srgb = gamma_table();
         for y in 0..h {
             for x in 0..w {
                 let mut sum = [0.0f32; 3];
@@ -226,11 +227,26 @@ impl Layer {
                 }
                 let o = 3 * (y * w + x);
                 for k in 0..3 {
-                    out.rgb[o + k] = (255.0 * (sum[k] * norm).clamp(0.0, 1.0).powf(1.0 / 2.2)).round() as u8;
+                    let v = (sum[k] * norm).clamp(0.0, 1.0);
+                    out.rgb[o + k] = to_srgb[(v * (GAMMA_STEPS - 1) as f32) as usize];
                 }
             }
         }
     }
+}
+
+/// Entries of the linear-to-8-bit table: fine enough that neighbouring entries differ by at most one
+/// level in the darks.
+const GAMMA_STEPS: usize = 1 << 14;
+
+/// Linear light to 8-bit gamma 2.2, tabulated once.
+fn gamma_table() -> &'static [u8] {
+    static TABLE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..GAMMA_STEPS)
+            .map(|i| (255.0 * (i as f32 / (GAMMA_STEPS - 1) as f32).powf(1.0 / 2.2)).round() as u8)
+            .collect()
+    })
 }
 
 /// sRGB-ish 8-bit colour to linear light (gamma 2.2), the space shading and blending happen in.

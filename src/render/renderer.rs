@@ -104,6 +104,7 @@ pub struct Renderer {
     image: Image,
     scratch: Vec<ScreenVertex>,
     scratch_world: Vec<Point3<f32>>,
+    ground: GroundCache,
 }
 
 impl Renderer {
@@ -118,6 +119,7 @@ impl Renderer {
             image: Image::new(opts.width, opts.height, [0; 3]),
             scratch: Vec::new(),
             scratch_world: Vec::new(),
+            ground: GroundCache::default(),
         })
     }
 
@@ -138,7 +140,7 @@ impl Renderer {
         }
         let hi = camera.scaled(self.opts.supersample);
         let shadow_casters = if frame.characters.is_empty() { &frame.ghosts } else { &frame.characters };
-        draw_ground(&mut self.solid, &hi, shadow_casters);
+        draw_ground(&mut self.solid, &mut self.ground, &hi, shadow_casters);
         for (k, c) in frame.characters.iter().enumerate() {
             let base = linear(character_colour(&c.name));
             self.draw_character(c, &hi, base, tag(k), false);
@@ -229,58 +231,103 @@ fn tag(k: usize) -> u8 {
     (k + 1).min(255) as u8
 }
 
-/// Sky gradient, or the ground plane z = 0 with its grid, blob shadows and distance fog, per pixel.
-fn draw_ground(layer: &mut Layer, cam: &Camera, casters: &[BodyPoses]) {
-    let (sky_h, sky_t, ground, grid) = (linear(SKY_HORIZON), linear(SKY_TOP), linear(GROUND), linear(GRID));
-    // Soft shadows under each pelvis and each ankle: (x, y, radius).
-    let mut blobs: Vec<(f64, f64, f64)> = Vec::with_capacity(3 * casters.len());
+/// The ground and sky as one camera sees them, kept while the camera does not move (fixed rigs draw
+/// it once per clip): linear colour, inverse depth, and the ground point under each pixel (NaN for sky).
+#[derive(Default)]
+struct GroundCache {
+    camera: Option<Camera>,
+    colour: Vec<[f32; 3]>,
+    inv_z: Vec<f32>,
+    xy: Vec<[f32; 2]>,
+}
+
+impl GroundCache {
+    /// Sky gradient, or the ground plane z = 0 with its grid and distance haze, per pixel.
+    fn update(&mut self, cam: &Camera) {
+        if self.camera == Some(*cam) {
+            return;
+        }
+        let (w, h) = (cam.width, cam.height);
+        self.colour.resize(w * h, [0.0; 3]);
+        self.inv_z.resize(w * h, 0.0);
+        self.xy.resize(w * h, [f32::NAN; 2]);
+        let (sky_h, sky_t, ground, grid) = (linear(SKY_HORIZON), linear(SKY_TOP), linear(GROUND), linear(GRID));
+        for py in 0..h {
+            for px in 0..w {
+                let i = py * w + px;
+                let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
+                let dn = d.norm();
+                if d.z >= -1e-6 * dn || cam.eye.z <= 0.0 {
+                    let k = ((d.z / dn).clamp(0.0, 1.0) as f32).sqrt();
+                    self.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
+                    self.inv_z[i] = 0.0;
+                    self.xy[i] = [f32::NAN; 2];
+                    continue;
+                }
+                let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
+                let (x, y) = (cam.eye.x + d.x * t, cam.eye.y + d.y * t);
+                // Ground footprint of one pixel (m), to anti-alias and fade the grid.
+                let footprint = t * dn / cam.focal / (-d.z / dn).max(0.15);
+                let line = |v: f64, spacing: f64| -> f64 {
+                    let dist = (v - (v / spacing).round() * spacing).abs();
+                    (0.5 + (0.008 + 0.5 * footprint - dist) / footprint).clamp(0.0, 1.0)
+                };
+                let fade = (1.5 - footprint / (0.2 * GRID_SPACING)).clamp(0.0, 1.0);
+                let major = line(x, 2.0 * GRID_SPACING).max(line(y, 2.0 * GRID_SPACING));
+                let minor = line(x, GRID_SPACING).max(line(y, GRID_SPACING));
+                let ink = ((0.45 * minor).max(0.85 * major) * fade) as f32;
+                // Haze towards the horizon: half way to the sky colour at 30 m.
+                let fog = (t / (t + 30.0)) as f32;
+                self.colour[i] = [0, 1, 2].map(|c| {
+                    let g = ground[c] + (grid[c] - ground[c]) * ink;
+                    g + (sky_h[c] - g) * fog
+                });
+                self.inv_z[i] = (1.0 / t) as f32;
+                self.xy[i] = [x as f32, y as f32];
+            }
+        }
+        self.camera = Some(*cam);
+    }
+}
+
+/// Copy the ground into the layer and darken soft blob shadows under each pelvis and ankle of
+/// `casters`, visiting only the pixels each blob can reach.
+fn draw_ground(layer: &mut Layer, cache: &mut GroundCache, cam: &Camera, casters: &[BodyPoses]) {
+    cache.update(cam);
+    layer.colour.copy_from_slice(&cache.colour);
+    layer.inv_z.copy_from_slice(&cache.inv_z);
+    layer.tag.fill(0);
     for c in casters {
         for (body, radius) in [(0, 0.45), (3, 0.16), (7, 0.16)] {
             let p = c.pos[body];
-            // Fainter and wider the higher the body is above the ground.
-            blobs.push((p.x, p.y, radius * (1.0 + 0.3 * p.z.max(0.0))));
-        }
-    }
-    for py in 0..layer.height {
-        for px in 0..layer.width {
-            let i = py * layer.width + px;
-            let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
-            let dn = d.norm();
-            if d.z >= -1e-6 * dn || cam.eye.z <= 0.0 {
-                let up = (d.z / dn).clamp(0.0, 1.0) as f32;
-                let k = up.powf(0.6);
-                layer.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
-                layer.inv_z[i] = 0.0;
-                layer.tag[i] = 0;
-                continue;
+            // Wider (and so fainter per area) the higher the body is above the ground.
+            let r = radius * (1.0 + 0.3 * p.z.max(0.0));
+            let corners = [(-r, -r), (-r, r), (r, -r), (r, r)].map(|(dx, dy)| cam.project(&Point3::new(p.x + dx, p.y + dy, 0.0)));
+            let (mut x0, mut y0, mut x1, mut y1) = (0usize, 0usize, layer.width, layer.height);
+            if corners.iter().all(|c| c.is_some()) {
+                let xs = corners.map(|c| c.expect("checked")[0]);
+                let ys = corners.map(|c| c.expect("checked")[1]);
+                let clamp = |v: f64, hi: usize| v.clamp(0.0, hi as f64) as usize;
+                x0 = clamp(xs.iter().cloned().fold(f64::INFINITY, f64::min).floor(), layer.width);
+                x1 = clamp(xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, layer.width);
+                y0 = clamp(ys.iter().cloned().fold(f64::INFINITY, f64::min).floor(), layer.height);
+                y1 = clamp(ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, layer.height);
             }
-            let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
-            let (x, y) = (cam.eye.x + d.x * t, cam.eye.y + d.y * t);
-            // Ground footprint of one pixel (m), to anti-alias and fade the grid.
-            let footprint = t * dn / cam.focal / (-d.z / dn).max(0.15);
-            let line = |v: f64, spacing: f64| -> f64 {
-                let dist = (v - (v / spacing).round() * spacing).abs();
-                (0.5 + (0.008 + 0.5 * footprint - dist) / footprint).clamp(0.0, 1.0)
-            };
-            let fade = (1.5 - footprint / (0.2 * GRID_SPACING)).clamp(0.0, 1.0);
-            let major = line(x, 2.0 * GRID_SPACING).max(line(y, 2.0 * GRID_SPACING));
-            let minor = line(x, GRID_SPACING).max(line(y, GRID_SPACING));
-            let ink = ((0.45 * minor).max(0.85 * major) * fade) as f32;
-            let mut shadow = 1.0f64;
-            for &(bx, by, r) in &blobs {
-                let q = ((x - bx).powi(2) + (y - by).powi(2)).sqrt() / r;
-                if q < 1.0 {
-                    shadow = shadow.min(1.0 - 0.45 * (1.0 - q * q));
+            let (bx, by, inv_r2) = (p.x as f32, p.y as f32, (1.0 / (r * r)) as f32);
+            for py in y0..y1 {
+                for px in x0..x1 {
+                    let i = py * layer.width + px;
+                    let [x, y] = cache.xy[i];
+                    let q2 = ((x - bx) * (x - bx) + (y - by) * (y - by)) * inv_r2;
+                    if q2 < 1.0 {
+                        let k = 1.0 - 0.35 * (1.0 - q2);
+                        let col = &mut layer.colour[i];
+                        col[0] *= k;
+                        col[1] *= k;
+                        col[2] *= k;
+                    }
                 }
             }
-            let fog = (1.0 - (-t / 30.0).exp()) as f32;
-            let s = shadow as f32;
-            layer.colour[i] = [0, 1, 2].map(|c| {
-                let g = (ground[c] + (grid[c] - ground[c]) * ink) * s;
-                g + (sky_h[c] - g) * fog
-            });
-            layer.inv_z[i] = (1.0 / t) as f32;
-            layer.tag[i] = 0;
         }
     }
 }

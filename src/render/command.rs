@@ -1,0 +1,131 @@
+//! `duet-train render`: pick the producer (a clip, a physics scene; kinematic, PD-tracked or under a
+//! policy), check everything that can be checked before the work starts, then render.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::rollout::{reference_frames, scene_frames, tracked_frames, Reference, ReferencePd};
+use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
+use crate::error::{Error, Result};
+use crate::humanoid::Humanoid;
+use crate::sim::{scenes, SimConfig};
+
+/// What to show.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// A motion clip (safetensors, DESIGN section 7).
+    Motion(PathBuf),
+    /// One of the physics core's scenes (`stand`, `push`, `fall`, `swing`), `seconds` long where the
+    /// scene takes a length.
+    Scene { name: String, seconds: f64 },
+}
+
+/// Scene names `--scene` accepts.
+pub const SCENES: [&str; 4] = ["stand", "push", "fall", "swing"];
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderCommand {
+    pub source: Source,
+    /// A trained policy directory tracking the clip in the simulation (the reference becomes the ghost).
+    pub policy: Option<PathBuf>,
+    /// Track the clip in the simulation with plain PD servos on the reference angles (no policy).
+    pub pd: bool,
+    pub out: PathBuf,
+    pub camera: String,
+    pub filmstrip: Option<usize>,
+    /// Time of the frame a single PNG shows, s.
+    pub at: f64,
+    pub options: RenderOptions,
+}
+
+/// The report of a render, plus how long producing the frames took.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CommandReport {
+    pub produce_s: f64,
+    pub render: RenderReport,
+}
+
+impl RenderCommand {
+    pub fn run(&self, humanoid: &Humanoid, sim: &SimConfig) -> Result<CommandReport> {
+        // Everything cheap first, so a bad flag never costs a rollout.
+        let camera: CameraKind = self.camera.parse()?;
+        let output = Output::from_path(&self.out, self.filmstrip)?;
+        output.check_writable()?;
+        self.options.validate()?;
+        if !(self.at.is_finite() && self.at >= 0.0) {
+            return Err(Error::Other(format!("--at must be a time >= 0 s, got {}", self.at)));
+        }
+        if let Some(dir) = &self.policy {
+            check_policy_humanoid(dir, humanoid)?;
+        }
+        let t = Instant::now();
+        let (frames, fps) = match &self.source {
+            Source::Scene { name, seconds } => {
+                if self.policy.is_some() || self.pd {
+                    return Err(Error::Other(format!("scene `{name}` has no reference to track; --policy and --pd need --motion")));
+                }
+                let plan = match name.as_str() {
+                    "stand" => scenes::stand(humanoid, *seconds),
+                    "push" => scenes::push(humanoid, *seconds),
+                    "fall" => scenes::fall(humanoid),
+                    "swing" => scenes::swing(humanoid),
+                    other => return Err(Error::Other(format!("unknown scene `{other}`; expected one of: {}", SCENES.join(", ")))),
+                };
+                (scene_frames(humanoid, sim, &plan)?, sim.control_hz)
+            }
+            Source::Motion(path) => {
+                let reference = load_reference(path)?;
+                let frames = match (&self.policy, self.pd) {
+                    (Some(_), true) => return Err(Error::Other("give either --policy or --pd, not both".into())),
+                    (Some(dir), false) => {
+                        return Err(Error::Other(format!(
+                            "{}: running a policy needs the policy module (duet::policy), which this build does not have yet",
+                            dir.display()
+                        )))
+                    }
+                    (None, true) => tracked_frames(humanoid, sim, &reference, &mut ReferencePd)?,
+                    (None, false) => reference_frames(humanoid, &reference)?,
+                };
+                (frames, reference.fps)
+            }
+        };
+        let produce_s = t.elapsed().as_secs_f64();
+        let single = ((self.at * fps).round() as usize).min(frames.len().saturating_sub(1));
+        let render = render_clip(humanoid, &frames, fps, camera, self.options, &output, single)?;
+        Ok(CommandReport { produce_s, render })
+    }
+}
+
+/// A clip as a [`Reference`].
+fn load_reference(path: &std::path::Path) -> Result<Reference> {
+    Err(Error::Other(format!(
+        "{}: reading motion clips needs the motion library (duet::motion), which this build does not have yet",
+        path.display()
+    )))
+}
+
+/// Refuse a policy trained on another body before anything is simulated: `policy.yaml`'s
+/// `humanoid_hash` must be the hash of the humanoid the clip is rendered (and simulated) with.
+pub fn check_policy_humanoid(dir: &std::path::Path, humanoid: &Humanoid) -> Result<()> {
+    let path = dir.join("policy.yaml");
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let doc: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: file.clone(), msg: e.to_string() })?;
+    let found = doc.get("humanoid_hash").and_then(|v| v.as_str()).ok_or_else(|| Error::Invalid {
+        file: file.clone(),
+        field: "humanoid_hash".into(),
+        msg: "missing; a policy names the humanoid it was trained on".into(),
+    })?;
+    let expected = humanoid.hash();
+    if found != expected {
+        return Err(Error::Invalid {
+            file,
+            field: "humanoid_hash".into(),
+            msg: format!(
+                "the policy was trained on humanoid {found}, but the clip is rendered with humanoid `{}` ({expected}); pass the matching --humanoid",
+                humanoid.name
+            ),
+        });
+    }
+    Ok(())
+}
