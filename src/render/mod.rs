@@ -61,6 +61,11 @@ pub fn render_clip(
     if !(fps.is_finite() && fps > 0.0) {
         return Err(Error::Other(format!("frame rate must be positive, got {fps}")));
     }
+    for f in frames {
+        for c in f.characters.iter().chain(&f.ghosts) {
+            c.validate(&f.caption.clip)?;
+        }
+    }
     output.check_writable()?;
     let mut renderer = Renderer::new(humanoid, opts)?;
     let lines = frames[0].caption.lines().len();

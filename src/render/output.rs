@@ -25,8 +25,9 @@ impl Output {
     /// Decide the output kind from the path (`FILE.gif`, `FILE.png`, `DIR/`) and the filmstrip count.
     pub fn from_path(path: &Path, filmstrip: Option<usize>) -> Result<Output> {
         let text = path.to_string_lossy();
-        let is_dir = text.ends_with('/') || path.is_dir();
         let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+        // `x.png` names a file even where a directory of that name is in the way (refused later).
+        let is_dir = text.ends_with('/') || (path.is_dir() && !matches!(ext.as_deref(), Some("png" | "gif")));
         let out = match (is_dir, ext.as_deref(), filmstrip) {
             (_, _, Some(0)) => return Err(Error::Other("--filmstrip needs at least 1 frame".into())),
             (true, _, Some(_)) => {

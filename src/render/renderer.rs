@@ -231,63 +231,98 @@ fn tag(k: usize) -> u8 {
     (k + 1).min(255) as u8
 }
 
-/// The ground and sky as one camera sees them, kept while the camera does not move (fixed rigs draw
-/// it once per clip): linear colour, inverse depth, and the ground point under each pixel (NaN for sky).
+/// The ground and sky as one camera sees them. What depends only on the camera's orientation, lens and
+/// height (each pixel's depth, ground offset from the eye, grid footprint, haze) is kept while those stay;
+/// the colours are kept while the camera does not move at all (fixed rigs draw the ground once per clip;
+/// `follow` only slides, so it redoes the grid lines alone).
 #[derive(Default)]
 struct GroundCache {
-    camera: Option<Camera>,
-    colour: Vec<[f32; 3]>,
+    /// The camera the geometry was made for (its eye's x and y do not matter) and the one the colours were.
+    geometry_of: Option<Camera>,
+    colour_of: Option<Camera>,
+    /// Per pixel: ground point minus eye (x, y), pixel footprint on the ground (m), haze; NaN for sky.
+    offset: Vec<[f32; 2]>,
+    footprint: Vec<f32>,
+    fog: Vec<f32>,
     inv_z: Vec<f32>,
+    colour: Vec<[f32; 3]>,
     xy: Vec<[f32; 2]>,
 }
 
 impl GroundCache {
-    /// Sky gradient, or the ground plane z = 0 with its grid and distance haze, per pixel.
     fn update(&mut self, cam: &Camera) {
-        if self.camera == Some(*cam) {
+        if self.colour_of == Some(*cam) {
             return;
         }
+        let slid = |c: &Camera| Camera { eye: nalgebra::Point3::new(0.0, 0.0, c.eye.z), ..*c };
         let (w, h) = (cam.width, cam.height);
-        self.colour.resize(w * h, [0.0; 3]);
-        self.inv_z.resize(w * h, 0.0);
-        self.xy.resize(w * h, [f32::NAN; 2]);
         let (sky_h, sky_t, ground, grid) = (linear(SKY_HORIZON), linear(SKY_TOP), linear(GROUND), linear(GRID));
-        for py in 0..h {
-            for px in 0..w {
-                let i = py * w + px;
-                let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
-                let dn = d.norm();
-                if d.z >= -1e-6 * dn || cam.eye.z <= 0.0 {
-                    let k = ((d.z / dn).clamp(0.0, 1.0) as f32).sqrt();
-                    self.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
-                    self.inv_z[i] = 0.0;
-                    self.xy[i] = [f32::NAN; 2];
-                    continue;
+        if self.geometry_of.map(|c| slid(&c)) != Some(slid(cam)) {
+            let n = w * h;
+            self.offset.resize(n, [0.0; 2]);
+            self.footprint.resize(n, 0.0);
+            self.fog.resize(n, 0.0);
+            self.inv_z.resize(n, 0.0);
+            self.colour.resize(n, [0.0; 3]);
+            self.xy.resize(n, [0.0; 2]);
+            for py in 0..h {
+                for px in 0..w {
+                    let i = py * w + px;
+                    let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
+                    let dn = d.norm();
+                    if d.z >= -1e-6 * dn || cam.eye.z <= 0.0 {
+                        let k = ((d.z / dn).clamp(0.0, 1.0) as f32).sqrt();
+                        self.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
+                        self.footprint[i] = f32::NAN;
+                        self.inv_z[i] = 0.0;
+                        continue;
+                    }
+                    let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
+                    self.offset[i] = [(d.x * t) as f32, (d.y * t) as f32];
+                    // Ground footprint of one pixel (m), to anti-alias and fade the grid.
+                    self.footprint[i] = (t * dn / cam.focal / (-d.z / dn).max(0.15)) as f32;
+                    // Haze towards the horizon: half way to the sky colour at 30 m.
+                    self.fog[i] = (t / (t + 30.0)) as f32;
+                    self.inv_z[i] = (1.0 / t) as f32;
                 }
-                let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
-                let (x, y) = (cam.eye.x + d.x * t, cam.eye.y + d.y * t);
-                // Ground footprint of one pixel (m), to anti-alias and fade the grid.
-                let footprint = t * dn / cam.focal / (-d.z / dn).max(0.15);
-                let line = |v: f64, spacing: f64| -> f64 {
-                    let dist = (v - (v / spacing).round() * spacing).abs();
-                    (0.5 + (0.008 + 0.5 * footprint - dist) / footprint).clamp(0.0, 1.0)
-                };
-                let fade = (1.5 - footprint / (0.2 * GRID_SPACING)).clamp(0.0, 1.0);
-                let major = line(x, 2.0 * GRID_SPACING).max(line(y, 2.0 * GRID_SPACING));
-                let minor = line(x, GRID_SPACING).max(line(y, GRID_SPACING));
-                let ink = ((0.45 * minor).max(0.85 * major) * fade) as f32;
-                // Haze towards the horizon: half way to the sky colour at 30 m.
-                let fog = (t / (t + 30.0)) as f32;
-                self.colour[i] = [0, 1, 2].map(|c| {
-                    let g = ground[c] + (grid[c] - ground[c]) * ink;
-                    g + (sky_h[c] - g) * fog
-                });
-                self.inv_z[i] = (1.0 / t) as f32;
-                self.xy[i] = [x as f32, y as f32];
             }
+            self.geometry_of = Some(*cam);
         }
-        self.camera = Some(*cam);
+        let (ex, ey) = (cam.eye.x as f32, cam.eye.y as f32);
+        let spacing = GRID_SPACING as f32;
+        for i in 0..w * h {
+            let fp = self.footprint[i];
+            if fp.is_nan() {
+                self.xy[i] = [f32::NAN; 2];
+                continue; // sky, already coloured
+            }
+            let (x, y) = (ex + self.offset[i][0], ey + self.offset[i][1]);
+            let line = |v: f32, spacing: f32| -> f32 {
+                let f = v / spacing;
+                let dist = (f - round(f)).abs() * spacing;
+                (0.5 + (0.008 + 0.5 * fp - dist) / fp).clamp(0.0, 1.0)
+            };
+            let fade = (1.5 - fp / (0.2 * spacing)).clamp(0.0, 1.0);
+            let major = line(x, 2.0 * spacing).max(line(y, 2.0 * spacing));
+            let minor = line(x, spacing).max(line(y, spacing));
+            let ink = (0.45 * minor).max(0.85 * major) * fade;
+            let fog = self.fog[i];
+            let mut c = [0.0f32; 3];
+            for k in 0..3 {
+                let g = ground[k] + (grid[k] - ground[k]) * ink;
+                c[k] = g + (sky_h[k] - g) * fog;
+            }
+            self.colour[i] = c;
+            self.xy[i] = [x, y];
+        }
+        self.colour_of = Some(*cam);
     }
+}
+
+/// Nearest integer, by truncation (cheaper than `f32::round` in unoptimised builds).
+fn round(f: f32) -> f32 {
+    let t = (f + 0.5) as i64 as f32;
+    if t > f + 0.5 { t - 1.0 } else { t }
 }
 
 /// Copy the ground into the layer and darken soft blob shadows under each pelvis and ankle of
