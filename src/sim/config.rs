@@ -47,9 +47,12 @@ impl Default for SimConfig {
             control_hz: 30.0,
             physics_hz: 60.0,
             substeps: 4,
-            pgs_iterations: 4,
+            pgs_iterations: 8,
             stabilization_iterations: 1,
-            armature: BTreeMap::new(),
+            armature: ["L_Shoulder", "R_Shoulder", "L_Elbow", "R_Elbow", "L_Wrist", "R_Wrist", "L_Hand", "R_Hand"]
+                .iter()
+                .map(|b| (b.to_string(), 0.02))
+                .collect(),
             armature_default: 0.1,
             friction: 1.0,
             self_collision: false,
@@ -82,7 +85,9 @@ impl SimConfig {
         };
         positive("control_hz", self.control_hz)?;
         positive("physics_hz", self.physics_hz)?;
-        positive("gravity", self.gravity)?;
+        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+            return Err(invalid("gravity", format!("must be a non-negative number of m/s^2, got {}", self.gravity)));
+        }
         let ratio = self.physics_hz / self.control_hz;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
             return Err(invalid("physics_hz", format!("must be a whole multiple of control_hz ({})", self.control_hz)));
