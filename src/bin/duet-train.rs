@@ -32,6 +32,23 @@ enum Command {
 enum BenchCommand {
     /// Rapier world vs MuJoCo on the exported MJCF: speed, PD tracking, joint gaps, swing and fall.
     Physics(PhysicsArgs),
+    /// Rendering time of a 300-frame two-character clip against its 10 s duration (docs/render.md).
+    Render(RenderBenchArgs),
+}
+
+#[derive(Args)]
+struct RenderBenchArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Clip length, s (at the 30 Hz control rate).
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// side, front or follow.
+    #[arg(long, default_value = "side")]
+    camera: String,
+    /// Where the GIFs go.
+    #[arg(long, default_value = "target/bench-render")]
+    work_dir: PathBuf,
 }
 
 /// The body and simulation settings every command shares.
@@ -152,6 +169,21 @@ fn main() -> Result<()> {
             }
             let summary = duet::bench::physics::run(&h, &cfg, &bench)?;
             println!("{summary}");
+        }
+        Command::Bench { which: BenchCommand::Render(args) } => {
+            let (h, cfg) = args.model.load()?;
+            let camera: duet::render::CameraKind = args.camera.parse()?;
+            let opts = duet::render::RenderOptions::default();
+            let rows = duet::render::bench::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
+            println!("render benchmark: {}x{} px, {}x supersampling, camera {}, GIF output", opts.width, opts.height, opts.supersample, camera.name());
+            println!("{:<18} {:>6} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10}", "workload", "frames", "figures", "clip s", "produce s", "draw s", "encode s", "x realtime");
+            for r in &rows {
+                println!(
+                    "{:<18} {:>6} {:>8} {:>8.2} {:>10.2} {:>8.2} {:>9.2} {:>10.1}",
+                    r.workload, r.frames, r.figures_per_frame, r.clip_s, r.produce_s, r.draw_s, r.encode_s, r.realtime_factor
+                );
+            }
+            println!("{}", serde_json::json!({ "bench": "render", "rows": rows }));
         }
         Command::Export(args) => {
             let (h, cfg) = args.model.load()?;

@@ -1,0 +1,96 @@
+//! `duet-train bench render`: how long rendering a clip takes against how long the clip lasts.
+//!
+//! Two workloads of the same length (default 10 s = 300 frames at 30 Hz), both two characters in the
+//! real simulation: the physics core's `push` scene (two solid figures with contacts), and a synthetic
+//! reaching motion tracked by PD servos with the reference drawn as ghosts (four figures: the load of
+//! `render --motion ... --policy`). Each is rendered to an animated GIF; drawing and encoding are timed
+//! apart from producing the frames.
+
+use std::path::Path;
+use std::time::Instant;
+
+use nalgebra::Vector3;
+
+use super::rollout::{scene_frames, tracked_frames, Reference, ReferencePd};
+use super::{render_clip, CameraKind, Frame, Output, RenderOptions};
+use crate::error::Result;
+use crate::humanoid::{hinge_rotation, BodyId, Humanoid};
+use crate::sim::{scenes, Pose3d, SimConfig};
+
+/// One workload's figures.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BenchRow {
+    pub workload: String,
+    pub frames: usize,
+    pub figures_per_frame: usize,
+    pub clip_s: f64,
+    pub produce_s: f64,
+    pub draw_s: f64,
+    pub encode_s: f64,
+    /// Clip seconds per second of drawing plus encoding (> 1: faster than real time).
+    pub realtime_factor: f64,
+}
+
+/// A reaching exchange: both characters 0.9 m apart swing the right arm forward and back (period 2 s)
+/// and bend the knees a little; kinematic, at `fps`.
+pub fn reaching_reference(h: &Humanoid, seconds: f64, fps: f64) -> Reference {
+    let z = h.rest_positions()[0].z - 0.03;
+    let n = (seconds * fps).round() as usize;
+    let pose = |x: f64, yaw: f64, t: f64| {
+        let s = (std::f64::consts::PI * t).sin();
+        let mut p = Pose3d::rest(Vector3::new(x, 0.0, z), yaw);
+        for (body, angles) in [
+            ("R_Shoulder", [0.0, 0.2, 0.7 + 0.5 * s]),
+            ("R_Elbow", [0.0, 0.0, 0.4 - 0.3 * s]),
+            ("L_Shoulder", [-1.2, 0.0, 0.0]),
+            ("L_Hip", [0.0, -0.15 - 0.05 * s, 0.0]),
+            ("R_Hip", [0.0, -0.15 - 0.05 * s, 0.0]),
+            ("L_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
+            ("R_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
+        ] {
+            p.local_rot[BodyId::from_name(body).expect("canonical body").0] = hinge_rotation(angles);
+        }
+        p
+    };
+    let poses = (0..n)
+        .map(|i| {
+            let t = i as f64 / fps;
+            vec![pose(-0.45, 0.0, t), pose(0.45, std::f64::consts::PI, t)]
+        })
+        .collect();
+    Reference { clip: "reaching (synthetic)".into(), fps, poses }
+}
+
+/// Run both workloads, writing the GIFs under `dir`.
+pub fn run(h: &Humanoid, cfg: &SimConfig, seconds: f64, camera: CameraKind, opts: RenderOptions, dir: &Path) -> Result<Vec<BenchRow>> {
+    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))?;
+    let mut rows = Vec::new();
+    let t = Instant::now();
+    let push = scene_frames(h, cfg, &scenes::push(h, seconds))?;
+    // The plan's frames are its steps plus the initial state; keep the clip's own length.
+    let push: Vec<Frame> = push.into_iter().take((seconds * cfg.control_hz).round() as usize).collect();
+    let produce = t.elapsed().as_secs_f64();
+    rows.push(row("push scene", &push, produce, h, cfg.control_hz, camera, opts, &dir.join("bench_push.gif"))?);
+    let t = Instant::now();
+    let reference = reaching_reference(h, seconds, cfg.control_hz);
+    let tracked = tracked_frames(h, cfg, &reference, &mut ReferencePd)?;
+    let produce = t.elapsed().as_secs_f64();
+    rows.push(row("tracked + ghosts", &tracked, produce, h, reference.fps, camera, opts, &dir.join("bench_tracked.gif"))?);
+    Ok(rows)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn row(name: &str, frames: &[Frame], produce_s: f64, h: &Humanoid, fps: f64, camera: CameraKind, opts: RenderOptions, path: &Path) -> Result<BenchRow> {
+    let r = render_clip(h, frames, fps, camera, opts, &Output::Gif(path.to_path_buf()), 0)?;
+    let figures = frames.first().map_or(0, |f| f.characters.len() + f.ghosts.len());
+    Ok(BenchRow {
+        workload: name.into(),
+        frames: r.frames_rendered,
+        figures_per_frame: figures,
+        clip_s: r.clip_s,
+        produce_s,
+        draw_s: r.render_s,
+        encode_s: r.encode_s,
+        realtime_factor: r.clip_s / (r.render_s + r.encode_s).max(1e-9),
+    })
+}
