@@ -129,7 +129,7 @@ fn other_bad_flags_are_named() {
     let d = tmp("flags");
     let mut cmd = scene_cmd(d.join("x.gif"));
     cmd.source = Source::Scene { name: "juggle".into(), seconds: 1.0 };
-    assert!(run_err(&cmd, &h).contains("unknown scene `juggle`; expected one of: stand, push, fall, swing"));
+    assert!(run_err(&cmd, &h).contains("unknown scene `juggle`; expected one of: stand, push, fall, swing, reaching"));
     let mut cmd = scene_cmd(d.join("x.gif"));
     cmd.filmstrip = Some(3);
     assert!(run_err(&cmd, &h).contains("a filmstrip is a PNG"));

@@ -105,10 +105,11 @@ struct RenderArgs {
     /// Motion clip (safetensors) to show.
     #[arg(long)]
     motion: Option<PathBuf>,
-    /// A physics scene instead of a clip: stand, push, fall, swing.
+    /// A built-in scene instead of a clip: stand, push, fall, swing (physics only) or reaching (a
+    /// synthetic reference; add --pd to track it in the simulation).
     #[arg(long)]
     scene: Option<String>,
-    /// Length of the stand and push scenes, s.
+    /// Length of the stand, push and reaching scenes, s.
     #[arg(long, default_value_t = 10.0)]
     seconds: f64,
     /// Trained policy directory: the simulation tracks the clip, the clip is the ghost.

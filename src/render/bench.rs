@@ -9,13 +9,11 @@
 use std::path::Path;
 use std::time::Instant;
 
-use nalgebra::Vector3;
-
-use super::rollout::{scene_frames, tracked_frames, Reference, ReferencePd};
+use super::rollout::{reaching_reference, scene_frames, tracked_frames, ReferencePd};
 use super::{render_clip, CameraKind, Frame, Output, RenderOptions};
 use crate::error::Result;
-use crate::humanoid::{hinge_rotation, BodyId, Humanoid};
-use crate::sim::{scenes, Pose3d, SimConfig};
+use crate::humanoid::Humanoid;
+use crate::sim::{scenes, SimConfig};
 
 /// One workload's figures.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -29,36 +27,6 @@ pub struct BenchRow {
     pub encode_s: f64,
     /// Clip seconds per second of drawing plus encoding (> 1: faster than real time).
     pub realtime_factor: f64,
-}
-
-/// A reaching exchange: both characters 0.9 m apart swing the right arm forward and back (period 2 s)
-/// and bend the knees a little; kinematic, at `fps`.
-pub fn reaching_reference(h: &Humanoid, seconds: f64, fps: f64) -> Reference {
-    let z = h.rest_positions()[0].z - 0.03;
-    let n = (seconds * fps).round() as usize;
-    let pose = |x: f64, yaw: f64, t: f64| {
-        let s = (std::f64::consts::PI * t).sin();
-        let mut p = Pose3d::rest(Vector3::new(x, 0.0, z), yaw);
-        for (body, angles) in [
-            ("R_Shoulder", [0.0, 0.2, 0.7 + 0.5 * s]),
-            ("R_Elbow", [0.0, 0.0, 0.4 - 0.3 * s]),
-            ("L_Shoulder", [-1.2, 0.0, 0.0]),
-            ("L_Hip", [0.0, -0.15 - 0.05 * s, 0.0]),
-            ("R_Hip", [0.0, -0.15 - 0.05 * s, 0.0]),
-            ("L_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
-            ("R_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
-        ] {
-            p.local_rot[BodyId::from_name(body).expect("canonical body").0] = hinge_rotation(angles);
-        }
-        p
-    };
-    let poses = (0..n)
-        .map(|i| {
-            let t = i as f64 / fps;
-            vec![pose(-0.45, 0.0, t), pose(0.45, std::f64::consts::PI, t)]
-        })
-        .collect();
-    Reference { clip: "reaching (synthetic)".into(), fps, poses }
 }
 
 /// Run both workloads, writing the GIFs under `dir`.

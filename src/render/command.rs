@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::rollout::{reference_frames, scene_frames, tracked_frames, Reference, ReferencePd};
+use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, ReferencePd};
 use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
@@ -15,13 +15,14 @@ use crate::sim::{scenes, SimConfig};
 pub enum Source {
     /// A motion clip (safetensors, DESIGN section 7).
     Motion(PathBuf),
-    /// One of the physics core's scenes (`stand`, `push`, `fall`, `swing`), `seconds` long where the
-    /// scene takes a length.
+    /// A built-in scene, `seconds` long where the scene takes a length: the physics core's `stand`,
+    /// `push`, `fall`, `swing` (simulation only, no reference), or `reaching`, a synthetic reference
+    /// (shown kinematic, or tracked with `--pd`).
     Scene { name: String, seconds: f64 },
 }
 
 /// Scene names `--scene` accepts.
-pub const SCENES: [&str; 4] = ["stand", "push", "fall", "swing"];
+pub const SCENES: [&str; 5] = ["stand", "push", "fall", "swing", "reaching"];
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderCommand {
@@ -60,6 +61,10 @@ impl RenderCommand {
         }
         let t = Instant::now();
         let (frames, fps) = match &self.source {
+            Source::Scene { name, seconds } if name == "reaching" => {
+                let reference = reaching_reference(humanoid, *seconds, sim.control_hz);
+                (self.frames_of(humanoid, sim, &reference)?, reference.fps)
+            }
             Source::Scene { name, seconds } => {
                 if self.policy.is_some() || self.pd {
                     return Err(Error::Other(format!("scene `{name}` has no reference to track; --policy and --pd need --motion")));
@@ -75,24 +80,26 @@ impl RenderCommand {
             }
             Source::Motion(path) => {
                 let reference = load_reference(path)?;
-                let frames = match (&self.policy, self.pd) {
-                    (Some(_), true) => return Err(Error::Other("give either --policy or --pd, not both".into())),
-                    (Some(dir), false) => {
-                        return Err(Error::Other(format!(
-                            "{}: running a policy needs the policy module (duet::policy), which this build does not have yet",
-                            dir.display()
-                        )))
-                    }
-                    (None, true) => tracked_frames(humanoid, sim, &reference, &mut ReferencePd)?,
-                    (None, false) => reference_frames(humanoid, &reference)?,
-                };
-                (frames, reference.fps)
+                (self.frames_of(humanoid, sim, &reference)?, reference.fps)
             }
         };
         let produce_s = t.elapsed().as_secs_f64();
         let single = ((self.at * fps).round() as usize).min(frames.len().saturating_sub(1));
         let render = render_clip(humanoid, &frames, fps, camera, self.options, &output, single)?;
         Ok(CommandReport { produce_s, render })
+    }
+
+    /// A reference shown kinematic, tracked by PD servos, or tracked under the policy.
+    fn frames_of(&self, humanoid: &Humanoid, sim: &SimConfig, reference: &Reference) -> Result<Vec<super::Frame>> {
+        match (&self.policy, self.pd) {
+            (Some(_), true) => Err(Error::Other("give either --policy or --pd, not both".into())),
+            (Some(dir), false) => Err(Error::Other(format!(
+                "{}: running a policy needs the policy module (duet::policy), which this build does not have yet",
+                dir.display()
+            ))),
+            (None, true) => tracked_frames(humanoid, sim, reference, &mut ReferencePd),
+            (None, false) => reference_frames(humanoid, reference),
+        }
     }
 }
 

@@ -6,7 +6,7 @@
 use super::contact::ContactFinder;
 use super::scene::{BodyPoses, Caption, CaptionCharacter, Frame};
 use crate::error::{Error, Result};
-use crate::humanoid::{hinge_angles, BodyId, Humanoid, NUM_DOFS};
+use crate::humanoid::{hinge_angles, hinge_rotation, BodyId, Humanoid, NUM_DOFS};
 use crate::sim::scenes::ScenePlan;
 use crate::sim::{Character, Pose3d, SimConfig, World};
 
@@ -80,6 +80,36 @@ pub fn pose_hinges(pose: &Pose3d) -> [f64; NUM_DOFS] {
         }
     }
     out
+}
+
+/// A reaching exchange: both characters 0.9 m apart swing the right arm forward and back (period 2 s)
+/// and bend the knees a little; kinematic, at `fps`.
+pub fn reaching_reference(h: &Humanoid, seconds: f64, fps: f64) -> Reference {
+    let z = h.rest_positions()[0].z - 0.03;
+    let n = (seconds * fps).round() as usize;
+    let pose = |x: f64, yaw: f64, t: f64| {
+        let s = (std::f64::consts::PI * t).sin();
+        let mut p = Pose3d::rest(nalgebra::Vector3::new(x, 0.0, z), yaw);
+        for (body, angles) in [
+            ("R_Shoulder", [0.0, 0.2, 0.7 + 0.5 * s]),
+            ("R_Elbow", [0.0, 0.0, 0.4 - 0.3 * s]),
+            ("L_Shoulder", [-1.2, 0.0, 0.0]),
+            ("L_Hip", [0.0, -0.15 - 0.05 * s, 0.0]),
+            ("R_Hip", [0.0, -0.15 - 0.05 * s, 0.0]),
+            ("L_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
+            ("R_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
+        ] {
+            p.local_rot[BodyId::from_name(body).expect("canonical body").0] = hinge_rotation(angles);
+        }
+        p
+    };
+    let poses = (0..n)
+        .map(|i| {
+            let t = i as f64 / fps;
+            vec![pose(-0.45, 0.0, t), pose(0.45, std::f64::consts::PI, t)]
+        })
+        .collect();
+    Reference { clip: "reaching (synthetic)".into(), fps, poses }
 }
 
 /// The reference alone, drawn solid, with contacts where its characters touch.
