@@ -25,6 +25,7 @@ fn scene_cmd(out: PathBuf) -> RenderCommand {
         camera: "side".into(),
         filmstrip: None,
         at: 0.0,
+        throws: vec![],
         options: RenderOptions { width: 160, height: 120, supersample: 1 },
     }
 }

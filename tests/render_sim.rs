@@ -89,7 +89,7 @@ fn tracked_rollout_puts_the_reference_as_ghost_and_measures_mpjpe() {
         })
         .collect();
     let reference = Reference { clip: "raise_arm".into(), fps: 30.0, poses };
-    let frames = tracked_frames(&h, &cfg, &reference, &mut ReferencePd).unwrap();
+    let frames = tracked_frames(&h, &cfg, &reference, &mut ReferencePd, &[]).unwrap();
     assert_eq!(frames.len(), 30);
     let first = &frames[0];
     assert_eq!((first.characters.len(), first.ghosts.len()), (2, 2));
@@ -118,7 +118,7 @@ fn tracked_rollout_puts_the_reference_as_ghost_and_measures_mpjpe() {
 fn pushing_scene_has_contacts_with_force() {
     let h = Humanoid::default_description();
     let plan = duet::sim::scenes::push(&h, 1.0);
-    let frames = scene_frames(&h, &SimConfig::default(), &plan).unwrap();
+    let frames = scene_frames(&h, &SimConfig::default(), &plan, &[]).unwrap();
     assert_eq!(frames.len(), plan.targets.len() + 1);
     let with_contacts: Vec<&Frame> = frames.iter().filter(|f| !f.contacts.is_empty()).collect();
     assert!(!with_contacts.is_empty(), "the arms swing into the partner");
@@ -136,4 +136,33 @@ fn pushing_scene_has_contacts_with_force() {
     let mut r = Renderer::new(&h, opts).unwrap();
     let img = r.render(&frames[i], &rig.camera(i)).unwrap().clone();
     output::write_png(&out_dir().join("push_contact_side.png"), &img).unwrap();
+}
+
+#[test]
+fn thrown_balls_are_simulated_and_drawn() {
+    use duet::render::rollout::{ball_radius, Throw};
+    let h = Humanoid::default_description();
+    let plan = duet::sim::scenes::stand(&h, 1.0);
+    let throw: Throw = "0.2,5,6,a,Chest".parse().unwrap();
+    assert_eq!((throw.character, throw.body.name()), (Character::A, "Chest"));
+    let frames = scene_frames(&h, &SimConfig::default(), &plan, &[throw]).unwrap();
+    assert!(frames[5].objects.is_empty() && frames[7].objects.len() == 1, "thrown at step 6 (0.2 s)");
+    let ball = frames[7].objects[0];
+    assert!((ball.radius - ball_radius(5.0)).abs() < 1e-12 && (ball.radius - 0.106).abs() < 0.001);
+    // Flying towards a's chest from 2 m in front of it (+x).
+    let chest = frames[7].characters[0].pos[11];
+    assert!(ball.center.x > chest.x && (ball.center - chest).norm() < 2.0);
+
+    let opts = RenderOptions::default();
+    let rig = CameraRig::fit(CameraKind::Side, &frames, opts.width, opts.height, opts.caption_height(3)).unwrap();
+    let mut r = Renderer::new(&h, opts).unwrap();
+    r.render(&frames[7], &rig.camera(7)).unwrap();
+    let cam = rig.camera(7);
+    let [x, y, _] = cam.project(&ball.center).unwrap();
+    assert_eq!(r.coverage(false)[y as usize * opts.width + x as usize], duet::render::renderer::OBJECT_TAG);
+
+    for (bad, want) in [("1,2,3,c,Chest", "unknown character `c`"), ("1,2,3,a,Tail", "unknown body `Tail`"), ("1,2,a,Chest", "4 fields"), ("1,-2,3,a,Chest", "mass must be")] {
+        let e = bad.parse::<Throw>().unwrap_err().to_string();
+        assert!(e.contains(want), "{bad}: {e}");
+    }
 }

@@ -130,6 +130,10 @@ struct RenderArgs {
     /// Time of the frame a single PNG shows, s.
     #[arg(long, default_value_t = 0.0)]
     at: f64,
+    /// Throw a ball: TIME,MASS,SPEED,CHARACTER,BODY (s, kg, m/s, a|b, body name), e.g. 1.5,3,6,a,Chest.
+    /// Repeatable; needs the simulation (a physics scene, --pd or --policy).
+    #[arg(long = "throw")]
+    throws: Vec<String>,
     /// Image size per frame, pixels.
     #[arg(long, default_value_t = duet::render::RenderOptions::default().width)]
     width: usize,
@@ -212,7 +216,9 @@ fn main() -> Result<()> {
                 (None, Some(name)) => duet::render::command::Source::Scene { name, seconds: args.seconds },
                 (None, None) => unreachable!("clap requires --motion or --scene"),
             };
+            let throws = args.throws.iter().map(|t| t.parse()).collect::<duet::Result<Vec<duet::render::rollout::Throw>>>()?;
             let cmd = duet::render::command::RenderCommand {
+                throws,
                 source,
                 policy: args.policy,
                 pd: args.pd,

@@ -34,14 +34,14 @@ pub fn run(h: &Humanoid, cfg: &SimConfig, seconds: f64, camera: CameraKind, opts
     std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))?;
     let mut rows = Vec::new();
     let t = Instant::now();
-    let push = scene_frames(h, cfg, &scenes::push(h, seconds))?;
+    let push = scene_frames(h, cfg, &scenes::push(h, seconds), &[])?;
     // The plan's frames are its steps plus the initial state; keep the clip's own length.
     let push: Vec<Frame> = push.into_iter().take((seconds * cfg.control_hz).round() as usize).collect();
     let produce = t.elapsed().as_secs_f64();
     rows.push(row("push scene", &push, produce, h, cfg.control_hz, camera, opts, &dir.join("bench_push.gif"))?);
     let t = Instant::now();
     let reference = reaching_reference(h, seconds, cfg.control_hz);
-    let tracked = tracked_frames(h, cfg, &reference, &mut ReferencePd)?;
+    let tracked = tracked_frames(h, cfg, &reference, &mut ReferencePd, &[])?;
     let produce = t.elapsed().as_secs_f64();
     rows.push(row("tracked + ghosts", &tracked, produce, h, reference.fps, camera, opts, &dir.join("bench_tracked.gif"))?);
     Ok(rows)

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, ReferencePd};
+use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, ReferencePd, Throw};
 use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
@@ -36,6 +36,8 @@ pub struct RenderCommand {
     pub filmstrip: Option<usize>,
     /// Time of the frame a single PNG shows, s.
     pub at: f64,
+    /// Balls thrown at the characters (needs the simulation: a physics scene, `--pd` or `--policy`).
+    pub throws: Vec<Throw>,
     pub options: RenderOptions,
 }
 
@@ -76,7 +78,7 @@ impl RenderCommand {
                     "swing" => scenes::swing(humanoid),
                     other => return Err(Error::Other(format!("unknown scene `{other}`; expected one of: {}", SCENES.join(", ")))),
                 };
-                (scene_frames(humanoid, sim, &plan)?, sim.control_hz)
+                (scene_frames(humanoid, sim, &plan, &self.throws)?, sim.control_hz)
             }
             Source::Motion(path) => {
                 let reference = load_reference(path)?;
@@ -97,7 +99,10 @@ impl RenderCommand {
                 "{}: running a policy needs the policy module (duet::policy), which this build does not have yet",
                 dir.display()
             ))),
-            (None, true) => tracked_frames(humanoid, sim, reference, &mut ReferencePd),
+            (None, true) => tracked_frames(humanoid, sim, reference, &mut ReferencePd, &self.throws),
+            (None, false) if !self.throws.is_empty() => {
+                Err(Error::Other(format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
+            }
             (None, false) => reference_frames(humanoid, reference),
         }
     }

@@ -24,6 +24,10 @@ const GHOST_ALPHA: f32 = 0.45;
 /// A ghost surface this close behind a solid one (m) still shows, so a perfectly tracked body is tinted
 /// rather than hiding its reference.
 const GHOST_DEPTH_SLACK: f32 = 0.03;
+/// Thrown balls: green, so they are never mistaken for either character.
+const OBJECT_COLOUR: [u8; 3] = [90, 170, 90];
+/// Coverage tag of thrown objects (characters are 1, 2, ...).
+pub const OBJECT_TAG: u8 = 255;
 const GROUND: [u8; 3] = [196, 196, 192];
 const GRID: [u8; 3] = [120, 120, 118];
 const SKY_HORIZON: [u8; 3] = [226, 228, 232];
@@ -99,6 +103,8 @@ pub fn character_colour(name: &str) -> [u8; 3] {
 pub struct Renderer {
     opts: RenderOptions,
     meshes: Vec<Mesh>,
+    /// A unit sphere for thrown objects.
+    ball: Mesh,
     solid: Layer,
     ghost: Layer,
     image: Image,
@@ -114,6 +120,11 @@ impl Renderer {
         Ok(Renderer {
             opts,
             meshes: Mesh::for_humanoid(humanoid),
+            ball: {
+                let mut m = Mesh::default();
+                m.add_shape(&crate::humanoid::Shape::Sphere { center: [0.0; 3], radius: 1.0 });
+                m
+            },
             solid: Layer::new(w, h),
             ghost: Layer::new(w, h),
             image: Image::new(opts.width, opts.height, [0; 3]),
@@ -145,6 +156,10 @@ impl Renderer {
             let base = linear(character_colour(&c.name));
             self.draw_character(c, &hi, base, tag(k), false);
         }
+        for ball in &frame.objects {
+            let pose = ([nalgebra::Matrix3::identity() * ball.radius as f32], [ball.center.coords.cast::<f32>()]);
+            self.draw_mesh(MeshRef::Ball, &pose.0, &pose.1, &hi, linear(OBJECT_COLOUR), OBJECT_TAG, false);
+        }
         self.ghost.clear();
         for (k, g) in frame.ghosts.iter().enumerate() {
             self.draw_character(g, &hi, linear(GHOST_COLOUR), tag(k), true);
@@ -167,6 +182,15 @@ impl Renderer {
     }
 
     fn draw_character(&mut self, c: &BodyPoses, cam: &Camera, base: [f32; 3], tag: u8, ghost: bool) {
+        let rot: [nalgebra::Matrix3<f32>; NUM_BODIES] = std::array::from_fn(|b| c.rot[b].to_rotation_matrix().matrix().cast::<f32>());
+        let pos: [Vector3<f32>; NUM_BODIES] = std::array::from_fn(|b| c.pos[b].coords.cast::<f32>());
+        self.draw_mesh(MeshRef::Bodies, &rot, &pos, cam, base, tag, ghost);
+    }
+
+    /// Draw the body meshes (one transform per body) or the ball (one transform) into the solid or
+    /// the ghost layer. `transform` is linear (rotation, or rotation times scale for the ball).
+    #[allow(clippy::too_many_arguments)]
+    fn draw_mesh(&mut self, which: MeshRef, transform: &[nalgebra::Matrix3<f32>], offset: &[Vector3<f32>], cam: &Camera, base: [f32; 3], tag: u8, ghost: bool) {
         let target = if ghost { &mut self.ghost } else { &mut self.solid };
         let eye = cam.eye.cast::<f32>();
         let fwd = cam.forward.cast::<f32>();
@@ -184,15 +208,18 @@ impl Renderer {
             let k = ambient + 0.78 * diffuse;
             [base[0] * k + spec, base[1] * k + spec, base[2] * k + spec]
         };
-        for b in 0..NUM_BODIES {
-            let mesh = &self.meshes[b];
-            let rot = c.rot[b].to_rotation_matrix().matrix().cast::<f32>();
-            let pos = c.pos[b].coords.cast::<f32>();
+        for (b, (m, pos)) in transform.iter().zip(offset).enumerate() {
+            let mesh = match which {
+                MeshRef::Bodies => &self.meshes[b],
+                MeshRef::Ball => &self.ball,
+            };
+            // Normals go through the inverse transpose; for rotation times uniform scale that is the
+            // rotation itself up to scale, which normalisation in `shade` removes.
             self.scratch.clear();
             self.scratch_world.clear();
             for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
-                let w = rot * p.coords + pos;
-                let nw = rot * n;
+                let w = m * p.coords + pos;
+                let nw = m * n;
                 let q = w - eye.coords;
                 let z = q.dot(&fwd);
                 let sv = if z < NEAR as f32 {
@@ -215,15 +242,21 @@ impl Renderer {
                     continue; // crosses the near plane: the camera is inside the scene there
                 }
                 // Back faces (outward normal pointing away from the eye) are hidden on closed shapes.
-                let n = mesh.normals[t[0] as usize] + mesh.normals[t[1] as usize] + mesh.normals[t[2] as usize];
+                let n = m * (mesh.normals[t[0] as usize] + mesh.normals[t[1] as usize] + mesh.normals[t[2] as usize]);
                 let to_eye = eye - self.scratch_world[t[0] as usize];
-                if (rot * n).dot(&to_eye) < -0.25 * (rot * n).norm() * to_eye.norm() {
+                if n.dot(&to_eye) < -0.25 * n.norm() * to_eye.norm() {
                     continue;
                 }
                 target.triangle(v, tag, &shade);
             }
         }
     }
+}
+
+#[derive(Clone, Copy)]
+enum MeshRef {
+    Bodies,
+    Ball,
 }
 
 /// The coverage tag of the `k`-th character of a frame.

@@ -4,7 +4,7 @@
 //! partner contact impulse gives the arrows their force.
 
 use super::contact::ContactFinder;
-use super::scene::{BodyPoses, Caption, CaptionCharacter, Frame};
+use super::scene::{Ball, BodyPoses, Caption, CaptionCharacter, Frame};
 use crate::error::{Error, Result};
 use crate::humanoid::{hinge_angles, hinge_rotation, BodyId, Humanoid, NUM_DOFS};
 use crate::sim::scenes::ScenePlan;
@@ -48,6 +48,61 @@ impl Reference {
     pub fn characters(&self) -> usize {
         self.poses.first().map_or(0, |f| f.len())
     }
+}
+
+/// A ball thrown at a character during a rollout: at `time` (s), `mass` (kg) at `speed` (m/s), aimed at
+/// `body` of `character` (the simulation's `throw_object`). Written `TIME,MASS,SPEED,CHARACTER,BODY`,
+/// for example `1.5,3,6,a,Chest`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Throw {
+    pub time: f64,
+    pub mass: f64,
+    pub speed: f64,
+    pub character: Character,
+    pub body: BodyId,
+}
+
+impl std::str::FromStr for Throw {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Throw> {
+        let err = |msg: String| Error::Other(format!("throw `{s}`: {msg} (expected TIME,MASS,SPEED,CHARACTER,BODY, e.g. 1.5,3,6,a,Chest)"));
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let [time, mass, speed, character, body] = parts.as_slice() else {
+            return Err(err(format!("{} fields", parts.len())));
+        };
+        let num = |v: &str, what: &str| -> Result<f64> {
+            match v.parse::<f64>() {
+                Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+                _ => Err(err(format!("{what} must be a number >= 0, got `{v}`"))),
+            }
+        };
+        let (time, mass, speed) = (num(time, "time")?, num(mass, "mass")?, num(speed, "speed")?);
+        if mass <= 0.0 || speed <= 0.0 {
+            return Err(err("mass and speed must be positive".into()));
+        }
+        let character = Character::from_name(character).ok_or_else(|| err(format!("unknown character `{character}`; expected a or b")))?;
+        let body = BodyId::from_name(body).ok_or_else(|| err(format!("unknown body `{body}`")))?;
+        Ok(Throw { time, mass, speed, character, body })
+    }
+}
+
+/// Radius of a thrown ball: the simulation makes them water-dense (1000 kg/m^3, `World::throw_object`).
+pub fn ball_radius(mass: f64) -> f64 {
+    (mass / (1000.0 * 4.0 / 3.0 * std::f64::consts::PI)).cbrt()
+}
+
+/// Throw what is due at control step `t`, and every object's ball after the step.
+fn throw_due(world: &mut World, throws: &[Throw], t: usize, fps: f64) {
+    for th in throws.iter().filter(|th| (th.time * fps).round() as usize == t) {
+        world.throw_object(th.mass, th.speed, th.character, th.body);
+    }
+}
+
+fn balls(world: &World) -> Vec<Ball> {
+    (0..world.objects_thrown())
+        .filter_map(|i| world.object(i))
+        .map(|o| Ball { center: o.pos, radius: ball_radius(o.mass) })
+        .collect()
 }
 
 /// Chooses PD targets each control step. The policy implements this to be rendered tracking a clip.
@@ -128,15 +183,16 @@ pub fn reference_frames(h: &Humanoid, reference: &Reference) -> Result<Vec<Frame
                 _ => Vec::new(),
             };
             let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |_| (None, None));
-            Frame { characters, ghosts: Vec::new(), contacts, caption }
+            Frame { characters, ghosts: Vec::new(), contacts, objects: Vec::new(), caption }
         })
         .collect())
 }
 
 /// The simulation tracking `reference` under `controller`, starting from the reference's first frame;
 /// the reference is the ghost, the caption carries per-character MPJPE (simulation vs reference) and the
-/// routed expert. A single-character clip leaves `b` pinned far away, out of the picture.
-pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, controller: &mut dyn Controller) -> Result<Vec<Frame>> {
+/// routed expert. A single-character clip leaves `b` pinned far away, out of the picture. `throws` are
+/// thrown at their times.
+pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, controller: &mut dyn Controller, throws: &[Throw]) -> Result<Vec<Frame>> {
     reference.validate()?;
     let n = reference.characters();
     let mut world = World::new(h, cfg);
@@ -157,6 +213,7 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, cont
             for c in 0..n {
                 world.set_pd_targets(Character::ALL[c], &targets[c]);
             }
+            throw_due(&mut world, throws, t, reference.fps);
             world.step_control();
             if world.nonfinite() {
                 return Err(Error::Other(format!(
@@ -177,14 +234,14 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, cont
         let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |c| {
             (Some(characters[c].mpjpe_mm(&ghosts[c])), experts[c])
         });
-        frames.push(Frame { characters, ghosts, contacts, caption });
+        frames.push(Frame { characters, ghosts, contacts, objects: balls(&world), caption });
     }
     Ok(frames)
 }
 
 /// One of the physics core's scene plans (`stand`, `push`, `fall`, ...) run in the simulation; the
 /// pictures of what the physics alone does, with no reference.
-pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Result<Vec<Frame>> {
+pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan, throws: &[Throw]) -> Result<Vec<Frame>> {
     let mut world = World::new(h, cfg);
     for c in Character::ALL {
         world.set_pose(c, &plan.initial[c.index()].to_pose());
@@ -202,6 +259,7 @@ pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Result<V
             for c in Character::ALL {
                 world.set_pd_targets(c, &plan.targets[t - 1][c.index()]);
             }
+            throw_due(&mut world, throws, t, cfg.control_hz);
             world.step_control();
             if world.nonfinite() {
                 return Err(Error::Other(format!("scene `{}`: the simulation went non-finite at step {t}", plan.name)));
@@ -210,7 +268,7 @@ pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Result<V
         let characters: Vec<BodyPoses> = Character::ALL.iter().map(|c| BodyPoses::from_state(c.name(), world.state(*c))).collect();
         let contacts = finder.find(&characters[0], &characters[1], world.state(Character::A).partner_contact_impulse * cfg.control_hz);
         let caption = caption(&plan.name, world.time(), &characters, |_| (None, None));
-        frames.push(Frame { characters, ghosts: Vec::new(), contacts, caption });
+        frames.push(Frame { characters, ghosts: Vec::new(), contacts, objects: balls(&world), caption });
     }
     Ok(frames)
 }

@@ -61,6 +61,13 @@ pub struct Contact {
     pub force: Vector3<f64>,
 }
 
+/// A thrown object: a ball of `radius` (m) at `center`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ball {
+    pub center: Point3<f64>,
+    pub radius: f64,
+}
+
 /// One character's figures for the caption; `None` prints as `-` (for example MPJPE without a policy).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CaptionCharacter {
@@ -97,6 +104,8 @@ pub struct Frame {
     /// Translucent reference ghosts.
     pub ghosts: Vec<BodyPoses>,
     pub contacts: Vec<Contact>,
+    /// Thrown objects in flight or on the ground.
+    pub objects: Vec<Ball>,
     pub caption: Caption,
 }
 

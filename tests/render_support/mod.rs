@@ -58,7 +58,7 @@ pub fn frame(characters: Vec<BodyPoses>, ghosts: Vec<BodyPoses>, clip: &str) -> 
     let mut names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
     names.sort();
     names.dedup();
-    Frame { characters, ghosts, contacts: vec![], caption: caption(clip, 0.0, &names) }
+    Frame { characters, ghosts, contacts: vec![], objects: vec![], caption: caption(clip, 0.0, &names) }
 }
 
 /// Blue-dominant pixels are character `a`'s, red-dominant ones `b`'s (the ground and sky are grey).
