@@ -7,6 +7,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use duet::humanoid::Humanoid;
 use duet::sim::SimConfig;
 
+mod motion_cli;
+
 #[derive(Parser)]
 #[command(name = "duet-train", version, about = "duet offline tools: import, train, eval, render, bench")]
 struct Cli {
@@ -26,6 +28,12 @@ enum Command {
     /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
     /// DIR/ (one PNG per frame). See docs/render.md.
     Render(RenderArgs),
+    /// Import mocap (BVH, DeepMimic, AMASS/InterHuman .npz) as a clip; two inputs make a pair (a, b).
+    Import(motion_cli::ImportArgs),
+    /// Print a clip's frames, fps, duration, root heights, foot penetration, retargeting error (last line: JSON).
+    Inspect(motion_cli::InspectArgs),
+    /// Motion data set: `data rebuild` rebuilds data/ from ../shared/data.
+    Data(motion_cli::DataArgs),
 }
 
 #[derive(Subcommand)]
@@ -86,8 +94,8 @@ struct PhysicsArgs {
     /// Seconds of the stand and push scenes, and 1 s holds of the pinned scene.
     #[arg(long, default_value_t = 10.0)]
     seconds: f64,
-    /// MuJoCo timestep, s.
-    #[arg(long, default_value_t = 1.0 / 60.0)]
+    /// MuJoCo timestep, s (1/240: the cheapest rate at which MuJoCo is stable on this body).
+    #[arg(long, default_value_t = 1.0 / 240.0)]
     mujoco_timestep: f64,
     /// MuJoCo hinge armature, kg m^2.
     #[arg(long, default_value_t = 0.02)]
@@ -250,6 +258,9 @@ fn main() -> Result<()> {
                 files => println!("wrote {} files under {}", files.len(), files.first().and_then(|f| f.parent()).map_or(String::new(), |p| p.display().to_string())),
             }
         }
+        Command::Import(args) => motion_cli::import(args)?,
+        Command::Inspect(args) => motion_cli::inspect(args)?,
+        Command::Data(args) => motion_cli::data(args)?,
     }
     Ok(())
 }
