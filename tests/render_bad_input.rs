@@ -9,6 +9,8 @@ use duet::render::command::{RenderCommand, Source};
 use duet::render::RenderOptions;
 use duet::sim::SimConfig;
 
+const HANDSHAKE_CLIP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu_18_01_19_01_handshake.safetensors");
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render_bad_input").join(name);
     let _ = std::fs::remove_dir_all(&d);
@@ -98,7 +100,7 @@ fn clip_humanoid_that_does_not_match_the_policy_is_refused() {
     std::fs::write(policy.join("policy.yaml"), format!("humanoid_hash: \"{}\"\nexperts: 1\n", shipped.hash())).unwrap();
 
     let mut cmd = scene_cmd(d.join("x.gif"));
-    cmd.source = Source::Motion(d.join("clip.safetensors"));
+    cmd.source = Source::Motion(PathBuf::from(HANDSHAKE_CLIP));
     cmd.policy = Some(policy.clone());
     let err = run_err(&cmd, &other);
     assert!(err.contains("policy.yaml: field `humanoid_hash`"), "{err}");
@@ -116,7 +118,7 @@ fn clip_humanoid_that_does_not_match_the_policy_is_refused() {
     assert!(err.contains("no_policy_here/policy.yaml"), "{err}");
 
     let (ok, _, stderr) = cli(&[
-        "--motion", d.join("clip.safetensors").to_str().unwrap(),
+        "--motion", HANDSHAKE_CLIP,
         "--policy", policy.to_str().unwrap(),
         "--humanoid", other_path.to_str().unwrap(),
         "--out", d.join("y.gif").to_str().unwrap(),

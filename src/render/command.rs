@@ -8,7 +8,8 @@ use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked
 use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
-use crate::sim::{scenes, SimConfig};
+use crate::motion::Clip;
+use crate::sim::{scenes, Pose3d, SimConfig};
 
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
@@ -108,12 +109,24 @@ impl RenderCommand {
     }
 }
 
-/// A clip as a [`Reference`].
-fn load_reference(path: &std::path::Path) -> Result<Reference> {
-    Err(Error::Other(format!(
-        "{}: reading motion clips needs the motion library (duet::motion), which this build does not have yet",
-        path.display()
-    )))
+/// A motion clip file as a [`Reference`] named after the file: each frame's root position, root
+/// rotation (local rotation 0 of a clip frame) and local rotations.
+pub fn load_reference(path: &std::path::Path) -> Result<Reference> {
+    let clip = Clip::load(path)?;
+    clip.validate(&path.display().to_string())?;
+    let poses = (0..clip.frames())
+        .map(|t| {
+            clip.characters
+                .iter()
+                .map(|c| {
+                    let local_rot = c.rots(t);
+                    Pose3d { root_pos: c.root(t), root_rot: local_rot[0], local_rot, velocities: None }
+                })
+                .collect()
+        })
+        .collect();
+    let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().to_string());
+    Ok(Reference { clip: name, fps: clip.meta.fps, poses })
 }
 
 /// Refuse a policy trained on another body before anything is simulated: `policy.yaml`'s

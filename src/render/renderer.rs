@@ -253,6 +253,20 @@ impl Renderer {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::fit_line;
+
+    #[test]
+    fn long_clip_names_give_way_in_the_middle() {
+        assert_eq!(fit_line("walk  t = 1.00 s", 30), "walk  t = 1.00 s");
+        let line = "cmu_18_01_19_01_handshake  t = 0.50 s";
+        let short = fit_line(line, 30);
+        assert_eq!(short.chars().count(), 30);
+        assert!(short.starts_with("cmu_18_0") && short.contains("..") && short.ends_with("shake  t = 0.50 s"), "{short}");
+    }
+}
+
 #[derive(Clone, Copy)]
 enum MeshRef {
     Bodies,
@@ -441,6 +455,23 @@ fn draw_contacts(img: &mut Image, frame: &Frame, cam: &Camera) {
     }
 }
 
+/// `line` shortened to `room` characters: the middle of its first word (the clip name) gives way to
+/// `..`, so the start of the name and the figures after it stay readable.
+fn fit_line(line: &str, room: usize) -> String {
+    let n = line.chars().count();
+    if n <= room {
+        return line.to_string();
+    }
+    let name_len = line.find(' ').map_or(n, |i| line[..i].chars().count());
+    let cut = n - room + 2; // characters to drop, plus room for `..`
+    if name_len < cut + 4 {
+        return line.chars().take(room).collect();
+    }
+    let keep_head = (name_len - cut) / 2;
+    let tail_from = keep_head + cut;
+    line.chars().take(keep_head).chain("..".chars()).chain(line.chars().skip(tail_from)).collect()
+}
+
 /// The caption band: clip and time, then per character a colour swatch, MPJPE and routed expert; and
 /// a `ghost = reference` note when a ghost is drawn.
 fn draw_caption(img: &mut Image, frame: &Frame, opts: &RenderOptions) {
@@ -450,7 +481,9 @@ fn draw_caption(img: &mut Image, frame: &Frame, opts: &RenderOptions) {
     img.blend_rect(0, 0, img.width, band, CAPTION_BAND, 0.8);
     let pad = (CAPTION_PAD * s) as i64;
     let swatch = (font::GLYPH_H * s) as i64;
+    let room = (img.width.saturating_sub(2 * pad as usize + s)) / (font::ADVANCE * s);
     for (k, line) in lines.iter().enumerate() {
+        let line = &fit_line(line, if k == 0 { room } else { room.saturating_sub(3) });
         let y = pad + (k * line_height(s)) as i64 + s as i64;
         let mut x = pad + s as i64;
         if k > 0 {

@@ -1,0 +1,71 @@
+//! Shipped motion clips through `duet-train render --motion`: loaded, drawn, and bad clip files refused.
+
+mod render_support;
+
+use std::path::Path;
+use std::process::Command;
+
+use duet::humanoid::Humanoid;
+use duet::render::command::load_reference;
+use duet::render::rollout::reference_frames;
+use duet::render::{output, CameraKind, CameraRig, RenderOptions, Renderer};
+use render_support::*;
+
+const HANDSHAKE_CLIP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu_18_01_19_01_handshake.safetensors");
+
+#[test]
+fn a_shipped_pair_clip_renders_both_characters_where_they_are() {
+    let h = Humanoid::default_description();
+    let reference = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
+    let clip = duet::motion::Clip::load(Path::new(HANDSHAKE_CLIP)).unwrap();
+    assert_eq!(reference.poses.len(), clip.frames());
+    assert_eq!(reference.characters(), 2);
+    assert_eq!(reference.fps, clip.meta.fps);
+    assert_eq!(reference.clip, "cmu_18_01_19_01_handshake");
+
+    let frames = reference_frames(&h, &reference).unwrap();
+    // The frames' bodies are the motion library's forward kinematics of the clip.
+    let skeleton = duet::motion::Skeleton::new(&h);
+    let t = frames.len() / 2;
+    for (c, motion) in clip.characters.iter().enumerate() {
+        let fk = skeleton.forward(motion.root(t), &motion.rots(t));
+        for b in 0..24 {
+            assert!((fk.pos[b] - frames[t].characters[c].pos[b]).norm() < 1e-9);
+        }
+    }
+
+    let opts = RenderOptions::default();
+    let rig = CameraRig::fit(CameraKind::Follow, &frames, opts.width, opts.height, opts.caption_height(3)).unwrap();
+    let mut r = Renderer::new(&h, opts).unwrap();
+    let img = r.render(&frames[t], &rig.camera(t)).unwrap().clone();
+    output::write_png(&out_dir().join("handshake_follow.png"), &img).unwrap();
+    let cover = r.coverage(false);
+    for (k, c) in frames[t].characters.iter().enumerate() {
+        let [x, y, _] = rig.camera(t).project(&c.pos[9]).unwrap();
+        assert_eq!(cover[y as usize * opts.width + x as usize], k as u8 + 1, "{}'s torso", c.name);
+        assert!(count(&img, 0, if k == 0 { is_a } else { is_b }) > 1500);
+    }
+}
+
+#[test]
+fn cli_renders_a_clip_and_refuses_a_broken_one() {
+    let dir = out_dir().join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let gif = dir.join("handshake.gif");
+    let out = Command::new(env!("CARGO_BIN_EXE_duet-train"))
+        .args(["render", "--motion", HANDSHAKE_CLIP, "--camera", "front", "--width", "160", "--height", "120", "--supersample", "1", "--out"])
+        .arg(&gif)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("rendered 76 of 76 frames") && stdout.contains("x real time"), "{stdout}");
+    assert!(std::fs::metadata(&gif).unwrap().len() > 10_000);
+
+    let broken = dir.join("broken.safetensors");
+    std::fs::write(&broken, b"this is not a clip").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_duet-train")).args(["render", "--motion"]).arg(&broken).arg("--out").arg(dir.join("broken.gif")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("broken.safetensors") && stderr.contains("not a safetensors file"), "{stderr}");
+    assert!(!dir.join("broken.gif").exists());
+}
