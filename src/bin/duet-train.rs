@@ -189,11 +189,16 @@ fn main() -> Result<()> {
             let opts = duet::render::RenderOptions::default();
             let rows = duet::render::bench::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
             println!("render benchmark: {}x{} px, {}x supersampling, camera {}, GIF output", opts.width, opts.height, opts.supersample, camera.name());
-            println!("{:<18} {:>6} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10}", "workload", "frames", "figures", "clip s", "produce s", "draw s", "encode s", "x realtime");
+            println!(
+                "{:<18} {:>6} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",
+                "workload", "frames", "figures", "clip s", "produce s", "draw s", "encode s", "x realtime", "cpu s", "x per cpu"
+            );
+            let opt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.p$}"));
             for r in &rows {
                 println!(
-                    "{:<18} {:>6} {:>8} {:>8.2} {:>10.2} {:>8.2} {:>9.2} {:>10.1}",
-                    r.workload, r.frames, r.figures_per_frame, r.clip_s, r.produce_s, r.draw_s, r.encode_s, r.realtime_factor
+                    "{:<18} {:>6} {:>8} {:>8.2} {:>10.2} {:>8.2} {:>9.2} {:>10.1} {:>7} {:>10}",
+                    r.workload, r.frames, r.figures_per_frame, r.clip_s, r.produce_s, r.draw_s, r.encode_s, r.realtime_factor,
+                    opt(r.cpu_s, 2), opt(r.cpu_realtime_factor, 1)
                 );
             }
             println!("{}", serde_json::json!({ "bench": "render", "rows": rows }));

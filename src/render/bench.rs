@@ -27,6 +27,18 @@ pub struct BenchRow {
     pub encode_s: f64,
     /// Clip seconds per second of drawing plus encoding (> 1: faster than real time).
     pub realtime_factor: f64,
+    /// CPU seconds this thread spent drawing and encoding (Linux; `None` elsewhere): on a shared
+    /// machine the wall clock also counts the time other processes had the core.
+    pub cpu_s: Option<f64>,
+    /// Clip seconds per CPU second.
+    pub cpu_realtime_factor: Option<f64>,
+}
+
+/// CPU time of the calling thread, s (the first field of `/proc/thread-self/schedstat`, ns).
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
 
 /// Run both workloads, writing the GIFs under `dir`.
@@ -49,7 +61,9 @@ pub fn run(h: &Humanoid, cfg: &SimConfig, seconds: f64, camera: CameraKind, opts
 
 #[allow(clippy::too_many_arguments)]
 fn row(name: &str, frames: &[Frame], produce_s: f64, h: &Humanoid, fps: f64, camera: CameraKind, opts: RenderOptions, path: &Path) -> Result<BenchRow> {
+    let cpu0 = thread_cpu_seconds();
     let r = render_clip(h, frames, fps, camera, opts, &Output::Gif(path.to_path_buf()), 0)?;
+    let cpu_s = cpu0.zip(thread_cpu_seconds()).map(|(a, b)| b - a);
     let figures = frames.first().map_or(0, |f| f.characters.len() + f.ghosts.len());
     Ok(BenchRow {
         workload: name.into(),
@@ -60,5 +74,7 @@ fn row(name: &str, frames: &[Frame], produce_s: f64, h: &Humanoid, fps: f64, cam
         draw_s: r.render_s,
         encode_s: r.encode_s,
         realtime_factor: r.clip_s / (r.render_s + r.encode_s).max(1e-9),
+        cpu_s,
+        cpu_realtime_factor: cpu_s.map(|c| r.clip_s / c.max(1e-9)),
     })
 }

@@ -9,8 +9,8 @@ use crate::humanoid::{Humanoid, Shape, NUM_BODIES};
 
 /// Segments around a capsule's axis and latitude rings per hemisphere: enough that silhouettes look
 /// round at 640 px, few enough that 300 frames render faster than real time.
-const SEGMENTS: usize = 16;
-const HEMI_RINGS: usize = 5;
+const SEGMENTS: usize = 12;
+const HEMI_RINGS: usize = 4;
 
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {

@@ -204,49 +204,29 @@ impl Layer {
             }
         }
     }
-
-    /// Average `factor` x `factor` blocks into `out` (which has this layer's size divided by `factor`),
-    /// converting linear light to sRGB-ish gamma 2.2.
-    pub fn downsample_into(&self, factor: usize, out: &mut Image) {
-        let (w, h) = (self.width / factor, self.height / factor);
-        out.width = w;
-        out.height = h;
-        out.rgb.resize(w * h * 3, 0);
-        let norm = 1.0 / (factor * factor) as f32;
-        let to_srgb = gamma_table();
-        for y in 0..h {
-            for x in 0..w {
-                let mut sum = [0.0f32; 3];
-                for sy in 0..factor {
-                    let row = (y * factor + sy) * self.width + x * factor;
-                    for c in &self.colour[row..row + factor] {
-                        sum[0] += c[0];
-                        sum[1] += c[1];
-                        sum[2] += c[2];
-                    }
-                }
-                let o = 3 * (y * w + x);
-                for k in 0..3 {
-                    let v = (sum[k] * norm).clamp(0.0, 1.0);
-                    out.rgb[o + k] = to_srgb[(v * (GAMMA_STEPS - 1) as f32) as usize];
-                }
-            }
-        }
-    }
 }
 
-/// Entries of the linear-to-8-bit table: fine enough that neighbouring entries differ by at most one
-/// level in the darks.
-const GAMMA_STEPS: usize = 1 << 14;
+/// Entries of the linear-to-8-bit table, which is indexed by the square root of linear light so the
+/// darks (where gamma 2.2 is steep) get enough entries: every 8-bit level round-trips.
+pub const GAMMA_STEPS: usize = 1 << 12;
 
-/// Linear light to 8-bit gamma 2.2, tabulated once.
-fn gamma_table() -> &'static [u8] {
+/// Linear light to 8-bit gamma 2.2, tabulated once: entry i is the level of linear (i / (N - 1))^2.
+pub fn gamma_table() -> &'static [u8] {
     static TABLE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| {
         (0..GAMMA_STEPS)
-            .map(|i| (255.0 * (i as f32 / (GAMMA_STEPS - 1) as f32).powf(1.0 / 2.2)).round() as u8)
+            .map(|i| {
+                let root = i as f32 / (GAMMA_STEPS - 1) as f32;
+                (255.0 * (root * root).powf(1.0 / 2.2)).round() as u8
+            })
             .collect()
     })
+}
+
+/// Linear light in [0, 1] to 8-bit gamma 2.2 through `table` (from [`gamma_table`]).
+#[inline]
+pub fn to_srgb(table: &[u8], v: f32) -> u8 {
+    table[(v.clamp(0.0, 1.0).sqrt() * (GAMMA_STEPS - 1) as f32 + 0.5) as usize]
 }
 
 /// sRGB-ish 8-bit colour to linear light (gamma 2.2), the space shading and blending happen in.
@@ -260,6 +240,14 @@ mod tests {
 
     fn vert(x: f32, y: f32, z: f32) -> ScreenVertex {
         ScreenVertex { x, y, inv_z: 1.0 / z, n_over_z: [0.0, 0.0, 1.0 / z] }
+    }
+
+    #[test]
+    fn gamma_table_round_trips_8_bit_levels() {
+        let t = gamma_table();
+        for v in 0u8..=255 {
+            assert_eq!(to_srgb(t, linear([v; 3])[0]), v);
+        }
     }
 
     #[test]
@@ -277,16 +265,5 @@ mod tests {
             assert_eq!(layer.colour[5 * 20 + 5], [0.0, 0.0, 1.0]);
             assert_eq!(layer.tag[5 * 20 + 5], 3);
         }
-    }
-
-    #[test]
-    fn downsample_averages_blocks() {
-        let mut layer = Layer::new(4, 2);
-        layer.colour = vec![[1.0; 3], [0.0; 3], [1.0; 3], [1.0; 3], [1.0; 3], [0.0; 3], [1.0; 3], [1.0; 3]];
-        let mut out = Image::new(1, 1, [0; 3]);
-        layer.downsample_into(2, &mut out);
-        assert_eq!((out.width, out.height), (2, 1));
-        assert_eq!(out.pixel(0, 0), [(255.0 * 0.5f32.powf(1.0 / 2.2)).round() as u8; 3]);
-        assert_eq!(out.pixel(1, 0), [255; 3]);
     }
 }

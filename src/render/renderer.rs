@@ -111,6 +111,10 @@ pub struct Renderer {
     scratch: Vec<ScreenVertex>,
     scratch_world: Vec<Point3<f32>>,
     ground: GroundCache,
+    /// Blob-shadow darkening per output pixel (1 = none).
+    shadow: Vec<f32>,
+    /// Whether the ghost layer holds anything from the last frame.
+    ghost_drawn: bool,
 }
 
 impl Renderer {
@@ -131,6 +135,8 @@ impl Renderer {
             scratch: Vec::new(),
             scratch_world: Vec::new(),
             ground: GroundCache::default(),
+            shadow: vec![1.0; opts.width * opts.height],
+            ghost_drawn: false,
         })
     }
 
@@ -151,7 +157,12 @@ impl Renderer {
         }
         let hi = camera.scaled(self.opts.supersample);
         let shadow_casters = if frame.characters.is_empty() { &frame.ghosts } else { &frame.characters };
-        draw_ground(&mut self.solid, &mut self.ground, &hi, shadow_casters);
+        self.ground.factor = self.opts.supersample;
+        self.ground.update(&hi);
+        // Bodies are depth-tested against the ground; its colours join in `resolve`.
+        self.solid.inv_z.copy_from_slice(&self.ground.inv_z);
+        self.solid.tag.fill(0);
+        blob_shadows(&mut self.shadow, &self.ground, &hi, self.opts.supersample, shadow_casters);
         for (k, c) in frame.characters.iter().enumerate() {
             let base = linear(character_colour(&c.name));
             self.draw_character(c, &hi, base, tag(k), false);
@@ -160,14 +171,14 @@ impl Renderer {
             let pose = ([nalgebra::Matrix3::identity() * ball.radius as f32], [ball.center.coords.cast::<f32>()]);
             self.draw_mesh(MeshRef::Ball, &pose.0, &pose.1, &hi, linear(OBJECT_COLOUR), OBJECT_TAG, false);
         }
-        self.ghost.clear();
+        if self.ghost_drawn || !frame.ghosts.is_empty() {
+            self.ghost.clear();
+        }
         for (k, g) in frame.ghosts.iter().enumerate() {
             self.draw_character(g, &hi, linear(GHOST_COLOUR), tag(k), true);
         }
-        if !frame.ghosts.is_empty() {
-            composite_ghost(&mut self.solid, &self.ghost);
-        }
-        self.solid.downsample_into(self.opts.supersample, &mut self.image);
+        self.ghost_drawn = !frame.ghosts.is_empty();
+        resolve(&self.solid, self.ghost_drawn.then_some(&self.ghost), &self.ground, &self.shadow, self.opts.supersample, &mut self.image);
         draw_contacts(&mut self.image, frame, camera);
         draw_caption(&mut self.image, frame, &self.opts);
         Ok(&self.image)
@@ -294,6 +305,9 @@ struct GroundCache {
     inv_z: Vec<f32>,
     colour: Vec<[f32; 3]>,
     xy: Vec<[f32; 2]>,
+    /// `colour` averaged over each output pixel's samples, for pixels no body touches.
+    coarse: Vec<[f32; 3]>,
+    factor: usize,
 }
 
 impl GroundCache {
@@ -362,6 +376,21 @@ impl GroundCache {
             self.colour[i] = c;
             self.xy[i] = [x, y];
         }
+        let f = self.factor.max(1);
+        let (ow, oh) = (w / f, h / f);
+        self.coarse.resize(ow * oh, [0.0; 3]);
+        let norm = 1.0 / (f * f) as f32;
+        for y in 0..oh {
+            for x in 0..ow {
+                let mut sum = [0.0f32; 3];
+                for sy in 0..f {
+                    for c in &self.colour[(y * f + sy) * w + x * f..][..f] {
+                        sum = [sum[0] + c[0], sum[1] + c[1], sum[2] + c[2]];
+                    }
+                }
+                self.coarse[y * ow + x] = sum.map(|v| v * norm);
+            }
+        }
         self.colour_of = Some(*cam);
     }
 }
@@ -372,41 +401,36 @@ fn round(f: f32) -> f32 {
     if t > f + 0.5 { t - 1.0 } else { t }
 }
 
-/// Copy the ground into the layer and darken soft blob shadows under each pelvis and ankle of
-/// `casters`, visiting only the pixels each blob can reach.
-fn draw_ground(layer: &mut Layer, cache: &mut GroundCache, cam: &Camera, casters: &[BodyPoses]) {
-    cache.update(cam);
-    layer.colour.copy_from_slice(&cache.colour);
-    layer.inv_z.copy_from_slice(&cache.inv_z);
-    layer.tag.fill(0);
+/// Soft blob shadows under each pelvis and ankle of `casters`, as darkening factors per output pixel,
+/// visiting only the pixels each blob can reach.
+fn blob_shadows(shadow: &mut [f32], ground: &GroundCache, cam: &Camera, factor: usize, casters: &[BodyPoses]) {
+    shadow.fill(1.0);
+    let (w, h) = (cam.width / factor, cam.height / factor);
     for c in casters {
         for (body, radius) in [(0, 0.45), (3, 0.16), (7, 0.16)] {
             let p = c.pos[body];
             // Wider (and so fainter per area) the higher the body is above the ground.
             let r = radius * (1.0 + 0.3 * p.z.max(0.0));
             let corners = [(-r, -r), (-r, r), (r, -r), (r, r)].map(|(dx, dy)| cam.project(&Point3::new(p.x + dx, p.y + dy, 0.0)));
-            let (mut x0, mut y0, mut x1, mut y1) = (0usize, 0usize, layer.width, layer.height);
+            let (mut x0, mut y0, mut x1, mut y1) = (0usize, 0usize, w, h);
             if corners.iter().all(|c| c.is_some()) {
-                let xs = corners.map(|c| c.expect("checked")[0]);
-                let ys = corners.map(|c| c.expect("checked")[1]);
+                let f = factor as f64;
+                let xs = corners.map(|c| c.expect("checked")[0] / f);
+                let ys = corners.map(|c| c.expect("checked")[1] / f);
                 let clamp = |v: f64, hi: usize| v.clamp(0.0, hi as f64) as usize;
-                x0 = clamp(xs.iter().cloned().fold(f64::INFINITY, f64::min).floor(), layer.width);
-                x1 = clamp(xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, layer.width);
-                y0 = clamp(ys.iter().cloned().fold(f64::INFINITY, f64::min).floor(), layer.height);
-                y1 = clamp(ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, layer.height);
+                x0 = clamp(xs.iter().cloned().fold(f64::INFINITY, f64::min).floor(), w);
+                x1 = clamp(xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, w);
+                y0 = clamp(ys.iter().cloned().fold(f64::INFINITY, f64::min).floor(), h);
+                y1 = clamp(ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, h);
             }
             let (bx, by, inv_r2) = (p.x as f32, p.y as f32, (1.0 / (r * r)) as f32);
             for py in y0..y1 {
                 for px in x0..x1 {
-                    let i = py * layer.width + px;
-                    let [x, y] = cache.xy[i];
+                    // The ground point under the block's centre sample.
+                    let [x, y] = ground.xy[(py * factor + factor / 2) * cam.width + px * factor + factor / 2];
                     let q2 = ((x - bx) * (x - bx) + (y - by) * (y - by)) * inv_r2;
                     if q2 < 1.0 {
-                        let k = 1.0 - 0.35 * (1.0 - q2);
-                        let col = &mut layer.colour[i];
-                        col[0] *= k;
-                        col[1] *= k;
-                        col[2] *= k;
+                        shadow[py * w + px] *= 1.0 - 0.35 * (1.0 - q2);
                     }
                 }
             }
@@ -414,21 +438,63 @@ fn draw_ground(layer: &mut Layer, cache: &mut GroundCache, cam: &Camera, casters
     }
 }
 
-/// Blend the ghost layer over the solid layer wherever the ghost is in front (or within the slack).
-fn composite_ghost(solid: &mut Layer, ghost: &Layer) {
-    for i in 0..solid.colour.len() {
-        let g = ghost.inv_z[i];
-        if g <= 0.0 {
-            continue;
-        }
-        let s = solid.inv_z[i];
-        let visible = s <= 0.0 || 1.0 / g <= 1.0 / s + GHOST_DEPTH_SLACK;
-        if visible {
-            let (c, gc) = (solid.colour[i], ghost.colour[i]);
-            solid.colour[i] = [0, 1, 2].map(|k| c[k] + (gc[k] - c[k]) * GHOST_ALPHA);
+/// Each output pixel from its `factor` x `factor` samples: the solid layer where a body was drawn, else
+/// the ground (shadowed); the ghost blended over at [`GHOST_ALPHA`] wherever it is in front of that, or
+/// within [`GHOST_DEPTH_SLACK`] behind it; averaged in linear light, then to 8 bits.
+fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &[f32], factor: usize, out: &mut Image) {
+    let (w, h) = (solid.width / factor, solid.height / factor);
+    out.width = w;
+    out.height = h;
+    out.rgb.resize(w * h * 3, 0);
+    let norm = 1.0 / (factor * factor) as f32;
+    let table = super::raster::gamma_table();
+    for y in 0..h {
+        for x in 0..w {
+            let sh = shadow[y * w + x];
+            let o = 3 * (y * w + x);
+            // Most pixels show only ground or sky: take them from the camera's cached average.
+            let untouched = (0..factor).all(|sy| {
+                let row = (y * factor + sy) * solid.width + x * factor;
+                solid.tag[row..row + factor].iter().all(|t| *t == 0)
+                    && ghost.is_none_or(|g| g.tag[row..row + factor].iter().all(|t| *t == 0))
+            });
+            if untouched {
+                let g = ground.coarse[y * w + x];
+                for k in 0..3 {
+                    out.rgb[o + k] = super::raster::to_srgb(table, g[k] * sh);
+                }
+                continue;
+            }
+            let mut sum = [0.0f32; 3];
+            for sy in 0..factor {
+                let row = (y * factor + sy) * solid.width + x * factor;
+                for i in row..row + factor {
+                    let mut c = if solid.tag[i] != 0 {
+                        solid.colour[i]
+                    } else {
+                        let g = ground.colour[i];
+                        if ground.inv_z[i] > 0.0 { [g[0] * sh, g[1] * sh, g[2] * sh] } else { g }
+                    };
+                    if let Some(gl) = ghost {
+                        let (g, s) = (gl.inv_z[i], solid.inv_z[i]);
+                        if g > 0.0 && (s <= 0.0 || 1.0 / g <= 1.0 / s + GHOST_DEPTH_SLACK) {
+                            let gc = gl.colour[i];
+                            c = [0, 1, 2].map(|k| c[k] + (gc[k] - c[k]) * GHOST_ALPHA);
+                        }
+                    }
+                    sum[0] += c[0];
+                    sum[1] += c[1];
+                    sum[2] += c[2];
+                }
+            }
+            for k in 0..3 {
+                out.rgb[o + k] = super::raster::to_srgb(table, sum[k] * norm);
+            }
         }
     }
 }
+
+
 
 /// Contact points as red discs with a white rim, forces as red arrows (drawn over everything).
 fn draw_contacts(img: &mut Image, frame: &Frame, cam: &Camera) {
