@@ -289,73 +289,84 @@ fn tag(k: usize) -> u8 {
     (k + 1).min(255) as u8
 }
 
-/// The ground and sky as one camera sees them. What depends only on the camera's orientation, lens and
-/// height (each pixel's depth, ground offset from the eye, grid footprint, haze) is kept while those stay;
-/// the colours are kept while the camera does not move at all (fixed rigs draw the ground once per clip;
+/// The ground and sky as one camera sees them: depth per sample (bodies are depth-tested against it),
+/// colour per output pixel (the grid is anti-aliased analytically from each pixel's footprint, so it needs
+/// no supersampling). What depends only on the camera's orientation, lens and height is kept while those
+/// stay; the colours while the camera does not move at all (fixed rigs draw the ground once per clip;
 /// `follow` only slides, so it redoes the grid lines alone).
 #[derive(Default)]
 struct GroundCache {
     /// The camera the geometry was made for (its eye's x and y do not matter) and the one the colours were.
     geometry_of: Option<Camera>,
     colour_of: Option<Camera>,
-    /// Per pixel: ground point minus eye (x, y), pixel footprint on the ground (m), haze; NaN for sky.
+    /// Samples per output pixel along each axis.
+    factor: usize,
+    /// Per sample: inverse depth of the ground (0 for sky).
+    inv_z: Vec<f32>,
+    /// Per output pixel: ground point minus eye (x, y), footprint on the ground (m; NaN for sky), haze,
+    /// linear colour, and the ground point (x, y).
     offset: Vec<[f32; 2]>,
     footprint: Vec<f32>,
     fog: Vec<f32>,
-    inv_z: Vec<f32>,
     colour: Vec<[f32; 3]>,
     xy: Vec<[f32; 2]>,
-    /// `colour` averaged over each output pixel's samples, for pixels no body touches.
-    coarse: Vec<[f32; 3]>,
-    factor: usize,
 }
 
 impl GroundCache {
+    /// `cam` is the supersampled camera.
     fn update(&mut self, cam: &Camera) {
         if self.colour_of == Some(*cam) {
             return;
         }
         let slid = |c: &Camera| Camera { eye: nalgebra::Point3::new(0.0, 0.0, c.eye.z), ..*c };
+        let f = self.factor.max(1);
         let (w, h) = (cam.width, cam.height);
+        let (ow, oh) = (w / f, h / f);
         let (sky_h, sky_t, ground, grid) = (linear(SKY_HORIZON), linear(SKY_TOP), linear(GROUND), linear(GRID));
+        let above = cam.eye.z > 0.0;
         if self.geometry_of.map(|c| slid(&c)) != Some(slid(cam)) {
-            let n = w * h;
+            self.inv_z.resize(w * h, 0.0);
+            for py in 0..h {
+                for px in 0..w {
+                    let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
+                    self.inv_z[py * w + px] = if above && d.z < -1e-6 * d.norm() { (-d.z / cam.eye.z) as f32 } else { 0.0 };
+                }
+            }
+            let n = ow * oh;
             self.offset.resize(n, [0.0; 2]);
             self.footprint.resize(n, 0.0);
             self.fog.resize(n, 0.0);
-            self.inv_z.resize(n, 0.0);
             self.colour.resize(n, [0.0; 3]);
-            self.xy.resize(n, [0.0; 2]);
-            for py in 0..h {
-                for px in 0..w {
-                    let i = py * w + px;
-                    let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
+            self.xy.resize(n, [f32::NAN; 2]);
+            for py in 0..oh {
+                for px in 0..ow {
+                    let i = py * ow + px;
+                    // The output pixel's centre, in supersampled pixel coordinates.
+                    let d = cam.ray((px as f64 + 0.5) * f as f64, (py as f64 + 0.5) * f as f64);
                     let dn = d.norm();
-                    if d.z >= -1e-6 * dn || cam.eye.z <= 0.0 {
+                    if !above || d.z >= -1e-6 * dn {
                         let k = ((d.z / dn).clamp(0.0, 1.0) as f32).sqrt();
                         self.colour[i] = [0, 1, 2].map(|c| sky_h[c] + (sky_t[c] - sky_h[c]) * k);
                         self.footprint[i] = f32::NAN;
-                        self.inv_z[i] = 0.0;
+                        self.xy[i] = [f32::NAN; 2];
                         continue;
                     }
                     let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
                     self.offset[i] = [(d.x * t) as f32, (d.y * t) as f32];
-                    // Ground footprint of one pixel (m), to anti-alias and fade the grid.
-                    self.footprint[i] = (t * dn / cam.focal / (-d.z / dn).max(0.15)) as f32;
+                    // Ground footprint of one output pixel (m), to anti-alias and fade the grid.
+                    self.footprint[i] = (t * dn * f as f64 / cam.focal / (-d.z / dn).max(0.15)) as f32;
                     // Haze towards the horizon: half way to the sky colour at 30 m.
                     self.fog[i] = (t / (t + 30.0)) as f32;
-                    self.inv_z[i] = (1.0 / t) as f32;
                 }
             }
             self.geometry_of = Some(*cam);
         }
         let (ex, ey) = (cam.eye.x as f32, cam.eye.y as f32);
         let spacing = GRID_SPACING as f32;
-        for i in 0..w * h {
+        for i in 0..ow * oh {
             let fp = self.footprint[i];
             if fp.is_nan() {
-                self.xy[i] = [f32::NAN; 2];
-                continue; // sky, already coloured
+                continue; // sky, coloured with the geometry
             }
             let (x, y) = (ex + self.offset[i][0], ey + self.offset[i][1]);
             let line = |v: f32, spacing: f32| -> f32 {
@@ -375,21 +386,6 @@ impl GroundCache {
             }
             self.colour[i] = c;
             self.xy[i] = [x, y];
-        }
-        let f = self.factor.max(1);
-        let (ow, oh) = (w / f, h / f);
-        self.coarse.resize(ow * oh, [0.0; 3]);
-        let norm = 1.0 / (f * f) as f32;
-        for y in 0..oh {
-            for x in 0..ow {
-                let mut sum = [0.0f32; 3];
-                for sy in 0..f {
-                    for c in &self.colour[(y * f + sy) * w + x * f..][..f] {
-                        sum = [sum[0] + c[0], sum[1] + c[1], sum[2] + c[2]];
-                    }
-                }
-                self.coarse[y * ow + x] = sum.map(|v| v * norm);
-            }
         }
         self.colour_of = Some(*cam);
     }
@@ -426,8 +422,7 @@ fn blob_shadows(shadow: &mut [f32], ground: &GroundCache, cam: &Camera, factor: 
             let (bx, by, inv_r2) = (p.x as f32, p.y as f32, (1.0 / (r * r)) as f32);
             for py in y0..y1 {
                 for px in x0..x1 {
-                    // The ground point under the block's centre sample.
-                    let [x, y] = ground.xy[(py * factor + factor / 2) * cam.width + px * factor + factor / 2];
+                    let [x, y] = ground.xy[py * w + px];
                     let q2 = ((x - bx) * (x - bx) + (y - by) * (y - by)) * inv_r2;
                     if q2 < 1.0 {
                         shadow[py * w + px] *= 1.0 - 0.35 * (1.0 - q2);
@@ -458,8 +453,8 @@ fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &
                 solid.tag[row..row + factor].iter().all(|t| *t == 0)
                     && ghost.is_none_or(|g| g.tag[row..row + factor].iter().all(|t| *t == 0))
             });
+            let g = ground.colour[y * w + x];
             if untouched {
-                let g = ground.coarse[y * w + x];
                 for k in 0..3 {
                     out.rgb[o + k] = super::raster::to_srgb(table, g[k] * sh);
                 }
@@ -469,12 +464,7 @@ fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &
             for sy in 0..factor {
                 let row = (y * factor + sy) * solid.width + x * factor;
                 for i in row..row + factor {
-                    let mut c = if solid.tag[i] != 0 {
-                        solid.colour[i]
-                    } else {
-                        let g = ground.colour[i];
-                        if ground.inv_z[i] > 0.0 { [g[0] * sh, g[1] * sh, g[2] * sh] } else { g }
-                    };
+                    let mut c = if solid.tag[i] != 0 { solid.colour[i] } else { [g[0] * sh, g[1] * sh, g[2] * sh] };
                     if let Some(gl) = ghost {
                         let (g, s) = (gl.inv_z[i], solid.inv_z[i]);
                         if g > 0.0 && (s <= 0.0 || 1.0 / g <= 1.0 / s + GHOST_DEPTH_SLACK) {
