@@ -455,8 +455,8 @@ fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &
             });
             let g = ground.colour[y * w + x];
             if untouched {
-                for k in 0..3 {
-                    out.rgb[o + k] = super::raster::to_srgb(table, g[k] * sh);
+                for (dst, v) in out.rgb[o..o + 3].iter_mut().zip(g) {
+                    *dst = super::raster::to_srgb(table, v * sh);
                 }
                 continue;
             }
@@ -477,8 +477,8 @@ fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &
                     sum[2] += c[2];
                 }
             }
-            for k in 0..3 {
-                out.rgb[o + k] = super::raster::to_srgb(table, sum[k] * norm);
+            for (dst, v) in out.rgb[o..o + 3].iter_mut().zip(sum) {
+                *dst = super::raster::to_srgb(table, v * norm);
             }
         }
     }

@@ -210,8 +210,8 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, cont
     for t in 0..reference.poses.len() {
         if t > 0 {
             controller.act(&world, &reference.poses[t], &mut targets, &mut experts)?;
-            for c in 0..n {
-                world.set_pd_targets(Character::ALL[c], &targets[c]);
+            for (ch, angles) in Character::ALL.iter().zip(&targets) {
+                world.set_pd_targets(*ch, angles);
             }
             throw_due(&mut world, throws, t, reference.fps);
             world.step_control();
