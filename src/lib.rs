@@ -11,6 +11,7 @@ pub mod humanoid;
 pub mod motion;
 pub mod policy;
 pub mod ppo;
+pub mod render;
 pub mod sim;
 pub mod task;
 pub mod train_config;

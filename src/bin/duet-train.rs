@@ -30,6 +30,9 @@ enum Command {
     Train(train_cli::TrainArgs),
     /// Success rate and MPJPE of a policy on a data set (table; last line: JSON).
     Eval(train_cli::EvalArgs),
+    /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
+    /// DIR/ (one PNG per frame). See docs/render.md.
+    Render(RenderArgs),
     /// Import mocap (BVH, DeepMimic, AMASS/InterHuman .npz) as a clip; two inputs make a pair (a, b).
     Import(motion_cli::ImportArgs),
     /// Print a clip's frames, fps, duration, root heights, foot penetration, retargeting error (last line: JSON).
@@ -46,6 +49,8 @@ enum BenchCommand {
     Update(duet::ppo::bench::BenchArgs),
     /// Control steps/s of one two-character world: physics alone, and the full task on 1 and 2 threads.
     Env(EnvArgs),
+    /// Rendering time of a 300-frame two-character clip against its 10 s duration (docs/render.md).
+    Render(RenderBenchArgs),
 }
 
 #[derive(Args)]
@@ -61,6 +66,21 @@ struct EnvArgs {
     /// Control steps per world per configuration.
     #[arg(long, default_value_t = 150)]
     steps: usize,
+}
+
+#[derive(Args)]
+struct RenderBenchArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Clip length, s (at the 30 Hz control rate).
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// side, front or follow.
+    #[arg(long, default_value = "side")]
+    camera: String,
+    /// Where the GIFs go.
+    #[arg(long, default_value = "target/bench-render")]
+    work_dir: PathBuf,
 }
 
 /// The body and simulation settings every command shares.
@@ -109,6 +129,53 @@ struct PhysicsArgs {
     work_dir: Option<PathBuf>,
 }
 
+#[derive(Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["motion", "scene"])))]
+struct RenderArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Motion clip (safetensors) to show.
+    #[arg(long)]
+    motion: Option<PathBuf>,
+    /// A built-in scene instead of a clip: stand, push, fall, swing (physics only) or reaching (a
+    /// synthetic reference; add --pd to track it in the simulation).
+    #[arg(long)]
+    scene: Option<String>,
+    /// Length of the stand, push and reaching scenes, s.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// Trained policy directory: the simulation tracks the clip, the clip is the ghost.
+    #[arg(long)]
+    policy: Option<PathBuf>,
+    /// No policy, but simulate: PD servos on the clip's angles track it, the clip is the ghost.
+    #[arg(long)]
+    pd: bool,
+    /// FILE.gif, FILE.png or DIR/.
+    #[arg(long)]
+    out: PathBuf,
+    /// side, front or follow.
+    #[arg(long, default_value = "side")]
+    camera: String,
+    /// A PNG of N frames side by side, spread over the clip.
+    #[arg(long)]
+    filmstrip: Option<usize>,
+    /// Time of the frame a single PNG shows, s.
+    #[arg(long, default_value_t = 0.0)]
+    at: f64,
+    /// Throw a ball: TIME,MASS,SPEED,CHARACTER,BODY (s, kg, m/s, a|b, body name), e.g. 1.5,3,6,a,Chest.
+    /// Repeatable; needs the simulation (a physics scene, --pd or --policy).
+    #[arg(long = "throw")]
+    throws: Vec<String>,
+    /// Image size per frame, pixels.
+    #[arg(long, default_value_t = duet::render::RenderOptions::default().width)]
+    width: usize,
+    #[arg(long, default_value_t = duet::render::RenderOptions::default().height)]
+    height: usize,
+    /// Anti-aliasing: samples per pixel along each axis (1..=4).
+    #[arg(long, default_value_t = duet::render::RenderOptions::default().supersample)]
+    supersample: usize,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ExportFormat {
     Mjcf,
@@ -151,6 +218,26 @@ fn main() -> Result<()> {
             let r = duet::ppo::bench_update(&args)?;
             println!("{}", serde_json::to_string(&r)?);
         }
+        Command::Bench { which: BenchCommand::Render(args) } => {
+            let (h, cfg) = args.model.load()?;
+            let camera: duet::render::CameraKind = args.camera.parse()?;
+            let opts = duet::render::RenderOptions::default();
+            let rows = duet::render::bench::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
+            println!("render benchmark: {}x{} px, {}x supersampling, camera {}, GIF output", opts.width, opts.height, opts.supersample, camera.name());
+            println!(
+                "{:<18} {:>6} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",
+                "workload", "frames", "figures", "clip s", "produce s", "draw s", "encode s", "x realtime", "cpu s", "x per cpu"
+            );
+            let opt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.p$}"));
+            for r in &rows {
+                println!(
+                    "{:<18} {:>6} {:>8} {:>8.2} {:>10.2} {:>8.2} {:>9.2} {:>10.1} {:>7} {:>10}",
+                    r.workload, r.frames, r.figures_per_frame, r.clip_s, r.produce_s, r.draw_s, r.encode_s, r.realtime_factor,
+                    opt(r.cpu_s, 2), opt(r.cpu_realtime_factor, 1)
+                );
+            }
+            println!("{}", serde_json::json!({ "bench": "render", "rows": rows }));
+        }
         Command::Export(args) => {
             let (h, cfg) = args.model.load()?;
             let text = match args.format {
@@ -172,6 +259,47 @@ fn main() -> Result<()> {
         }
         Command::Train(args) => train_cli::train(args)?,
         Command::Eval(args) => train_cli::eval(args)?,
+        Command::Render(args) => {
+            let (h, cfg) = args.model.load()?;
+            let source = match (args.motion, args.scene) {
+                (Some(clip), _) => duet::render::command::Source::Motion(clip),
+                (None, Some(name)) => duet::render::command::Source::Scene { name, seconds: args.seconds },
+                (None, None) => unreachable!("clap requires --motion or --scene"),
+            };
+            let throws = args.throws.iter().map(|t| t.parse()).collect::<duet::Result<Vec<duet::render::rollout::Throw>>>()?;
+            let cmd = duet::render::command::RenderCommand {
+                throws,
+                source,
+                policy: args.policy,
+                pd: args.pd,
+                out: args.out,
+                camera: args.camera,
+                filmstrip: args.filmstrip,
+                at: args.at,
+                options: duet::render::RenderOptions { width: args.width, height: args.height, supersample: args.supersample },
+            };
+            let report = cmd.run(&h, &cfg).context("render")?;
+            let r = &report.render;
+            let total = r.render_s + r.encode_s;
+            print!(
+                "rendered {} of {} frames in {:.2} s (draw {:.2} s + encode {:.2} s; {:.1} ms/frame); frames produced in {:.2} s",
+                r.frames_rendered,
+                r.frames_in_clip,
+                total,
+                r.render_s,
+                r.encode_s,
+                1000.0 * total / r.frames_rendered.max(1) as f64,
+                report.produce_s
+            );
+            if r.frames_rendered == r.frames_in_clip {
+                print!("; the clip lasts {:.2} s: {:.1}x real time", r.clip_s, r.clip_s / total.max(1e-9));
+            }
+            println!();
+            match r.files.as_slice() {
+                [one] => println!("wrote {}", one.display()),
+                files => println!("wrote {} files under {}", files.len(), files.first().and_then(|f| f.parent()).map_or(String::new(), |p| p.display().to_string())),
+            }
+        }
         Command::Import(args) => motion_cli::import(args)?,
         Command::Inspect(args) => motion_cli::inspect(args)?,
         Command::Data(args) => motion_cli::data(args)?,

@@ -1,0 +1,156 @@
+//! `duet-train render`: pick the producer (a clip, a physics scene; kinematic, PD-tracked or under a
+//! policy), check everything that can be checked before the work starts, then render.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, ReferencePd, Throw};
+use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
+use crate::error::{Error, Result};
+use crate::humanoid::Humanoid;
+use crate::motion::Clip;
+use crate::sim::{scenes, Pose3d, SimConfig};
+
+/// What to show.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// A motion clip (safetensors, DESIGN section 7).
+    Motion(PathBuf),
+    /// A built-in scene, `seconds` long where the scene takes a length: the physics core's `stand`,
+    /// `push`, `fall`, `swing` (simulation only, no reference), or `reaching`, a synthetic reference
+    /// (shown kinematic, or tracked with `--pd`).
+    Scene { name: String, seconds: f64 },
+}
+
+/// Scene names `--scene` accepts.
+pub const SCENES: [&str; 5] = ["stand", "push", "fall", "swing", "reaching"];
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderCommand {
+    pub source: Source,
+    /// A trained policy directory tracking the clip in the simulation (the reference becomes the ghost).
+    pub policy: Option<PathBuf>,
+    /// Track the clip in the simulation with plain PD servos on the reference angles (no policy).
+    pub pd: bool,
+    pub out: PathBuf,
+    pub camera: String,
+    pub filmstrip: Option<usize>,
+    /// Time of the frame a single PNG shows, s.
+    pub at: f64,
+    /// Balls thrown at the characters (needs the simulation: a physics scene, `--pd` or `--policy`).
+    pub throws: Vec<Throw>,
+    pub options: RenderOptions,
+}
+
+/// The report of a render, plus how long producing the frames took.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CommandReport {
+    pub produce_s: f64,
+    pub render: RenderReport,
+}
+
+impl RenderCommand {
+    pub fn run(&self, humanoid: &Humanoid, sim: &SimConfig) -> Result<CommandReport> {
+        // Everything cheap first, so a bad flag never costs a rollout.
+        let camera: CameraKind = self.camera.parse()?;
+        let output = Output::from_path(&self.out, self.filmstrip)?;
+        output.check_writable()?;
+        self.options.validate()?;
+        if !(self.at.is_finite() && self.at >= 0.0) {
+            return Err(Error::Other(format!("--at must be a time >= 0 s, got {}", self.at)));
+        }
+        if let Some(dir) = &self.policy {
+            check_policy_humanoid(dir, humanoid)?;
+        }
+        let t = Instant::now();
+        let (frames, fps) = match &self.source {
+            Source::Scene { name, seconds } if name == "reaching" => {
+                let reference = reaching_reference(humanoid, *seconds, sim.control_hz);
+                (self.frames_of(humanoid, sim, &reference)?, reference.fps)
+            }
+            Source::Scene { name, seconds } => {
+                if self.policy.is_some() || self.pd {
+                    return Err(Error::Other(format!("scene `{name}` has no reference to track; --policy and --pd need --motion")));
+                }
+                let plan = match name.as_str() {
+                    "stand" => scenes::stand(humanoid, *seconds),
+                    "push" => scenes::push(humanoid, *seconds),
+                    "fall" => scenes::fall(humanoid),
+                    "swing" => scenes::swing(humanoid),
+                    other => return Err(Error::Other(format!("unknown scene `{other}`; expected one of: {}", SCENES.join(", ")))),
+                };
+                (scene_frames(humanoid, sim, &plan, &self.throws)?, sim.control_hz)
+            }
+            Source::Motion(path) => {
+                let reference = load_reference(path)?;
+                (self.frames_of(humanoid, sim, &reference)?, reference.fps)
+            }
+        };
+        let produce_s = t.elapsed().as_secs_f64();
+        let single = ((self.at * fps).round() as usize).min(frames.len().saturating_sub(1));
+        let render = render_clip(humanoid, &frames, fps, camera, self.options, &output, single)?;
+        Ok(CommandReport { produce_s, render })
+    }
+
+    /// A reference shown kinematic, tracked by PD servos, or tracked under the policy.
+    fn frames_of(&self, humanoid: &Humanoid, sim: &SimConfig, reference: &Reference) -> Result<Vec<super::Frame>> {
+        match (&self.policy, self.pd) {
+            (Some(_), true) => Err(Error::Other("give either --policy or --pd, not both".into())),
+            (Some(dir), false) => Err(Error::Other(format!(
+                "{}: running a policy needs the policy module (duet::policy), which this build does not have yet",
+                dir.display()
+            ))),
+            (None, true) => tracked_frames(humanoid, sim, reference, &mut ReferencePd, &self.throws),
+            (None, false) if !self.throws.is_empty() => {
+                Err(Error::Other(format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
+            }
+            (None, false) => reference_frames(humanoid, reference),
+        }
+    }
+}
+
+/// A motion clip file as a [`Reference`] named after the file: each frame's root position, root
+/// rotation (local rotation 0 of a clip frame) and local rotations.
+pub fn load_reference(path: &std::path::Path) -> Result<Reference> {
+    let clip = Clip::load(path)?;
+    clip.validate(&path.display().to_string())?;
+    let poses = (0..clip.frames())
+        .map(|t| {
+            clip.characters
+                .iter()
+                .map(|c| {
+                    let local_rot = c.rots(t);
+                    Pose3d { root_pos: c.root(t), root_rot: local_rot[0], local_rot, velocities: None }
+                })
+                .collect()
+        })
+        .collect();
+    let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().to_string());
+    Ok(Reference { clip: name, fps: clip.meta.fps, poses })
+}
+
+/// Refuse a policy trained on another body before anything is simulated: `policy.yaml`'s
+/// `humanoid_hash` must be the hash of the humanoid the clip is rendered (and simulated) with.
+pub fn check_policy_humanoid(dir: &std::path::Path, humanoid: &Humanoid) -> Result<()> {
+    let path = dir.join("policy.yaml");
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let doc: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: file.clone(), msg: e.to_string() })?;
+    let found = doc.get("humanoid_hash").and_then(|v| v.as_str()).ok_or_else(|| Error::Invalid {
+        file: file.clone(),
+        field: "humanoid_hash".into(),
+        msg: "missing; a policy names the humanoid it was trained on".into(),
+    })?;
+    let expected = humanoid.hash();
+    if found != expected {
+        return Err(Error::Invalid {
+            file,
+            field: "humanoid_hash".into(),
+            msg: format!(
+                "the policy was trained on humanoid {found}, but the clip is rendered with humanoid `{}` ({expected}); pass the matching --humanoid",
+                humanoid.name
+            ),
+        });
+    }
+    Ok(())
+}
