@@ -5,5 +5,6 @@
 
 pub mod error;
 pub mod humanoid;
+pub mod ros;
 
 pub use error::{Error, Result};

@@ -1,1 +1,84 @@
-fn main(){}
+//! duet-node: the ROS 2 node that simulates both characters tracking a reference (DESIGN section 8).
+//! With nothing publishing `/duet/reference` it tracks the embedded demo, so running it alone shows it
+//! working. See docs/node.md.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use anyhow::{Context, Result};
+use clap::Parser;
+use duet::ros::node::{domain_id_from_env, localhost_only_from_env};
+use duet::ros::{NodeParams, RunOptions};
+use duet::sim::SimConfig;
+
+#[derive(Parser)]
+#[command(name = "duet-node", version, about = "ROS 2 node: two simulated humanoids tracking a reference")]
+struct Cli {
+    /// ROS 2 parameter file (`duet_node: ros__parameters: ...`).
+    #[arg(long, default_value = "params/duet_node.yaml")]
+    params_file: PathBuf,
+    /// Write the node's own topics to this MCAP file (overrides the `record` parameter; empty: no override).
+    #[arg(long)]
+    record: Option<String>,
+    /// Override the `realtime_factor` parameter (1 = wall clock, 0 = as fast as possible).
+    #[arg(long)]
+    realtime_factor: Option<f64>,
+    /// Namespace of the node and its topics.
+    #[arg(long, default_value = "/duet")]
+    namespace: String,
+    /// Simulation settings (rapier); default: the built-in measured choice.
+    #[arg(long)]
+    sim_config: Option<PathBuf>,
+    /// URDF file to publish on /duet/robot_description.
+    #[arg(long)]
+    urdf: Option<PathBuf>,
+    /// Stop after this many simulated seconds and print the run's figures as JSON.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Print a status line once a second even when stdout is not a terminal.
+    #[arg(long)]
+    status: bool,
+}
+
+fn main() -> Result<()> {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=error"))
+        .init();
+    let cli = Cli::parse();
+    let mut params = if cli.params_file.exists() || cli.params_file != PathBuf::from("params/duet_node.yaml") {
+        NodeParams::from_file(&cli.params_file)?
+    } else {
+        NodeParams::default()
+    };
+    // An empty --record / --urdf counts as not given (the launch file always passes both).
+    if let Some(r) = cli.record.filter(|r| !r.is_empty()) {
+        params.record = r;
+    }
+    if let Some(f) = cli.realtime_factor {
+        params.realtime_factor = f;
+    }
+    params.validate().map_err(|(field, msg)| anyhow::anyhow!("command line: {field}: {msg}"))?;
+    let sim = match &cli.sim_config {
+        Some(p) => SimConfig::from_file(p)?,
+        None => SimConfig::default(),
+    };
+    let robot_description = match cli.urdf.as_ref().filter(|p| !p.as_os_str().is_empty()) {
+        Some(p) => Some(std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?),
+        None => None,
+    };
+    let opts = RunOptions {
+        params,
+        namespace: cli.namespace,
+        domain_id: domain_id_from_env()?,
+        localhost_only: localhost_only_from_env(),
+        duration_s: cli.duration,
+        robot_description,
+        status_line: cli.status || std::io::stdout().is_terminal(),
+        sim,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let summary = duet::ros::run(opts, stop)?;
+    println!("{}", serde_json::to_string(&summary)?);
+    Ok(())
+}

@@ -1,0 +1,20 @@
+# duet-node parameters (ROS 2 parameter file; DESIGN section 8). Mirrors `NodeParams::default()`.
+# Load with `duet-node --params-file params/duet_node.yaml` (the default) or, from a ROS launch file,
+# `parameters=["params/duet_node.yaml"]`. Every entry can be changed at run time with the ROS 2 parameter
+# services (`ros2 param set /duet/duet_node realtime_factor 0`, or rclpy's AsyncParameterClient).
+duet_node:
+  ros__parameters:
+    # Policy directory (policies/<name>/); empty: PD targets are the reference pose itself.
+    policy: ""
+    # Two-character clip tracked while nothing streams /duet/reference; empty: the shipped hand-shake.
+    demo_motion: ""
+    # Control steps per simulated second (the data rate).
+    control_rate_hz: 30.0
+    # 1 = wall clock, 0 = as fast as possible.
+    realtime_factor: 1.0
+    # Seconds without an accepted reference frame before on_reference_loss applies.
+    reference_timeout_s: 0.5
+    # hold | demo | limp
+    on_reference_loss: demo
+    # MCAP file for the node's own topics; empty: no recording.
+    record: ""

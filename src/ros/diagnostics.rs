@@ -1,0 +1,162 @@
+//! `/diagnostics`: the node's figures as key/values (diagnostic_msgs/DiagnosticArray), about once a
+//! second. Three statuses: the reference stream (accepted and rejected-per-reason counts), the control
+//! loop (rate, jitter, real-time factor, resets) and the tracking of each character.
+
+use super::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time, DIAG_OK, DIAG_WARN};
+use super::reference::{ReferenceBuffer, RejectReason};
+use super::tracker::CharacterReport;
+
+/// Control-loop timing over the last reporting window.
+#[derive(Clone, Debug, Default)]
+pub struct LoopFigures {
+    pub sim_time_s: f64,
+    pub ticks: u64,
+    /// Control steps per wall second over the window.
+    pub rate_hz: f64,
+    /// Simulated seconds per wall second over the window.
+    pub realtime_factor: f64,
+    /// 99th percentile and maximum of |wake-up time - deadline| over the window, ms (paced mode only).
+    pub jitter_p99_ms: f64,
+    pub jitter_max_ms: f64,
+    /// Steps that started more than one period late.
+    pub overruns: u64,
+    pub fall_resets: u64,
+    pub nonfinite_resets: u64,
+    pub reference_source: String,
+    pub controller: String,
+}
+
+/// Everything `/diagnostics` reports, gathered by the run loop.
+pub struct DiagnosticsInput<'a> {
+    pub stamp: Time,
+    pub reference: &'a ReferenceBuffer,
+    pub reference_age_s: f64,
+    pub loop_figures: &'a LoopFigures,
+    pub characters: &'a [CharacterReport; 2],
+    /// Messages written to the MCAP recording so far (None when not recording).
+    pub recorded: Option<u64>,
+}
+
+fn kv(key: &str, value: impl ToString) -> KeyValue {
+    KeyValue { key: key.into(), value: value.to_string() }
+}
+
+pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
+    let r = input.reference;
+    let mut ref_values = vec![
+        kv("accepted", r.accepted),
+        kv("rejected_total", r.rejected_total()),
+    ];
+    for reason in RejectReason::ALL {
+        ref_values.push(kv(&format!("rejected_{}", reason.key()), r.rejected(reason)));
+    }
+    ref_values.push(kv("reference_age_s", format!("{:.3}", input.reference_age_s)));
+    ref_values.push(kv("source", &input.loop_figures.reference_source));
+    let (ref_level, ref_message) = match &r.last_rejection {
+        Some(rej) => (DIAG_WARN, format!("last rejected ({}): {}", rej.reason.key(), rej.detail)),
+        None => (DIAG_OK, "no rejected frames".to_string()),
+    };
+
+    let l = input.loop_figures;
+    let mut loop_values = vec![
+        kv("sim_time_s", format!("{:.3}", l.sim_time_s)),
+        kv("ticks", l.ticks),
+        kv("control_rate_hz", format!("{:.2}", l.rate_hz)),
+        kv("realtime_factor", format!("{:.3}", l.realtime_factor)),
+        kv("tick_jitter_p99_ms", format!("{:.3}", l.jitter_p99_ms)),
+        kv("tick_jitter_max_ms", format!("{:.3}", l.jitter_max_ms)),
+        kv("overruns", l.overruns),
+        kv("fall_resets", l.fall_resets),
+        kv("nonfinite_resets", l.nonfinite_resets),
+        kv("controller", &l.controller),
+    ];
+    if let Some(n) = input.recorded {
+        loop_values.push(kv("recorded_messages", n));
+    }
+
+    let mut status = vec![
+        DiagnosticStatus {
+            level: ref_level,
+            name: "duet_node: reference".into(),
+            message: ref_message,
+            hardware_id: "duet".into(),
+            values: ref_values,
+        },
+        DiagnosticStatus {
+            level: if l.overruns > 0 { DIAG_WARN } else { DIAG_OK },
+            name: "duet_node: control loop".into(),
+            message: format!("{:.1} Hz, real-time factor {:.2}", l.rate_hz, l.realtime_factor),
+            hardware_id: "duet".into(),
+            values: loop_values,
+        },
+    ];
+    for (name, c) in ["a", "b"].iter().zip(input.characters) {
+        let mut values = vec![
+            kv("mpjpe_mm", format!("{:.2}", c.mpjpe_mm)),
+            kv("fallen", c.fallen),
+            kv("routed_expert", c.routing.routed_expert),
+            kv("partner_contact_impulse", format!("{:.4}", c.partner_contact_impulse)),
+            kv("object_contact_impulse", format!("{:.4}", c.object_contact_impulse)),
+        ];
+        for (k, p) in c.routing.expert_predicted_reward.iter().enumerate() {
+            values.push(kv(&format!("expert_{k}_predicted_reward"), format!("{p:.4}")));
+        }
+        status.push(DiagnosticStatus {
+            level: if c.fallen { DIAG_WARN } else { DIAG_OK },
+            name: format!("duet_node: character {name}"),
+            message: format!("MPJPE {:.1} mm", c.mpjpe_mm),
+            hardware_id: "duet".into(),
+            values,
+        });
+    }
+    DiagnosticArray { header: Header { stamp: input.stamp, frame_id: String::new() }, status }
+}
+
+/// p-quantile (0..=1) of a sample, by sorting a copy; 0 for an empty sample.
+pub fn quantile(samples: &[f64], p: f64) -> f64 {
+    if samples.is_empty() {
+        return 0.0;
+    }
+    let mut v = samples.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let i = ((v.len() - 1) as f64 * p).round() as usize;
+    v[i]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Pose3d;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn every_reject_reason_has_a_key_and_counts_show() {
+        let mut buf = ReferenceBuffer::new([Pose3d::rest(Vector3::zeros(), 0.0), Pose3d::rest(Vector3::zeros(), 0.0)]);
+        buf.offer(&Default::default(), std::time::Instant::now());
+        let lf = LoopFigures::default();
+        let chars = [CharacterReport::default(), CharacterReport::default()];
+        let d = diagnostics(&DiagnosticsInput {
+            stamp: Time::default(),
+            reference: &buf,
+            reference_age_s: -1.0,
+            loop_figures: &lf,
+            characters: &chars,
+            recorded: None,
+        });
+        let r = &d.status[0];
+        let get = |k: &str| r.values.iter().find(|v| v.key == k).map(|v| v.value.clone());
+        assert_eq!(get("rejected_empty").as_deref(), Some("1"));
+        assert_eq!(get("rejected_timestamp_backwards").as_deref(), Some("0"));
+        assert_eq!(r.level, DIAG_WARN);
+        assert!(r.message.contains("empty"));
+        assert_eq!(d.status.len(), 4);
+    }
+
+    #[test]
+    fn quantile_picks_the_nearest_rank() {
+        let s: Vec<f64> = (1..=100).map(|x| x as f64).collect();
+        assert_eq!(quantile(&s, 0.99), 99.0);
+        assert_eq!(quantile(&s, 0.5), 51.0);
+        assert_eq!(quantile(&[], 0.5), 0.0);
+    }
+}

@@ -1,0 +1,19 @@
+//! duet-node's ROS 2 side (DESIGN section 8). Data flow:
+//! `/duet/reference` -> [`reference`] (validation, buffer) -> [`tracker`] (world + [`controller`])
+//! -> [`outputs`] (wire messages) -> publishers and [`record`] (MCAP); [`diagnostics`] and
+//! [`params`] (ROS 2 parameter file and services) around it; [`node`] is the run loop.
+//! Wire types live in [`msgs`], apart from the domain types.
+
+pub mod controller;
+pub mod demo;
+pub mod diagnostics;
+pub mod msgs;
+pub mod node;
+pub mod outputs;
+pub mod params;
+pub mod record;
+pub mod reference;
+pub mod tracker;
+
+pub use node::{run, RunOptions, RunSummary};
+pub use params::NodeParams;

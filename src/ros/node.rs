@@ -1,0 +1,630 @@
+//! duet-node's run loop: a ROS 2 node (ros2-client on RustDDS, spun on tokio) around the tracker.
+//!
+//! Threads: tokio runs the node's spinner (discovery, parameter services) and the `/duet/reference`
+//! reader, which validates every message the moment it arrives (so a burst never overflows the DDS
+//! history) into the shared [`ReferenceBuffer`]. The control loop runs on its own thread at a fixed
+//! rate on simulation time: it takes the current reference, steps the world, and publishes.
+//! Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
+
+use std::net::{IpAddr, Ipv4Addr};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use futures::StreamExt;
+use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher, QosProfile, Server,
+    ServiceMapping, ServiceTypeName,
+};
+
+use super::controller::ReferencePose;
+use super::demo::DemoClip;
+use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, LoopFigures};
+use super::msgs::*;
+use super::outputs::Outputs;
+use super::params::{NodeParams, OnReferenceLoss, NODE_NAME};
+use super::record::Recorder;
+use super::reference::ReferenceBuffer;
+use super::tracker::{Drive, Tracker};
+use crate::humanoid::{BodyId, Humanoid};
+use crate::sim::{Character, SimConfig};
+use crate::{Error, Result};
+
+/// How the node is started (the binary fills this from its command line and the environment).
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub params: NodeParams,
+    /// Namespace of the node and of its `/duet/...` topics.
+    pub namespace: String,
+    /// DDS domain (ROS_DOMAIN_ID).
+    pub domain_id: u16,
+    /// Keep DDS traffic on 127.0.0.1 (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
+    pub localhost_only: bool,
+    /// Stop after this much simulated time (tests and benchmarks); None: until SIGINT/SIGTERM.
+    pub duration_s: Option<f64>,
+    /// URDF published on `/duet/robot_description` (transient local); None: not published.
+    pub robot_description: Option<String>,
+    /// Print a status line about once a second.
+    pub status_line: bool,
+    pub sim: SimConfig,
+}
+
+/// Figures of a whole run, printed by the binary as one JSON line at exit.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RunSummary {
+    pub ticks: u64,
+    pub sim_time_s: f64,
+    pub wall_s: f64,
+    /// Simulated seconds per wall second over the whole run.
+    pub realtime_factor: f64,
+    /// Control steps per wall second over the whole run.
+    pub control_rate_hz: f64,
+    /// p99 of |wake-up - deadline| over every paced step, ms (0 when never paced).
+    pub tick_jitter_p99_ms: f64,
+    pub overruns: u64,
+    pub reference_accepted: u64,
+    pub reference_rejected: u64,
+    pub fall_resets: u64,
+    pub recorded: std::collections::BTreeMap<String, u64>,
+}
+
+/// ROS_DOMAIN_ID, validated (0..=232 as in ROS 2); 0 when unset. ros2-client's `Context::new` ignores it.
+pub fn domain_id_from_env() -> Result<u16> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(s) if s.trim().is_empty() => Ok(0),
+        Ok(s) => match s.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => Ok(d),
+            _ => Err(Error::Invalid { file: "environment".into(), field: "ROS_DOMAIN_ID".into(),
+                msg: format!("expected an integer 0..=232, got `{s}`") }),
+        },
+    }
+}
+
+/// True when ROS 2's discovery range is LOCALHOST (or the older ROS_LOCALHOST_ONLY=1).
+pub fn localhost_only_from_env() -> bool {
+    std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").is_ok_and(|v| v.eq_ignore_ascii_case("LOCALHOST"))
+        || std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v == "1")
+}
+
+fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
+    Error::Other(format!("ROS 2: {what}: {e:?}"))
+}
+
+/// QoS of the DESIGN table: reliable, volatile, keep last 10.
+fn reliable(depth: usize) -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(Reliability::Reliable { when_full: WhenFull::Wait(Duration::from_millis(10)) })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth })
+}
+
+fn transient_local() -> QosProfile {
+    reliable(1).durability(Durability::TransientLocal)
+}
+
+fn best_effort() -> QosProfile {
+    QosProfile::subscription_default().history(History::KeepLast { depth: 1 })
+}
+
+fn wall_ns() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+/// The node's publishers, one per topic of DESIGN section 8.
+struct Pubs {
+    clock: Publisher<Clock>,
+    joint_states: [Publisher<JointState>; 2],
+    state: Publisher<MultiDOFJointState>,
+    status: Publisher<TrackingStatus>,
+    diagnostics: Publisher<DiagnosticArray>,
+    markers: Publisher<MarkerArray>,
+    tf: Publisher<TFMessage>,
+    robot_description: Publisher<StringMsg>,
+}
+
+fn publisher<M: serde::Serialize>(node: &mut Node, ns: &str, name: &str, pkg: &str, ty: &str, qos: QosProfile)
+    -> Result<Publisher<M>> {
+    let n = Name::new(ns, name).map_err(|e| ros_err(name, e))?;
+    let topic = node.create_topic(&n, MessageTypeName::new(pkg, ty), &qos).map_err(|e| ros_err(name, e))?;
+    node.create_publisher(&topic, Some(qos)).map_err(|e| ros_err(name, e))
+}
+
+impl Pubs {
+    fn new(node: &mut Node, ns: &str) -> Result<Pubs> {
+        let ch = |c: &str| format!("{ns}/{c}");
+        Ok(Pubs {
+            clock: publisher(node, "/", "clock", "rosgraph_msgs", "Clock", best_effort())?,
+            joint_states: [
+                publisher(node, &ch("a"), "joint_states", "sensor_msgs", "JointState", reliable(10))?,
+                publisher(node, &ch("b"), "joint_states", "sensor_msgs", "JointState", reliable(10))?,
+            ],
+            state: publisher(node, ns, "state", "sensor_msgs", "MultiDOFJointState", reliable(10))?,
+            status: publisher(node, ns, "status", "duet_msgs", "TrackingStatus", reliable(10))?,
+            diagnostics: publisher(node, "/", "diagnostics", "diagnostic_msgs", "DiagnosticArray", reliable(10))?,
+            markers: publisher(node, ns, "markers", "visualization_msgs", "MarkerArray", reliable(10))?,
+            tf: publisher(node, "/", "tf", "tf2_msgs", "TFMessage", reliable(100))?,
+            robot_description: publisher(node, ns, "robot_description", "std_msgs", "String", transient_local())?,
+        })
+    }
+}
+
+/// Topic names, for the recorder and the start-up banner.
+struct Topics {
+    joint_states: [String; 2],
+    state: String,
+    status: String,
+    markers: String,
+    robot_description: String,
+}
+
+impl Topics {
+    fn new(ns: &str) -> Topics {
+        let ns = ns.trim_end_matches('/');
+        Topics {
+            joint_states: [format!("{ns}/a/joint_states"), format!("{ns}/b/joint_states")],
+            state: format!("{ns}/state"),
+            status: format!("{ns}/status"),
+            markers: format!("{ns}/markers"),
+            robot_description: format!("{ns}/robot_description"),
+        }
+    }
+}
+
+/// Publishes on ROS and, when recording, writes the same message to the MCAP file.
+struct Sink {
+    recorder: Option<Recorder>,
+    /// Publication errors (e.g. a reliable reader too slow for the 10 ms wait), counted, never fatal.
+    publish_errors: u64,
+    record_errors: u64,
+}
+
+impl Sink {
+    fn send<M: RosType + Clone>(&mut self, publisher: &Publisher<M>, topic: &str, msg: M, stamp: Time) {
+        if let Some(rec) = self.recorder.as_mut() {
+            let sim_ns = stamp.sec as u64 * 1_000_000_000 + stamp.nanosec as u64;
+            if let Err(e) = rec.write(topic, &msg, wall_ns(), sim_ns) {
+                self.record_errors += 1;
+                if self.record_errors <= 3 {
+                    log::error!("recording to {}: {e}", rec.path().display());
+                }
+            }
+        }
+        if publisher.publish(msg).is_err() {
+            self.publish_errors += 1;
+        }
+    }
+
+    fn recorded(&self) -> Option<u64> {
+        self.recorder.as_ref().map(|r| r.counts.values().sum())
+    }
+
+    fn start(&mut self, path: &str) -> Result<()> {
+        self.stop()?;
+        if !path.is_empty() {
+            self.recorder = Some(Recorder::create(std::path::Path::new(path))?);
+            log::info!("recording the node's topics to {path}");
+        }
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<std::collections::BTreeMap<String, u64>> {
+        match self.recorder.take() {
+            Some(r) => {
+                let path = r.path().display().to_string();
+                let counts = r.finish()?;
+                log::info!("wrote {path}: {} messages", counts.values().sum::<u64>());
+                Ok(counts)
+            }
+            None => Ok(Default::default()),
+        }
+    }
+}
+
+/// Parameters shared between the ROS parameter services (validator, set action) and the control loop.
+struct SharedParams {
+    current: Mutex<NodeParams>,
+    changed: AtomicBool,
+}
+
+/// Everything a parameter change must satisfy beyond its own range: the simulation must accept the
+/// control rate, and loaders that this build does not have are refused rather than ignored.
+fn check_change(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(), String> {
+    let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
+    cfg.validate("control_rate_hz").map_err(|e| format!("control_rate_hz {}: {e}", p.control_rate_hz))?;
+    if !p.policy.is_empty() {
+        return Err(format!("policy `{}`: this build has no policy loader yet; PD targets are the reference pose",
+            p.policy));
+    }
+    if !p.demo_motion.is_empty() {
+        return Err(format!("demo_motion `{}`: this build has no clip loader yet", p.demo_motion));
+    }
+    Ok(())
+}
+
+/// Runs the node until `stop` is set (or `duration_s` of simulated time passed).
+pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
+    check_change(&opts.params, &opts.sim).map_err(|msg| Error::Invalid {
+        file: "parameters".into(), field: msg.split(' ').next().unwrap_or("").into(), msg })?;
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .thread_name("duet-ros")
+        .build()
+        .map_err(|e| Error::Other(format!("tokio runtime: {e}")))?;
+
+    // DDS participant on the requested domain (ros2-client's Context::new would always use 0).
+    let mut dpb = DomainParticipantBuilder::new(opts.domain_id);
+    if opts.localhost_only {
+        dpb = dpb.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+    }
+    let participant = dpb.build().map_err(|e| ros_err("DDS participant", e))?;
+    let context = Context::from_domain_participant(participant).map_err(|e| ros_err("context", e))?;
+
+    let shared = Arc::new(SharedParams { current: Mutex::new(opts.params.clone()), changed: AtomicBool::new(false) });
+    let mut node_options = NodeOptions::new().enable_rosout(true).start_parameter_services(true);
+    for (name, value) in opts.params.to_ros() {
+        node_options = node_options.declare_parameter(name, value);
+    }
+    let (vshared, vsim) = (shared.clone(), opts.sim.clone());
+    let ashared = shared.clone();
+    node_options = node_options
+        .parameter_validator(Box::new(move |name: &str, value: &ParameterValue| {
+            let p = vshared.current.lock().unwrap().with_change(name, value)?;
+            check_change(&p, &vsim)
+        }))
+        .parameter_set_action(Box::new(move |name: &str, value: &ParameterValue| {
+            let mut cur = ashared.current.lock().unwrap();
+            let p = cur.with_change(name, value)?;
+            if *cur != p {
+                *cur = p;
+                ashared.changed.store(true, Ordering::Release);
+            }
+            Ok(())
+        }));
+    let ns = opts.namespace.trim_end_matches('/').to_string();
+    let ns = if ns.is_empty() { "/".to_string() } else { ns };
+    let mut node = context
+        .new_node(NodeName::new(&ns, NODE_NAME).map_err(|e| ros_err("node name", e))?, node_options)
+        .map_err(|e| ros_err("node", e))?;
+
+    let pubs = Pubs::new(&mut node, &ns)?;
+    let service_qos = reliable(10);
+    let reset_srv: Server<TriggerRequest, TriggerResponse> = node
+        .create_server(ServiceMapping::Enhanced, &Name::new(&ns, "reset").map_err(|e| ros_err("reset", e))?,
+            &ServiceTypeName::new("std_srvs", "Trigger"), service_qos.clone(), service_qos.clone())
+        .map_err(|e| ros_err("reset service", e))?;
+    let throw_srv: Server<ThrowRequest, ThrowResponse> = node
+        .create_server(ServiceMapping::Enhanced, &Name::new(&ns, "throw").map_err(|e| ros_err("throw", e))?,
+            &ServiceTypeName::new("duet_msgs", "Throw"), service_qos.clone(), service_qos)
+        .map_err(|e| ros_err("throw service", e))?;
+    let ref_qos = reliable(10);
+    let ref_topic = node
+        .create_topic(&Name::new(&ns, "reference").map_err(|e| ros_err("reference", e))?,
+            MessageTypeName::new("sensor_msgs", "MultiDOFJointState"), &ref_qos)
+        .map_err(|e| ros_err("reference topic", e))?;
+    let ref_sub = node
+        .create_subscription::<MultiDOFJointState>(&ref_topic, Some(ref_qos))
+        .map_err(|e| ros_err("reference subscription", e))?;
+
+    let humanoid = Humanoid::default_description();
+    let mut sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
+    let mut tracker = Tracker::new(&humanoid, &sim_cfg, Box::new(ReferencePose));
+    let demo = DemoClip::standing(tracker.world());
+    let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
+
+    let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
+    rt.spawn(async move {
+        if let Err(e) = spinner.spin().await {
+            log::error!("ROS spinner stopped: {e:?}");
+        }
+    });
+    rt.spawn(read_references(ref_sub, buffer.clone()));
+    let sig_stop = stop.clone();
+    rt.spawn(async move {
+        let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => {},
+            _ = async { match term.as_mut() { Some(t) => { t.recv().await; }, None => std::future::pending().await } } => {},
+        }
+        sig_stop.store(true, Ordering::Release);
+    });
+
+    let topics = Topics::new(&ns);
+    let mut sink = Sink { recorder: None, publish_errors: 0, record_errors: 0 };
+    sink.start(&opts.params.record)?;
+    if let Some(urdf) = &opts.robot_description {
+        sink.send(&pubs.robot_description, &topics.robot_description, StringMsg { data: urdf.clone() }, Time::default());
+    } else {
+        log::warn!("no URDF available: /duet/robot_description is not published");
+    }
+    println!(
+        "duet-node: domain {} namespace {ns}; tracking \"{}\" with {}; topics {ns}/{{reference,state,status,a/joint_states,b/joint_states,markers,robot_description}}, /tf, /clock, /diagnostics; services {ns}/reset, {ns}/throw",
+        opts.domain_id, demo.label, tracker.controller_name()
+    );
+
+    let mut params = opts.params.clone();
+    let outputs = Outputs::new();
+    let mut figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
+    let mut sim_offset = 0.0; // simulated time of worlds replaced by a control-rate change
+    let mut demo_time = 0.0;
+    let mut ticks: u64 = 0;
+    let mut overruns: u64 = 0;
+    let mut all_jitter_ms: Vec<f32> = Vec::new();
+    let mut window_jitter_ms: Vec<f64> = Vec::new();
+    let run_start = Instant::now();
+    let mut pace_start = Instant::now();
+    let mut pace_ticks: u64 = 0;
+    let (mut window_start, mut window_sim, mut window_ticks) = (Instant::now(), 0.0, 0u64);
+    let mut last_source = String::new();
+    {
+        let b = buffer.lock().unwrap();
+        tracker.reset(&b.pose);
+    }
+
+    while !stop.load(Ordering::Acquire) {
+        let sim_time = sim_offset + tracker.world().time();
+        if opts.duration_s.is_some_and(|d| sim_time >= d - 1e-9) {
+            break;
+        }
+        // Parameter changes take effect at the next step.
+        if shared.changed.swap(false, Ordering::AcqRel) {
+            let new = shared.current.lock().unwrap().clone();
+            if new.control_rate_hz != params.control_rate_hz {
+                sim_offset += tracker.world().time();
+                sim_cfg.control_hz = new.control_rate_hz;
+                tracker.rebuild(&sim_cfg);
+                tracker.reset(&buffer.lock().unwrap().pose);
+            }
+            if new.record != params.record {
+                if let Err(e) = sink.start(&new.record) {
+                    log::error!("parameter record: {e}");
+                }
+            }
+            if new.realtime_factor != params.realtime_factor || new.control_rate_hz != params.control_rate_hz {
+                pace_start = Instant::now();
+                pace_ticks = 0;
+            }
+            log::info!("parameters now {new:?}");
+            params = new;
+        }
+
+        // Which frame to track.
+        let now = Instant::now();
+        let (source, target, ref_stamp, age) = {
+            let b = buffer.lock().unwrap();
+            let age = b.age_s(now);
+            if b.is_live(now, params.reference_timeout_s) {
+                ("stream", b.pose.clone(), b.last_stamp_raw, age)
+            } else {
+                match params.on_reference_loss {
+                    OnReferenceLoss::Hold if b.accepted > 0 => ("hold", b.pose.clone(), b.last_stamp_raw, age),
+                    OnReferenceLoss::Limp => ("limp", b.pose.clone(), Time::default(), age),
+                    _ => ("demo", demo.frame_at(demo_time).clone(), Time::default(), age),
+                }
+            }
+        };
+        if source != last_source {
+            log::info!("reference source: {source}");
+            if source == "demo" {
+                demo_time = 0.0;
+            }
+            last_source = source.to_string();
+        }
+
+        // Services, applied before this step.
+        while let Ok(Some((id, _))) = reset_srv.receive_request() {
+            tracker.reset(&target);
+            buffer.lock().unwrap().forget_stamp();
+            let r = TriggerResponse { success: true, message: format!("reset both characters to the {source} frame") };
+            if reset_srv.send_response(id, r).is_err() {
+                log::warn!("could not answer a reset request");
+            }
+        }
+        while let Ok(Some((id, req))) = throw_srv.receive_request() {
+            let resp = match throw_request(&req) {
+                Ok((c, body)) => {
+                    let object = tracker.throw(req.mass, req.speed, c, body);
+                    ThrowResponse { success: true, message: format!("threw {} kg at {} m/s at {}/{}", req.mass,
+                        req.speed, req.character, req.body), object_id: object as i32 }
+                }
+                Err(message) => ThrowResponse { success: false, message, object_id: -1 },
+            };
+            if throw_srv.send_response(id, resp).is_err() {
+                log::warn!("could not answer a throw request");
+            }
+        }
+
+        let drive = if source == "limp" { Drive::Limp } else { Drive::Track };
+        let reports = tracker.step(&target, drive);
+        ticks += 1;
+        let period = 1.0 / params.control_rate_hz;
+        if source == "demo" {
+            demo_time += period;
+        }
+        let sim_time = sim_offset + tracker.world().time();
+        let stamp = Time::from_secs(sim_time);
+        figures.fall_resets = tracker.fall_resets;
+        figures.nonfinite_resets = tracker.nonfinite_resets;
+        figures.reference_source = source.to_string();
+
+        // Publications of this step.
+        let world = tracker.world();
+        sink.send(&pubs.clock, "/clock", Clock { clock: stamp }, stamp);
+        for c in Character::ALL {
+            sink.send(&pubs.joint_states[c.index()], &topics.joint_states[c.index()],
+                outputs.joint_state(stamp, world.state(c)), stamp);
+        }
+        sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
+        let status = TrackingStatus {
+            header: Header { stamp, frame_id: "world".into() },
+            reference_source: source.into(),
+            reference_stamp: ref_stamp,
+            reference_age_s: age,
+            controller: tracker.controller_name().into(),
+            realtime_factor: figures.realtime_factor,
+            characters: Character::ALL
+                .iter()
+                .zip(&reports)
+                .map(|(c, r)| CharacterStatus {
+                    name: c.name().into(),
+                    mpjpe_mm: r.mpjpe_mm,
+                    tracking_reward: f64::NAN,
+                    expert_predicted_reward: r.routing.expert_predicted_reward.clone(),
+                    routed_expert: r.routing.routed_expert,
+                    partner_contact_impulse: r.partner_contact_impulse,
+                    object_contact_impulse: r.object_contact_impulse,
+                    fallen: r.fallen,
+                })
+                .collect(),
+        };
+        sink.send(&pubs.status, &topics.status, status, stamp);
+        sink.send(&pubs.tf, "/tf", outputs.tf(stamp, world), stamp);
+        sink.send(&pubs.markers, &topics.markers, outputs.markers(stamp, world, &target), stamp);
+
+        // Once a wall second: figures, /diagnostics and the status line.
+        let wall = window_start.elapsed().as_secs_f64();
+        if wall >= 1.0 {
+            figures.sim_time_s = sim_time;
+            figures.ticks = ticks;
+            figures.rate_hz = (ticks - window_ticks) as f64 / wall;
+            figures.realtime_factor = (sim_time - window_sim) / wall;
+            figures.jitter_p99_ms = quantile(&window_jitter_ms, 0.99);
+            figures.jitter_max_ms = window_jitter_ms.iter().cloned().fold(0.0, f64::max);
+            figures.overruns = overruns;
+            window_jitter_ms.clear();
+            (window_start, window_sim, window_ticks) = (Instant::now(), sim_time, ticks);
+            let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
+            let d = diagnostics(&DiagnosticsInput {
+                stamp,
+                reference: &reference,
+                reference_age_s: age,
+                loop_figures: &figures,
+                characters: &reports,
+                recorded: sink.recorded(),
+            });
+            sink.send(&pubs.diagnostics, "/diagnostics", d, stamp);
+            if opts.status_line {
+                println!(
+                    "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
+                    sim_time, figures.realtime_factor, figures.rate_hz, reports[0].mpjpe_mm,
+                    reports[0].partner_contact_impulse, reports[1].mpjpe_mm, reports[1].partner_contact_impulse,
+                    reports[0].routing.routed_expert, reports[1].routing.routed_expert, reference.rejected_total()
+                );
+            }
+        }
+
+        // Pacing on simulated time: deadline k = start + k * period / realtime_factor.
+        if params.realtime_factor > 0.0 {
+            pace_ticks += 1;
+            let deadline = pace_start + Duration::from_secs_f64(pace_ticks as f64 * period / params.realtime_factor);
+            let now = Instant::now();
+            if deadline > now {
+                std::thread::sleep(deadline - now);
+                let jitter = Instant::now().saturating_duration_since(deadline).as_secs_f64() * 1e3;
+                window_jitter_ms.push(jitter);
+                all_jitter_ms.push(jitter as f32);
+            } else {
+                let late = (now - deadline).as_secs_f64();
+                all_jitter_ms.push((late * 1e3) as f32);
+                window_jitter_ms.push(late * 1e3);
+                if late > period / params.realtime_factor {
+                    overruns += 1;
+                    pace_start = now;
+                    pace_ticks = 0;
+                }
+            }
+        } else {
+            // As fast as possible, but let the reader and the DDS threads in.
+            std::thread::yield_now();
+        }
+    }
+
+    let recorded = sink.stop()?;
+    let wall_s = run_start.elapsed().as_secs_f64();
+    let sim_time_s = sim_offset + tracker.world().time();
+    let jitter: Vec<f64> = all_jitter_ms.iter().map(|x| *x as f64).collect();
+    let b = buffer.lock().unwrap();
+    let summary = RunSummary {
+        ticks,
+        sim_time_s,
+        wall_s,
+        realtime_factor: sim_time_s / wall_s,
+        control_rate_hz: ticks as f64 / wall_s,
+        tick_jitter_p99_ms: quantile(&jitter, 0.99),
+        overruns,
+        reference_accepted: b.accepted,
+        reference_rejected: b.rejected_total(),
+        fall_resets: tracker.fall_resets,
+        recorded,
+    };
+    drop(b);
+    rt.shutdown_timeout(Duration::from_millis(200));
+    Ok(summary)
+}
+
+/// Validates a throw request; names the field that is wrong.
+fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId), String> {
+    if !(req.mass > 0.0 && req.mass <= 1000.0) {
+        return Err(format!("mass: expected 0 < kg <= 1000, got {}", req.mass));
+    }
+    if !(req.speed > 0.0 && req.speed <= 100.0) {
+        return Err(format!("speed: expected 0 < m/s <= 100, got {}", req.speed));
+    }
+    let c = Character::from_name(&req.character)
+        .ok_or_else(|| format!("character: expected \"a\" or \"b\", got \"{}\"", req.character))?;
+    let body = BodyId::from_name(&req.body)
+        .ok_or_else(|| format!("body: expected a canonical body name such as \"Chest\", got \"{}\"", req.body))?;
+    Ok((c, body))
+}
+
+/// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly.
+async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>) {
+    let mut stream = Box::pin(sub.async_stream());
+    let mut logged: u64 = 0;
+    while let Some(item) = stream.next().await {
+        match item {
+            Ok((msg, _info)) => {
+                let rejection = buffer.lock().unwrap().offer(&msg, Instant::now());
+                if let Some(r) = rejection {
+                    logged += 1;
+                    if logged <= 20 || logged.is_power_of_two() {
+                        log::warn!("/duet/reference rejected ({}): {} [{} rejected so far]", r.reason.key(), r.detail, logged);
+                    }
+                }
+            }
+            Err(e) => log::warn!("/duet/reference: {e:?}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn throw_requests_name_the_wrong_field() {
+        let ok = ThrowRequest { mass: 3.0, speed: 5.0, character: "b".into(), body: "Chest".into() };
+        assert_eq!(throw_request(&ok).unwrap().0, Character::B);
+        for (req, field) in [
+            (ThrowRequest { mass: f64::NAN, ..ok.clone() }, "mass"),
+            (ThrowRequest { speed: 0.0, ..ok.clone() }, "speed"),
+            (ThrowRequest { character: "c".into(), ..ok.clone() }, "character"),
+            (ThrowRequest { body: "Tail".into(), ..ok.clone() }, "body"),
+        ] {
+            assert!(throw_request(&req).unwrap_err().starts_with(field));
+        }
+    }
+
+    #[test]
+    fn unknown_loaders_and_bad_rates_are_refused() {
+        let sim = SimConfig::default();
+        assert!(check_change(&NodeParams::default(), &sim).is_ok());
+        let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
+        assert!(check_change(&p, &sim).unwrap_err().contains("control_rate_hz"));
+        let p = NodeParams { control_rate_hz: 60.0, ..Default::default() };
+        assert!(check_change(&p, &sim).is_ok());
+    }
+}

@@ -1,0 +1,206 @@
+//! The node's simulation side: the two-character world, the controller that turns reference frames into
+//! PD targets, and the per-step figures of `/duet/status` (MPJPE, fallen, contact impulses).
+//! Nothing here knows about ROS; the run loop in `node` feeds it poses and publishes what it returns.
+
+use crate::humanoid::{BodyId, Humanoid, NUM_BODIES, NUM_DOFS};
+use crate::sim::{Character, Pose3d, SimConfig, World};
+
+use super::controller::{Controller, Routing};
+
+/// Mean body distance above which a character counts as fallen (DESIGN section 5's termination test).
+pub const FALLEN_DISTANCE_M: f64 = 0.5;
+
+/// Figures of one character after one control step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CharacterReport {
+    /// Mean global body position error against the reference frame, mm.
+    pub mpjpe_mm: f64,
+    pub fallen: bool,
+    pub routing: Routing,
+    pub partner_contact_impulse: f64,
+    pub object_contact_impulse: f64,
+}
+
+/// How the PD targets are made this step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drive {
+    /// Track the given reference with the controller.
+    Track,
+    /// Zero gains: the characters go limp (on_reference_loss = limp).
+    Limp,
+}
+
+pub struct Tracker {
+    humanoid: Humanoid,
+    world: World,
+    controller: Box<dyn Controller>,
+    limp: bool,
+    targets: [f64; NUM_DOFS],
+    /// Resets after a character fell (mean body distance > 0.5 m) while tracking.
+    pub fall_resets: u64,
+    /// Resets after the simulation went non-finite.
+    pub nonfinite_resets: u64,
+}
+
+impl Tracker {
+    pub fn new(humanoid: &Humanoid, sim: &SimConfig, controller: Box<dyn Controller>) -> Tracker {
+        Tracker {
+            humanoid: humanoid.clone(),
+            world: World::new(humanoid, sim),
+            controller,
+            limp: false,
+            targets: [0.0; NUM_DOFS],
+            fall_resets: 0,
+            nonfinite_resets: 0,
+        }
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn humanoid(&self) -> &Humanoid {
+        &self.humanoid
+    }
+
+    pub fn controller_name(&self) -> &str {
+        self.controller.name()
+    }
+
+    /// Replaces the world (e.g. a new control rate) keeping simulated time monotonic for `/clock`
+    /// is the caller's job: it offsets its clock by the old world's time.
+    pub fn rebuild(&mut self, sim: &SimConfig) {
+        self.world = World::new(&self.humanoid, sim);
+        self.limp = false;
+    }
+
+    /// Teleports both characters to the reference frame (reference-state initialisation).
+    pub fn reset(&mut self, reference: &[Pose3d; 2]) {
+        self.set_limp(false);
+        for c in Character::ALL {
+            self.world.set_pose(c, &reference[c.index()]);
+        }
+    }
+
+    /// Throws a ball; returns its object index.
+    pub fn throw(&mut self, mass: f64, speed: f64, c: Character, body: BodyId) -> usize {
+        self.world.throw_object(mass, speed, c, body)
+    }
+
+    fn set_limp(&mut self, limp: bool) {
+        if self.limp == limp {
+            return;
+        }
+        for c in Character::ALL {
+            for b in BodyId::all().skip(1) {
+                let j = self.humanoid.joint(b).expect("non-root body has a joint");
+                let (kp, kd) = if limp { (0.0, 0.0) } else { (j.kp, j.kd) };
+                self.world.set_joint_gains(c, b, kp, kd);
+            }
+        }
+        self.limp = limp;
+    }
+
+    /// One control step towards `reference`; returns both characters' figures against it. A character
+    /// that fell, or a world that went non-finite, is reset to the reference after the figures are taken.
+    pub fn step(&mut self, reference: &[Pose3d; 2], drive: Drive) -> [CharacterReport; 2] {
+        self.set_limp(drive == Drive::Limp);
+        let mut routing = [Routing::default(), Routing::default()];
+        if drive == Drive::Track {
+            for c in Character::ALL {
+                routing[c.index()] =
+                    self.controller.targets(&self.world, c, &reference[c.index()], &mut self.targets);
+                self.world.set_pd_targets(c, &self.targets);
+            }
+        }
+        self.world.step_control();
+        let nonfinite = self.world.nonfinite();
+        let reports = Character::ALL.map(|c| {
+            let s = self.world.state(c);
+            let (ref_pos, _) = reference[c.index()].world_frames(&self.humanoid);
+            let mean_dist = mean_distance(&s.body_pos, &ref_pos);
+            CharacterReport {
+                mpjpe_mm: mean_dist * 1000.0,
+                fallen: !(mean_dist <= FALLEN_DISTANCE_M),
+                routing: std::mem::take(&mut routing[c.index()]),
+                partner_contact_impulse: s.partner_contact_impulse,
+                object_contact_impulse: s.object_contact_impulse,
+            }
+        });
+        if nonfinite {
+            self.nonfinite_resets += 1;
+            self.reset(reference);
+        } else if drive == Drive::Track && reports.iter().any(|r| r.fallen) {
+            self.fall_resets += 1;
+            self.reset(reference);
+        }
+        reports
+    }
+}
+
+/// Mean Euclidean distance between corresponding bodies, m.
+pub fn mean_distance(a: &[nalgebra::Point3<f64>; NUM_BODIES], b: &[nalgebra::Point3<f64>; NUM_BODIES]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| (p - q).norm()).sum::<f64>() / NUM_BODIES as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::controller::ReferencePose;
+    use super::*;
+    use nalgebra::Vector3;
+
+    fn start_poses(world: &World) -> [Pose3d; 2] {
+        Character::ALL.map(|c| {
+            let s = world.state(c);
+            Pose3d::rest(s.body_pos[0].coords, if c == Character::A { 0.0 } else { std::f64::consts::PI })
+        })
+    }
+
+    #[test]
+    fn tracking_the_start_pose_keeps_a_small_error_and_applies_torque() {
+        let h = Humanoid::default_description();
+        let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let reference = start_poses(t.world());
+        let r = t.step(&reference, Drive::Track);
+        assert!(r[0].mpjpe_mm < 50.0, "{:?}", r[0]);
+        assert!(!r[0].fallen && !r[1].fallen);
+        assert!(t.world().state(Character::A).torque.iter().any(|x| x.abs() > 1e-3), "PD torques act");
+    }
+
+    #[test]
+    fn a_far_reference_counts_as_fallen_and_resets_onto_it() {
+        let h = Humanoid::default_description();
+        let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut reference = start_poses(t.world());
+        reference[0].root_pos += Vector3::new(0.0, 3.0, 0.0);
+        let r = t.step(&reference, Drive::Track);
+        assert!(r[0].fallen && r[0].mpjpe_mm > 2900.0, "{:?}", r[0]);
+        assert_eq!(t.fall_resets, 1);
+        // After the reset the character stands on the new reference.
+        assert!((t.world().state(Character::A).body_pos[0].y - 3.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn limp_lets_the_characters_collapse_where_tracking_holds_them_up() {
+        let h = Humanoid::default_description();
+        let mut held = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut limp = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        // Knees bent: a straight limp T-pose balances by symmetry, a crouch cannot.
+        let mut reference = start_poses(held.world());
+        for r in reference.iter_mut() {
+            for knee in ["L_Knee", "R_Knee"] {
+                r.local_rot[BodyId::from_name(knee).unwrap().0] =
+                    nalgebra::UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.6);
+            }
+        }
+        held.reset(&reference);
+        limp.reset(&reference);
+        for _ in 0..60 {
+            held.step(&reference, Drive::Track);
+            limp.step(&reference, Drive::Limp);
+        }
+        let z = |t: &Tracker| t.world().state(Character::A).body_pos[BodyId::from_name("Head").unwrap().0].z;
+        assert!(z(&held) > 1.0, "tracked head height {}", z(&held));
+        assert!(z(&limp) < z(&held) - 0.3, "limp head {} vs tracked {}", z(&limp), z(&held));
+    }
+}

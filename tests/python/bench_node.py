@@ -1,0 +1,102 @@
+"""duet-node latency and load benchmark (run by scripts/bench_node.sh inside a network namespace).
+
+1. Paced run (realtime_factor 1): an rclpy publisher streams a reference at 30 Hz with header.stamp = its
+   wall clock; an rclpy subscriber notes when each /duet/state arrives. The node's MCAP says, for every
+   step (sim stamp), which reference stamp it used (/duet/status.reference_stamp). ref_to_state = arrival
+   of the first /duet/state whose step used a frame - that frame's stamp. control_rate_hz and
+   tick_jitter_p99_ms come from the node's own run summary (|wake-up - deadline| of every step).
+2. Fast run (realtime_factor 0) of 60 simulated seconds: fast_mode_realtime_factor = sim s / wall s.
+
+Prints figures, and as its last line one JSON object.
+"""
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from rosbags.highlevel import AnyReader
+from sensor_msgs.msg import MultiDOFJointState
+
+from duet_ros import RELIABLE_10, NodeProcess, Probe, reference_msg, secs, waving_pair
+
+
+def stamp_key(t):
+    return (t.sec, t.nanosec)
+
+
+def paced(seconds, rate):
+    tmp = Path(tempfile.mkdtemp(prefix="duet-bench-"))
+    mcap = tmp / "node.mcap"
+    with NodeProcess("--record", mcap) as node:
+        probe = Probe("duet_bench")
+        probe.subscribe(MultiDOFJointState, "/duet/state", RELIABLE_10)
+        probe.wait_for_messages("/duet/state", 5, timeout=30)
+        pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
+        probe.wait_for(lambda: pub.get_subscription_count() > 0, 20, "the node's reference reader")
+        time.sleep(1.0)
+        sent = []
+        start = time.time()
+        n = 0
+        while time.time() - start < seconds:
+            now = time.time()
+            msg = reference_msg(now, waving_pair(now - start))
+            pub.publish(msg)
+            sent.append(stamp_key(msg.header.stamp))
+            n += 1
+            target = start + n / rate
+            while time.time() < target:
+                time.sleep(min(0.002, max(0.0, target - time.time())))
+        time.sleep(1.0)
+        arrivals = {stamp_key(m.header.stamp): t for t, m in probe.messages("/duet/state")}
+        probe.close()
+        summary = node.stop()
+    used = {}  # reference stamp -> sim stamp of the first step that used it
+    with AnyReader([mcap]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/duet/status"]
+        for conn, _, raw in reader.messages(connections=conns):
+            s = reader.deserialize(raw, conn.msgtype)
+            if s.reference_source == "stream":
+                used.setdefault(stamp_key(s.reference_stamp), stamp_key(s.header.stamp))
+    lat = []
+    for ref in sent:
+        step = used.get(ref)
+        if step is not None and step in arrivals:
+            lat.append((arrivals[step] - (ref[0] + ref[1] * 1e-9)) * 1e3)
+    return summary, np.array(lat), len(sent)
+
+
+def fast(sim_seconds):
+    with NodeProcess("--realtime-factor", 0, "--duration", sim_seconds) as node:
+        return node.wait(timeout=600)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=20.0, help="length of the paced run (wall s)")
+    ap.add_argument("--rate", type=float, default=30.0, help="reference stream rate, Hz")
+    ap.add_argument("--fast-sim-seconds", type=float, default=60.0)
+    args = ap.parse_args()
+    rclpy.init()
+    summary, lat, n_sent = paced(args.seconds, args.rate)
+    print(f"paced run: {summary['ticks']} steps in {summary['wall_s']:.1f} s, {summary['control_rate_hz']:.3f} Hz, "
+          f"tick jitter p99 {summary['tick_jitter_p99_ms']:.3f} ms, overruns {summary['overruns']}")
+    print(f"reference frames sent {n_sent}, matched to a state {len(lat)}; ref->state ms: "
+          f"p50 {np.percentile(lat, 50):.2f}  p99 {np.percentile(lat, 99):.2f}  max {lat.max():.2f}")
+    fs = fast(args.fast_sim_seconds)
+    print(f"fast run: {fs['sim_time_s']:.1f} sim s in {fs['wall_s']:.2f} wall s = {fs['realtime_factor']:.2f}x")
+    rclpy.shutdown()
+    print(json.dumps({
+        "control_rate_hz": round(summary["control_rate_hz"], 3),
+        "tick_jitter_p99_ms": round(summary["tick_jitter_p99_ms"], 3),
+        "ref_to_state_p50_ms": round(float(np.percentile(lat, 50)), 3),
+        "ref_to_state_p99_ms": round(float(np.percentile(lat, 99)), 3),
+        "fast_mode_realtime_factor": round(fs["realtime_factor"], 2),
+    }))
+
+
+if __name__ == "__main__":
+    main()

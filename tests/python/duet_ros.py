@@ -1,0 +1,212 @@
+"""Helpers shared by the rclpy tests, the no-ROS demo script and the node benchmark.
+
+Everything here talks to a real duet-node process over real DDS (rclpy from PyPI on Fast DDS, the node
+on RustDDS). Run inside a private network namespace with a per-run ROS_DOMAIN_ID (scripts/test_node.sh).
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Transform, Twist
+from sensor_msgs.msg import MultiDOFJointState
+
+REPO = Path(__file__).resolve().parents[2]
+NODE_BIN = Path(os.environ.get("DUET_NODE_BIN", REPO / "target" / "debug" / "duet-node"))
+
+BODY_NAMES = [
+    "Pelvis", "L_Hip", "L_Knee", "L_Ankle", "L_Toe", "R_Hip", "R_Knee", "R_Ankle", "R_Toe", "Torso", "Spine",
+    "Chest", "Neck", "Head", "L_Thorax", "L_Shoulder", "L_Elbow", "L_Wrist", "L_Hand", "R_Thorax", "R_Shoulder",
+    "R_Elbow", "R_Wrist", "R_Hand",
+]
+
+RELIABLE_10 = QoSProfile(reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
+                         history=QoSHistoryPolicy.KEEP_LAST, depth=10)
+RELIABLE_1000 = QoSProfile(reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
+                           history=QoSHistoryPolicy.KEEP_LAST, depth=1000)
+BEST_EFFORT = QoSProfile(reliability=QoSReliabilityPolicy.BEST_EFFORT, durability=QoSDurabilityPolicy.VOLATILE,
+                         history=QoSHistoryPolicy.KEEP_LAST, depth=1)
+TRANSIENT_LOCAL = QoSProfile(reliability=QoSReliabilityPolicy.RELIABLE,
+                             durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+                             history=QoSHistoryPolicy.KEEP_LAST, depth=1)
+
+
+def stamp_of(seconds):
+    t = Time()
+    t.sec = int(seconds)
+    t.nanosec = int(round((seconds - int(seconds)) * 1e9)) % 1_000_000_000
+    return t
+
+
+def secs(t):
+    return t.sec + t.nanosec * 1e-9
+
+
+def quat_axis_angle(axis, angle):
+    """(x, y, z, w) of a rotation about a unit axis."""
+    s = math.sin(angle / 2)
+    return (axis[0] * s, axis[1] * s, axis[2] * s, math.cos(angle / 2))
+
+
+def reference_msg(stamp_s, joints):
+    """MultiDOFJointState from {joint_name: ((tx, ty, tz), (qx, qy, qz, qw))}."""
+    m = MultiDOFJointState()
+    m.header.stamp = stamp_of(stamp_s)
+    m.header.frame_id = "world"
+    for name, (t, q) in joints.items():
+        m.joint_names.append(name)
+        tr = Transform()
+        tr.translation.x, tr.translation.y, tr.translation.z = (float(v) for v in t)
+        tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w = (float(v) for v in q)
+        m.transforms.append(tr)
+    return m
+
+
+def waving_pair(t, a_root=(-0.5, 0.0, 0.96), b_root=(0.5, 0.0, 0.96)):
+    """A two-character reference: both stand facing each other, a waves its right arm (1 Hz)."""
+    joints = {}
+    yaw_b = quat_axis_angle((0, 0, 1), math.pi)
+    for ch, root, yaw in (("a", a_root, (0.0, 0.0, 0.0, 1.0)), ("b", b_root, yaw_b)):
+        joints[f"{ch}/Pelvis"] = (root, yaw)
+        for body in BODY_NAMES[1:]:
+            joints[f"{ch}/{body}"] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+    joints["a/R_Shoulder"] = ((0, 0, 0), quat_axis_angle((1, 0, 0), 0.8 + 0.5 * math.sin(2 * math.pi * t)))
+    return joints
+
+
+class NodeProcess:
+    """A duet-node child process; stops with SIGINT and parses the JSON summary it prints at exit."""
+
+    def __init__(self, *args, log_path=None):
+        self.args = [str(NODE_BIN), *map(str, args)]
+        self.log_path = Path(log_path or f"/tmp/duet-node-{os.getpid()}-{time.time_ns()}.log")
+        self.proc = None
+        self.summary = None
+
+    def __enter__(self):
+        env = dict(os.environ)
+        env.setdefault("RUST_LOG", "info,rustdds=error,ros2_client=error")
+        self.log = open(self.log_path, "w")
+        self.proc = subprocess.Popen(self.args, cwd=REPO, stdout=subprocess.PIPE, stderr=self.log, text=True,
+                                     env=env)
+        self.lines = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+        return self
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.append(line.rstrip("\n"))
+
+    def running(self):
+        return self.proc.poll() is None
+
+    def stop(self, timeout=20):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+        self.proc.wait(timeout=timeout)
+        self._reader.join(timeout=5)
+        for line in reversed(self.lines):
+            if line.startswith("{"):
+                self.summary = json.loads(line)
+                break
+        return self.summary
+
+    def wait(self, timeout):
+        self.proc.wait(timeout=timeout)
+        return self.stop()
+
+    def __exit__(self, *exc):
+        try:
+            self.stop()
+        finally:
+            if self.proc.poll() is None:
+                self.proc.kill()
+            self.log.close()
+
+    def stderr_text(self):
+        self.log.flush()
+        return self.log_path.read_text()
+
+
+class Probe:
+    """An rclpy node spun in a background thread, collecting (receive wall time, message) per topic."""
+
+    def __init__(self, name="duet_probe"):
+        if not rclpy.ok():
+            rclpy.init()
+        self.node = Node(name)
+        self.received = {}
+        self.lock = threading.Lock()
+        self.executor = MultiThreadedExecutor(num_threads=2)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+
+    def subscribe(self, msg_type, topic, qos=RELIABLE_10):
+        self.received.setdefault(topic, [])
+
+        def cb(msg, topic=topic):
+            with self.lock:
+                self.received[topic].append((time.time(), msg))
+
+        return self.node.create_subscription(msg_type, topic, cb, qos)
+
+    def messages(self, topic):
+        with self.lock:
+            return list(self.received.get(topic, []))
+
+    def clear(self, topic):
+        with self.lock:
+            self.received[topic] = []
+
+    def wait_for(self, predicate, timeout, what):
+        end = time.time() + timeout
+        while time.time() < end:
+            value = predicate()
+            if value:
+                return value
+            time.sleep(0.05)
+        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+    def wait_for_messages(self, topic, count, timeout):
+        return self.wait_for(lambda: len(self.messages(topic)) >= count and self.messages(topic), timeout,
+                             f"{count} messages on {topic}")
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def diag_values(array, status_name):
+    """Key/values of one DiagnosticStatus of a DiagnosticArray, or None."""
+    for s in array.status:
+        if s.name == status_name:
+            return {kv.key: kv.value for kv in s.values}
+    return None
+
+
+def latest_diagnostics(probe, after=0.0, timeout=5.0):
+    """The first /diagnostics message received after wall time `after`."""
+    def find():
+        for t, m in probe.messages("/diagnostics"):
+            if t > after:
+                return m
+        return None
+    return probe.wait_for(find, timeout, "/diagnostics")
+
+
+def subscribe_diagnostics(probe):
+    return probe.subscribe(DiagnosticArray, "/diagnostics", RELIABLE_10)

@@ -1,0 +1,273 @@
+"""duet-node against real rclpy clients (DESIGN section 8 and 9, issue 4 "Done when").
+
+Run by scripts/test_node.sh inside `unshare -n` with its own ROS_DOMAIN_ID; never on the open network.
+One node process serves the tests of this module, in file order; counters are compared as deltas.
+"""
+
+import math
+import time
+
+import pytest
+import rclpy
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, SetParameters
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState, MultiDOFJointState
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from duet_ros import (BEST_EFFORT, RELIABLE_10, TRANSIENT_LOCAL, NodeProcess, Probe, diag_values,
+                      latest_diagnostics, reference_msg, secs, subscribe_diagnostics, waving_pair)
+
+EXPECTED_TOPICS = {
+    "/duet/reference": "sensor_msgs/msg/MultiDOFJointState",
+    "/duet/a/joint_states": "sensor_msgs/msg/JointState",
+    "/duet/b/joint_states": "sensor_msgs/msg/JointState",
+    "/duet/state": "sensor_msgs/msg/MultiDOFJointState",
+    "/duet/status": "duet_msgs/msg/TrackingStatus",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    "/duet/markers": "visualization_msgs/msg/MarkerArray",
+    "/tf": "tf2_msgs/msg/TFMessage",
+    "/duet/robot_description": "std_msgs/msg/String",
+    "/clock": "rosgraph_msgs/msg/Clock",
+}
+EXPECTED_SERVICES = {
+    "/duet/reset": "std_srvs/srv/Trigger",
+    "/duet/throw": "duet_msgs/srv/Throw",
+    "/duet/duet_node/get_parameters": "rcl_interfaces/srv/GetParameters",
+    "/duet/duet_node/set_parameters": "rcl_interfaces/srv/SetParameters",
+    "/duet/duet_node/list_parameters": "rcl_interfaces/srv/ListParameters",
+}
+
+
+@pytest.fixture(scope="module")
+def node(tmp_path_factory):
+    urdf = tmp_path_factory.mktemp("urdf") / "duet.urdf"
+    urdf.write_text('<robot name="duet_test"><link name="Pelvis"/></robot>')
+    with NodeProcess("--urdf", urdf, "--status") as n:
+        yield n
+        assert n.running(), "the node must still be running after every test:\n" + n.stderr_text()[-3000:]
+
+
+@pytest.fixture(scope="module")
+def probe(node):
+    p = Probe()
+    p.subscribe(JointState, "/duet/a/joint_states", RELIABLE_10)
+    p.subscribe(JointState, "/duet/b/joint_states", RELIABLE_10)
+    p.subscribe(MultiDOFJointState, "/duet/state", RELIABLE_10)
+    p.subscribe(Clock, "/clock", BEST_EFFORT)
+    p.subscribe(MarkerArray, "/duet/markers", RELIABLE_10)
+    p.subscribe(String, "/duet/robot_description", TRANSIENT_LOCAL)
+    subscribe_diagnostics(p)
+    p.wait_for_messages("/duet/a/joint_states", 5, timeout=30)
+    yield p
+    p.close()
+
+
+def call(probe, srv_type, name, request, timeout=10.0):
+    client = probe.node.create_client(srv_type, name)
+    assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
+    future = client.call_async(request)
+    probe.wait_for(future.done, timeout, f"answer from {name}")
+    probe.node.destroy_client(client)
+    return future.result()
+
+
+def state_pelvis(msg, character):
+    i = msg.joint_names.index(f"{character}/Pelvis")
+    t = msg.transforms[i].translation
+    return (t.x, t.y, t.z)
+
+
+def test_graph_has_every_topic_and_service_of_the_design_table(node, probe):
+    def complete():
+        topics = dict(probe.node.get_topic_names_and_types())
+        services = dict(probe.node.get_service_names_and_types())
+        return all(t in topics for t in EXPECTED_TOPICS) and all(s in services for s in EXPECTED_SERVICES) \
+            and (topics, services)
+    topics, services = probe.wait_for(complete, 20, "every topic and service in the graph")
+    for name, ty in EXPECTED_TOPICS.items():
+        assert topics[name] == [ty], f"{name}: {topics[name]}"
+    for name, ty in EXPECTED_SERVICES.items():
+        assert services[name] == [ty], f"{name}: {services[name]}"
+    nodes = probe.node.get_node_names_and_namespaces()
+    assert ("duet_node", "/duet") in nodes, nodes
+    # The node subscribes to the reference and publishes the rest.
+    assert probe.node.count_subscribers("/duet/reference") == 1
+    assert probe.node.count_publishers("/duet/state") == 1
+
+
+def test_joint_states_arrive_at_30_hz_with_69_names_and_torque(node, probe):
+    probe.clear("/duet/a/joint_states")
+    time.sleep(3.0)
+    msgs = probe.messages("/duet/a/joint_states")
+    times = [t for t, _ in msgs]
+    rate = (len(times) - 1) / (times[-1] - times[0])
+    assert abs(rate - 30.0) <= 1.5, f"joint_states at {rate:.2f} Hz"
+    stamps = [secs(m.header.stamp) for _, m in msgs]
+    steps = [b - a for a, b in zip(stamps, stamps[1:])]
+    assert all(abs(s - 1 / 30) < 1e-6 for s in steps), "consecutive sim-time stamps 1/30 s apart"
+    for _, m in msgs:
+        assert len(m.name) == 69 and len(m.position) == 69 and len(m.velocity) == 69 and len(m.effort) == 69
+    assert msgs[0][1].name[0] == "L_Hip_x" and msgs[0][1].name[-1] == "R_Hand_z"
+    assert any(abs(e) > 1e-3 for _, m in msgs for e in m.effort), "effort (applied torque) non-zero while tracking"
+    b = probe.messages("/duet/b/joint_states")
+    assert len(b) > 60
+
+
+def test_clock_is_simulation_time_and_robot_description_is_latched(node, probe):
+    clocks = [secs(m.clock) for _, m in probe.messages("/clock")]
+    assert len(clocks) > 30 and all(b > a for a, b in zip(clocks, clocks[1:]))
+    # A late subscriber still gets the URDF (transient local).
+    late = Probe("late_probe")
+    late.subscribe(String, "/duet/robot_description", TRANSIENT_LOCAL)
+    got = late.wait_for_messages("/duet/robot_description", 1, timeout=15)
+    assert got[0][1].data.startswith('<robot name="duet_test">')
+    late.close()
+    markers = probe.wait_for_messages("/duet/markers", 1, timeout=5)[-1][1]
+    namespaces = {m.ns for m in markers.markers}
+    assert {"a/bodies", "b/bodies", "a/reference", "b/reference", "a/contact", "b/contact"} <= namespaces
+
+
+def test_streamed_reference_is_the_one_tracked(node, probe):
+    demo = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
+    assert demo["source"] == "demo"
+    pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
+    probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
+    time.sleep(0.5)
+    # Both characters 1.5 m to the left of where the demo has them: the node must follow the stream.
+    start = time.time()
+    sent = 0
+    while time.time() - start < 3.0:
+        t = time.time() - start
+        pub.publish(reference_msg(time.time(), waving_pair(t, a_root=(-0.5, 1.5, 0.96), b_root=(0.5, 1.5, 0.96))))
+        sent += 1
+        time.sleep(0.02)
+    d = latest_diagnostics(probe, after=time.time())
+    ref = diag_values(d, "duet_node: reference")
+    assert ref["source"] == "stream", ref
+    streamed = probe.messages("/duet/state")[-1][1]
+    assert abs(state_pelvis(streamed, "a")[1] - 1.5) < 0.3, state_pelvis(streamed, "a")
+    assert abs(state_pelvis(streamed, "b")[1] - 1.5) < 0.3, state_pelvis(streamed, "b")
+    # After the stream stops the node goes back to the demo (on_reference_loss: demo, timeout 0.5 s).
+    probe.node.destroy_publisher(pub)
+    time.sleep(1.5)
+    back = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
+    assert back["source"] == "demo"
+    assert int(back["accepted"]) - int(demo["accepted"]) == sent, "every streamed frame accepted"
+
+
+def _set(probe, name, value):
+    req = SetParameters.Request()
+    p = Parameter()
+    p.name = name
+    if isinstance(value, float):
+        p.value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+    else:
+        p.value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
+    req.parameters = [p]
+    return call(probe, SetParameters, "/duet/duet_node/set_parameters", req).results[0]
+
+
+def _get(probe, name):
+    req = GetParameters.Request()
+    req.names = [name]
+    return call(probe, GetParameters, "/duet/duet_node/get_parameters", req).values[0]
+
+
+def test_parameter_get_and_set_take_effect(node, probe):
+    v = _get(probe, "realtime_factor")
+    assert v.type == ParameterType.PARAMETER_DOUBLE and v.double_value == 1.0
+    assert _get(probe, "on_reference_loss").string_value == "demo"
+    # realtime_factor 0: simulated time must run much faster than the wall clock.
+    r = _set(probe, "realtime_factor", 0.0)
+    assert r.successful, r.reason
+    time.sleep(0.5)
+    probe.clear("/clock")
+    t0 = time.time()
+    time.sleep(1.5)
+    clocks = probe.messages("/clock")
+    sim_rate = (secs(clocks[-1][1].clock) - secs(clocks[0][1].clock)) / (clocks[-1][0] - clocks[0][0])
+    assert sim_rate > 3.0, f"fast mode ran at {sim_rate:.2f}x"
+    assert _get(probe, "realtime_factor").double_value == 0.0
+    assert _set(probe, "realtime_factor", 1.0).successful
+    time.sleep(1.0)
+    probe.clear("/clock")
+    time.sleep(1.5)
+    clocks = probe.messages("/clock")
+    sim_rate = (secs(clocks[-1][1].clock) - secs(clocks[0][1].clock)) / (clocks[-1][0] - clocks[0][0])
+    assert abs(sim_rate - 1.0) < 0.1, f"back at wall clock: {sim_rate:.2f}x"
+    # Bad values are refused with the reason and change nothing.
+    bad = _set(probe, "control_rate_hz", 45.0)
+    assert not bad.successful and "control_rate_hz" in bad.reason
+    bad = _set(probe, "on_reference_loss", "drop")
+    assert not bad.successful and "hold | demo | limp" in bad.reason
+    assert _get(probe, "on_reference_loss").string_value == "demo"
+    del t0
+
+
+def test_reset_service_puts_the_characters_on_the_reference(node, probe):
+    r = call(probe, Trigger, "/duet/reset", Trigger.Request())
+    assert r.success and "demo" in r.message, r.message
+    after = time.time()
+    msg = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/state") if t > after + 0.1], 5,
+                         "a state after the reset")[0]
+    x, y, z = state_pelvis(msg, "a")
+    assert abs(x + 0.5) < 0.1 and abs(y) < 0.1, (x, y, z)
+
+
+def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(node, probe):
+    before = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
+    pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
+    probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
+    time.sleep(0.5)
+    base = time.time()
+    good = 0
+    bad = {"non_finite": 0, "unknown_joint": 0, "timestamp_backwards": 0, "empty": 0}
+
+    def send_good(t):
+        nonlocal good
+        pub.publish(reference_msg(t, waving_pair(t - base)))
+        good += 1
+
+    for i in range(20):
+        t = base + i * 0.05
+        send_good(t)
+        joints = waving_pair(0.0)
+        kind = ("non_finite", "unknown_joint", "timestamp_backwards", "empty")[i % 4]
+        if kind == "non_finite":
+            joints["a/Head"] = ((0.0, 0.0, 0.0), (float("nan"), 0.0, 0.0, 1.0))
+            pub.publish(reference_msg(t + 0.01, joints))
+        elif kind == "unknown_joint":
+            joints["a/Tail"] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+            pub.publish(reference_msg(t + 0.01, joints))
+        elif kind == "timestamp_backwards":
+            pub.publish(reference_msg(t - 10.0, joints))
+        else:
+            pub.publish(reference_msg(t + 0.01, {}))
+        bad[kind] += 1
+        time.sleep(0.05)
+
+    # A flood: 1,000 good frames in one second, while joint states must keep coming at 30 Hz.
+    probe.clear("/duet/a/joint_states")
+    flood_start = time.time()
+    for i in range(1000):
+        send_good(base + 2.0 + i * 0.001)
+        target = flood_start + (i + 1) * 0.001
+        while time.time() < target:
+            pass
+    flood_s = time.time() - flood_start
+    time.sleep(1.0)
+    js = [t for t, _ in probe.messages("/duet/a/joint_states") if t >= flood_start]
+    rate = (len(js) - 1) / (js[-1] - js[0])
+    time.sleep(0.5)
+    after = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
+    probe.node.destroy_publisher(pub)
+    assert flood_s < 1.5, f"the flood took {flood_s:.2f} s to send"
+    assert abs(rate - 30.0) <= 1.5, f"control rate during the flood: {rate:.2f} Hz"
+    for kind, n in bad.items():
+        delta = int(after[f"rejected_{kind}"]) - int(before[f"rejected_{kind}"])
+        assert delta == n, f"rejected_{kind}: {delta}, sent {n}"
+    assert int(after["accepted"]) - int(before["accepted"]) == good, "every good frame accepted"
+    assert node.running()
