@@ -21,6 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python")
 
 import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from rclpy.signals import SignalHandlerOptions  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
 
@@ -60,7 +61,8 @@ def main():
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
 
-    rclpy.init()
+    # Our own SIGINT/SIGTERM handling, so the bag and the summary line are always written.
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("duet_bag_recorder")
     subs = []
     for topic, cls, msgtype, qos in TOPICS:

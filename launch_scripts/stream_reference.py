@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python")
 
 import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from rclpy.signals import SignalHandlerOptions  # noqa: E402
 from sensor_msgs.msg import MultiDOFJointState  # noqa: E402
 
 from duet_ros import BODY_NAMES, RELIABLE_10, reference_msg, waving_pair  # noqa: E402
@@ -64,7 +65,9 @@ def main():
     rate = args.rate or fps
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
-    rclpy.init()
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    # Our own SIGINT/SIGTERM handling, so the bag and the summary line are always written.
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("duet_reference_streamer")
     pub = node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
     # Wait for the node's reader and give discovery time to settle (notes/ros2.md pitfall 3).
@@ -75,25 +78,22 @@ def main():
         rclpy.spin_once(node, timeout_sec=0.1)
     start = time.time()
     n = 0
-    try:
-        while not stop and time.time() - start < args.duration:
-            t = n / rate
-            if frames is not None:
-                i = int(t * fps)
-                if i >= len(frames):
-                    if not args.loop:
-                        break
-                    i %= len(frames)
-                joints = frames[i]
-            else:
-                joints = waving_pair(t)
-            pub.publish(reference_msg(time.time(), joints))
-            n += 1
-            target = start + n / rate
-            while time.time() < target:
-                rclpy.spin_once(node, timeout_sec=max(0.0, min(0.01, target - time.time())))
-    except KeyboardInterrupt:
-        pass
+    while not stop and time.time() - start < args.duration:
+        t = n / rate
+        if frames is not None:
+            i = int(t * fps)
+            if i >= len(frames):
+                if not args.loop:
+                    break
+                i %= len(frames)
+            joints = frames[i]
+        else:
+            joints = waving_pair(t)
+        pub.publish(reference_msg(time.time(), joints))
+        n += 1
+        target = start + n / rate
+        while time.time() < target:
+            rclpy.spin_once(node, timeout_sec=max(0.0, min(0.01, target - time.time())))
     # Stay a moment so the last frames are delivered reliably.
     for _ in range(5):
         rclpy.spin_once(node, timeout_sec=0.1)

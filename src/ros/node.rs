@@ -516,25 +516,28 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             }
         }
 
-        // Pacing on simulated time: deadline k = start + k * period / realtime_factor.
+        // Pacing on simulated time: deadline k = start + k * period / realtime_factor. A step that starts
+        // late is counted (jitter, overruns) and the loop catches up, so simulated time keeps pace with the
+        // wall clock; only when it falls more than a second behind does it give up and re-base.
         if params.realtime_factor > 0.0 {
             pace_ticks += 1;
-            let deadline = pace_start + Duration::from_secs_f64(pace_ticks as f64 * period / params.realtime_factor);
+            let wall_period = period / params.realtime_factor;
+            let deadline = pace_start + Duration::from_secs_f64(pace_ticks as f64 * wall_period);
             let now = Instant::now();
-            if deadline > now {
+            let late_ms = if deadline > now {
                 std::thread::sleep(deadline - now);
-                let jitter = Instant::now().saturating_duration_since(deadline).as_secs_f64() * 1e3;
-                window_jitter_ms.push(jitter);
-                all_jitter_ms.push(jitter as f32);
+                Instant::now().saturating_duration_since(deadline).as_secs_f64() * 1e3
             } else {
-                let late = (now - deadline).as_secs_f64();
-                all_jitter_ms.push((late * 1e3) as f32);
-                window_jitter_ms.push(late * 1e3);
-                if late > period / params.realtime_factor {
-                    overruns += 1;
-                    pace_start = now;
-                    pace_ticks = 0;
-                }
+                (now - deadline).as_secs_f64() * 1e3
+            };
+            window_jitter_ms.push(late_ms);
+            all_jitter_ms.push(late_ms as f32);
+            if late_ms > wall_period * 1e3 {
+                overruns += 1;
+            }
+            if late_ms > 1000.0 {
+                pace_start = Instant::now();
+                pace_ticks = 0;
             }
         } else {
             // As fast as possible, but let the reader and the DDS threads in.

@@ -45,6 +45,7 @@ def test_node_mcap_and_rclpy_bag_read_back_with_every_topic_and_matching_counts(
         streamer = subprocess.run([py, str(REPO / "launch_scripts" / "stream_reference.py"), "--duration", "3"],
                                   capture_output=True, text=True, timeout=60)
         assert streamer.returncode == 0, streamer.stderr
+        assert streamer.stdout.strip(), f"streamer printed nothing: {streamer.stderr}"
         published = json.loads(streamer.stdout.strip().splitlines()[-1])["published"]
         summary = node.wait(timeout=60)
     time.sleep(0.5)

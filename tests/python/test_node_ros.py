@@ -88,7 +88,16 @@ def test_graph_has_every_topic_and_service_of_the_design_table(node, probe):
             and (topics, services)
     topics, services = probe.wait_for(complete, 20, "every topic and service in the graph")
     for name, ty in EXPECTED_TOPICS.items():
-        assert topics[name] == [ty], f"{name}: {topics[name]}"
+        # The graph's type list may hold more than ours on /clock: ros2-client 0.12's spinner always adds
+        # a builtin_interfaces/msg/Time reader there (its own sim-time hook). What the node publishes (or,
+        # for the reference, reads) must be exactly the DESIGN type.
+        assert ty in topics[name], f"{name}: {topics[name]}"
+        info = (probe.node.get_subscriptions_info_by_topic(name) if name == "/duet/reference"
+                else probe.node.get_publishers_info_by_topic(name))
+        ours = [i for i in info if i.node_name == "duet_node" and i.node_namespace == "/duet"]
+        assert [i.topic_type for i in ours] == [ty], f"{name}: {[(i.node_name, i.topic_type) for i in info]}"
+        if name != "/clock":
+            assert topics[name] == [ty], f"{name}: {topics[name]}"
     for name, ty in EXPECTED_SERVICES.items():
         assert services[name] == [ty], f"{name}: {services[name]}"
     nodes = probe.node.get_node_names_and_namespaces()
@@ -139,20 +148,22 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     # Both characters 1.5 m to the left of where the demo has them: the node must follow the stream.
     start = time.time()
     sent = 0
-    while time.time() - start < 3.0:
+    while time.time() - start < 4.0:
         t = time.time() - start
         pub.publish(reference_msg(time.time(), waving_pair(t, a_root=(-0.5, 1.5, 0.96), b_root=(0.5, 1.5, 0.96))))
         sent += 1
         time.sleep(0.02)
-    d = latest_diagnostics(probe, after=time.time())
-    ref = diag_values(d, "duet_node: reference")
+    stop = time.time()
+    during = [m for t, m in probe.messages("/diagnostics") if start + 1.0 < t < stop]
+    assert during, "a /diagnostics message while streaming"
+    ref = diag_values(during[-1], "duet_node: reference")
     assert ref["source"] == "stream", ref
-    streamed = probe.messages("/duet/state")[-1][1]
+    streamed = [m for t, m in probe.messages("/duet/state") if t < stop][-1]
     assert abs(state_pelvis(streamed, "a")[1] - 1.5) < 0.3, state_pelvis(streamed, "a")
     assert abs(state_pelvis(streamed, "b")[1] - 1.5) < 0.3, state_pelvis(streamed, "b")
     # After the stream stops the node goes back to the demo (on_reference_loss: demo, timeout 0.5 s).
     probe.node.destroy_publisher(pub)
-    time.sleep(1.5)
+    time.sleep(1.0)
     back = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
     assert back["source"] == "demo"
     assert int(back["accepted"]) - int(demo["accepted"]) == sent, "every streamed frame accepted"
@@ -250,10 +261,14 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
         time.sleep(0.05)
 
     # A flood: 1,000 good frames in one second, while joint states must keep coming at 30 Hz.
+    # (Messages are built first: building them in Python is slower than 1 ms each on a loaded machine.)
+    flood = [reference_msg(base + 2.0 + i * 0.001, waving_pair(i * 0.001)) for i in range(1000)]
+    time.sleep(0.5)
     probe.clear("/duet/a/joint_states")
     flood_start = time.time()
-    for i in range(1000):
-        send_good(base + 2.0 + i * 0.001)
+    for i, m in enumerate(flood):
+        pub.publish(m)
+        good += 1
         target = flood_start + (i + 1) * 0.001
         while time.time() < target:
             pass
