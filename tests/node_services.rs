@@ -20,12 +20,12 @@ struct NodeChild(Child);
 impl Drop for NodeChild {
     fn drop(&mut self) {
         // SIGINT so the node shuts down cleanly; then reap it.
-        unsafe_kill(self.0.id());
+        interrupt(self.0.id());
         let _ = self.0.wait();
     }
 }
 
-fn unsafe_kill(pid: u32) {
+fn interrupt(pid: u32) {
     let _ = Command::new("kill").arg("-INT").arg(pid.to_string()).status();
 }
 
@@ -47,11 +47,12 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         .stdout(Stdio::piped())
         .spawn()
         .expect("start duet-node");
-    let stdout = child.stdout.take().unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let _guard = NodeChild(child);
-    // The banner says the node is up and on which domain.
-    let banner = BufReader::new(stdout).lines().next().unwrap().unwrap();
+    // The banner says the node is up and on which domain; keep draining its stdout afterwards.
+    let banner = lines.next().unwrap().unwrap();
     assert!(banner.contains(&format!("domain {domain}")), "{banner}");
+    std::thread::spawn(move || lines.for_each(drop));
 
     let participant = DomainParticipantBuilder::new(domain)
         .with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)])
@@ -90,15 +91,18 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         let req = ThrowRequest { mass: 5.0, speed: 8.0, character: "b".into(), body: "Chest".into() };
         let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(req)).await.unwrap().unwrap();
         assert!(r.success && r.object_id == 0, "{r:?}");
-        // The ball flies 2 m at 8 m/s: within a second character b reports an object contact impulse.
+        // The ball starts 2 m in front of b's chest and flies at 8 m/s. The characters face each other 1 m
+        // apart, so it meets a's back on the way: whichever it hits must report an object contact impulse.
         let end = Instant::now() + Duration::from_secs(5);
-        let mut hit = 0.0f64;
-        while Instant::now() < end && hit <= 0.0 {
+        let mut hit = [0.0f64; 2];
+        while Instant::now() < end && hit.iter().all(|h| *h <= 0.0) {
             if let Ok(Ok((s, _))) = tokio::time::timeout(Duration::from_secs(1), status.async_take()).await {
-                hit = hit.max(s.characters[1].object_contact_impulse);
+                for (h, c) in hit.iter_mut().zip(&s.characters) {
+                    *h = h.max(c.object_contact_impulse);
+                }
             }
         }
-        assert!(hit > 0.1, "object contact impulse on b: {hit}");
+        assert!(hit.iter().any(|h| *h > 0.1), "object contact impulse on a, b: {hit:?}");
 
         let r = tokio::time::timeout(Duration::from_secs(10), reset.async_call_service(TriggerRequest::default()))
             .await

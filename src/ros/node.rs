@@ -6,6 +6,7 @@
 //! rate on simulation time: it takes the current reference, steps the world, and publishes.
 //! Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
 
+use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -340,7 +341,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     } else {
         log::warn!("no URDF available: /duet/robot_description is not published");
     }
-    println!(
+    // stdout may be a closed pipe (a parent that stopped reading): never fail the node over it.
+    let mut out = std::io::stdout();
+    let _ = writeln!(
+        out,
         "duet-node: domain {} namespace {ns}; tracking \"{}\" with {}; topics {ns}/{{reference,state,status,a/joint_states,b/joint_states,markers,robot_description}}, /tf, /clock, /diagnostics; services {ns}/reset, {ns}/throw",
         opts.domain_id, demo.label, tracker.controller_name()
     );
@@ -507,7 +511,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             });
             sink.send(&pubs.diagnostics, "/diagnostics", d, stamp);
             if opts.status_line {
-                println!(
+                let _ = writeln!(
+                    out,
                     "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
                     sim_time, figures.realtime_factor, figures.rate_hz, reports[0].mpjpe_mm,
                     reports[0].partner_contact_impulse, reports[1].mpjpe_mm, reports[1].partner_contact_impulse,
