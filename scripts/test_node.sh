@@ -8,9 +8,9 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 bash scripts/setup_ros_venv.sh
-cargo build --bin duet-node
+cargo build --release --bin duet-node
 
-export DUET_NODE_BIN="$ROOT/target/debug/duet-node"
+export DUET_NODE_BIN="$ROOT/target/release/duet-node"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$ROOT/.venv-ros/ros_log}"

@@ -31,7 +31,7 @@ struct Cli {
     /// Simulation settings (rapier); default: the built-in measured choice.
     #[arg(long)]
     sim_config: Option<PathBuf>,
-    /// URDF file to publish on /duet/robot_description.
+    /// URDF file to publish on /duet/robot_description (default: the built-in humanoid's, duet::export).
     #[arg(long)]
     urdf: Option<PathBuf>,
     /// Stop after this many simulated seconds and print the run's figures as JSON.
@@ -65,7 +65,7 @@ fn main() -> Result<()> {
     };
     let robot_description = match cli.urdf.as_ref().filter(|p| !p.as_os_str().is_empty()) {
         Some(p) => Some(std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?),
-        None => None,
+        None => Some(duet::export::urdf::urdf(&duet::humanoid::Humanoid::default_description())),
     };
     let opts = RunOptions {
         params,

@@ -239,10 +239,16 @@ fn check_change(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(), Stri
         return Err(format!("policy `{}`: this build has no policy loader yet; PD targets are the reference pose",
             p.policy));
     }
-    if !p.demo_motion.is_empty() {
-        return Err(format!("demo_motion `{}`: this build has no clip loader yet", p.demo_motion));
+    demo_clip(p).map(|_| ()).map_err(|e| format!("demo_motion: {e}"))
+}
+
+/// The demo the parameters name: the embedded hand-shake when `demo_motion` is empty.
+fn demo_clip(p: &NodeParams) -> Result<DemoClip> {
+    if p.demo_motion.is_empty() {
+        Ok(DemoClip::embedded())
+    } else {
+        DemoClip::load(std::path::Path::new(&p.demo_motion))
     }
-    Ok(())
 }
 
 /// Runs the node until `stop` is set (or `duration_s` of simulated time passed).
@@ -313,7 +319,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let humanoid = Humanoid::default_description();
     let mut sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
     let mut tracker = Tracker::new(&humanoid, &sim_cfg, Box::new(ReferencePose));
-    let demo = DemoClip::standing(tracker.world());
+    let mut demo = demo_clip(&opts.params)?;
     let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
 
     let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
@@ -381,6 +387,16 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 sim_cfg.control_hz = new.control_rate_hz;
                 tracker.rebuild(&sim_cfg);
                 tracker.reset(&buffer.lock().unwrap().pose);
+            }
+            if new.demo_motion != params.demo_motion {
+                match demo_clip(&new) {
+                    Ok(d) => {
+                        log::info!("demo now {} ({:.1} s)", d.label, d.duration_s());
+                        demo = d;
+                        demo_time = 0.0;
+                    }
+                    Err(e) => log::error!("parameter demo_motion: {e}"),
+                }
             }
             if new.record != params.record {
                 if let Err(e) = sink.start(&new.record) {
@@ -634,5 +650,9 @@ mod tests {
         assert!(check_change(&p, &sim).unwrap_err().contains("control_rate_hz"));
         let p = NodeParams { control_rate_hz: 60.0, ..Default::default() };
         assert!(check_change(&p, &sim).is_ok());
+        let p = NodeParams { demo_motion: "no/such.safetensors".into(), ..Default::default() };
+        assert!(check_change(&p, &sim).unwrap_err().contains("no/such.safetensors"));
+        let p = NodeParams { policy: "policies/x".into(), ..Default::default() };
+        assert!(check_change(&p, &sim).unwrap_err().contains("policy"));
     }
 }

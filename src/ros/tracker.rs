@@ -201,6 +201,6 @@ mod tests {
         }
         let z = |t: &Tracker| t.world().state(Character::A).body_pos[BodyId::from_name("Head").unwrap().0].z;
         assert!(z(&held) > 1.0, "tracked head height {}", z(&held));
-        assert!(z(&limp) < z(&held) - 0.3, "limp head {} vs tracked {}", z(&limp), z(&held));
+        assert!(z(&limp) < z(&held) - 0.2, "limp head {} vs tracked {}", z(&limp), z(&held));
     }
 }

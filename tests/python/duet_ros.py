@@ -24,7 +24,7 @@ from geometry_msgs.msg import Transform, Twist
 from sensor_msgs.msg import MultiDOFJointState
 
 REPO = Path(__file__).resolve().parents[2]
-NODE_BIN = Path(os.environ.get("DUET_NODE_BIN", REPO / "target" / "debug" / "duet-node"))
+NODE_BIN = Path(os.environ.get("DUET_NODE_BIN", REPO / "target" / "release" / "duet-node"))
 
 BODY_NAMES = [
     "Pelvis", "L_Hip", "L_Knee", "L_Ankle", "L_Toe", "R_Hip", "R_Knee", "R_Ankle", "R_Toe", "Torso", "Spine",

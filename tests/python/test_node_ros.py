@@ -218,14 +218,30 @@ def test_parameter_get_and_set_take_effect(node, probe):
     del t0
 
 
-def test_reset_service_puts_the_characters_on_the_reference(node, probe):
+def ghost_pelvis(markers, character):
+    """The reference pelvis position drawn in /duet/markers (first point of the ghost)."""
+    ghost = [m for m in markers.markers if m.ns == f"{character}/reference"][0]
+    return (ghost.points[0].x, ghost.points[0].y, ghost.points[0].z)
+
+
+def test_limp_then_reset_puts_the_characters_back_on_the_reference(node, probe):
+    # on_reference_loss limp (nothing streams now): zero gains, the characters collapse.
+    assert _set(probe, "on_reference_loss", "limp").successful
+    time.sleep(2.5)
+    m = probe.messages("/duet/state")[-1][1]
+    ghost = ghost_pelvis(probe.messages("/duet/markers")[-1][1], "a")
+    assert ghost[2] - state_pelvis(m, "a")[2] > 0.3, (ghost, state_pelvis(m, "a"))
     r = call(probe, Trigger, "/duet/reset", Trigger.Request())
-    assert r.success and "demo" in r.message, r.message
+    assert r.success and "limp" in r.message, r.message
     after = time.time()
-    msg = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/state") if t > after + 0.1], 5,
-                         "a state after the reset")[0]
-    x, y, z = state_pelvis(msg, "a")
-    assert abs(x + 0.5) < 0.1 and abs(y) < 0.1, (x, y, z)
+    first = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/state") if t > after], 5,
+                           "a state after the reset")[0]
+    markers = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/markers") if t > after], 5,
+                             "markers after the reset")[0]
+    for c in ("a", "b"):
+        s, g = state_pelvis(first, c), ghost_pelvis(markers, c)
+        assert math.dist(s, g) < 0.1, (c, s, g)
+    assert _set(probe, "on_reference_loss", "demo").successful
 
 
 def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(node, probe):
