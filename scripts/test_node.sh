@@ -8,9 +8,15 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 bash scripts/setup_ros_venv.sh
-cargo build --release --bin duet-node
-
-export DUET_NODE_BIN="$ROOT/target/release/duet-node"
+# Release by default: the project's test command builds everything with --release, so this reuses it.
+# DUET_NODE_PROFILE=debug tests a debug build instead.
+if [[ "${DUET_NODE_PROFILE:-release}" == debug ]]; then
+  cargo build --bin duet-node
+  export DUET_NODE_BIN="$ROOT/target/debug/duet-node"
+else
+  cargo build --release --bin duet-node
+  export DUET_NODE_BIN="$ROOT/target/release/duet-node"
+fi
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$ROOT/.venv-ros/ros_log}"

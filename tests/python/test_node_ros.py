@@ -17,7 +17,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from duet_ros import (BEST_EFFORT, RELIABLE_10, TRANSIENT_LOCAL, NodeProcess, Probe, diag_values,
+from duet_ros import (BEST_EFFORT, RELIABLE_10, RELIABLE_1000, TRANSIENT_LOCAL, NodeProcess, Probe, diag_values,
                       latest_diagnostics, reference_msg, secs, subscribe_diagnostics, waving_pair)
 
 EXPECTED_TOPICS = {
@@ -53,7 +53,9 @@ def node(tmp_path_factory):
 @pytest.fixture(scope="module")
 def probe(node):
     p = Probe()
-    p.subscribe(JointState, "/duet/a/joint_states", RELIABLE_10)
+    # Deep reader history: while a test thread floods /duet/reference the probe's callbacks wait for the
+    # GIL, and a keep-last-10 reader would drop joint states on our side.
+    p.subscribe(JointState, "/duet/a/joint_states", RELIABLE_1000)
     p.subscribe(JointState, "/duet/b/joint_states", RELIABLE_10)
     p.subscribe(MultiDOFJointState, "/duet/state", RELIABLE_10)
     p.subscribe(Clock, "/clock", BEST_EFFORT)
@@ -142,6 +144,8 @@ def test_clock_is_simulation_time_and_robot_description_is_latched(node, probe):
 def test_streamed_reference_is_the_one_tracked(node, probe):
     demo = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
     assert demo["source"] == "demo"
+    # A 2 s timeout so a stall of this Python publisher on a loaded machine does not end the stream.
+    assert _set(probe, "reference_timeout_s", 2.0).successful
     pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
     probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
     time.sleep(0.5)
@@ -161,8 +165,9 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     streamed = [m for t, m in probe.messages("/duet/state") if t < stop][-1]
     assert abs(state_pelvis(streamed, "a")[1] - 1.5) < 0.3, state_pelvis(streamed, "a")
     assert abs(state_pelvis(streamed, "b")[1] - 1.5) < 0.3, state_pelvis(streamed, "b")
-    # After the stream stops the node goes back to the demo (on_reference_loss: demo, timeout 0.5 s).
+    # After the stream stops the node goes back to the demo (on_reference_loss: demo, after the timeout).
     probe.node.destroy_publisher(pub)
+    assert _set(probe, "reference_timeout_s", 0.5).successful
     time.sleep(1.0)
     back = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
     assert back["source"] == "demo"
@@ -278,7 +283,12 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
 
     # A flood: 1,000 good frames in one second, while joint states must keep coming at 30 Hz.
     # (Messages are built first: building them in Python is slower than 1 ms each on a loaded machine.)
-    flood = [reference_msg(base + 2.0 + i * 0.001, waving_pair(i * 0.001)) for i in range(1000)]
+    # The flood frames name two joints (any subset is a valid frame) so rclpy can serialise 1,000 of them in
+    # a second even on a loaded machine.
+    def partial(i):
+        full = waving_pair(i * 0.001)
+        return {k: full[k] for k in ("a/Pelvis", "a/R_Shoulder")}
+    flood = [reference_msg(base + 2.0 + i * 0.001, partial(i)) for i in range(1000)]
     time.sleep(0.5)
     probe.clear("/duet/a/joint_states")
     flood_start = time.time()
@@ -289,9 +299,13 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
         while time.time() < target:
             pass
     flood_s = time.time() - flood_start
-    time.sleep(1.0)
-    js = [t for t, _ in probe.messages("/duet/a/joint_states") if t >= flood_start]
-    rate = (len(js) - 1) / (js[-1] - js[0])
+    time.sleep(1.5)
+    # Rate over the flood and the 1.5 s after it, from arrival times; simulated time must keep pace too.
+    js = [(t, secs(m.header.stamp)) for t, m in probe.messages("/duet/a/joint_states") if t >= flood_start]
+    rate = (len(js) - 1) / (js[-1][0] - js[0][0])
+    sim_pace = (js[-1][1] - js[0][1]) / (js[-1][0] - js[0][0])
+    assert all(abs((b[1] - a[1]) - 1 / 30) < 1e-6 for a, b in zip(js, js[1:])), "no control step lost"
+    assert abs(sim_pace - 1.0) < 0.05, f"simulated time ran at {sim_pace:.3f}x during the flood"
     time.sleep(0.5)
     after = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
     probe.node.destroy_publisher(pub)
