@@ -413,19 +413,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
 
         // Which frame to track.
         let now = Instant::now();
-        let (source, target, ref_stamp, age) = {
-            let b = buffer.lock().unwrap();
-            let age = b.age_s(now);
-            if b.is_live(now, params.reference_timeout_s) {
-                ("stream", b.pose.clone(), b.last_stamp_raw, age)
-            } else {
-                match params.on_reference_loss {
-                    OnReferenceLoss::Hold if b.accepted > 0 => ("hold", b.pose.clone(), b.last_stamp_raw, age),
-                    OnReferenceLoss::Limp => ("limp", b.pose.clone(), Time::default(), age),
-                    _ => ("demo", demo.frame_at(demo_time).clone(), Time::default(), age),
-                }
-            }
-        };
+        let (source, target, ref_stamp, age) =
+            choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, Instant::now());
         if source != last_source {
             log::info!("reference source: {source}");
             if source == "demo" {
@@ -589,6 +578,21 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     Ok(summary)
 }
 
+/// Which frame a step tracks: the stream while it is live, else what `on_reference_loss` says (`hold`
+/// falls back to the demo when nothing was ever streamed). Returns (source, frame, reference stamp, age).
+fn choose_reference(b: &ReferenceBuffer, params: &NodeParams, demo: &DemoClip, demo_time: f64, now: Instant)
+    -> (&'static str, [crate::sim::Pose3d; 2], Time, f64) {
+    let age = b.age_s(now);
+    if b.is_live(now, params.reference_timeout_s) {
+        return ("stream", b.pose.clone(), b.last_stamp_raw, age);
+    }
+    match params.on_reference_loss {
+        OnReferenceLoss::Hold if b.accepted > 0 => ("hold", b.pose.clone(), b.last_stamp_raw, age),
+        OnReferenceLoss::Limp => ("limp", b.pose.clone(), Time::default(), age),
+        _ => ("demo", demo.frame_at(demo_time).clone(), Time::default(), age),
+    }
+}
+
 /// Validates a throw request; names the field that is wrong.
 fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId), String> {
     if !(req.mass > 0.0 && req.mass <= 1000.0) {
@@ -640,6 +644,36 @@ mod tests {
         ] {
             assert!(throw_request(&req).unwrap_err().starts_with(field));
         }
+    }
+
+    #[test]
+    fn reference_source_follows_the_stream_and_on_reference_loss() {
+        use super::super::msgs::{Header, Transform};
+        let demo = DemoClip::embedded();
+        let mut b = ReferenceBuffer::new(demo.frame_at(0.0).clone());
+        let t0 = Instant::now();
+        let mut p = NodeParams::default();
+        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).0, "demo");
+        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, *demo.frame_at(1.0));
+        p.on_reference_loss = OnReferenceLoss::Hold;
+        assert_eq!(choose_reference(&b, &p, &demo, 0.0, t0).0, "demo", "hold with nothing ever streamed");
+        let msg = MultiDOFJointState {
+            header: Header { stamp: Time { sec: 5, nanosec: 0 }, frame_id: String::new() },
+            joint_names: vec!["a/Pelvis".into()],
+            transforms: vec![Transform { translation: Vector3 { x: 0.0, y: 2.0, z: 0.9 }, ..Default::default() }],
+            ..Default::default()
+        };
+        assert!(b.offer(&msg, t0).is_none());
+        let live = choose_reference(&b, &p, &demo, 0.0, t0 + Duration::from_millis(100));
+        assert_eq!((live.0, live.2), ("stream", Time { sec: 5, nanosec: 0 }));
+        let later = t0 + Duration::from_secs(1);
+        let held = choose_reference(&b, &p, &demo, 0.0, later);
+        assert_eq!(held.0, "hold");
+        assert_eq!(held.1[0].root_pos.y, 2.0);
+        p.on_reference_loss = OnReferenceLoss::Limp;
+        assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, "limp");
+        p.on_reference_loss = OnReferenceLoss::Demo;
+        assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, "demo");
     }
 
     #[test]
