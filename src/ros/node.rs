@@ -412,7 +412,6 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         }
 
         // Which frame to track.
-        let now = Instant::now();
         let (source, target, ref_stamp, age) =
             choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, Instant::now());
         if source != last_source {
