@@ -40,6 +40,9 @@ struct Cli {
     /// Print a status line once a second even when stdout is not a terminal.
     #[arg(long)]
     status: bool,
+    /// Run the paced control loop on SCHED_FIFO at this priority (1..=99; needs root or CAP_SYS_NICE).
+    #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
+    rt_priority: Option<i32>,
 }
 
 fn main() -> Result<()> {
@@ -75,6 +78,7 @@ fn main() -> Result<()> {
         duration_s: cli.duration,
         robot_description,
         status_line: cli.status || std::io::stdout().is_terminal(),
+        rt_priority: cli.rt_priority,
         sim,
     };
     let stop = Arc::new(AtomicBool::new(false));

@@ -49,6 +49,9 @@ pub struct RunOptions {
     pub robot_description: Option<String>,
     /// Print a status line about once a second.
     pub status_line: bool,
+    /// Run the paced control loop on SCHED_FIFO at this priority (1..=99; needs root or CAP_SYS_NICE).
+    /// Only while realtime_factor > 0: a FIFO thread stepping as fast as possible would starve the rest.
+    pub rt_priority: Option<i32>,
     pub sim: SimConfig,
 }
 
@@ -108,6 +111,22 @@ fn transient_local() -> QosProfile {
 
 fn best_effort() -> QosProfile {
     QosProfile::subscription_default().history(History::KeepLast { depth: 1 })
+}
+
+/// Puts the calling thread on SCHED_FIFO at `priority`, or back on SCHED_OTHER for `None`.
+fn set_realtime(priority: Option<i32>) -> std::io::Result<()> {
+    let (policy, prio) = match priority {
+        Some(p) => (libc::SCHED_FIFO, p),
+        None => (libc::SCHED_OTHER, 0),
+    };
+    let param = libc::sched_param { sched_priority: prio };
+    // SAFETY: sched_setscheduler only reads `param`; pid 0 is the calling thread.
+    let rc = unsafe { libc::sched_setscheduler(0, policy, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
 }
 
 fn wall_ns() -> u64 {
@@ -374,7 +393,16 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         tracker.reset(&b.pose);
     }
 
+    let mut realtime_on = false;
     while !stop.load(Ordering::Acquire) {
+        let want_realtime = opts.rt_priority.is_some() && params.realtime_factor > 0.0;
+        if want_realtime != realtime_on {
+            match set_realtime(if want_realtime { opts.rt_priority } else { None }) {
+                Ok(()) => log::info!("control loop scheduling: {}", if want_realtime { "SCHED_FIFO" } else { "SCHED_OTHER" }),
+                Err(e) => log::warn!("control loop scheduling unchanged ({e}); running without real-time priority"),
+            }
+            realtime_on = want_realtime;
+        }
         let sim_time = sim_offset + tracker.world().time();
         if opts.duration_s.is_some_and(|d| sim_time >= d - 1e-9) {
             break;

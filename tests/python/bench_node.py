@@ -1,6 +1,7 @@
 """duet-node latency and load benchmark (run by scripts/bench_node.sh inside a network namespace).
 
-1. Paced run (realtime_factor 1): an rclpy publisher streams a reference at 30 Hz with header.stamp = its
+1. Paced run (realtime_factor 1, control loop on SCHED_FIFO priority 10 unless --rt-priority 0): an
+   rclpy publisher streams a reference at 29 Hz with header.stamp = its
    wall clock; an rclpy subscriber notes when each /duet/state arrives. The node's MCAP says, for every
    step (sim stamp), which reference stamp it used (/duet/status.reference_stamp). ref_to_state = arrival
    of the first /duet/state whose step used a frame - that frame's stamp. control_rate_hz and
@@ -28,10 +29,11 @@ def stamp_key(t):
     return (t.sec, t.nanosec)
 
 
-def paced(seconds, rate):
+def paced(seconds, rate, rt_priority):
     tmp = Path(tempfile.mkdtemp(prefix="duet-bench-"))
     mcap = tmp / "node.mcap"
-    with NodeProcess("--record", mcap) as node:
+    extra = ["--rt-priority", rt_priority] if rt_priority else []
+    with NodeProcess("--record", mcap, *extra) as node:
         probe = Probe("duet_bench")
         probe.subscribe(MultiDOFJointState, "/duet/state", RELIABLE_10)
         probe.wait_for_messages("/duet/state", 5, timeout=30)
@@ -77,12 +79,16 @@ def fast(sim_seconds):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=20.0, help="length of the paced run (wall s)")
-    ap.add_argument("--rate", type=float, default=30.0, help="reference stream rate, Hz")
+    # 29 Hz, not 30: a stream locked to the node's 30 Hz would sample one phase offset only; at 29 Hz the
+    # offset drifts through a whole control period every second, so the latency figures cover all phases.
+    ap.add_argument("--rate", type=float, default=29.0, help="reference stream rate, Hz")
     ap.add_argument("--fast-sim-seconds", type=float, default=60.0)
+    ap.add_argument("--rt-priority", type=int, default=10,
+                    help="SCHED_FIFO priority of the node's control loop in the paced run (0: none)")
     args = ap.parse_args()
     rclpy.init()
-    summary, lat, n_sent = paced(args.seconds, args.rate)
-    print(f"paced run: {summary['ticks']} steps in {summary['wall_s']:.1f} s, {summary['control_rate_hz']:.3f} Hz, "
+    summary, lat, n_sent = paced(args.seconds, args.rate, args.rt_priority)
+    print(f"paced run (rt priority {args.rt_priority or 'none'}): {summary['ticks']} steps in {summary['wall_s']:.1f} s, {summary['control_rate_hz']:.3f} Hz, "
           f"tick jitter p99 {summary['tick_jitter_p99_ms']:.3f} ms, overruns {summary['overruns']}")
     print(f"reference frames sent {n_sent}, matched to a state {len(lat)}; ref->state ms: "
           f"p50 {np.percentile(lat, 50):.2f}  p99 {np.percentile(lat, 99):.2f}  max {lat.max():.2f}")
@@ -95,6 +101,7 @@ def main():
         "ref_to_state_p50_ms": round(float(np.percentile(lat, 50)), 3),
         "ref_to_state_p99_ms": round(float(np.percentile(lat, 99)), 3),
         "fast_mode_realtime_factor": round(fs["realtime_factor"], 2),
+        "rt_priority": args.rt_priority,
     }))
 
 
