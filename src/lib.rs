@@ -8,7 +8,16 @@ pub mod error;
 pub mod export;
 pub mod humanoid;
 pub mod motion;
+pub mod policy;
+pub mod ppo;
 pub mod ros;
 pub mod sim;
+pub mod task;
+pub mod train_config;
 
 pub use error::{Error, Result};
+
+/// mimalloc: page faults were ~18% of candle's CPU training time; it gained 15-25% (docs/learning.md).
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

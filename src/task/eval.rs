@@ -1,0 +1,83 @@
+//! Evaluation exactly as DESIGN section 5 defines it: every clip from its first frame to its end, no
+//! resets. Success: the mean body position error stays below 0.5 m at every frame. MPJPE: mean global
+//! body position error over all frames, bodies and characters, mm. A single-character clip counts only
+//! character `a` (`b` tracks a shifted copy and is not scored).
+
+use serde::Serialize;
+
+use super::env::{pose_of, references};
+use super::{action_to_targets, mean_body_distance, observe, TaskConfig, OBS_DIM};
+use crate::humanoid::{Humanoid, NUM_BODIES, NUM_DOFS};
+use crate::motion::library::MotionLibrary;
+use crate::sim::{Character, SimConfig, World};
+use crate::Result;
+
+/// Success threshold on the mean body distance, m.
+pub const SUCCESS_DISTANCE: f64 = 0.5;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ClipResult {
+    pub name: String,
+    pub frames: usize,
+    pub success: bool,
+    pub mpjpe_mm: f64,
+    /// Whether this clip is a composed (synthetic) interaction, kept apart in reports.
+    pub synthetic: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalReport {
+    pub clips: Vec<ClipResult>,
+    /// Fraction of clips tracked to the end.
+    pub success: f64,
+    /// Frame-weighted MPJPE over all scored frames, mm.
+    pub mpjpe_mm: f64,
+    pub frames: usize,
+}
+
+/// Run every clip of `lib` with `act` (raw observations of 2 rows -> 2 x 69 actions).
+pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, act: &mut dyn FnMut(&[f32]) -> Result<Vec<f32>>) -> Result<EvalReport> {
+    let dt = 1.0 / sim.control_hz;
+    let mut world = World::new(humanoid, sim);
+    let mut obs = vec![0.0f32; 2 * OBS_DIM];
+    let mut targets = vec![0.0; NUM_DOFS];
+    let mut clips = Vec::new();
+    for (ci, entry) in lib.clips.iter().enumerate() {
+        let pair = entry.clip.is_pair();
+        let scored = if pair { 2 } else { 1 };
+        for (c, r) in Character::ALL.iter().zip(references(lib, ci, 0.0)) {
+            world.set_pose(*c, &pose_of(&r));
+        }
+        let steps = ((entry.clip.duration() / dt) + 1e-9).floor() as usize;
+        let (mut err_sum, mut n, mut success) = (0.0, 0usize, true);
+        for k in 0..steps {
+            let t = k as f64 * dt;
+            let goal = references(lib, ci, t + dt);
+            for c in Character::ALL {
+                let partner = (pair && task.partner_obs).then(|| world.state(c.partner()));
+                observe(world.state(c), &goal[c.index()], partner, &mut obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM]);
+            }
+            let actions = act(&obs)?;
+            for c in Character::ALL {
+                action_to_targets(&actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS], &goal[c.index()], task, &mut targets);
+                world.set_pd_targets(c, &targets);
+            }
+            world.step_control();
+            for c in &Character::ALL[..scored] {
+                let s = world.state(*c);
+                let d = mean_body_distance(s, &goal[c.index()]);
+                if world.nonfinite() || !(d < SUCCESS_DISTANCE) {
+                    success = false;
+                }
+                err_sum += if d.is_finite() { d * NUM_BODIES as f64 } else { f64::NAN };
+                n += NUM_BODIES;
+            }
+        }
+        let synthetic = entry.clip.meta.synthetic;
+        clips.push(ClipResult { name: entry.name.clone(), frames: steps, success, mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64, synthetic });
+    }
+    let frames: usize = clips.iter().map(|c| c.frames).sum();
+    let success = clips.iter().filter(|c| c.success).count() as f64 / clips.len().max(1) as f64;
+    let mpjpe_mm = clips.iter().map(|c| c.mpjpe_mm * c.frames as f64).sum::<f64>() / frames.max(1) as f64;
+    Ok(EvalReport { clips, success, mpjpe_mm, frames })
+}
