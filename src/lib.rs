@@ -12,6 +12,7 @@ pub mod motion;
 pub mod policy;
 pub mod ppo;
 pub mod render;
+pub mod ros;
 pub mod sim;
 pub mod task;
 pub mod train_config;
