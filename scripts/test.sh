@@ -5,3 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup_mujoco_venv.sh
 cargo test --release --workspace --all-targets
+# duet-node against real rclpy peers from PyPI, inside a private network namespace (needs root).
+bash scripts/test_node.sh

@@ -393,17 +393,18 @@ impl World {
         }
     }
 
-    /// Throw a ball of `mass` kg at `speed` m/s from 2 m in front of the target body, aimed (with
-    /// gravity compensation) to hit it. Returns the object's index for [`World::object`].
+    /// Throw a ball of `mass` kg at `speed` m/s from 2 m to the side of the target body (the
+    /// character's left: the partner usually stands in front), aimed with gravity compensation to hit
+    /// it. Returns the object's index for [`World::object`].
     pub fn throw_object(&mut self, mass: f64, speed: f64, c: Character, body: BodyId) -> usize {
         let state = &self.states[c.index()];
         let target = state.body_pos[body.0].coords;
-        let heading = state.body_rot[0] * Vector3::x();
-        let forward = Vector3::new(heading.x, heading.y, 0.0).try_normalize(1e-9).unwrap_or(Vector3::x());
-        let start = target + forward * 2.0;
+        let left = state.body_rot[0] * Vector3::y();
+        let side = Vector3::new(left.x, left.y, 0.0).try_normalize(1e-9).unwrap_or(Vector3::y());
+        let start = target + side * 2.0;
         let flight = 2.0 / speed.max(0.1);
         // Straight-line aim plus the upward speed that cancels the drop over the flight time.
-        let velocity = -forward * speed + Vector3::z() * (0.5 * self.cfg.gravity * flight);
+        let velocity = -side * speed + Vector3::z() * (0.5 * self.cfg.gravity * flight);
         // Density 1000 kg/m^3 (a water-filled ball): 3 kg -> r 0.089 m, 15 kg -> r 0.153 m.
         let radius = (mass / (1000.0 * 4.0 / 3.0 * std::f64::consts::PI)).cbrt();
         let rb = RigidBodyBuilder::dynamic()
@@ -491,7 +492,9 @@ impl World {
             s.body_pos[b.0] = Point3::from(nv(pose.translation));
             s.body_rot[b.0] = nq(pose.rotation);
             let ang = nv(rb.angvel());
-            let com = nv(rb.center_of_mass());
+            // The centre of mass from our own description: rapier's world COM is stale after a teleport
+            // until the next step.
+            let com = s.body_pos[b.0].coords + s.body_rot[b.0] * self.humanoid.mass_props[b.0].com.coords;
             s.body_angvel[b.0] = ang;
             // Velocity of the joint origin from the centre of mass's.
             s.body_linvel[b.0] = nv(rb.linvel()) + ang.cross(&(s.body_pos[b.0].coords - com));
@@ -510,7 +513,10 @@ impl World {
             for k in 0..3 {
                 s.hinge_angle[d[k].0] = angles[k];
                 s.hinge_vel[d[k].0] = rates[k];
-                s.torque[d[k].0] = joint.motors[ANG_AXES[k] as usize].impulse as f64 / substep_dt;
+                let motor = &joint.motors[ANG_AXES[k] as usize];
+                // A limp motor (no gains) is skipped by the solver and keeps its last impulse.
+                let active = motor.stiffness != 0.0 || motor.damping != 0.0;
+                s.torque[d[k].0] = if active { motor.impulse as f64 / substep_dt } else { 0.0 };
             }
             let anchor = s.body_pos[p] + s.body_rot[p] * self.humanoid.offset(b);
             gap = gap.max((anchor - s.body_pos[b.0]).norm());
