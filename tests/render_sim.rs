@@ -89,7 +89,7 @@ fn tracked_rollout_puts_the_reference_as_ghost_and_measures_mpjpe() {
         })
         .collect();
     let reference = Reference { clip: "raise_arm".into(), fps: 30.0, poses };
-    let frames = tracked_frames(&h, &cfg, &reference, &mut ReferencePd, &[]).unwrap();
+    let frames = tracked_frames(&h, &cfg, &reference, &mut ReferencePd::new(&reference), &[]).unwrap();
     assert_eq!(frames.len(), 30);
     let first = &frames[0];
     assert_eq!((first.characters.len(), first.ghosts.len()), (2, 2));

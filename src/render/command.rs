@@ -5,11 +5,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, ReferencePd, Throw};
+use super::tracking::PolicyController;
 use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
 use crate::motion::Clip;
 use crate::sim::{scenes, Pose3d, SimConfig};
+use crate::task::TaskConfig;
 
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,9 +61,6 @@ impl RenderCommand {
         if !(self.at.is_finite() && self.at >= 0.0) {
             return Err(Error::Other(format!("--at must be a time >= 0 s, got {}", self.at)));
         }
-        if let Some(dir) = &self.policy {
-            check_policy_humanoid(dir, humanoid)?;
-        }
         let t = Instant::now();
         let (frames, fps) = match &self.source {
             Source::Scene { name, seconds } if name == "reaching" => {
@@ -82,8 +81,18 @@ impl RenderCommand {
                 (scene_frames(humanoid, sim, &plan, &self.throws)?, sim.control_hz)
             }
             Source::Motion(path) => {
-                let reference = load_reference(path)?;
-                (self.frames_of(humanoid, sim, &reference)?, reference.fps)
+                let (clip, reference) = load_reference(path)?;
+                if let Some(dir) = &self.policy {
+                    if self.pd {
+                        return Err(Error::Other("give either --policy or --pd, not both".into()));
+                    }
+                    // The policy is refused here, before any simulation, when its humanoid is not the
+                    // one the clip is rendered and simulated with.
+                    let mut controller = PolicyController::load(dir, humanoid, clip, &reference.clip, TaskConfig::default())?;
+                    (tracked_frames(humanoid, sim, &reference, &mut controller, &self.throws)?, reference.fps)
+                } else {
+                    (self.frames_of(humanoid, sim, &reference)?, reference.fps)
+                }
             }
         };
         let produce_s = t.elapsed().as_secs_f64();
@@ -92,26 +101,24 @@ impl RenderCommand {
         Ok(CommandReport { produce_s, render })
     }
 
-    /// A reference shown kinematic, tracked by PD servos, or tracked under the policy.
+    /// A reference shown kinematic or tracked by PD servos.
     fn frames_of(&self, humanoid: &Humanoid, sim: &SimConfig, reference: &Reference) -> Result<Vec<super::Frame>> {
-        match (&self.policy, self.pd) {
-            (Some(_), true) => Err(Error::Other("give either --policy or --pd, not both".into())),
-            (Some(dir), false) => Err(Error::Other(format!(
-                "{}: running a policy needs the policy module (duet::policy), which this build does not have yet",
-                dir.display()
-            ))),
-            (None, true) => tracked_frames(humanoid, sim, reference, &mut ReferencePd, &self.throws),
-            (None, false) if !self.throws.is_empty() => {
+        if self.policy.is_some() {
+            return Err(Error::Other(format!("{}: --policy needs a clip (--motion)", reference.clip)));
+        }
+        match self.pd {
+            true => tracked_frames(humanoid, sim, reference, &mut ReferencePd::new(reference), &self.throws),
+            false if !self.throws.is_empty() => {
                 Err(Error::Other(format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
             }
-            (None, false) => reference_frames(humanoid, reference),
+            false => reference_frames(humanoid, reference),
         }
     }
 }
 
-/// A motion clip file as a [`Reference`] named after the file: each frame's root position, root
-/// rotation (local rotation 0 of a clip frame) and local rotations.
-pub fn load_reference(path: &std::path::Path) -> Result<Reference> {
+/// A motion clip file, and it as a [`Reference`] named after the file: each frame's root position,
+/// root rotation (local rotation 0 of a clip frame) and local rotations.
+pub fn load_reference(path: &std::path::Path) -> Result<(Clip, Reference)> {
     let clip = Clip::load(path)?;
     clip.validate(&path.display().to_string())?;
     let poses = (0..clip.frames())
@@ -126,31 +133,6 @@ pub fn load_reference(path: &std::path::Path) -> Result<Reference> {
         })
         .collect();
     let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().to_string());
-    Ok(Reference { clip: name, fps: clip.meta.fps, poses })
-}
-
-/// Refuse a policy trained on another body before anything is simulated: `policy.yaml`'s
-/// `humanoid_hash` must be the hash of the humanoid the clip is rendered (and simulated) with.
-pub fn check_policy_humanoid(dir: &std::path::Path, humanoid: &Humanoid) -> Result<()> {
-    let path = dir.join("policy.yaml");
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    let doc: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: file.clone(), msg: e.to_string() })?;
-    let found = doc.get("humanoid_hash").and_then(|v| v.as_str()).ok_or_else(|| Error::Invalid {
-        file: file.clone(),
-        field: "humanoid_hash".into(),
-        msg: "missing; a policy names the humanoid it was trained on".into(),
-    })?;
-    let expected = humanoid.hash();
-    if found != expected {
-        return Err(Error::Invalid {
-            file,
-            field: "humanoid_hash".into(),
-            msg: format!(
-                "the policy was trained on humanoid {found}, but the clip is rendered with humanoid `{}` ({expected}); pass the matching --humanoid",
-                humanoid.name
-            ),
-        });
-    }
-    Ok(())
+    let fps = clip.meta.fps;
+    Ok((clip, Reference { clip: name, fps, poses }))
 }

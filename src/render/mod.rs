@@ -18,6 +18,7 @@ pub mod raster;
 pub mod renderer;
 pub mod rollout;
 pub mod scene;
+pub mod tracking;
 
 use std::path::PathBuf;
 use std::time::Instant;

@@ -1,0 +1,80 @@
+//! A trained policy as a [`Controller`]: the same observation, action mapping and reference frames as
+//! training and evaluation (`task`), so a rendered rollout is what `eval` scores.
+
+use std::path::Path;
+
+use candle_core::{Device, Tensor};
+
+use super::rollout::Controller;
+use crate::error::{Error, Result};
+use crate::humanoid::{Humanoid, NUM_DOFS};
+use crate::motion::dataset::Split;
+use crate::motion::library::MotionLibrary;
+use crate::motion::Clip;
+use crate::policy::Policy;
+use crate::sim::{Character, World};
+use crate::task::env::references;
+use crate::task::{action_to_targets, observe, ObsLayout, TaskConfig, OBS_DIM};
+use crate::train_config::Arch;
+
+pub struct PolicyController {
+    policy: Policy,
+    /// The clip alone, for the reference frames (with velocities and hinge angles) the task needs.
+    library: MotionLibrary,
+    task: TaskConfig,
+    fps: f64,
+    pair: bool,
+    obs: Vec<f32>,
+    targets: Vec<f64>,
+}
+
+impl PolicyController {
+    /// Load `dir` (refused when its humanoid or observation layout is not this run's) to track `clip`
+    /// (`name` labels it) with `task`'s action mapping and partner switch.
+    pub fn load(dir: &Path, humanoid: &Humanoid, clip: Clip, name: &str, task: TaskConfig) -> Result<PolicyController> {
+        let policy = Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &Device::Cpu)?;
+        if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
+            return Err(Error::Other(format!(
+                "{}: the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}",
+                dir.display(),
+                policy.spec.obs_dim,
+                policy.spec.act_dim
+            )));
+        }
+        let fps = clip.meta.fps;
+        let pair = clip.is_pair();
+        let mut library = MotionLibrary::new(humanoid);
+        library.add(name, clip, Split::Test, Vec::new());
+        Ok(PolicyController { policy, library, task, fps, pair, obs: vec![0.0; 2 * OBS_DIM], targets: vec![0.0; NUM_DOFS] })
+    }
+
+    /// The expert each row was routed to: with progressive experts, the active one for the rows the
+    /// gate sends to it and the one before for the rest; other architectures have no routing.
+    fn routed(&self) -> Result<[Option<usize>; 2]> {
+        if self.policy.spec.arch != Arch::Progressive {
+            return Ok([None, None]);
+        }
+        let x = Tensor::from_slice(&self.obs, (2, OBS_DIM), self.policy.device())?;
+        let route = self.policy.route(&self.policy.normalize(&x)?)?;
+        let k = self.policy.active();
+        Ok([0, 1].map(|r| Some(if route.mask[r] > 0.5 { k } else { k.saturating_sub(1) })))
+    }
+}
+
+impl Controller for PolicyController {
+    fn act(&mut self, world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {
+        let goal = references(&self.library, 0, frame as f64 / self.fps);
+        for c in Character::ALL {
+            let partner = (self.pair && self.task.partner_obs).then(|| world.state(c.partner()));
+            observe(world.state(c), &goal[c.index()], partner, &mut self.obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM]);
+        }
+        let actions = self.policy.act(&self.obs)?;
+        let routed = self.routed()?;
+        for c in 0..targets.len() {
+            action_to_targets(&actions[c * NUM_DOFS..(c + 1) * NUM_DOFS], &goal[c], &self.task, &mut self.targets);
+            targets[c].copy_from_slice(&self.targets);
+            experts[c] = routed[c];
+        }
+        Ok(())
+    }
+}

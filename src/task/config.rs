@@ -1,0 +1,132 @@
+//! The `task` section of `params/train.yaml`: reward weights and coefficients, episodes, actions.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Reward terms (DESIGN section 5): r = w_p r_p + w_q r_q + w_v r_v + w_a r_a + w_jp r_jp + w_jv r_jv
+/// + energy_weight r_energy, each tracking term exp(-k * mean squared error).
+///
+/// Sources: the four body terms' coefficients are PHC's (100, 10, 0.1, 0.1; notes/anchors.md); PHC
+/// weights them 0.5/0.3/0.1/0.1. The paper adds joint-position and joint-velocity terms without
+/// publishing weights (its supplement): we take 0.1 and 0.05 from the body terms' share (ours, so the
+/// weights sum to 1 and the tracking reward stays in [0, 1] for the gating network). Energy: PHC's power
+/// coefficient 0.0005 per W, weighted 0.5 as in the paper's r = r_track + 0.5 r_energy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    pub w_pos: f64,
+    pub k_pos: f64,
+    pub w_rot: f64,
+    pub k_rot: f64,
+    pub w_vel: f64,
+    pub k_vel: f64,
+    pub w_angvel: f64,
+    pub k_angvel: f64,
+    pub w_joint_pos: f64,
+    pub k_joint_pos: f64,
+    pub w_joint_vel: f64,
+    pub k_joint_vel: f64,
+    /// r_energy = -energy_coef * sum |torque * hinge velocity| (W).
+    pub energy_coef: f64,
+    /// The paper's 0.5.
+    pub energy_weight: f64,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        RewardConfig {
+            w_pos: 0.4,
+            k_pos: 100.0,
+            w_rot: 0.25,
+            k_rot: 10.0,
+            w_vel: 0.1,
+            k_vel: 0.1,
+            w_angvel: 0.1,
+            k_angvel: 0.1,
+            w_joint_pos: 0.1,
+            k_joint_pos: 5.0,
+            w_joint_vel: 0.05,
+            k_joint_vel: 0.05,
+            energy_coef: 0.0005,
+            energy_weight: 0.5,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaskConfig {
+    pub reward: RewardConfig,
+    /// Early termination when a character's mean body distance to its reference exceeds this, m.
+    pub termination_distance: f64,
+    /// Episode limit in control steps (PHC: 300 = 10 s).
+    pub episode_steps: usize,
+    /// PD target = reference hinge angle + action_scale * action (else action_scale * action alone).
+    /// Residual actions start the policy at the reference pose; chosen as default before a
+    /// measurement of both (to be measured with the trainer).
+    pub residual_action: bool,
+    /// rad per unit of action.
+    pub action_scale: f64,
+    /// Include the partner's body positions and velocities in the observation (ablation switch).
+    pub partner_obs: bool,
+    /// Standard deviation of Gaussian noise added to observations (robustness runs: 0.1, 0.3, 0.7).
+    pub obs_noise: f64,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        TaskConfig {
+            reward: RewardConfig::default(),
+            termination_distance: 0.5,
+            episode_steps: 300,
+            residual_action: true,
+            action_scale: 1.0,
+            partner_obs: true,
+            obs_noise: 0.0,
+        }
+    }
+}
+
+impl TaskConfig {
+    /// Range checks, written so NaN fails; `file` names the config in errors.
+    pub fn validate(&self, file: &str) -> Result<()> {
+        let bad = |field: &str, v: f64, what: &str| Error::Invalid { file: file.into(), field: format!("task.{field}"), msg: format!("must be {what}, got {v}") };
+        let r = &self.reward;
+        for (name, v) in [
+            ("reward.w_pos", r.w_pos),
+            ("reward.w_rot", r.w_rot),
+            ("reward.w_vel", r.w_vel),
+            ("reward.w_angvel", r.w_angvel),
+            ("reward.w_joint_pos", r.w_joint_pos),
+            ("reward.w_joint_vel", r.w_joint_vel),
+            ("reward.k_pos", r.k_pos),
+            ("reward.k_rot", r.k_rot),
+            ("reward.k_vel", r.k_vel),
+            ("reward.k_angvel", r.k_angvel),
+            ("reward.k_joint_pos", r.k_joint_pos),
+            ("reward.k_joint_vel", r.k_joint_vel),
+            ("reward.energy_coef", r.energy_coef),
+            ("reward.energy_weight", r.energy_weight),
+            ("obs_noise", self.obs_noise),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(bad(name, v, "a non-negative number"));
+            }
+        }
+        let w = r.w_pos + r.w_rot + r.w_vel + r.w_angvel + r.w_joint_pos + r.w_joint_vel;
+        if !((w - 1.0).abs() < 1e-6) {
+            return Err(bad("reward", w, "weights summing to 1 (the tracking reward is a [0, 1] score the gating network predicts)"));
+        }
+        if !(self.termination_distance > 0.0 && self.termination_distance.is_finite()) {
+            return Err(bad("termination_distance", self.termination_distance, "a positive number of metres"));
+        }
+        if !(self.action_scale > 0.0 && self.action_scale.is_finite()) {
+            return Err(bad("action_scale", self.action_scale, "a positive number"));
+        }
+        if self.episode_steps == 0 {
+            return Err(bad("episode_steps", 0.0, "at least 1"));
+        }
+        Ok(())
+    }
+}
