@@ -89,6 +89,14 @@ fn other_humanoid(d: &std::path::Path) -> (Humanoid, PathBuf) {
     (Humanoid::from_file(&path).unwrap(), path)
 }
 
+/// A freshly initialised policy for `humanoid`, saved as a policy directory.
+fn save_policy(dir: &std::path::Path, humanoid: &Humanoid) {
+    use duet::policy::{Policy, PolicySpec};
+    use duet::task::{ObsLayout, OBS_DIM};
+    let spec = PolicySpec::from_train_config(&duet::train_config::TrainConfig::default(), OBS_DIM, duet::humanoid::NUM_DOFS, &humanoid.hash(), &ObsLayout::hash());
+    Policy::new(spec, 1, &candle_core::Device::Cpu).unwrap().save_dir(dir).unwrap();
+}
+
 #[test]
 fn clip_humanoid_that_does_not_match_the_policy_is_refused() {
     let d = tmp("policy");
@@ -96,8 +104,7 @@ fn clip_humanoid_that_does_not_match_the_policy_is_refused() {
     let (other, other_path) = other_humanoid(&d);
     assert_ne!(shipped.hash(), other.hash());
     let policy = d.join("policy_shipped");
-    std::fs::create_dir_all(&policy).unwrap();
-    std::fs::write(policy.join("policy.yaml"), format!("humanoid_hash: \"{}\"\nexperts: 1\n", shipped.hash())).unwrap();
+    save_policy(&policy, &shipped);
 
     let mut cmd = scene_cmd(d.join("x.gif"));
     cmd.source = Source::Motion(PathBuf::from(HANDSHAKE_CLIP));
@@ -105,14 +112,15 @@ fn clip_humanoid_that_does_not_match_the_policy_is_refused() {
     let err = run_err(&cmd, &other);
     assert!(err.contains("policy.yaml: field `humanoid_hash`"), "{err}");
     assert!(err.contains(&shipped.hash()) && err.contains(&other.hash()), "both hashes named: {err}");
+    assert!(!d.join("x.gif").exists());
 
-    // A policy file without the field, and a missing policy, are refused too.
+    // A policy file that is not one, and a missing policy, are refused too, naming the file.
     let bare = d.join("policy_bare");
     std::fs::create_dir_all(&bare).unwrap();
     std::fs::write(bare.join("policy.yaml"), "experts: 1\n").unwrap();
     cmd.policy = Some(bare);
     let err = run_err(&cmd, &shipped);
-    assert!(err.contains("humanoid_hash") && err.contains("missing"), "{err}");
+    assert!(err.contains("policy_bare/policy.yaml"), "{err}");
     cmd.policy = Some(d.join("no_policy_here"));
     let err = run_err(&cmd, &shipped);
     assert!(err.contains("no_policy_here/policy.yaml"), "{err}");
@@ -123,7 +131,7 @@ fn clip_humanoid_that_does_not_match_the_policy_is_refused() {
         "--humanoid", other_path.to_str().unwrap(),
         "--out", d.join("y.gif").to_str().unwrap(),
     ]);
-    assert!(!ok && stderr.contains("humanoid_hash"), "{stderr}");
+    assert!(!ok && stderr.contains("humanoid_hash") && stderr.contains(&other.hash()), "{stderr}");
 }
 
 #[test]

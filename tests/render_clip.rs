@@ -16,7 +16,7 @@ const HANDSHAKE_CLIP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu_18_0
 #[test]
 fn a_shipped_pair_clip_renders_both_characters_where_they_are() {
     let h = Humanoid::default_description();
-    let reference = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
+    let (_, reference) = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
     let clip = duet::motion::Clip::load(Path::new(HANDSHAKE_CLIP)).unwrap();
     assert_eq!(reference.poses.len(), clip.frames());
     assert_eq!(reference.characters(), 2);
@@ -68,4 +68,42 @@ fn cli_renders_a_clip_and_refuses_a_broken_one() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("broken.safetensors") && stderr.contains("not a safetensors file"), "{stderr}");
     assert!(!dir.join("broken.gif").exists());
+}
+
+#[test]
+fn a_policy_tracks_the_clip_with_the_clip_as_ghost() {
+    use duet::policy::{Policy, PolicySpec};
+    use duet::render::rollout::tracked_frames;
+    use duet::render::tracking::PolicyController;
+    use duet::task::{ObsLayout, TaskConfig, OBS_DIM};
+    use duet::train_config::{Arch, TrainConfig};
+    let h = Humanoid::default_description();
+    let dir = out_dir().join("untrained_policy");
+    let cfg = TrainConfig::default();
+    let spec = PolicySpec::from_train_config(&cfg, OBS_DIM, duet::humanoid::NUM_DOFS, &h.hash(), &ObsLayout::hash());
+    Policy::new(spec, 7, &candle_core::Device::Cpu).unwrap().save_dir(&dir).unwrap();
+
+    let (clip, reference) = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
+    let mut controller = PolicyController::load(&dir, &h, clip, &reference.clip, TaskConfig::default()).unwrap();
+    let frames = tracked_frames(&h, &duet::sim::SimConfig::default(), &reference, &mut controller, &[]).unwrap();
+    assert_eq!(frames.len(), reference.poses.len());
+    assert_eq!((frames[0].characters.len(), frames[0].ghosts.len()), (2, 2));
+    for f in &frames[1..] {
+        for c in &f.caption.characters {
+            let e = c.mpjpe_mm.expect("simulated vs reference");
+            assert!(e.is_finite() && e >= 0.0, "{e}");
+            // An untrained progressive policy has one expert, expert 0; other architectures route nothing.
+            assert_eq!(c.expert, (cfg.network.arch == Arch::Progressive).then_some(0), "{:?}", cfg.network.arch);
+        }
+    }
+    // The ghost is the clip itself.
+    let t = frames.len() / 2;
+    for (g, p) in frames[t].ghosts.iter().zip(&reference.poses[t]) {
+        assert!((g.pos[0].coords - p.root_pos).norm() < 1e-9);
+    }
+    let opts = RenderOptions::default();
+    let rig = CameraRig::fit(CameraKind::Side, &frames, opts.width, opts.height, opts.caption_height(3)).unwrap();
+    let mut r = Renderer::new(&h, opts).unwrap();
+    let img = r.render(&frames[t], &rig.camera(t)).unwrap().clone();
+    output::write_png(&out_dir().join("handshake_untrained_policy.png"), &img).unwrap();
 }

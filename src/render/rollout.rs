@@ -105,20 +105,30 @@ fn balls(world: &World) -> Vec<Ball> {
         .collect()
 }
 
-/// Chooses PD targets each control step. The policy implements this to be rendered tracking a clip.
+/// Chooses PD targets each control step. [`ReferencePd`] is the no-policy baseline;
+/// [`super::tracking::PolicyController`] runs a trained policy.
 pub trait Controller {
-    /// Targets (69 hinge angles per character) for the step that should reach reference frame `next`,
-    /// and the expert routed per character (`None` where the controller has no experts).
-    fn act(&mut self, world: &World, next: &[Pose3d], targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()>;
+    /// Targets (69 hinge angles per simulated character) for the step that should reach reference
+    /// frame `frame`, and the expert routed per character (`None` where the controller has no experts).
+    fn act(&mut self, world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()>;
 }
 
 /// No policy: every hinge's PD target is the reference's own angle, i.e. what the servos do unaided.
-pub struct ReferencePd;
+pub struct ReferencePd {
+    hinges: Vec<Vec<[f64; NUM_DOFS]>>,
+}
+
+impl ReferencePd {
+    pub fn new(reference: &Reference) -> ReferencePd {
+        ReferencePd { hinges: reference.poses.iter().map(|f| f.iter().map(pose_hinges).collect()).collect() }
+    }
+}
 
 impl Controller for ReferencePd {
-    fn act(&mut self, _world: &World, next: &[Pose3d], targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {
-        for (c, pose) in next.iter().enumerate() {
-            targets[c] = pose_hinges(pose);
+    fn act(&mut self, _world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {
+        let goal = self.hinges.get(frame).ok_or_else(|| Error::Other(format!("no reference frame {frame}")))?;
+        for (c, h) in goal.iter().enumerate() {
+            targets[c] = *h;
             experts[c] = None;
         }
         Ok(())
@@ -209,7 +219,7 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, cont
     let mut frames = Vec::with_capacity(reference.poses.len());
     for t in 0..reference.poses.len() {
         if t > 0 {
-            controller.act(&world, &reference.poses[t], &mut targets, &mut experts)?;
+            controller.act(&world, t, &mut targets, &mut experts)?;
             for (ch, angles) in Character::ALL.iter().zip(&targets) {
                 world.set_pd_targets(*ch, angles);
             }
