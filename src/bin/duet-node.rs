@@ -40,7 +40,8 @@ struct Cli {
     /// Print a status line once a second even when stdout is not a terminal.
     #[arg(long)]
     status: bool,
-    /// Run the paced control loop on SCHED_FIFO at this priority (1..=99; needs root or CAP_SYS_NICE).
+    /// Run the node on SCHED_FIFO at this priority (1..=99; needs root or CAP_SYS_NICE); the control loop
+    /// drops to normal scheduling while realtime_factor is 0.
     #[arg(long, value_parser = clap::value_parser!(i32).range(1..=99))]
     rt_priority: Option<i32>,
 }

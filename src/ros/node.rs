@@ -49,8 +49,9 @@ pub struct RunOptions {
     pub robot_description: Option<String>,
     /// Print a status line about once a second.
     pub status_line: bool,
-    /// Run the paced control loop on SCHED_FIFO at this priority (1..=99; needs root or CAP_SYS_NICE).
-    /// Only while realtime_factor > 0: a FIFO thread stepping as fast as possible would starve the rest.
+    /// Run the node on SCHED_FIFO at this priority (1..=99; needs root or CAP_SYS_NICE): every thread,
+    /// and the control loop only while realtime_factor > 0 (stepping as fast as possible on FIFO would
+    /// starve the rest).
     pub rt_priority: Option<i32>,
     pub sim: SimConfig,
 }
@@ -274,6 +275,16 @@ fn demo_clip(p: &NodeParams) -> Result<DemoClip> {
 pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     check_change(&opts.params, &opts.sim).map_err(|msg| Error::Invalid {
         file: "parameters".into(), field: msg.split(' ').next().unwrap_or("").into(), msg })?;
+    // Real-time priority first, so the DDS, tokio and reader threads created below inherit it: the
+    // latency from a reference frame to the state that used it runs through them. The control loop
+    // itself drops back to SCHED_OTHER whenever realtime_factor is 0.
+    let mut realtime_on = false;
+    if let Some(p) = opts.rt_priority {
+        match set_realtime(Some(p)) {
+            Ok(()) => realtime_on = true,
+            Err(e) => log::warn!("--rt-priority {p}: {e}; running without real-time priority"),
+        }
+    }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -393,7 +404,6 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         tracker.reset(&b.pose);
     }
 
-    let mut realtime_on = false;
     while !stop.load(Ordering::Acquire) {
         let want_realtime = opts.rt_priority.is_some() && params.realtime_factor > 0.0;
         if want_realtime != realtime_on {
