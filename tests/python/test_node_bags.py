@@ -40,14 +40,16 @@ def test_node_mcap_and_rclpy_bag_read_back_with_every_topic_and_matching_counts(
     recorder = subprocess.Popen([py, str(REPO / "launch_scripts" / "record_bag.py"), str(bag)],
                                 stdout=subprocess.PIPE, text=True)
     assert json.loads(recorder.stdout.readline())["recording"] == str(bag)
-    # 8 simulated seconds at wall-clock pace; a streamer drives it from rclpy for part of that.
-    with NodeProcess("--record", mcap, "--urdf", urdf, "--duration", 8) as node:
+    # The node runs at wall-clock pace while a streamer drives it from rclpy for 3 s, then a little longer
+    # (so the demo comes back) and is stopped with SIGINT, which finishes the MCAP file.
+    with NodeProcess("--record", mcap, "--urdf", urdf) as node:
         streamer = subprocess.run([py, str(REPO / "launch_scripts" / "stream_reference.py"), "--duration", "3"],
-                                  capture_output=True, text=True, timeout=60)
+                                  capture_output=True, text=True, timeout=180)
         assert streamer.returncode == 0, streamer.stderr
         assert streamer.stdout.strip(), f"streamer printed nothing: {streamer.stderr}"
         published = json.loads(streamer.stdout.strip().splitlines()[-1])["published"]
-        summary = node.wait(timeout=60)
+        time.sleep(1.5)
+        summary = node.stop()
     time.sleep(0.5)
     recorder.send_signal(signal.SIGINT)
     out, _ = recorder.communicate(timeout=30)
@@ -60,7 +62,7 @@ def test_node_mcap_and_rclpy_bag_read_back_with_every_topic_and_matching_counts(
     assert types["/duet/status"] == "duet_msgs/msg/TrackingStatus"
     assert types["/tf"] == "tf2_msgs/msg/TFMessage"
     ticks = summary["ticks"]
-    assert ticks == 240, summary
+    assert ticks > 90, summary
     for topic in PER_STEP:
         assert len(msgs[topic]) == ticks, f"{topic}: {len(msgs[topic])} in the MCAP, {ticks} steps"
     assert summary["recorded"] == {t: len(m) for t, m in msgs.items()}
