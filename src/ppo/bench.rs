@@ -17,11 +17,6 @@ use crate::policy::PolicySpec;
 use crate::train_config::{Arch, TrainConfig};
 use crate::Result;
 
-/// Observation width of DESIGN section 5 for 24 bodies and 69 DoFs: own state 144 (positions and
-/// velocities), goal 498 (4 x 24 x 3 offsets with a 6-D rotation difference, joint positions and
-/// velocities 2 x 69), partner 144.
-pub const DESIGN_OBS_DIM: usize = 144 + 24 * (3 + 6 + 3 + 3) + 2 * 69 + 144;
-
 #[derive(Clone, Debug, clap::Args)]
 pub struct BenchArgs {
     /// Hidden widths of actor and critic, e.g. 256,256.
@@ -34,7 +29,8 @@ pub struct BenchArgs {
     /// Environment rows per rollout step (samples per update = rows x horizon 32).
     #[arg(long, default_value_t = 512)]
     pub rows: usize,
-    #[arg(long, default_value_t = DESIGN_OBS_DIM)]
+    /// Observation width; default: the tracking task's (`task::OBS_DIM`).
+    #[arg(long, default_value_t = crate::task::OBS_DIM)]
     pub obs_dim: usize,
     /// Timed updates (after one warm-up update).
     #[arg(long, default_value_t = 3)]
