@@ -226,15 +226,17 @@ pub fn run_rapier(humanoid: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Tra
     traj
 }
 
+/// The settled samples of a pinned plan: (step, targets) in the second half of every 1 s hold.
+fn settled(plan: &ScenePlan) -> impl Iterator<Item = (usize, &[Vec<f64>; 2])> {
+    let hold = CONTROL_HZ as usize;
+    plan.targets.iter().enumerate().filter(move |(t, _)| t % hold >= hold / 2)
+}
+
 /// Mean |hinge - target| over both characters and all DoFs, over the second half of every 1 s hold
 /// (the settled part), rad.
 pub fn pd_error(plan: &ScenePlan, traj: &Trajectory) -> f64 {
-    let hold = CONTROL_HZ as usize;
     let (mut sum, mut n) = (0.0, 0usize);
-    for (t, targets) in plan.targets.iter().enumerate() {
-        if t % hold < hold / 2 {
-            continue;
-        }
+    for (t, targets) in settled(plan) {
         for c in 0..2 {
             for (q, target) in traj.hinges[t][c].iter().zip(&targets[c]) {
                 sum += (q - target).abs();
@@ -248,12 +250,8 @@ pub fn pd_error(plan: &ScenePlan, traj: &Trajectory) -> f64 {
 /// Mean rotation angle between each joint's actual and target local rotation, over the same samples
 /// as [`pd_error`], rad. Independent of how a rotation is split into hinge angles.
 pub fn pd_rotation_error(plan: &ScenePlan, traj: &Trajectory) -> f64 {
-    let hold = CONTROL_HZ as usize;
     let (mut sum, mut n) = (0.0, 0usize);
-    for (t, targets) in plan.targets.iter().enumerate() {
-        if t % hold < hold / 2 {
-            continue;
-        }
+    for (t, targets) in settled(plan) {
         for c in 0..2 {
             for j in 0..NUM_BODIES - 1 {
                 let q = &traj.hinges[t][c][3 * j..3 * j + 3];
