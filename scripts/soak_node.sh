@@ -2,14 +2,7 @@
 # duet-node 10-minute soak (issue 4; not in CI): release build, private network namespace, own domain.
 # Last line: one JSON object with the soak figures; exit 1 if a check failed.
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$ROOT"
-bash scripts/setup_ros_venv.sh >/dev/null
-cargo build --release --bin duet-node
-export DUET_NODE_BIN="$ROOT/target/release/duet-node"
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}"
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_LOG_DIR="${ROS_LOG_DIR:-$ROOT/.venv-ros/ros_log}"
-export PYTHONPATH="$ROOT/tests/python"
+# shellcheck source=ros_env.sh
+source "$(dirname "${BASH_SOURCE[0]}")/ros_env.sh"
 exec unshare -n bash -c 'ip link set lo up && exec "$0" "$@"' \
   "$ROOT/.venv-ros/bin/python" "$ROOT/tests/python/soak_node.py" "$@"
