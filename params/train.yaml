@@ -6,9 +6,10 @@ ppo:
   gamma: 0.99            # PHC
   gae_lambda: 0.95       # PHC
   clip: 0.2              # PHC
-  learning_rate: 1.0e-4  # PHC 2e-5 at ~98k samples per update; ours are smaller
-  epochs: 5              # PHC 6
-  minibatch_size: 4096   # candle CPU throughput knee (docs/learning.md)
+  learning_rate: 1.0e-4  # initial; PHC 2e-5 at ~98k samples per update; ours are smaller
+  desired_kl: 0.008      # KL-adaptive step size (rl_games); 0 = fixed learning_rate
+  epochs: 4              # PHC 6
+  minibatch_size: 1024   # 4 steps per epoch; faster per sample than 4096 here (docs/learning.md)
   horizon: 32            # control steps per row per rollout, PHC 32
   value_coef: 1.0
   entropy_coef: 0.0      # PHC
@@ -23,7 +24,7 @@ network:
   hidden: [256, 256]     # sized for 2 CPU cores, docs/learning.md
   critic_hidden: [256, 256]
   leaky_slope: 0.01
-  init_log_std: -1.6     # sigma 0.2 rad
+  init_log_std: -2.3     # sigma 0.1 rad (PHC fixes 0.055)
   obs_clip: 5.0
   actor_out_scale: 0.01
 

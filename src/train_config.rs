@@ -89,12 +89,20 @@ pub struct PpoConfig {
     pub gae_lambda: f64,
     /// Surrogate clip epsilon. PHC: 0.2.
     pub clip: f64,
-    /// Adam step size of actor and critic. PHC uses 2e-5 with ~98k-sample updates; our updates are
-    /// ~12x smaller and more frequent, 1e-4 is the usual PPO range for that size.
+    /// Initial Adam step size of actor and critic. PHC uses 2e-5 with ~98k-sample updates; our updates
+    /// are ~24x smaller and more frequent, 1e-4 is the usual PPO range for that size.
     pub learning_rate: f64,
-    /// Passes over each rollout. PHC: 6; 5 here (docs/learning.md: update cost is linear in epochs).
+    /// KL-adaptive step size (after rl_games' "adaptive" schedule, used by IsaacGymEnvs): after each update
+    /// the step size is divided by 1.5 when the mean approximate KL to the rollout policy exceeds twice this,
+    /// multiplied by 1.5 when it is under half, within [1e-6, 1e-2]. 0 keeps `learning_rate` fixed.
+    /// 0.008: rl_games' humanoid configs. At a fixed 1e-4 our 16 steps per update reached KL 0.022 and
+    /// clipped 27-31% of the samples.
+    pub desired_kl: f64,
+    /// Passes over each rollout. PHC: 6; 4 here (docs/learning.md: update cost is linear in epochs).
     pub epochs: usize,
-    /// Samples per gradient step. 4096: the measured knee of candle's CPU throughput (learning.md).
+    /// Samples per gradient step. 1024: with 4096-sample rollouts, 4 steps per epoch instead of 1, and
+    /// measured faster per sample than 4096 here (`duet-train bench update --rows 128 --epochs 4`:
+    /// 3,925 vs 3,243 samples/s before the Adam fix, docs/learning.md).
     pub minibatch_size: usize,
     /// Control steps per environment row per rollout. PHC: 32.
     pub horizon: usize,
@@ -118,8 +126,9 @@ impl Default for PpoConfig {
             gae_lambda: 0.95,
             clip: 0.2,
             learning_rate: 1e-4,
-            epochs: 5,
-            minibatch_size: 4096,
+            desired_kl: 0.008,
+            epochs: 4,
+            minibatch_size: 1024,
             horizon: 32,
             value_coef: 1.0,
             entropy_coef: 0.0,
@@ -144,7 +153,8 @@ pub struct NetworkConfig {
     pub critic_hidden: [usize; 2],
     /// Negative slope of the LeakyReLU. PyTorch's default.
     pub leaky_slope: f64,
-    /// Initial log standard deviation of the action Gaussian (rad). -1.6: sigma 0.2 rad.
+    /// Initial log standard deviation of the action Gaussian (rad). -2.3: sigma 0.1 rad (PHC and AMP
+    /// keep a fixed 0.055; 0.2 rad made the walking character fall in most early episodes).
     pub init_log_std: f64,
     /// Normalised observations are clipped to +-this (rl_games, which PHC uses, clips at 5).
     pub obs_clip: f64,
@@ -159,7 +169,7 @@ impl Default for NetworkConfig {
             hidden: [256, 256],
             critic_hidden: [256, 256],
             leaky_slope: 0.01,
-            init_log_std: -1.6,
+            init_log_std: -2.3,
             obs_clip: 5.0,
             actor_out_scale: 0.01,
         }
@@ -290,6 +300,7 @@ impl TrainConfig {
         unit_closed("ppo.gae_lambda", p.gae_lambda)?;
         unit_open("ppo.clip", p.clip)?;
         positive("ppo.learning_rate", p.learning_rate)?;
+        non_negative("ppo.desired_kl", p.desired_kl)?;
         at_least("ppo.epochs", p.epochs, 1)?;
         at_least("ppo.minibatch_size", p.minibatch_size, 1)?;
         at_least("ppo.horizon", p.horizon, 1)?;

@@ -26,6 +26,7 @@ fn train(arch: Arch) -> Vec<UpdateStats> {
     cfg.ppo.minibatch_size = 256;
     cfg.ppo.epochs = 5;
     cfg.ppo.learning_rate = 1e-3;
+    cfg.ppo.desired_kl = 0.0; // a fixed step size: the budget below was sized for it
     cfg.ppo.total_samples = (rows * 32 * 60) as u64;
     let mut trainer = Trainer::new(cfg.clone(), PolicySpec::from_train_config(&cfg, 6, 2, "pm", "pm"), &Device::Cpu).unwrap();
     let mut env = PointMass::new(rows);
@@ -56,4 +57,31 @@ fn ppo_improves_tracking_on_the_point_mass_task() {
             assert!(log.iter().any(|s| s.activated), "the stagnating reward activated an expert and training went on");
         }
     }
+}
+
+/// The KL-adaptive step size (the default) brings an overshooting step size down to the KL target.
+#[test]
+fn adaptive_step_size_follows_the_kl_target() {
+    let rows = 32;
+    let mut cfg = TrainConfig::default();
+    cfg.network.hidden = [64, 64];
+    cfg.network.critic_hidden = [64, 64];
+    cfg.network.init_log_std = -2.3; // narrow: a step moves the KL a lot
+    cfg.ppo.minibatch_size = 256;
+    cfg.ppo.learning_rate = 1e-2; // far too large: the schedule must bring it down
+    cfg.ppo.total_samples = (rows * 32 * 40) as u64;
+    assert!(cfg.ppo.desired_kl > 0.0, "adaptive is the default");
+    cfg.ppo.desired_kl = 0.002;
+    let mut trainer = Trainer::new(cfg.clone(), PolicySpec::from_train_config(&cfg, 6, 2, "pm", "pm"), &Device::Cpu).unwrap();
+    let mut env = PointMass::new(rows);
+    trainer.reset_env(&mut env).unwrap();
+    let mut log: Vec<UpdateStats> = Vec::new();
+    trainer.run(&mut env, None, &AtomicBool::new(false), &mut |s| log.push(s.clone())).unwrap();
+    let first = &log[0];
+    assert!(first.approx_kl > 2.0 * cfg.ppo.desired_kl, "step 1e-2 overshoots the KL target: {}", first.approx_kl);
+    assert!((first.learning_rate - 1e-2 / 1.5).abs() < 1e-12, "cut by 1.5 after the first update: {}", first.learning_rate);
+    let late_kl = mean(log[log.len() - 10..].iter().map(|s| s.approx_kl));
+    assert!(late_kl < 4.0 * cfg.ppo.desired_kl, "KL brought near the target: {late_kl}");
+    assert!(log.iter().all(|s| (1e-6..=1e-2).contains(&s.learning_rate)));
+    eprintln!("KL {:.4} -> {late_kl:.4}, step size {:.2e} -> {:.2e}", first.approx_kl, first.learning_rate, log.last().unwrap().learning_rate);
 }

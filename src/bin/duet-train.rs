@@ -51,6 +51,23 @@ enum BenchCommand {
     Env(EnvArgs),
     /// Rendering time of a 300-frame two-character clip against its 10 s duration (docs/render.md).
     Render(RenderBenchArgs),
+    /// End-to-end training throughput of a config (rollouts and PPO updates, all cores).
+    Train(TrainBenchArgs),
+}
+
+#[derive(Args)]
+struct TrainBenchArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Training configuration.
+    #[arg(long, default_value = "params/train.yaml")]
+    config: PathBuf,
+    /// Data-set manifest; the bench trains on its train split.
+    #[arg(long, default_value = "data/manifest.yaml")]
+    data: PathBuf,
+    /// Timed updates (after one warm-up update).
+    #[arg(long, default_value_t = 20)]
+    updates: usize,
 }
 
 #[derive(Args)]
@@ -212,6 +229,13 @@ fn main() -> Result<()> {
             let lib = duet::motion::library::MotionLibrary::from_manifest(&args.data, &h, None)?;
             let bench = duet::bench::env::EnvBench { worlds: args.worlds, steps: args.steps };
             let summary = duet::bench::env::run(std::sync::Arc::new(lib), &h, &cfg, &bench)?;
+            println!("{summary}");
+        }
+        Command::Bench { which: BenchCommand::Train(args) } => {
+            let (h, sim) = args.model.load()?;
+            let cfg = duet::train_config::TrainConfig::from_file(&args.config)?;
+            let lib = duet::motion::library::MotionLibrary::from_manifest(&args.data, &h, Some(duet::motion::dataset::Split::Train))?;
+            let summary = duet::bench::train::run(std::sync::Arc::new(lib), &h, &sim, &cfg, args.updates)?;
             println!("{summary}");
         }
         Command::Bench { which: BenchCommand::Update(args) } => {

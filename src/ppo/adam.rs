@@ -34,7 +34,9 @@ impl Adam {
     pub fn step(&mut self, params: &[(String, Var)], grads: &GradStore, lr: f64, scale: f64) -> Result<()> {
         for (name, var) in params {
             let Some(g) = grads.get(var.as_tensor()) else { continue };
-            let g = (g * scale)?;
+            // Detached: candle's gradients can carry their graph, and a moment built from them would then
+            // chain every earlier step's tensors (this leaked ~13 MB per step at [256, 256]).
+            let g = (g * scale)?.detach();
             let st = match self.state.get_mut(name) {
                 Some(st) => st,
                 None => {
@@ -43,8 +45,8 @@ impl Adam {
                 }
             };
             st.steps += 1;
-            st.m = ((&st.m * self.beta1)? + (&g * (1.0 - self.beta1))?)?;
-            st.v = ((&st.v * self.beta2)? + (g.sqr()? * (1.0 - self.beta2))?)?;
+            st.m = ((&st.m * self.beta1)? + (&g * (1.0 - self.beta1))?)?.detach();
+            st.v = ((&st.v * self.beta2)? + (g.sqr()? * (1.0 - self.beta2))?)?.detach();
             let c1 = 1.0 - self.beta1.powi(st.steps as i32);
             let c2 = 1.0 - self.beta2.powi(st.steps as i32);
             let update = ((&st.m / c1)? / ((&st.v / c2)?.sqrt()? + self.eps)?)?;
@@ -65,4 +67,27 @@ pub fn clip_factor(params: &[(String, Var)], grads: &GradStore, max_norm: f64) -
     let norm = sq.sqrt();
     let factor = if norm > max_norm { max_norm / (norm + 1e-12) } else { 1.0 };
     Ok((norm, factor))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use candle_core::Device;
+
+    /// A moment that kept its autograd graph would chain every earlier step: memory grew ~13 MB a step.
+    #[test]
+    fn moments_keep_no_graph_across_steps() {
+        let w = Var::from_tensor(&Tensor::new(&[1.0f32, -2.0, 3.0], &Device::Cpu).unwrap()).unwrap();
+        let params = vec![("w".to_string(), w.clone())];
+        let mut adam = Adam::new(0.9, 0.999, 1e-8);
+        for _ in 0..3 {
+            let grads = w.as_tensor().sqr().unwrap().sum_all().unwrap().backward().unwrap();
+            adam.step(&params, &grads, 1e-2, 1.0).unwrap();
+        }
+        let st = &adam.state["w"];
+        assert_eq!(st.steps, 3);
+        assert!(!st.m.track_op() && !st.v.track_op(), "Adam moments must be detached");
+        let w_now: Vec<f32> = w.as_tensor().to_vec1().unwrap();
+        assert!(w_now.iter().zip([1.0f32, -2.0, 3.0]).all(|(a, b)| a.abs() < b.abs()), "steps move towards 0: {w_now:?}");
+    }
 }

@@ -79,7 +79,7 @@ fn process_cpu_s() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-fn load_average() -> Option<f64> {
+pub fn load_average() -> Option<f64> {
     std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
 }
 

@@ -49,6 +49,10 @@ pub struct UpdateStats {
     pub activated: bool,
     pub rollout_s: f64,
     pub update_s: f64,
+    /// Adam step size after this update (moves under the KL-adaptive schedule).
+    pub learning_rate: f64,
+    /// Mean action sigma of the active expert after this update (rad).
+    pub action_std: f64,
 }
 
 /// Everything besides tensors that a checkpoint restores.
@@ -64,6 +68,9 @@ pub struct Progress {
     pub predicted_history: Vec<f64>,
     /// Updates after which an expert was activated (for the reward figure).
     pub activations: Vec<u64>,
+    /// Current step size under the KL-adaptive schedule; 0 until the first step (then `ppo.learning_rate`).
+    #[serde(default)]
+    pub learning_rate: f64,
 }
 
 /// The rollout of one update, time-major (`t * rows + row`).
@@ -193,6 +200,8 @@ impl Trainer {
             stats.gating_loss = self.gating_epochs(&all, m)?;
         }
         stats.update_s = t1.elapsed().as_secs_f64();
+        stats.learning_rate = self.step_size();
+        stats.action_std = self.policy.log_std(Grad::Frozen).exp()?.mean_all()?.to_scalar::<f32>()? as f64;
 
         self.progress.updates += 1;
         self.progress.samples += m as u64;
@@ -293,8 +302,9 @@ impl Trainer {
                     stats.skipped_minibatches += 1;
                     continue;
                 }
+                let lr = self.step_size();
                 for (group, (_, factor)) in groups.iter().zip(clips) {
-                    self.adam.step(group, &grads, p.learning_rate, factor)?;
+                    self.adam.step(group, &grads, lr, factor)?;
                 }
                 n += 1.0;
                 stats.policy_loss += l.policy;
@@ -318,8 +328,34 @@ impl Trainer {
             ] {
                 *v /= n;
             }
+            self.adapt_step_size(stats.approx_kl);
         }
         Ok(())
+    }
+
+    /// The Adam step size for the next minibatch.
+    fn step_size(&mut self) -> f64 {
+        if self.progress.learning_rate <= 0.0 {
+            self.progress.learning_rate = self.cfg.ppo.learning_rate;
+        }
+        self.progress.learning_rate
+    }
+
+    /// The adaptive schedule of `PpoConfig::desired_kl`, once per update on the update's mean KL. (Per
+    /// minibatch, as rl_games does, it oscillated here: the KL to the rollout policy only grows within an
+    /// update, so a cut step size cannot bring it back and the next update restarts from a tiny one.)
+    /// The value lives in `Progress` so a resumed run continues with it.
+    fn adapt_step_size(&mut self, approx_kl: f64) {
+        let target = self.cfg.ppo.desired_kl;
+        if target <= 0.0 || !approx_kl.is_finite() {
+            return;
+        }
+        let lr = &mut self.progress.learning_rate;
+        if approx_kl > 2.0 * target {
+            *lr = (*lr / 1.5).max(1e-6);
+        } else if approx_kl < 0.5 * target {
+            *lr = (*lr * 1.5).min(1e-2);
+        }
     }
 
     /// Trains the gating network on its own loss against the observed tracking rewards.
