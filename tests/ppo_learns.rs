@@ -32,7 +32,7 @@ fn train(arch: Arch) -> Vec<UpdateStats> {
     let mut env = PointMass::new(rows);
     trainer.reset_env(&mut env).unwrap();
     let mut log = Vec::new();
-    trainer.run(&mut env, None, &AtomicBool::new(false), &mut |s| log.push(s.clone())).unwrap();
+    trainer.run(&mut env, None, &AtomicBool::new(false), &mut |s, _| log.push(s.clone())).unwrap();
     log
 }
 
@@ -76,7 +76,7 @@ fn adaptive_step_size_follows_the_kl_target() {
     let mut env = PointMass::new(rows);
     trainer.reset_env(&mut env).unwrap();
     let mut log: Vec<UpdateStats> = Vec::new();
-    trainer.run(&mut env, None, &AtomicBool::new(false), &mut |s| log.push(s.clone())).unwrap();
+    trainer.run(&mut env, None, &AtomicBool::new(false), &mut |s, _| log.push(s.clone())).unwrap();
     let first = &log[0];
     assert!(first.approx_kl > 2.0 * cfg.ppo.desired_kl, "step 1e-2 overshoots the KL target: {}", first.approx_kl);
     assert!((first.learning_rate - 1e-2 / 1.5).abs() < 1e-12, "cut by 1.5 after the first update: {}", first.learning_rate);

@@ -49,7 +49,7 @@ fn fresh_run(arch: Arch, updates: u64, dir: &Path) -> (Trainer, PointMass) {
     let mut trainer = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
     let mut env = PointMass::new(ROWS);
     trainer.reset_env(&mut env).unwrap();
-    trainer.run(&mut env, Some(dir), &AtomicBool::new(false), &mut |_| {}).unwrap();
+    trainer.run(&mut env, Some(dir), &AtomicBool::new(false), &mut |_, _| {}).unwrap();
     (trainer, env)
 }
 
@@ -62,7 +62,7 @@ fn killed_run(arch: Arch, updates: u64, die_after: u64, dir: &Path) {
     trainer.reset_env(&mut env).unwrap();
     let died = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         trainer
-            .run(&mut env, Some(dir), &AtomicBool::new(false), &mut |s| {
+            .run(&mut env, Some(dir), &AtomicBool::new(false), &mut |s, _| {
                 if s.update == die_after {
                     panic!("simulated kill after update {die_after}");
                 }
@@ -99,7 +99,7 @@ fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
         assert!(resumed.path.ends_with("ckpt-00000002.safetensors"), "{}", resumed.path.display());
         let mut trainer = resumed.trainer;
         assert_eq!(trainer.progress.updates, 2);
-        trainer.run(&mut env, Some(&cut_dir), &AtomicBool::new(false), &mut |_| {}).unwrap();
+        trainer.run(&mut env, Some(&cut_dir), &AtomicBool::new(false), &mut |_, _| {}).unwrap();
 
         assert_eq!(trainer.progress, full.progress, "{arch:?}");
         assert_eq!(env.episodes, full_env.episodes, "{arch:?}: environment state carried over");

@@ -135,11 +135,11 @@ impl Trainer {
         env: &mut dyn RolloutEnv,
         ckpt_dir: Option<&Path>,
         stop: &AtomicBool,
-        on_update: &mut dyn FnMut(&UpdateStats),
+        on_update: &mut dyn FnMut(&UpdateStats, &Policy),
     ) -> Result<()> {
         while self.progress.samples < self.cfg.ppo.total_samples {
             let stats = self.update(env)?;
-            on_update(&stats);
+            on_update(&stats, &self.policy);
             let stopping = stop.load(Ordering::SeqCst);
             if let Some(dir) = ckpt_dir {
                 if stopping || self.progress.updates % self.cfg.checkpoint.every_updates == 0 {

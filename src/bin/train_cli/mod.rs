@@ -203,8 +203,22 @@ pub fn train(args: TrainArgs) -> Result<()> {
     let start_samples = trainer.progress.samples;
     let title = format!("{} on {} clip(s)", cfg.network.arch.name(), lib.clips.len());
     let curves_path = args.out.join("curves.png");
+    let policy_dir = args.out.join("policy");
+    let record = RunRecord { train: cfg.clone(), sim, manifest: args.data.display().to_string(), split: args.split.clone(), clips };
+    let record_yaml = serde_yaml::to_string(&record)?;
+    let save_policy = |policy: &Policy| -> Result<()> {
+        policy.save_dir(&policy_dir)?;
+        std::fs::write(policy_dir.join("run.yaml"), &record_yaml).context("writing run.yaml")
+    };
+    let every = cfg.checkpoint.every_updates;
     let mut last_error: Option<anyhow::Error> = None;
-    let mut on_update = |s: &UpdateStats| {
+    // The policy directory follows the checkpoints, so a running training can be evaluated and rendered.
+    let mut on_update = |s: &UpdateStats, policy: &Policy| {
+        if s.update % every == 0 {
+            if let Err(e) = save_policy(policy) {
+                last_error = Some(e);
+            }
+        }
         let (mpjpe, success) = metrics.lock().expect("metrics lock").take();
         let rate = (s.samples - start_samples) as f64 / started.elapsed().as_secs_f64();
         bar.set_position(s.samples);
@@ -224,10 +238,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
         return Err(e.context("writing metrics or curves"));
     }
     plot_curves(&csv_path, &curves_path, &title)?;
-    let policy_dir = args.out.join("policy");
-    trainer.policy.save_dir(&policy_dir)?;
-    let record = RunRecord { train: cfg.clone(), sim, manifest: args.data.display().to_string(), split: args.split.clone(), clips };
-    std::fs::write(policy_dir.join("run.yaml"), serde_yaml::to_string(&record)?).context("writing run.yaml")?;
+    save_policy(&trainer.policy)?;
     let wall = started.elapsed().as_secs_f64();
     println!(
         "{}",
