@@ -368,3 +368,36 @@ mod tests {
         assert_eq!(TrainConfig::from_file(&path).unwrap(), TrainConfig::default());
     }
 }
+
+/// What a policy directory records about the run that made it (`run.yaml`), so `eval`, `render` and
+/// the node rebuild the same task, simulation and data without being told.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRecord {
+    pub train: TrainConfig,
+    pub sim: crate::sim::SimConfig,
+    /// Data-set manifest, relative to the repository root.
+    pub manifest: String,
+    /// `train`, `test` or `all`.
+    pub split: String,
+    /// Clip names the run was restricted to (all of the split if absent).
+    #[serde(default)]
+    pub clips: Option<Vec<String>>,
+}
+
+impl RunRecord {
+    /// `dir/run.yaml` if the directory has one; a file that is there but unreadable is an error.
+    pub fn load(dir: &Path) -> Result<Option<RunRecord>> {
+        let path = dir.join("run.yaml");
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(Error::io(&path, e)),
+        };
+        serde_yaml::from_str(&text).map(Some).map_err(|e| Error::Invalid {
+            file: path.display().to_string(),
+            field: e.location().map(|l| format!("line {}", l.line())).unwrap_or_default(),
+            msg: e.to_string(),
+        })
+    }
+}

@@ -175,12 +175,21 @@ impl MotionLibrary {
         let c = &self.clips[clip].clip;
         let h = 0.5 / c.meta.fps;
         let (ta, tb) = ((t - h).max(0.0), (t + h).min(c.duration()));
-        let (root, local) = self.pose_at(clip, ch, t);
-        let pose = self.skeleton.forward(root, &local);
-        let (ra, la) = self.pose_at(clip, ch, ta);
-        let (rb, lb) = self.pose_at(clip, ch, tb);
-        let (pa, pb) = (self.skeleton.forward(ra, &la), self.skeleton.forward(rb, &lb));
-        let dt = tb - ta;
+        RefFrame::from_poses(&self.skeleton, self.pose_at(clip, ch, t), self.pose_at(clip, ch, ta), self.pose_at(clip, ch, tb), tb - ta)
+    }
+}
+
+/// A pose as root position and local rotations (index 0: the root's world rotation).
+pub type RootAndLocal = (Vector3<f64>, [UnitQuaternion<f64>; NUM_BODIES]);
+
+impl RefFrame {
+    /// The reference frame of pose `now`, with velocities differenced between `before` and `after`,
+    /// `dt` s apart (zero velocities when `dt` is 0). Used for clip frames and for the node's streamed
+    /// reference (previous and current frame), so both feed the policy the same quantities.
+    pub fn from_poses(skeleton: &Skeleton, now: RootAndLocal, before: RootAndLocal, after: RootAndLocal, dt: f64) -> RefFrame {
+        let (root, local) = now;
+        let pose = skeleton.forward(root, &local);
+        let (pa, pb) = (skeleton.forward(before.0, &before.1), skeleton.forward(after.0, &after.1));
         let mut frame = RefFrame {
             root_pos: root,
             local_rot: local,
@@ -211,7 +220,9 @@ impl MotionLibrary {
         }
         frame
     }
+}
 
+impl MotionLibrary {
     /// Pick a clip under `strategy` and a start time uniform over its duration (reference state
     /// initialisation); both characters of a pair start from the same frame.
     pub fn sample(&self, strategy: SamplingStrategy, stats: &[ClipStats], rng: &mut impl Rng) -> Result<(usize, f64)> {

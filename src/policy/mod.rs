@@ -93,6 +93,15 @@ pub struct Route {
     pub predicted_active: Option<f64>,
 }
 
+/// How one row of a deterministic action was routed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowRouting {
+    /// The gating network's predicted tracking reward of each expert in use (empty without one).
+    pub predicted: Vec<f64>,
+    /// The newest expert whose residual the row received (0 for a single network).
+    pub expert: usize,
+}
+
 pub struct Policy {
     pub spec: PolicySpec,
     device: Device,
@@ -236,13 +245,33 @@ impl Policy {
         Ok(Route { mask: route_lowest(&prev, beta), beta, predicted_active })
     }
 
-    /// Deterministic action (the mean) for raw observations, `rows x obs_dim`: what the node runs.
+    /// Deterministic action (the mean) for raw observations, `rows x obs_dim`.
     pub fn act(&self, obs: &[f32]) -> Result<Vec<f32>> {
+        Ok(self.act_with_routing(obs)?.0)
+    }
+
+    /// [`Policy::act`] and, per row, how it was routed: what the node runs and reports in `/duet/status`.
+    pub fn act_with_routing(&self, obs: &[f32]) -> Result<(Vec<f32>, Vec<RowRouting>)> {
         let rows = obs.len() / self.spec.obs_dim;
         let x = self.normalize(&Tensor::from_slice(obs, (rows, self.spec.obs_dim), &self.device)?)?;
         let route = self.route(&x)?;
+        let k = self.active();
+        let predicted: Vec<Vec<f64>> = match (&self.gating, self.spec.arch) {
+            (Some(g), Arch::Progressive) => g
+                .predict(&x, Grad::Frozen)?
+                .to_vec2::<f32>()?
+                .into_iter()
+                .map(|r| r.into_iter().take(self.spec.experts_in_use).map(f64::from).collect())
+                .collect(),
+            _ => vec![Vec::new(); rows],
+        };
+        let routing = predicted
+            .into_iter()
+            .zip(&route.mask)
+            .map(|(predicted, &m)| RowRouting { predicted, expert: if m > 0.5 || k == 0 { k } else { k - 1 } })
+            .collect();
         let mask = Tensor::from_vec(route.mask, (rows, 1), &self.device)?;
-        Ok(self.mean(&x, &mask, Grad::Frozen)?.flatten_all()?.to_vec1()?)
+        Ok((self.mean(&x, &mask, Grad::Frozen)?.flatten_all()?.to_vec1()?, routing))
     }
 
     /// Parameters the PPO step updates now, as two groups clipped separately: the actor's trained part

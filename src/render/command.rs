@@ -12,6 +12,7 @@ use crate::humanoid::Humanoid;
 use crate::motion::Clip;
 use crate::sim::{scenes, Pose3d, SimConfig};
 use crate::task::TaskConfig;
+use crate::train_config::RunRecord;
 
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,7 +89,9 @@ impl RenderCommand {
                     }
                     // The policy is refused here, before any simulation, when its humanoid is not the
                     // one the clip is rendered and simulated with.
-                    let mut controller = PolicyController::load(dir, humanoid, clip, &reference.clip, TaskConfig::default())?;
+                    // The task settings (action mapping, partner term) the policy was trained with.
+                    let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_else(TaskConfig::default);
+                    let mut controller = PolicyController::load(dir, humanoid, clip, &reference.clip, task)?;
                     (tracked_frames(humanoid, sim, &reference, &mut controller, &self.throws)?, reference.fps)
                 } else {
                     (self.frames_of(humanoid, sim, &reference)?, reference.fps)

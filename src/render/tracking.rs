@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use candle_core::{Device, Tensor};
+use candle_core::Device;
 
 use super::rollout::Controller;
 use crate::error::{Error, Result};
@@ -47,18 +47,6 @@ impl PolicyController {
         library.add(name, clip, Split::Test, Vec::new());
         Ok(PolicyController { policy, library, task, fps, pair, obs: vec![0.0; 2 * OBS_DIM], targets: vec![0.0; NUM_DOFS] })
     }
-
-    /// The expert each row was routed to: with progressive experts, the active one for the rows the
-    /// gate sends to it and the one before for the rest; other architectures have no routing.
-    fn routed(&self) -> Result<[Option<usize>; 2]> {
-        if self.policy.spec.arch != Arch::Progressive {
-            return Ok([None, None]);
-        }
-        let x = Tensor::from_slice(&self.obs, (2, OBS_DIM), self.policy.device())?;
-        let route = self.policy.route(&self.policy.normalize(&x)?)?;
-        let k = self.policy.active();
-        Ok([0, 1].map(|r| Some(if route.mask[r] > 0.5 { k } else { k.saturating_sub(1) })))
-    }
 }
 
 impl Controller for PolicyController {
@@ -68,12 +56,13 @@ impl Controller for PolicyController {
             let partner = (self.pair && self.task.partner_obs).then(|| world.state(c.partner()));
             observe(world.state(c), &goal[c.index()], partner, &mut self.obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM]);
         }
-        let actions = self.policy.act(&self.obs)?;
-        let routed = self.routed()?;
+        // Routing is shown for progressive experts only (the other architectures have one network).
+        let (actions, routing) = self.policy.act_with_routing(&self.obs)?;
+        let progressive = self.policy.spec.arch == Arch::Progressive;
         for c in 0..targets.len() {
             action_to_targets(&actions[c * NUM_DOFS..(c + 1) * NUM_DOFS], &goal[c], &self.task, &mut self.targets);
             targets[c].copy_from_slice(&self.targets);
-            experts[c] = routed[c];
+            experts[c] = progressive.then(|| routing[c].expert);
         }
         Ok(())
     }

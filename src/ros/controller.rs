@@ -1,9 +1,20 @@
-//! Where the node's PD targets come from. A trained policy plugs in behind [`Controller`]; until one is
-//! loaded the node uses [`ReferencePose`]: the reference frame's own hinge angles as PD targets, which
-//! is what `/duet/status` reports as controller `reference-pose`.
+//! Where the node's PD targets come from: a trained policy ([`PolicyController`], parameter `policy`)
+//! or, without one, [`ReferencePose`]: the reference frame's own hinge angles as PD targets, which
+//! `/duet/status` reports as controller `reference-pose`.
 
-use crate::humanoid::{hinge_angles, BodyId, NUM_DOFS};
+use std::path::Path;
+
+use candle_core::Device;
+
+use crate::error::{Error, Result};
+use crate::humanoid::{hinge_angles, BodyId, Humanoid, NUM_DOFS};
+use crate::motion::fk::Skeleton;
+use crate::motion::library::{RefFrame, RootAndLocal};
+use crate::policy::Policy;
 use crate::sim::{Character, Pose3d, World};
+use crate::task::env::SOLO_OFFSET;
+use crate::task::{action_to_targets, observe, ObsLayout, TaskConfig, OBS_DIM};
+use crate::train_config::RunRecord;
 
 /// What a controller says about one character besides its targets (mirrored in `/duet/status`).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -21,6 +32,8 @@ pub trait Controller: Send {
     /// Fills `targets` (hinge angles, rad) for `character` and says how it routed.
     fn targets(&mut self, world: &World, character: Character, reference: &Pose3d, targets: &mut [f64; NUM_DOFS])
         -> Routing;
+    /// The characters were teleported: forget per-character history (e.g. the previous frame).
+    fn reset(&mut self) {}
 }
 
 /// PD targets = the reference pose's hinge angles (no learned correction; the characters will not keep
@@ -37,6 +50,94 @@ impl Controller for ReferencePose {
         -> Routing {
         reference_hinge_angles(reference, targets);
         Routing { expert_predicted_reward: Vec::new(), routed_expert: -1 }
+    }
+}
+
+/// A trained policy: the task's observation, action mapping and reference frame (`task`), so the node
+/// runs what `duet-train eval` scores. The reference's velocities are differenced from the previous
+/// frame this controller saw for the character (zero on the first frame after a reset).
+pub struct PolicyController {
+    policy: Policy,
+    task: TaskConfig,
+    skeleton: Skeleton,
+    label: String,
+    /// Control period, s: the spacing of consecutive reference frames as the policy sees them.
+    dt: f64,
+    previous: [Option<RootAndLocal>; 2],
+    obs: Vec<f32>,
+    targets: Vec<f64>,
+}
+
+impl PolicyController {
+    /// Loads a policy directory (policy.safetensors, policy.yaml, and run.yaml for the task settings);
+    /// refused, naming the directory, when it was trained for another humanoid or observation layout.
+    pub fn load(dir: &Path, humanoid: &Humanoid, control_hz: f64) -> Result<PolicyController> {
+        let policy = Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &Device::Cpu)?;
+        if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
+            return Err(Error::Other(format!(
+                "{}: the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}",
+                dir.display(),
+                policy.spec.obs_dim,
+                policy.spec.act_dim
+            )));
+        }
+        let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
+        let label = format!("policy {} ({})", dir.display(), policy.spec.arch.name());
+        Ok(PolicyController {
+            policy,
+            task,
+            skeleton: Skeleton::new(humanoid),
+            label,
+            dt: 1.0 / control_hz,
+            previous: [None, None],
+            obs: vec![0.0; OBS_DIM],
+            targets: vec![0.0; NUM_DOFS],
+        })
+    }
+
+    /// The reference frame of `pose` with velocities from the previous one.
+    fn goal(&mut self, c: Character, pose: &Pose3d) -> RefFrame {
+        let mut local = pose.local_rot;
+        local[0] = pose.root_rot;
+        let now: RootAndLocal = (pose.root_pos, local);
+        let before = self.previous[c.index()].replace(now).unwrap_or(now);
+        let dt = if before == now { 0.0 } else { self.dt };
+        RefFrame::from_poses(&self.skeleton, now, before, now, dt)
+    }
+}
+
+impl Controller for PolicyController {
+    fn name(&self) -> &str {
+        &self.label
+    }
+
+    fn targets(&mut self, world: &World, character: Character, reference: &Pose3d, targets: &mut [f64; NUM_DOFS])
+        -> Routing {
+        let goal = self.goal(character, reference);
+        // Training observes the partner only in two-person clips; single clips put the second
+        // character SOLO_OFFSET away with no partner term. The node matches that by distance.
+        let (own, other) = (world.state(character), world.state(character.partner()));
+        let near = (own.body_pos[0] - other.body_pos[0]).norm() < 0.5 * SOLO_OFFSET;
+        observe(own, &goal, (self.task.partner_obs && near).then_some(other), &mut self.obs);
+        match self.policy.act_with_routing(&self.obs) {
+            Ok((action, routing)) => {
+                action_to_targets(&action, &goal, &self.task, &mut self.targets);
+                targets.copy_from_slice(&self.targets);
+                let r = &routing[0];
+                Routing { expert_predicted_reward: r.predicted.clone(), routed_expert: r.expert as i32 }
+            }
+            Err(e) => {
+                // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
+                // reference pose and say so.
+                log::error!("{}: {e}; PD targets = reference pose this step", self.label);
+                reference_hinge_angles(reference, targets);
+                Routing { expert_predicted_reward: Vec::new(), routed_expert: -1 }
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.previous = [None, None];
     }
 }
 
@@ -67,5 +168,41 @@ mod tests {
         let d = knee.dofs().unwrap();
         assert!((t[d[0].0] - 0.3).abs() < 1e-9 && (t[d[1].0] + 0.2).abs() < 1e-9 && (t[d[2].0] - 0.1).abs() < 1e-9);
         assert_eq!(t.iter().filter(|x| x.abs() > 1e-12).count(), 3);
+    }
+
+    /// A saved untrained policy (actor output ~0) loads, runs through the task's residual mapping (PD
+    /// targets = reference hinge angles + a small correction), reports its expert, and a policy made
+    /// for another humanoid is refused naming the directory.
+    #[test]
+    fn policy_controller_runs_a_saved_policy_as_a_residual_on_the_reference() {
+        use crate::humanoid::NUM_DOFS;
+        use crate::train_config::TrainConfig;
+        let h = Humanoid::default_description();
+        let dir = std::env::temp_dir().join(format!("duet-policy-controller-{}", std::process::id()));
+        let cfg = TrainConfig::default();
+        let spec = crate::policy::PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+        Policy::new(spec.clone(), 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
+        let mut ctl = PolicyController::load(&dir, &h, 30.0).unwrap();
+        assert!(ctl.name().contains("mlp"), "{}", ctl.name());
+
+        let world = World::new(&h, &crate::sim::SimConfig::default());
+        let s = world.state(Character::A);
+        let mut reference = Pose3d::rest(s.body_pos[0].coords, 0.0);
+        reference.local_rot[BodyId::from_name("L_Knee").unwrap().0] = hinge_rotation([0.4, 0.0, 0.0]);
+        let (mut policy_t, mut ref_t) = ([0.0; NUM_DOFS], [0.0; NUM_DOFS]);
+        for _ in 0..2 {
+            let r = ctl.targets(&world, Character::A, &reference, &mut policy_t);
+            assert_eq!((r.routed_expert, r.expert_predicted_reward.len()), (0, 0));
+        }
+        reference_hinge_angles(&reference, &mut ref_t);
+        let max_dev = policy_t.iter().zip(&ref_t).map(|(p, r)| (p - r).abs()).fold(0.0, f64::max);
+        assert!(policy_t.iter().all(|x| x.is_finite()) && max_dev < 0.2, "residual on the reference: max deviation {max_dev}");
+        assert!(max_dev > 0.0, "the policy's output is added");
+
+        let other = crate::policy::PolicySpec { humanoid_hash: "another-body".into(), ..spec };
+        Policy::new(other, 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
+        let e = PolicyController::load(&dir, &h, 30.0).err().expect("refused").to_string();
+        assert!(e.contains("humanoid") || e.contains(&dir.display().to_string()), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -20,7 +20,7 @@ use ros2_client::{
     ServiceMapping, ServiceTypeName,
 };
 
-use super::controller::ReferencePose;
+use super::controller::{Controller, PolicyController, ReferencePose};
 use super::demo::DemoClip;
 use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, LoopFigures};
 use super::msgs::*;
@@ -99,6 +99,9 @@ fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
 }
 
 /// QoS of the DESIGN table: reliable, volatile, keep last 10.
+/// Reader history of `/duet/reference`, frames.
+const REFERENCE_HISTORY: usize = 1000;
+
 fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
         .reliability(Reliability::Reliable { when_full: WhenFull::Wait(Duration::from_millis(10)) })
@@ -251,15 +254,21 @@ struct SharedParams {
 }
 
 /// Everything a parameter change must satisfy beyond its own range: the simulation must accept the
-/// control rate, and loaders that this build does not have are refused rather than ignored.
+/// control rate, and the policy and demo must load (a refused change leaves the running ones alone).
 fn check_change(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(), String> {
     let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
     cfg.validate("control_rate_hz").map_err(|e| format!("control_rate_hz {}: {e}", p.control_rate_hz))?;
-    if !p.policy.is_empty() {
-        return Err(format!("policy `{}`: this build has no policy loader yet; PD targets are the reference pose",
-            p.policy));
-    }
+    controller(p).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
     demo_clip(p).map(|_| ()).map_err(|e| format!("demo_motion: {e}"))
+}
+
+/// The controller the parameters name: the policy directory, or the reference pose when it is empty.
+fn controller(p: &NodeParams) -> Result<Box<dyn Controller>> {
+    if p.policy.is_empty() {
+        return Ok(Box::new(ReferencePose));
+    }
+    let h = Humanoid::default_description();
+    Ok(Box::new(PolicyController::load(std::path::Path::new(&p.policy), &h, p.control_rate_hz)?))
 }
 
 /// The demo the parameters name: the embedded hand-shake when `demo_motion` is empty.
@@ -337,7 +346,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         .create_server(ServiceMapping::Enhanced, &Name::new(&ns, "throw").map_err(|e| ros_err("throw", e))?,
             &ServiceTypeName::new("duet_msgs", "Throw"), service_qos.clone(), service_qos)
         .map_err(|e| ros_err("throw service", e))?;
-    let ref_qos = reliable(10);
+    // Reliable like DESIGN's table, but a deep reader history (DESIGN: keep last 10): history depth is not
+    // part of QoS matching, and a burst (a 1 kHz flood, or a reader task woken late on an idle VM)
+    // then waits in the cache instead of overwriting frames the publisher sent reliably.
+    let ref_qos = reliable(REFERENCE_HISTORY);
     let ref_topic = node
         .create_topic(&Name::new(&ns, "reference").map_err(|e| ros_err("reference", e))?,
             MessageTypeName::new("sensor_msgs", "MultiDOFJointState"), &ref_qos)
@@ -348,7 +360,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
 
     let humanoid = Humanoid::default_description();
     let mut sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
-    let mut tracker = Tracker::new(&humanoid, &sim_cfg, Box::new(ReferencePose));
+    let mut tracker = Tracker::new(&humanoid, &sim_cfg, controller(&opts.params)?);
     let mut demo = demo_clip(&opts.params)?;
     let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
 
@@ -425,6 +437,16 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 sim_cfg.control_hz = new.control_rate_hz;
                 tracker.rebuild(&sim_cfg);
                 tracker.reset(&buffer.lock().unwrap().pose);
+            }
+            if new.policy != params.policy || new.control_rate_hz != params.control_rate_hz {
+                match controller(&new) {
+                    Ok(c) => {
+                        tracker.set_controller(c);
+                        log::info!("controller now {}", tracker.controller_name());
+                        figures.controller = tracker.controller_name().to_string();
+                    }
+                    Err(e) => log::error!("parameter policy: {e}"),
+                }
             }
             if new.demo_motion != params.demo_motion {
                 match demo_clip(&new) {
@@ -714,7 +736,7 @@ mod tests {
     }
 
     #[test]
-    fn unknown_loaders_and_bad_rates_are_refused() {
+    fn missing_policies_and_demos_and_bad_rates_are_refused() {
         let sim = SimConfig::default();
         assert!(check_change(&NodeParams::default(), &sim).is_ok());
         let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
@@ -723,7 +745,8 @@ mod tests {
         assert!(check_change(&p, &sim).is_ok());
         let p = NodeParams { demo_motion: "no/such.safetensors".into(), ..Default::default() };
         assert!(check_change(&p, &sim).unwrap_err().contains("no/such.safetensors"));
-        let p = NodeParams { policy: "policies/x".into(), ..Default::default() };
-        assert!(check_change(&p, &sim).unwrap_err().contains("policy"));
+        let p = NodeParams { policy: "policies/no-such-policy".into(), ..Default::default() };
+        let e = check_change(&p, &sim).unwrap_err();
+        assert!(e.contains("policy") && e.contains("policies/no-such-policy"), "{e}");
     }
 }

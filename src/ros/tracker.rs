@@ -74,9 +74,15 @@ impl Tracker {
         self.limp = false;
     }
 
+    /// Swaps the controller (a new `policy` parameter); the characters carry on from where they are.
+    pub fn set_controller(&mut self, controller: Box<dyn Controller>) {
+        self.controller = controller;
+    }
+
     /// Teleports both characters to the reference frame (reference-state initialisation).
     pub fn reset(&mut self, reference: &[Pose3d; 2]) {
         self.set_limp(false);
+        self.controller.reset();
         for c in Character::ALL {
             self.world.set_pose(c, &reference[c.index()]);
         }

@@ -23,7 +23,7 @@ use crate::sim::{BodyVelocities, Character, Pose3d, SimConfig, World};
 use crate::Result;
 
 /// Lateral offset of `b` when both characters track the same single-character clip, m.
-const SOLO_OFFSET: f64 = 5.0;
+pub const SOLO_OFFSET: f64 = 5.0;
 
 /// A reference frame moved by `offset` (the solo copy for character `b`).
 pub fn shifted(frame: &RefFrame, offset: Vector3<f64>) -> RefFrame {

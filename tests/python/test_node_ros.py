@@ -146,7 +146,9 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     assert demo["source"] == "demo"
     # A 2 s timeout so a stall of this Python publisher on a loaded machine does not end the stream.
     assert _set(probe, "reference_timeout_s", 2.0).successful
-    pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
+    # A deep writer history: with keep-last 10 the rclpy side itself may overwrite flood frames that the
+    # node has not acknowledged yet, and "every good frame" would test the publisher, not the node.
+    pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_1000)
     probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
     time.sleep(0.5)
     # Both characters 1.5 m to the left of where the demo has them: the node must follow the stream.
@@ -251,7 +253,9 @@ def test_limp_then_reset_puts_the_characters_back_on_the_reference(node, probe):
 
 def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(node, probe):
     before = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
-    pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
+    # A deep writer history: with keep-last 10 the rclpy side itself may overwrite flood frames that the
+    # node has not acknowledged yet, and "every good frame" would test the publisher, not the node.
+    pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_1000)
     probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
     time.sleep(0.5)
     base = time.time()

@@ -18,25 +18,8 @@ use duet::ppo::{Trainer, UpdateStats};
 use duet::sim::SimConfig;
 use duet::task::env::TrackingEnv;
 use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
-use duet::train_config::{Arch, TrainConfig};
+use duet::train_config::{Arch, RunRecord, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::{Deserialize, Serialize};
-
-/// What a policy directory records about the run that made it (`run.yaml`), so `eval` and the node
-/// rebuild the same task and data without being told.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunRecord {
-    pub train: TrainConfig,
-    pub sim: SimConfig,
-    /// Data-set manifest, relative to the repository root.
-    pub manifest: String,
-    /// `train`, `test` or `all`.
-    pub split: String,
-    /// Clip names the run was restricted to (all of the split if absent).
-    #[serde(default)]
-    pub clips: Option<Vec<String>>,
-}
 
 #[derive(Args)]
 pub struct TrainArgs {
@@ -265,11 +248,7 @@ fn plot_curves(csv: &Path, png: &Path, title: &str) -> Result<()> {
 
 pub fn eval(args: EvalArgs) -> Result<()> {
     let h = Humanoid::default_description();
-    let run_path = args.policy.join("run.yaml");
-    let record: Option<RunRecord> = match std::fs::read_to_string(&run_path) {
-        Ok(text) => Some(serde_yaml::from_str(&text).with_context(|| format!("parsing {}", run_path.display()))?),
-        Err(_) => None,
-    };
+    let record = RunRecord::load(&args.policy)?;
     let policy = Policy::load_dir(&args.policy, &h.hash(), &ObsLayout::hash(), &Device::Cpu)?;
     let (task, sim) = match &record {
         Some(r) => (r.train.task.clone(), r.sim.clone()),
