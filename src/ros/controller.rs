@@ -7,13 +7,13 @@ use std::path::Path;
 use candle_core::Device;
 
 use crate::error::{Error, Result};
-use crate::humanoid::{hinge_angles, BodyId, Humanoid, NUM_DOFS};
+use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::fk::Skeleton;
 use crate::motion::library::{RefFrame, RootAndLocal};
 use crate::policy::Policy;
 use crate::sim::{Character, Pose3d, World};
 use crate::task::env::SOLO_OFFSET;
-use crate::task::{action_to_targets, observe, ObsLayout, TaskConfig, OBS_DIM};
+use crate::task::{action_to_targets, observe, ObsLayout, RewardConfig, TaskConfig, OBS_DIM};
 use crate::train_config::RunRecord;
 
 /// What a controller says about one character besides its targets (mirrored in `/duet/status`).
@@ -25,15 +25,17 @@ pub struct Routing {
     pub routed_expert: i32,
 }
 
-/// Makes the 69 PD targets of one character from the simulated state and the reference frame.
+/// Makes the 69 PD targets of one character from the simulated state and the reference frame (with
+/// velocities and hinge angles, as the task defines it).
 pub trait Controller: Send {
     /// Shown in `/duet/status` (`controller`).
     fn name(&self) -> &str;
     /// Fills `targets` (hinge angles, rad) for `character` and says how it routed.
-    fn targets(&mut self, world: &World, character: Character, reference: &Pose3d, targets: &mut [f64; NUM_DOFS])
-        -> Routing;
-    /// The characters were teleported: forget per-character history (e.g. the previous frame).
-    fn reset(&mut self) {}
+    fn targets(&mut self, world: &World, character: Character, goal: &RefFrame, targets: &mut [f64; NUM_DOFS]) -> Routing;
+    /// Reward settings for the tracking reward in `/duet/status` (a policy's own; defaults otherwise).
+    fn reward_config(&self) -> RewardConfig {
+        RewardConfig::default()
+    }
 }
 
 /// PD targets = the reference pose's hinge angles (no learned correction; the characters will not keep
@@ -46,24 +48,18 @@ impl Controller for ReferencePose {
         "reference-pose"
     }
 
-    fn targets(&mut self, _world: &World, _character: Character, reference: &Pose3d, targets: &mut [f64; NUM_DOFS])
-        -> Routing {
-        reference_hinge_angles(reference, targets);
+    fn targets(&mut self, _world: &World, _character: Character, goal: &RefFrame, targets: &mut [f64; NUM_DOFS]) -> Routing {
+        targets.copy_from_slice(&goal.hinge_angle);
         Routing { expert_predicted_reward: Vec::new(), routed_expert: -1 }
     }
 }
 
-/// A trained policy: the task's observation, action mapping and reference frame (`task`), so the node
-/// runs what `duet-train eval` scores. The reference's velocities are differenced from the previous
-/// frame this controller saw for the character (zero on the first frame after a reset).
+/// A trained policy: the task's observation and action mapping (`task`), so the node runs what
+/// `duet-train eval` scores.
 pub struct PolicyController {
     policy: Policy,
     task: TaskConfig,
-    skeleton: Skeleton,
     label: String,
-    /// Control period, s: the spacing of consecutive reference frames as the policy sees them.
-    dt: f64,
-    previous: [Option<RootAndLocal>; 2],
     obs: Vec<f32>,
     targets: Vec<f64>,
 }
@@ -71,7 +67,7 @@ pub struct PolicyController {
 impl PolicyController {
     /// Loads a policy directory (policy.safetensors, policy.yaml, and run.yaml for the task settings);
     /// refused, naming the directory, when it was trained for another humanoid or observation layout.
-    pub fn load(dir: &Path, humanoid: &Humanoid, control_hz: f64) -> Result<PolicyController> {
+    pub fn load(dir: &Path, humanoid: &Humanoid) -> Result<PolicyController> {
         let policy = Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &Device::Cpu)?;
         if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
             return Err(Error::Other(format!(
@@ -83,20 +79,64 @@ impl PolicyController {
         }
         let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
         let label = format!("policy {} ({})", dir.display(), policy.spec.arch.name());
-        Ok(PolicyController {
-            policy,
-            task,
-            skeleton: Skeleton::new(humanoid),
-            label,
-            dt: 1.0 / control_hz,
-            previous: [None, None],
-            obs: vec![0.0; OBS_DIM],
-            targets: vec![0.0; NUM_DOFS],
-        })
+        Ok(PolicyController { policy, task, label, obs: vec![0.0; OBS_DIM], targets: vec![0.0; NUM_DOFS] })
+    }
+}
+
+impl Controller for PolicyController {
+    fn name(&self) -> &str {
+        &self.label
     }
 
-    /// The reference frame of `pose` with velocities from the previous one.
-    fn goal(&mut self, c: Character, pose: &Pose3d) -> RefFrame {
+    fn targets(&mut self, world: &World, character: Character, goal: &RefFrame, targets: &mut [f64; NUM_DOFS]) -> Routing {
+        // Training observes the partner only in two-person clips; single clips put the second
+        // character SOLO_OFFSET away with no partner term. The node matches that by distance.
+        let (own, other) = (world.state(character), world.state(character.partner()));
+        let near = (own.body_pos[0] - other.body_pos[0]).norm() < 0.5 * SOLO_OFFSET;
+        observe(own, goal, (self.task.partner_obs && near).then_some(other), &mut self.obs);
+        match self.policy.act_with_routing(&self.obs) {
+            Ok((action, routing)) => {
+                action_to_targets(&action, goal, &self.task, &mut self.targets);
+                targets.copy_from_slice(&self.targets);
+                let r = &routing[0];
+                Routing { expert_predicted_reward: r.predicted.clone(), routed_expert: r.expert as i32 }
+            }
+            Err(e) => {
+                // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
+                // reference pose and say so.
+                log::error!("{}: {e}; PD targets = reference pose this step", self.label);
+                targets.copy_from_slice(&goal.hinge_angle);
+                Routing { expert_predicted_reward: Vec::new(), routed_expert: -1 }
+            }
+        }
+    }
+
+    fn reward_config(&self) -> RewardConfig {
+        self.task.reward.clone()
+    }
+}
+
+/// Reference frames from a stream of poses: FK, and velocities differenced from the previous pose of
+/// the same character (zero on the first frame after a reset), the same quantities the motion library
+/// gives the trainer.
+pub struct ReferenceFrames {
+    skeleton: Skeleton,
+    /// Spacing of consecutive poses, s (the control period).
+    dt: f64,
+    previous: [Option<RootAndLocal>; 2],
+}
+
+impl ReferenceFrames {
+    pub fn new(humanoid: &Humanoid, control_hz: f64) -> ReferenceFrames {
+        ReferenceFrames { skeleton: Skeleton::new(humanoid), dt: 1.0 / control_hz, previous: [None, None] }
+    }
+
+    /// Forget the previous poses (the characters were teleported).
+    pub fn reset(&mut self) {
+        self.previous = [None, None];
+    }
+
+    pub fn next(&mut self, c: Character, pose: &Pose3d) -> RefFrame {
         let mut local = pose.local_rot;
         local[0] = pose.root_rot;
         let now: RootAndLocal = (pose.root_pos, local);
@@ -106,65 +146,22 @@ impl PolicyController {
     }
 }
 
-impl Controller for PolicyController {
-    fn name(&self) -> &str {
-        &self.label
-    }
-
-    fn targets(&mut self, world: &World, character: Character, reference: &Pose3d, targets: &mut [f64; NUM_DOFS])
-        -> Routing {
-        let goal = self.goal(character, reference);
-        // Training observes the partner only in two-person clips; single clips put the second
-        // character SOLO_OFFSET away with no partner term. The node matches that by distance.
-        let (own, other) = (world.state(character), world.state(character.partner()));
-        let near = (own.body_pos[0] - other.body_pos[0]).norm() < 0.5 * SOLO_OFFSET;
-        observe(own, &goal, (self.task.partner_obs && near).then_some(other), &mut self.obs);
-        match self.policy.act_with_routing(&self.obs) {
-            Ok((action, routing)) => {
-                action_to_targets(&action, &goal, &self.task, &mut self.targets);
-                targets.copy_from_slice(&self.targets);
-                let r = &routing[0];
-                Routing { expert_predicted_reward: r.predicted.clone(), routed_expert: r.expert as i32 }
-            }
-            Err(e) => {
-                // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
-                // reference pose and say so.
-                log::error!("{}: {e}; PD targets = reference pose this step", self.label);
-                reference_hinge_angles(reference, targets);
-                Routing { expert_predicted_reward: Vec::new(), routed_expert: -1 }
-            }
-        }
-    }
-
-    fn reset(&mut self) {
-        self.previous = [None, None];
-    }
-}
-
-/// The 69 hinge angles of a pose's local rotations (intrinsic x-y-z, the simulation's convention).
-pub fn reference_hinge_angles(pose: &Pose3d, out: &mut [f64; NUM_DOFS]) {
-    for b in BodyId::all().skip(1) {
-        let a = hinge_angles(&pose.local_rot[b.0]);
-        let d = b.dofs().expect("non-root body has dofs");
-        for k in 0..3 {
-            out[d[k].0] = a[k];
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::humanoid::hinge_rotation;
+    use crate::humanoid::{hinge_rotation, BodyId};
     use nalgebra::Vector3;
 
     #[test]
     fn reference_pose_targets_reproduce_the_local_rotations() {
+        let h = Humanoid::default_description();
+        let world = World::new(&h, &crate::sim::SimConfig::default());
         let mut pose = Pose3d::rest(Vector3::new(0.0, 0.0, 1.0), 0.0);
         let knee = BodyId::from_name("L_Knee").unwrap();
         pose.local_rot[knee.0] = hinge_rotation([0.3, -0.2, 0.1]);
+        let goal = ReferenceFrames::new(&h, 30.0).next(Character::A, &pose);
         let mut t = [0.0; NUM_DOFS];
-        reference_hinge_angles(&pose, &mut t);
+        ReferencePose.targets(&world, Character::A, &goal, &mut t);
         let d = knee.dofs().unwrap();
         assert!((t[d[0].0] - 0.3).abs() < 1e-9 && (t[d[1].0] + 0.2).abs() < 1e-9 && (t[d[2].0] - 0.1).abs() < 1e-9);
         assert_eq!(t.iter().filter(|x| x.abs() > 1e-12).count(), 3);
@@ -182,7 +179,8 @@ mod tests {
         let cfg = TrainConfig::default();
         let spec = crate::policy::PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         Policy::new(spec.clone(), 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
-        let mut ctl = PolicyController::load(&dir, &h, 30.0).unwrap();
+        let mut ctl = PolicyController::load(&dir, &h).unwrap();
+        let mut frames = ReferenceFrames::new(&h, 30.0);
         assert!(ctl.name().contains("mlp"), "{}", ctl.name());
 
         let world = World::new(&h, &crate::sim::SimConfig::default());
@@ -191,17 +189,18 @@ mod tests {
         reference.local_rot[BodyId::from_name("L_Knee").unwrap().0] = hinge_rotation([0.4, 0.0, 0.0]);
         let (mut policy_t, mut ref_t) = ([0.0; NUM_DOFS], [0.0; NUM_DOFS]);
         for _ in 0..2 {
-            let r = ctl.targets(&world, Character::A, &reference, &mut policy_t);
+            let goal = frames.next(Character::A, &reference);
+            let r = ctl.targets(&world, Character::A, &goal, &mut policy_t);
             assert_eq!((r.routed_expert, r.expert_predicted_reward.len()), (0, 0));
         }
-        reference_hinge_angles(&reference, &mut ref_t);
+        ReferencePose.targets(&world, Character::A, &frames.next(Character::A, &reference), &mut ref_t);
         let max_dev = policy_t.iter().zip(&ref_t).map(|(p, r)| (p - r).abs()).fold(0.0, f64::max);
         assert!(policy_t.iter().all(|x| x.is_finite()) && max_dev < 0.2, "residual on the reference: max deviation {max_dev}");
         assert!(max_dev > 0.0, "the policy's output is added");
 
         let other = crate::policy::PolicySpec { humanoid_hash: "another-body".into(), ..spec };
         Policy::new(other, 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
-        let e = PolicyController::load(&dir, &h, 30.0).err().expect("refused").to_string();
+        let e = PolicyController::load(&dir, &h).err().expect("refused").to_string();
         assert!(e.contains("humanoid") || e.contains(&dir.display().to_string()), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }

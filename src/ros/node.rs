@@ -268,7 +268,7 @@ fn controller(p: &NodeParams) -> Result<Box<dyn Controller>> {
         return Ok(Box::new(ReferencePose));
     }
     let h = Humanoid::default_description();
-    Ok(Box::new(PolicyController::load(std::path::Path::new(&p.policy), &h, p.control_rate_hz)?))
+    Ok(Box::new(PolicyController::load(std::path::Path::new(&p.policy), &h)?))
 }
 
 /// The demo the parameters name: the embedded hand-shake when `demo_motion` is empty.
@@ -438,7 +438,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 tracker.rebuild(&sim_cfg);
                 tracker.reset(&buffer.lock().unwrap().pose);
             }
-            if new.policy != params.policy || new.control_rate_hz != params.control_rate_hz {
+            if new.policy != params.policy {
                 match controller(&new) {
                     Ok(c) => {
                         tracker.set_controller(c);
@@ -539,7 +539,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 .map(|(c, r)| CharacterStatus {
                     name: c.name().into(),
                     mpjpe_mm: r.mpjpe_mm,
-                    tracking_reward: f64::NAN,
+                    tracking_reward: r.tracking_reward,
                     expert_predicted_reward: r.routing.expert_predicted_reward.clone(),
                     routed_expert: r.routing.routed_expert,
                     partner_contact_impulse: r.partner_contact_impulse,

@@ -2,10 +2,11 @@
 //! PD targets, and the per-step figures of `/duet/status` (MPJPE, fallen, contact impulses).
 //! Nothing here knows about ROS; the run loop in `node` feeds it poses and publishes what it returns.
 
-use crate::humanoid::{BodyId, Humanoid, NUM_BODIES, NUM_DOFS};
+use crate::humanoid::{BodyId, Humanoid, NUM_DOFS};
 use crate::sim::{Character, Pose3d, SimConfig, World};
+use crate::task::{mean_body_distance, reward};
 
-use super::controller::{Controller, Routing};
+use super::controller::{Controller, ReferenceFrames, Routing};
 
 /// Mean body distance above which a character counts as fallen (DESIGN section 5's termination test).
 pub const FALLEN_DISTANCE_M: f64 = 0.5;
@@ -15,6 +16,8 @@ pub const FALLEN_DISTANCE_M: f64 = 0.5;
 pub struct CharacterReport {
     /// Mean global body position error against the reference frame, mm.
     pub mpjpe_mm: f64,
+    /// The task's tracking reward (weighted terms, in [0, 1]) against the reference frame.
+    pub tracking_reward: f64,
     pub fallen: bool,
     pub routing: Routing,
     pub partner_contact_impulse: f64,
@@ -34,6 +37,7 @@ pub struct Tracker {
     humanoid: Humanoid,
     world: World,
     controller: Box<dyn Controller>,
+    frames: ReferenceFrames,
     limp: bool,
     targets: [f64; NUM_DOFS],
     /// Resets after a character fell (mean body distance > 0.5 m) while tracking.
@@ -48,6 +52,7 @@ impl Tracker {
             humanoid: humanoid.clone(),
             world: World::new(humanoid, sim),
             controller,
+            frames: ReferenceFrames::new(humanoid, sim.control_hz),
             limp: false,
             targets: [0.0; NUM_DOFS],
             fall_resets: 0,
@@ -71,6 +76,7 @@ impl Tracker {
     /// is the caller's job: it offsets its clock by the old world's time.
     pub fn rebuild(&mut self, sim: &SimConfig) {
         self.world = World::new(&self.humanoid, sim);
+        self.frames = ReferenceFrames::new(&self.humanoid, sim.control_hz);
         self.limp = false;
     }
 
@@ -82,7 +88,7 @@ impl Tracker {
     /// Teleports both characters to the reference frame (reference-state initialisation).
     pub fn reset(&mut self, reference: &[Pose3d; 2]) {
         self.set_limp(false);
-        self.controller.reset();
+        self.frames.reset();
         for c in Character::ALL {
             self.world.set_pose(c, &reference[c.index()]);
         }
@@ -111,22 +117,24 @@ impl Tracker {
     /// that fell, or a world that went non-finite, is reset to the reference after the figures are taken.
     pub fn step(&mut self, reference: &[Pose3d; 2], drive: Drive) -> [CharacterReport; 2] {
         self.set_limp(drive == Drive::Limp);
+        let goals = Character::ALL.map(|c| self.frames.next(c, &reference[c.index()]));
         let mut routing = [Routing::default(), Routing::default()];
         if drive == Drive::Track {
             for c in Character::ALL {
-                routing[c.index()] =
-                    self.controller.targets(&self.world, c, &reference[c.index()], &mut self.targets);
+                routing[c.index()] = self.controller.targets(&self.world, c, &goals[c.index()], &mut self.targets);
                 self.world.set_pd_targets(c, &self.targets);
             }
         }
         self.world.step_control();
         let nonfinite = self.world.nonfinite();
+        let reward_cfg = self.controller.reward_config();
         let reports = Character::ALL.map(|c| {
             let s = self.world.state(c);
-            let (ref_pos, _) = reference[c.index()].world_frames(&self.humanoid);
-            let mean_dist = mean_distance(&s.body_pos, &ref_pos);
+            let goal = &goals[c.index()];
+            let mean_dist = mean_body_distance(s, goal);
             CharacterReport {
                 mpjpe_mm: mean_dist * 1000.0,
+                tracking_reward: reward(s, goal, &reward_cfg).track,
                 fallen: !(mean_dist <= FALLEN_DISTANCE_M),
                 routing: std::mem::take(&mut routing[c.index()]),
                 partner_contact_impulse: s.partner_contact_impulse,
@@ -142,11 +150,6 @@ impl Tracker {
         }
         reports
     }
-}
-
-/// Mean Euclidean distance between corresponding bodies, m.
-pub fn mean_distance(a: &[nalgebra::Point3<f64>; NUM_BODIES], b: &[nalgebra::Point3<f64>; NUM_BODIES]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| (p - q).norm()).sum::<f64>() / NUM_BODIES as f64
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ pub mod eval;
 pub mod obs;
 pub mod reward;
 
-pub use config::TaskConfig;
+pub use config::{RewardConfig, TaskConfig};
 pub use obs::{observe, ObsLayout, OBS_DIM};
 pub use reward::{reward, RewardTerms};
 
