@@ -11,11 +11,11 @@ bash scripts/setup_ros_venv.sh
 # Release by default: the project's test command builds everything with --release, so this reuses it.
 # DUET_NODE_PROFILE=debug tests a debug build instead.
 if [[ "${DUET_NODE_PROFILE:-release}" == debug ]]; then
-  cargo build --bin duet-node
-  export DUET_NODE_BIN="$ROOT/target/debug/duet-node"
+  cargo build --bin duet-node --bin duet-train
+  export DUET_NODE_BIN="$ROOT/target/debug/duet-node" DUET_TRAIN_BIN="$ROOT/target/debug/duet-train"
 else
-  cargo build --release --bin duet-node
-  export DUET_NODE_BIN="$ROOT/target/release/duet-node"
+  cargo build --release --bin duet-node --bin duet-train
+  export DUET_NODE_BIN="$ROOT/target/release/duet-node" DUET_TRAIN_BIN="$ROOT/target/release/duet-train"
 fi
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST

@@ -25,6 +25,7 @@ from sensor_msgs.msg import MultiDOFJointState
 
 REPO = Path(__file__).resolve().parents[2]
 NODE_BIN = Path(os.environ.get("DUET_NODE_BIN", REPO / "target" / "release" / "duet-node"))
+TRAIN_BIN = Path(os.environ.get("DUET_TRAIN_BIN", REPO / "target" / "release" / "duet-train"))
 
 BODY_NAMES = [
     "Pelvis", "L_Hip", "L_Knee", "L_Ankle", "L_Toe", "R_Hip", "R_Knee", "R_Ankle", "R_Toe", "Torso", "Spine",

@@ -5,6 +5,7 @@ One node process serves the tests of this module, in file order; counters are co
 """
 
 import math
+import subprocess
 import time
 
 import pytest
@@ -17,7 +18,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from duet_ros import (BEST_EFFORT, RELIABLE_10, RELIABLE_1000, TRANSIENT_LOCAL, NodeProcess, Probe, diag_values,
+from duet_ros import (BEST_EFFORT, RELIABLE_10, RELIABLE_1000, REPO, TRAIN_BIN, TRANSIENT_LOCAL, NodeProcess, Probe, diag_values,
                       latest_diagnostics, reference_msg, secs, subscribe_diagnostics, waving_pair)
 
 EXPECTED_TOPICS = {
@@ -223,6 +224,31 @@ def test_parameter_get_and_set_take_effect(node, probe):
     assert not bad.successful and "hold | demo | limp" in bad.reason
     assert _get(probe, "on_reference_loss").string_value == "demo"
     del t0
+
+
+def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node, probe, tmp_path):
+    # A real policy: one PPO update of duet-train on a shipped walking clip (seconds).
+    run = tmp_path / "run"
+    subprocess.run([str(TRAIN_BIN), "train", "--clips", "cmu_16_11_walk", "--worlds", "8", "--samples", "512",
+                    "--out", str(run)], cwd=REPO, check=True, capture_output=True, timeout=300)
+    loop = "duet_node: control loop"
+    bad = _set(probe, "policy", str(tmp_path / "no-such-policy"))
+    assert not bad.successful and "no-such-policy" in bad.reason, bad.reason
+    assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == "reference-pose"
+    r = _set(probe, "policy", str(run / "policy"))
+    assert r.successful, r.reason
+    time.sleep(0.5)
+    probe.clear("/duet/a/joint_states")
+    d = diag_values(latest_diagnostics(probe, after=time.time()), loop)
+    assert d["controller"].startswith("policy ") and "(mlp)" in d["controller"], d["controller"]
+    time.sleep(1.0)
+    js = probe.messages("/duet/a/joint_states")
+    assert len(js) >= 25, f"{len(js)} joint states in the second after loading the policy"
+    assert all(math.isfinite(x) for _, m in js for x in m.position + m.effort)
+    assert _get(probe, "policy").string_value == str(run / "policy")
+    assert _set(probe, "policy", "").successful
+    time.sleep(0.5)
+    assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == "reference-pose"
 
 
 def ghost_pelvis(markers, character):
