@@ -81,4 +81,10 @@ fn evaluation_runs_every_clip_to_its_end() {
     assert_eq!(report.frames, frames);
     assert!(report.mpjpe_mm.is_finite() && report.mpjpe_mm > 0.0, "{}", report.mpjpe_mm);
     assert!(report.success == 0.0 || report.success == 1.0);
+    // Per-frame errors: one per frame, and (both characters scored equally) their mean is the MPJPE.
+    let per_frame = &report.clips[0].frame_error_mm;
+    assert_eq!(per_frame.len(), frames);
+    let mean = per_frame.iter().sum::<f64>() / frames as f64;
+    assert!((mean - report.mpjpe_mm).abs() < 1e-6 * report.mpjpe_mm, "{mean} vs {}", report.mpjpe_mm);
+    assert!(report.clips[0].success == per_frame.iter().all(|e| *e < 500.0), "success means every frame under 0.5 m");
 }

@@ -23,6 +23,9 @@ pub struct ClipResult {
     pub mpjpe_mm: f64,
     /// Whether this clip is a composed (synthetic) interaction, kept apart in reports.
     pub synthetic: bool,
+    /// Mean body distance per frame (mean over the scored characters), mm: where tracking drifts.
+    #[serde(skip)]
+    pub frame_error_mm: Vec<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -50,6 +53,7 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
         }
         let steps = ((entry.clip.duration() / dt) + 1e-9).floor() as usize;
         let (mut err_sum, mut n, mut success) = (0.0, 0usize, true);
+        let mut frame_error_mm = Vec::with_capacity(steps);
         for k in 0..steps {
             let t = k as f64 * dt;
             let goal = references(lib, ci, t + dt);
@@ -63,6 +67,7 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
                 world.set_pd_targets(c, &targets);
             }
             world.step_control();
+            let mut frame_sum = 0.0;
             for c in &Character::ALL[..scored] {
                 let s = world.state(*c);
                 let d = mean_body_distance(s, &goal[c.index()]);
@@ -71,10 +76,12 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
                 }
                 err_sum += if d.is_finite() { d * NUM_BODIES as f64 } else { f64::NAN };
                 n += NUM_BODIES;
+                frame_sum += d;
             }
+            frame_error_mm.push(1000.0 * frame_sum / scored as f64);
         }
         let synthetic = entry.clip.meta.synthetic;
-        clips.push(ClipResult { name: entry.name.clone(), frames: steps, success, mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64, synthetic });
+        clips.push(ClipResult { name: entry.name.clone(), frames: steps, success, mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64, synthetic, frame_error_mm });
     }
     let frames: usize = clips.iter().map(|c| c.frames).sum();
     let success = clips.iter().filter(|c| c.success).count() as f64 / clips.len().max(1) as f64;

@@ -69,6 +69,9 @@ pub struct EvalArgs {
     /// own manifest and split).
     #[arg(long)]
     clips: Option<String>,
+    /// Also write the error of every frame (clip,frame,time_s,error_mm) to this CSV file.
+    #[arg(long)]
+    frames: Option<PathBuf>,
 }
 
 fn parse_split(s: &str) -> Result<Option<Split>> {
@@ -266,6 +269,15 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     let lib = load_library(&manifest, &h, &split, clips.as_deref())?;
     let mut act = |obs: &[f32]| policy.act(obs);
     let report = eval::evaluate(&lib, &h, &sim, &task, &mut act)?;
+    if let Some(path) = &args.frames {
+        let mut csv = String::from("clip,frame,time_s,error_mm\n");
+        for c in &report.clips {
+            for (k, e) in c.frame_error_mm.iter().enumerate() {
+                csv += &format!("{},{k},{:.4},{e:.2}\n", c.name, (k + 1) as f64 / sim.control_hz);
+            }
+        }
+        std::fs::write(path, csv).with_context(|| format!("writing {}", path.display()))?;
+    }
     println!("| clip | kind | frames | success | MPJPE mm |");
     println!("|---|---|---|---|---|");
     for c in &report.clips {
