@@ -166,3 +166,42 @@ fn thrown_balls_are_simulated_and_drawn() {
         assert!(e.contains(want), "{bad}: {e}");
     }
 }
+
+/// A policy rendered with `--policy` is the rollout `duet-train eval` scores: same start (the reference
+/// with its velocities), same observations and targets, so the per-frame errors agree.
+#[test]
+fn policy_rollout_matches_what_eval_scores() {
+    use candle_core::Device;
+    use duet::humanoid::NUM_DOFS;
+    use duet::motion::library::MotionLibrary;
+    use duet::motion::dataset::Split;
+    use duet::policy::{Policy, PolicySpec};
+    use duet::render::command::load_reference;
+    use duet::render::tracking::PolicyController;
+    use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
+    use duet::train_config::TrainConfig;
+
+    let h = Humanoid::default_description();
+    let sim = SimConfig::default();
+    let dir = std::env::temp_dir().join(format!("duet-render-policy-{}", std::process::id()));
+    let spec = PolicySpec::from_train_config(&TrainConfig::default(), OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+    let policy = Policy::new(spec, 5, &Device::Cpu).unwrap();
+    policy.save_dir(&dir).unwrap();
+
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cmu_16_11_walk.safetensors");
+    let (clip, reference) = load_reference(&path).unwrap();
+    let mut lib = MotionLibrary::new(&h);
+    lib.add("walk", clip.clone(), Split::Train, Vec::new());
+    let report = eval::evaluate(&lib, &h, &sim, &TaskConfig::default(), &mut |obs: &[f32]| policy.act(obs)).unwrap();
+
+    let mut controller = PolicyController::load(&dir, &h, clip, "walk", TaskConfig::default()).unwrap();
+    let frames = tracked_frames(&h, &sim, &reference, &mut controller, &[]).unwrap();
+    let eval_errors = &report.clips[0].frame_error_mm;
+    // Eval's k-th error is after step k + 1, the renderer's frame k + 1.
+    let compared = eval_errors.len().min(frames.len() - 1).min(60);
+    for k in 0..compared {
+        let rendered = frames[k + 1].caption.characters[0].mpjpe_mm.unwrap();
+        assert!((rendered - eval_errors[k]).abs() < 1.0, "frame {}: rendered {rendered:.2} mm, eval {:.2} mm", k + 1, eval_errors[k]);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -111,6 +111,11 @@ pub trait Controller {
     /// Targets (69 hinge angles per simulated character) for the step that should reach reference
     /// frame `frame`, and the expert routed per character (`None` where the controller has no experts).
     fn act(&mut self, world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()>;
+    /// Where the characters start, with velocities, when the controller knows better than the
+    /// reference's first pose (which has none): a policy starts as in training and evaluation.
+    fn start_poses(&self) -> Option<Vec<Pose3d>> {
+        None
+    }
 }
 
 /// No policy: every hinge's PD target is the reference's own angle, i.e. what the servos do unaided.
@@ -206,7 +211,8 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, cont
     reference.validate()?;
     let n = reference.characters();
     let mut world = World::new(h, cfg);
-    for (c, pose) in reference.poses[0].iter().enumerate() {
+    let start = controller.start_poses().unwrap_or_else(|| reference.poses[0].clone());
+    for (c, pose) in start.iter().take(n).enumerate() {
         world.set_pose(Character::ALL[c], pose);
     }
     if n == 1 {

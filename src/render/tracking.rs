@@ -13,7 +13,7 @@ use crate::motion::library::MotionLibrary;
 use crate::motion::Clip;
 use crate::policy::Policy;
 use crate::sim::{Character, World};
-use crate::task::env::references;
+use crate::task::env::{pose_of, references};
 use crate::task::{action_to_targets, observe, ObsLayout, TaskConfig, OBS_DIM};
 use crate::train_config::Arch;
 
@@ -50,6 +50,10 @@ impl PolicyController {
 }
 
 impl Controller for PolicyController {
+    fn start_poses(&self) -> Option<Vec<crate::sim::Pose3d>> {
+        Some(references(&self.library, 0, 0.0).iter().map(pose_of).collect())
+    }
+
     fn act(&mut self, world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {
         let goal = references(&self.library, 0, frame as f64 / self.fps);
         for c in Character::ALL {
