@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Ships a trained run as policies/NAME: the policy directory (weights, spec, run.yaml), its curves and
+# metrics, `duet-train eval` on the data recorded in run.yaml (eval.json = the JSON line), and eval.md
+# with the table, the budget and the command that trained it.
+# Usage: scripts/ship_policy.sh RUN_DIR NAME "TRAIN COMMAND"   (run from the repository root)
+set -euo pipefail
+run=$1 name=$2 cmd=$3
+bin=${DUET_TRAIN:-target/release/duet-train}
+dest=policies/$name
+mkdir -p "$dest"
+cp "$run/policy/policy.safetensors" "$run/policy/policy.yaml" "$run/policy/run.yaml" "$dest/"
+cp "$run/curves.png" "$run/metrics.csv" "$dest/"
+"$bin" eval --policy "$dest" --frames "$dest/eval_frames.csv" > "$dest/eval.txt"
+tail -n 1 "$dest/eval.txt" > "$dest/eval.json"
+python3 - "$dest" "$cmd" <<'PY'
+import csv, json, sys
+dest, cmd = sys.argv[1], sys.argv[2]
+rows = list(csv.DictReader(open(f"{dest}/metrics.csv")))
+last = rows[-1]
+compute_s = sum(float(r["rollout_s"]) + float(r["update_s"]) for r in rows)
+table = open(f"{dest}/eval.txt").read().strip().splitlines()[:-1]
+result = json.loads(open(f"{dest}/eval.json").read())
+open(f"{dest}/eval.md", "w").write(f"""# {dest.split('/')[-1]}: evaluation
+
+`duet-train eval --policy {dest}` (data, split and clips from `run.yaml`):
+
+{chr(10).join(table)}
+
+Success {100 * result['success']:.0f}%, MPJPE {result['mpjpe_mm']:.1f} mm over {result['frames']} frames
+(DESIGN section 5: every clip from its first frame to its end, no resets). Per-frame errors:
+`eval_frames.csv`.
+
+## Budget
+{int(last['samples']):,} samples (character-steps) in {int(last['update']):,} PPO updates; rollout + update time
+{compute_s / 60:.1f} min on the 2-core development machine ({int(last['samples']) / compute_s:.0f} samples/s;
+from `metrics.csv`, columns rollout_s and update_s).
+
+## How it was trained
+```
+{cmd}
+```
+Configuration: `run.yaml` (the full training, task and simulation settings). Curves: `curves.png`.
+
+![training curves](curves.png)
+""")
+PY
+cat "$dest/eval.json"
