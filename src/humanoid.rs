@@ -359,16 +359,15 @@ impl Humanoid {
         Vector3::from(self.bodies[id.0].offset)
     }
 
+    /// Every body's joint offset from its parent's joint (the root's: its rest position).
+    pub fn offsets(&self) -> [Vector3<f64>; NUM_BODIES] {
+        std::array::from_fn(|j| self.offset(BodyId(j)))
+    }
+
     /// World positions of every joint in the rest pose (T-pose, root at its `offset`).
     pub fn rest_positions(&self) -> [Point3<f64>; NUM_BODIES] {
-        let mut out = [Point3::origin(); NUM_BODIES];
-        for b in BodyId::all() {
-            out[b.0] = match b.parent() {
-                None => Point3::from(self.offset(b)),
-                Some(p) => out[p.0] + self.offset(b),
-            };
-        }
-        out
+        let offsets = self.offsets();
+        forward_kinematics(&offsets, offsets[0], UnitQuaternion::identity(), &[UnitQuaternion::identity(); NUM_BODIES]).0
     }
 
     /// Per-DoF PD gains and torque limits, in DoF order.
@@ -637,4 +636,29 @@ mod tests {
         assert!((p.inertia[(0, 0)] - 2.0 / 12.0).abs() < 1e-3);
         assert!(p.inertia[(2, 2)] < 1e-6);
     }
+}
+
+/// Forward kinematics, the one implementation: world joint positions and rotations of every body from
+/// the root's pose and each body's rotation relative to its parent (`local[0]` is not read).
+pub fn forward_kinematics(
+    offsets: &[Vector3<f64>; NUM_BODIES],
+    root_pos: Vector3<f64>,
+    root_rot: UnitQuaternion<f64>,
+    local: &[UnitQuaternion<f64>; NUM_BODIES],
+) -> ([Point3<f64>; NUM_BODIES], [UnitQuaternion<f64>; NUM_BODIES]) {
+    let mut pos = [Point3::origin(); NUM_BODIES];
+    let mut rot = [UnitQuaternion::identity(); NUM_BODIES];
+    for j in 0..NUM_BODIES {
+        match BODY_PARENTS[j] {
+            None => {
+                pos[j] = Point3::from(root_pos);
+                rot[j] = root_rot;
+            }
+            Some(p) => {
+                pos[j] = pos[p] + rot[p] * offsets[j];
+                rot[j] = rot[p] * local[j];
+            }
+        }
+    }
+    (pos, rot)
 }

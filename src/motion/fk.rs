@@ -5,7 +5,7 @@
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
-use crate::humanoid::{BodyId, Humanoid, Shape, BODY_PARENTS, NUM_BODIES};
+use crate::humanoid::{BodyId, Humanoid, Shape, NUM_BODIES};
 
 /// World pose of every body.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,7 +26,7 @@ pub struct Skeleton {
 
 impl Skeleton {
     pub fn new(h: &Humanoid) -> Skeleton {
-        let offsets = std::array::from_fn(|j| h.offset(BodyId(j)));
+        let offsets = h.offsets();
         let mut foot_points = Vec::new();
         for name in ["L_Ankle", "L_Toe", "R_Ankle", "R_Toe"] {
             let id = BodyId::from_name(name).expect("canonical body");
@@ -64,21 +64,9 @@ impl Skeleton {
         self.forward(Vector3::zeros(), &rest).pos
     }
 
+    /// Forward kinematics of a clip pose (`local[0]` is the root's world rotation).
     pub fn forward(&self, root: Vector3<f64>, local: &[UnitQuaternion<f64>; NUM_BODIES]) -> BodyPoses {
-        let mut pos = [Point3::origin(); NUM_BODIES];
-        let mut rot = [UnitQuaternion::identity(); NUM_BODIES];
-        for j in 0..NUM_BODIES {
-            match BODY_PARENTS[j] {
-                None => {
-                    pos[j] = Point3::from(root);
-                    rot[j] = local[j];
-                }
-                Some(p) => {
-                    pos[j] = pos[p] + rot[p] * self.offsets[j];
-                    rot[j] = rot[p] * local[j];
-                }
-            }
-        }
+        let (pos, rot) = crate::humanoid::forward_kinematics(&self.offsets, root, local[0], local);
         BodyPoses { pos, rot }
     }
 

@@ -86,23 +86,9 @@ impl Pose3d {
         }
     }
 
-    /// World joint positions and rotations of every body (forward kinematics over the description).
+    /// World joint positions and rotations of every body (`humanoid::forward_kinematics`).
     pub fn world_frames(&self, humanoid: &Humanoid) -> ([Point3<f64>; NUM_BODIES], [UnitQuaternion<f64>; NUM_BODIES]) {
-        let mut pos = [Point3::origin(); NUM_BODIES];
-        let mut rot = [UnitQuaternion::identity(); NUM_BODIES];
-        for b in BodyId::all() {
-            match b.parent() {
-                None => {
-                    pos[0] = Point3::from(self.root_pos);
-                    rot[0] = self.root_rot;
-                }
-                Some(p) => {
-                    pos[b.0] = pos[p.0] + rot[p.0] * humanoid.offset(b);
-                    rot[b.0] = rot[p.0] * self.local_rot[b.0];
-                }
-            }
-        }
-        (pos, rot)
+        crate::humanoid::forward_kinematics(&humanoid.offsets(), self.root_pos, self.root_rot, &self.local_rot)
     }
 }
 
