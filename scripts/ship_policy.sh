@@ -17,7 +17,9 @@ import csv, json, sys
 dest, cmd = sys.argv[1], sys.argv[2]
 rows = list(csv.DictReader(open(f"{dest}/metrics.csv")))
 last = rows[-1]
-compute_s = sum(float(r["rollout_s"]) + float(r["update_s"]) for r in rows)
+per_update = sorted(float(r["rollout_s"]) + float(r["update_s"]) for r in rows)
+compute_s = sum(per_update)
+median_s = per_update[len(per_update) // 2]
 table = open(f"{dest}/eval.txt").read().strip().splitlines()[:-1]
 result = json.loads(open(f"{dest}/eval.json").read())
 open(f"{dest}/eval.md", "w").write(f"""# {dest.split('/')[-1]}: evaluation
@@ -33,7 +35,9 @@ Success {100 * result['success']:.0f}%, MPJPE {result['mpjpe_mm']:.1f} mm over {
 ## Budget
 {int(last['samples']):,} samples (character-steps) in {int(last['update']):,} PPO updates; rollout + update time
 {compute_s / 60:.1f} min on the 2-core development machine ({int(last['samples']) / compute_s:.0f} samples/s;
-from `metrics.csv`, columns rollout_s and update_s).
+from `metrics.csv`, columns rollout_s and update_s). That total includes the time the machine was shared
+with builds and tests (and any pauses); at the median update's pace ({median_s:.2f} s per
+{int(last['samples']) // int(last['update']):,}-sample update) the same budget takes {median_s * int(last['update']) / 60:.1f} min.
 
 ## How it was trained
 ```

@@ -70,7 +70,13 @@ pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]
         }
         let mut chart = builder.build_cartesian_2d(0.0..max_x, (lo - pad)..(hi + pad)).map_err(|e| err(e.to_string()))?;
         if labelled {
-            chart.configure_mesh().x_desc("samples").y_desc(name).draw().map_err(|e| err(e.to_string()))?;
+            chart
+                .configure_mesh()
+                .x_desc("samples")
+                .y_desc(name)
+                .x_label_formatter(&|x| samples_label(*x))
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
         }
         for a in activations {
             chart.draw_series(LineSeries::new([(*a, lo - pad), (*a, hi + pad)], BLACK.mix(0.4))).map_err(|e| err(e.to_string()))?;
@@ -80,4 +86,26 @@ pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok((!labelled).then(|| "no TrueType font found (install fonts-dejavu-core): curves drawn without labels".to_string()))
+}
+
+/// Axis label for a sample count: 0, 500k, 1.5M.
+fn samples_label(x: f64) -> String {
+    if x.abs() >= 1e6 {
+        format!("{}M", (x / 1e5).round() / 10.0)
+    } else if x.abs() >= 1e3 {
+        format!("{}k", (x / 1e3).round())
+    } else {
+        format!("{x}")
+    }
+}
+
+#[cfg(test)]
+mod label_tests {
+    #[test]
+    fn sample_counts_read_as_k_and_m() {
+        assert_eq!(super::samples_label(0.0), "0");
+        assert_eq!(super::samples_label(500_000.0), "500k");
+        assert_eq!(super::samples_label(1_500_000.0), "1.5M");
+        assert_eq!(super::samples_label(3_000_000.0), "3M");
+    }
 }
