@@ -8,6 +8,7 @@ ppo:
   clip: 0.2              # PHC
   learning_rate: 1.0e-4  # initial; PHC 2e-5 at ~98k samples per update; ours are smaller
   desired_kl: 0.008      # KL-adaptive step size (rl_games); 0 = fixed learning_rate
+  critic_learning_rate: 1.0e-4  # fixed; 0 = follow the actor's adaptive step size
   epochs: 4              # PHC 6
   minibatch_size: 1024   # 4 steps per epoch; faster per sample than 4096 here (docs/learning.md)
   horizon: 32            # control steps per row per rollout, PHC 32

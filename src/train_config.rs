@@ -98,6 +98,10 @@ pub struct PpoConfig {
     /// 0.008: rl_games' humanoid configs. At a fixed 1e-4 our 16 steps per update reached KL 0.022 and
     /// clipped 27-31% of the samples.
     pub desired_kl: f64,
+    /// Fixed Adam step size of the critic; 0 makes it follow the actor's (KL-adaptive) step size. The KL
+    /// measures the actor only: coupled, the critic's step shrank with the policy's sigma (2e-5 in the
+    /// walk run) and on the hand-shake pair its loss grew from 3 to 179 in 70 updates as the returns grew.
+    pub critic_learning_rate: f64,
     /// Passes over each rollout. PHC: 6; 4 here (docs/learning.md: update cost is linear in epochs).
     pub epochs: usize,
     /// Samples per gradient step. 1024: with 4096-sample rollouts, 4 steps per epoch instead of 1, and
@@ -127,6 +131,7 @@ impl Default for PpoConfig {
             clip: 0.2,
             learning_rate: 1e-4,
             desired_kl: 0.008,
+            critic_learning_rate: 1e-4,
             epochs: 4,
             minibatch_size: 1024,
             horizon: 32,
@@ -301,6 +306,7 @@ impl TrainConfig {
         unit_open("ppo.clip", p.clip)?;
         positive("ppo.learning_rate", p.learning_rate)?;
         non_negative("ppo.desired_kl", p.desired_kl)?;
+        non_negative("ppo.critic_learning_rate", p.critic_learning_rate)?;
         at_least("ppo.epochs", p.epochs, 1)?;
         at_least("ppo.minibatch_size", p.minibatch_size, 1)?;
         at_least("ppo.horizon", p.horizon, 1)?;

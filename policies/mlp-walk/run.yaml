@@ -6,6 +6,7 @@ train:
     clip: 0.2
     learning_rate: 0.0001
     desired_kl: 0.008
+    critic_learning_rate: 0.0
     epochs: 4
     minibatch_size: 1024
     horizon: 32

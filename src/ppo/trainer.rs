@@ -302,8 +302,9 @@ impl Trainer {
                     stats.skipped_minibatches += 1;
                     continue;
                 }
-                let lr = self.step_size();
-                for (group, (_, factor)) in groups.iter().zip(clips) {
+                let actor_lr = self.step_size();
+                let critic_lr = if p.critic_learning_rate > 0.0 { p.critic_learning_rate } else { actor_lr };
+                for ((group, (_, factor)), lr) in groups.iter().zip(clips).zip([actor_lr, critic_lr]) {
                     self.adam.step(group, &grads, lr, factor)?;
                 }
                 n += 1.0;
