@@ -72,6 +72,7 @@ task:                      # src/task/config.rs documents each field and its sou
     energy_weight: 0.5       # paper
   termination_distance: 0.5  # m, mean body distance (DESIGN section 5)
   episode_steps: 300         # PHC: 10 s
+  bootstrap_clip_end: false  # clip end = end of the task (value 0); true: a bootstrapped time-out
   residual_action: true
   action_scale: 1.0
   partner_obs: true

@@ -88,3 +88,43 @@ fn evaluation_runs_every_clip_to_its_end() {
     assert!((mean - report.mpjpe_mm).abs() < 1e-6 * report.mpjpe_mm, "{mean} vs {}", report.mpjpe_mm);
     assert!(report.clips[0].success == per_frame.iter().all(|e| *e < 500.0), "success means every frame under 0.5 m");
 }
+
+/// Reaching the clip's end ends the task (value 0, no failure) unless `bootstrap_clip_end`; the
+/// episode limit is always a time-out (bootstrapped).
+#[test]
+fn clip_end_ends_the_task_and_the_episode_limit_times_out() {
+    let h = Humanoid::default_description();
+    let full = library(&h);
+    let mut lib = MotionLibrary::new(&h);
+    let hs = full.clips.iter().find(|c| c.clip.is_pair() && !c.clip.meta.synthetic).expect("the real pair");
+    lib.add(&hs.name, hs.clip.clone(), hs.split, hs.tags.clone());
+    let lib = Arc::new(lib);
+    // Counts of (terminated, truncated, ended) over 100 steps of one world; nobody may fail.
+    let count = |episode_steps: usize, bootstrap_clip_end: bool| {
+        let task = TaskConfig { termination_distance: 1e9, episode_steps, bootstrap_clip_end, ..TaskConfig::default() };
+        let mut env = TrackingEnv::new(lib.clone(), &h, &SimConfig::default(), &task, SamplingStrategy::Uniform, 1);
+        env.reset(3).unwrap();
+        let mut obs = vec![0.0f32; 2 * OBS_DIM];
+        let mut out = StepOutput::default();
+        out.resize(2, OBS_DIM);
+        let mut n = (0, 0, 0);
+        for _ in 0..100 {
+            env.observe(&mut obs).unwrap();
+            env.step(&vec![0.0f32; 2 * NUM_DOFS], &mut out).unwrap();
+            for r in 0..2 {
+                assert!([out.terminated[r], out.truncated[r], out.ended[r]].iter().filter(|x| **x).count() <= 1);
+                n.0 += out.terminated[r] as usize;
+                n.1 += out.truncated[r] as usize;
+                n.2 += out.ended[r] as usize;
+            }
+        }
+        n
+    };
+    let (fail, timeout, ended) = count(1000, false);
+    assert!(fail == 0 && timeout == 0 && ended >= 2, "clip ends end the task: {fail} {timeout} {ended}");
+    let (fail, timeout, ended) = count(1000, true);
+    assert!(fail == 0 && timeout >= 2 && ended == 0, "bootstrapped clip ends: {fail} {timeout} {ended}");
+    let (fail, timeout, ended) = count(5, false);
+    // (An episode that starts within 5 steps of the clip's end still ends there.)
+    assert!(fail == 0 && timeout >= 30 && ended < timeout / 4, "the episode limit times out: {fail} {timeout} {ended}");
+}

@@ -72,6 +72,7 @@ train:
       energy_weight: 0.5
     termination_distance: 0.5
     episode_steps: 300
+    bootstrap_clip_end: true
     residual_action: true
     action_scale: 1.0
     partner_obs: true

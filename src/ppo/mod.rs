@@ -31,6 +31,8 @@ pub struct StepOutput {
     pub terminated: Vec<bool>,
     /// The episode hit its time limit: bootstrapped from `final_obs`.
     pub truncated: Vec<bool>,
+    /// The episode reached the end of its task (e.g. of the reference clip): done, value 0, no failure.
+    pub ended: Vec<bool>,
     /// Observation reached before the automatic reset, `rows x obs_dim`; read only where truncated.
     pub final_obs: Vec<f32>,
 }
@@ -41,6 +43,7 @@ impl StepOutput {
         self.track_reward.resize(rows, 0.0);
         self.terminated.resize(rows, false);
         self.truncated.resize(rows, false);
+        self.ended.resize(rows, false);
         self.final_obs.resize(rows * obs_dim, 0.0);
     }
 }
@@ -65,6 +68,13 @@ pub trait RolloutEnv {
     /// PNN baseline: train on data subset `stage` from now on.
     fn set_stage(&mut self, _stage: usize) -> Result<()> {
         Ok(())
+    }
+    /// The largest reward one step can give, if bounded: a time-out's bootstrap value is then clamped
+    /// to `max_reward / (1 - gamma)`, the most any return can be. Without the clamp the critic diverged
+    /// on the hand-shake pair (value loss 2 -> 1e5 in 95 updates): every 2.5 s episode ends in a
+    /// time-out whose target is the critic's own guess, and an overestimate there fed on itself.
+    fn max_reward(&self) -> Option<f32> {
+        None
     }
     /// Long-lived state beyond the episodes (e.g. motion-sampler statistics), saved in checkpoints.
     fn save_state(&self) -> Vec<u8> {

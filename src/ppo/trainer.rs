@@ -51,6 +51,8 @@ pub struct UpdateStats {
     pub update_s: f64,
     /// Adam step size after this update (moves under the KL-adaptive schedule).
     pub learning_rate: f64,
+    /// Largest critic value a time-out was bootstrapped from (before the `max_reward` clamp); NaN if none.
+    pub bootstrap_max: f64,
     /// Mean action sigma of the active expert after this update (rad).
     pub action_std: f64,
 }
@@ -231,6 +233,7 @@ impl Trainer {
         let mut actions = vec![0.0f32; rows * act_dim];
         let mut beta_sum = 0.0;
         let mut pred_sum = 0.0;
+        stats.bootstrap_max = f64::NAN; // stays NaN when no episode timed out
         self.step_out.resize(rows, obs_dim);
         for _ in 0..horizon {
             let x = self.observe_normalized(env, rows)?;
@@ -259,12 +262,14 @@ impl Trainer {
                 let fin: Vec<f32> = cut.iter().flat_map(|&r| out.final_obs[r * obs_dim..(r + 1) * obs_dim].iter().copied()).collect();
                 let fin = self.policy.normalize(&Tensor::from_vec(fin, (cut.len(), obs_dim), &dev)?)?;
                 let v: Vec<f32> = self.policy.value(&fin, Grad::Frozen)?.to_vec1()?;
+                let cap = env.max_reward().map_or(f32::INFINITY, |m| m / (1.0 - gamma));
                 for (&r, v) in cut.iter().zip(v) {
-                    reward[r] += gamma * v;
+                    stats.bootstrap_max = stats.bootstrap_max.max(v as f64);
+                    reward[r] += gamma * v.min(cap);
                 }
             }
             for r in 0..rows {
-                let done = out.terminated[r] || out.truncated[r];
+                let done = out.terminated[r] || out.truncated[r] || out.ended[r];
                 stats.episodes_ended += done as usize;
                 stats.terminated += out.terminated[r] as usize;
                 stats.mean_reward += out.reward[r] as f64;

@@ -80,8 +80,14 @@ pub struct TaskConfig {
     pub reward: RewardConfig,
     /// Early termination when a character's mean body distance to its reference exceeds this, m.
     pub termination_distance: f64,
-    /// Episode limit in control steps (PHC: 300 = 10 s).
+    /// Episode limit in control steps (PHC: 300 = 10 s). A time-out: bootstrapped from the critic.
     pub episode_steps: usize,
+    /// Whether reaching the end of the clip is a time-out (bootstrapped from the critic) or the end of
+    /// the task (value 0, not a failure; DeepMimic's "success" termination). false: on the 2.5 s
+    /// hand-shake pair nearly every episode ends at the clip's end, and bootstrapping there made the
+    /// critic's targets its own guesses (value loss 2 -> 1e5 in 95 updates uncapped, ~100 capped);
+    /// without it every value is a sum of rewards still to come in the clip.
+    pub bootstrap_clip_end: bool,
     /// PD target = reference hinge angle + action_scale * action (else action_scale * action alone).
     /// Residual actions start the policy at the reference pose; chosen as default before a
     /// measurement of both (to be measured with the trainer).
@@ -103,6 +109,7 @@ impl Default for TaskConfig {
             reward: RewardConfig::default(),
             termination_distance: 0.5,
             episode_steps: 300,
+            bootstrap_clip_end: false,
             residual_action: true,
             action_scale: 1.0,
             partner_obs: true,

@@ -5,7 +5,8 @@
 //! characters, `b` 5 m to the side of `a` (twice the samples; no partner term, as they do not meet).
 //! Episodes start at a random frame of a sampled clip (reference state initialisation), end early when
 //! either character's mean body distance exceeds the threshold (that row terminated, the other
-//! truncated and bootstrapped), and are truncated at the clip's end or the episode limit.
+//! truncated and bootstrapped), end at the clip's end (value 0, or a bootstrapped time-out with
+//! `bootstrap_clip_end`), and are truncated at the episode limit.
 
 use std::sync::Arc;
 
@@ -82,6 +83,7 @@ struct StepResult {
     distance: f64,
     terminated: bool,
     truncated: bool,
+    ended: bool,
 }
 
 /// Tracking figures since the last [`EnvMetrics::take`], shared with the training display.
@@ -202,7 +204,9 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
     ep.t += dt;
     ep.steps += 1;
     let clip_end = lib.clips[ep.clip].clip.duration();
-    let time_up = ep.steps >= task.episode_steps || ep.t + dt > clip_end + 1e-9;
+    let limit = ep.steps >= task.episode_steps;
+    let clip_over = ep.t + dt > clip_end + 1e-9;
+    let time_up = limit || clip_over;
     let nonfinite = ep.world.nonfinite();
     let mut failed = [false; 2];
     for c in Character::ALL {
@@ -211,15 +215,17 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         failed[c.index()] = nonfinite || terminated(s, &goal[c.index()], task.termination_distance);
         let finite = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
         let distance = super::mean_body_distance(s, &goal[c.index()]);
-        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance, terminated: false, truncated: false };
+        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance, terminated: false, truncated: false, ended: false };
         ep.track_sum += r.track / 2.0;
     }
     let done = time_up || failed.iter().any(|f| *f);
     ep.finished = None;
     if done {
+        let task_over = clip_over && !limit && !task.bootstrap_clip_end;
         for c in 0..2 {
             ep.result[c].terminated = failed[c];
-            ep.result[c].truncated = !failed[c];
+            ep.result[c].ended = !failed[c] && task_over;
+            ep.result[c].truncated = !failed[c] && !task_over;
         }
         ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f)));
     }
@@ -238,6 +244,11 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
 impl RolloutEnv for TrackingEnv {
     fn obs_dim(&self) -> usize {
         OBS_DIM
+    }
+
+    /// The tracking reward is at most 1 (weights sum to 1) and the energy term is <= 0.
+    fn max_reward(&self) -> Option<f32> {
+        Some(1.0)
     }
 
     fn act_dim(&self) -> usize {
@@ -292,6 +303,7 @@ impl RolloutEnv for TrackingEnv {
                 out.track_reward[row] = r.track;
                 out.terminated[row] = r.terminated;
                 out.truncated[row] = r.truncated;
+                out.ended[row] = r.ended;
                 if ep.finished.is_some() {
                     out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c]);
                 }

@@ -103,12 +103,12 @@ fn split_names(s: &Option<String>) -> Option<Vec<String>> {
     s.as_ref().map(|s| s.split(',').map(|n| n.trim().to_string()).filter(|n| !n.is_empty()).collect())
 }
 
-const CSV_HEADER: &str = "update,samples,mean_reward,mean_track_reward,mpjpe_mm,success,episodes_ended,terminated,policy_loss,value_loss,approx_kl,clip_fraction,beta,predicted_active,experts_in_use,activated,rollout_s,update_s,learning_rate,action_std";
+const CSV_HEADER: &str = "update,samples,mean_reward,mean_track_reward,mpjpe_mm,success,episodes_ended,terminated,policy_loss,value_loss,approx_kl,clip_fraction,beta,predicted_active,experts_in_use,activated,rollout_s,update_s,learning_rate,action_std,bootstrap_max";
 
 fn csv_row(s: &UpdateStats, mpjpe: f64, success: f64) -> String {
     format!(
-        "{},{},{:.6},{:.6},{:.2},{:.4},{},{},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{},{},{:.3},{:.3},{:.3e},{:.4}",
-        s.update, s.samples, s.mean_reward, s.mean_track_reward, mpjpe, success, s.episodes_ended, s.terminated, s.policy_loss, s.value_loss, s.approx_kl, s.clip_fraction, s.beta, s.predicted_active, s.experts_in_use, s.activated as u8, s.rollout_s, s.update_s, s.learning_rate, s.action_std
+        "{},{},{:.6},{:.6},{:.2},{:.4},{},{},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{},{},{:.3},{:.3},{:.3e},{:.4},{:.3}",
+        s.update, s.samples, s.mean_reward, s.mean_track_reward, mpjpe, success, s.episodes_ended, s.terminated, s.policy_loss, s.value_loss, s.approx_kl, s.clip_fraction, s.beta, s.predicted_active, s.experts_in_use, s.activated as u8, s.rollout_s, s.update_s, s.learning_rate, s.action_std, s.bootstrap_max
     )
 }
 
