@@ -12,6 +12,7 @@ ppo:
   epochs: 4              # PHC 6
   minibatch_size: 1024   # 4 steps per epoch; faster per sample than 4096 here (docs/learning.md)
   horizon: 32            # control steps per row per rollout, PHC 32
+  value_clip: 1.0        # clipped value loss, return units (rl_games/PHC clip values too); 0 = off
   value_coef: 1.0
   entropy_coef: 0.0      # PHC
   max_grad_norm: 1.0

@@ -110,6 +110,10 @@ pub struct PpoConfig {
     pub minibatch_size: usize,
     /// Control steps per environment row per rollout. PHC: 32.
     pub horizon: usize,
+    /// Clip of the value loss, in return units (0: plain squared error). PPO's clipped value loss, as
+    /// rl_games/PHC use it (there 0.2 on normalised values; ours are raw returns of up to ~50, rewards
+    /// <= 1 per step, so 1.0). Added when the hand-shake critic's loss grew 7 -> 1e6 in 130 updates.
+    pub value_clip: f64,
     /// Weight of the value loss (separate critic, so it only matters through gradient clipping).
     pub value_coef: f64,
     /// Weight of the Gaussian entropy bonus. PHC: 0.
@@ -135,6 +139,7 @@ impl Default for PpoConfig {
             epochs: 4,
             minibatch_size: 1024,
             horizon: 32,
+            value_clip: 1.0,
             value_coef: 1.0,
             entropy_coef: 0.0,
             max_grad_norm: 1.0,
@@ -311,6 +316,7 @@ impl TrainConfig {
         at_least("ppo.minibatch_size", p.minibatch_size, 1)?;
         at_least("ppo.horizon", p.horizon, 1)?;
         non_negative("ppo.value_coef", p.value_coef)?;
+        non_negative("ppo.value_clip", p.value_clip)?;
         non_negative("ppo.entropy_coef", p.entropy_coef)?;
         positive("ppo.max_grad_norm", p.max_grad_norm)?;
         unit_open("ppo.adam_beta1", p.adam_beta1)?;

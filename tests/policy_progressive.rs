@@ -89,8 +89,9 @@ fn frozen_experts_and_their_log_sigmas_get_zero_gradient() {
         advantages: Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &Device::Cpu).unwrap(),
         returns: Tensor::zeros(n, DType::F32, &Device::Cpu).unwrap(),
         route,
+        old_values: None,
     };
-    let l = loss(&p, &mb, LossWeights { clip: 0.2, value: 1.0, entropy: 0.01, adapter: 0.03 }).unwrap();
+    let l = loss(&p, &mb, LossWeights { clip: 0.2, value_clip: 0.0, value: 1.0, entropy: 0.01, adapter: 0.03 }).unwrap();
     let grads = l.total.backward().unwrap();
     let mut frozen = 0;
     let mut trained_nonzero = 0;

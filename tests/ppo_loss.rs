@@ -18,7 +18,7 @@ fn fixed_batch(policy: &Policy, n: usize, rng: &mut ChaCha8Rng) -> Minibatch {
     let old_logp = gaussian_log_prob(&actions, &mean, &policy.log_std(Grad::Frozen)).unwrap();
     let advantages = Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &dev).unwrap();
     let returns = Tensor::from_vec((0..n).map(|_| rng.random_range(0.0f32..3.0)).collect(), n, &dev).unwrap();
-    Minibatch { obs, actions, old_logp, advantages, returns, route }
+    Minibatch { obs, actions, old_logp, advantages, returns, route, old_values: None }
 }
 
 #[test]
@@ -36,7 +36,7 @@ fn ppo_loss_decreases_on_a_fixed_batch() {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mb = fixed_batch(&policy, 256, &mut rng);
-        let w = LossWeights { clip: 0.2, value: 1.0, entropy: 0.0, adapter: 0.03 };
+        let w = LossWeights { clip: 0.2, value_clip: 0.0, value: 1.0, entropy: 0.0, adapter: 0.03 };
         let mut adam = Adam::new(0.9, 0.999, 1e-8);
         let first = loss(&policy, &mb, w).unwrap();
         let first_total = first.total.to_scalar::<f32>().unwrap();
@@ -55,4 +55,30 @@ fn ppo_loss_decreases_on_a_fixed_batch() {
         assert!(last.policy < first.policy - 0.01, "{arch:?}: surrogate {} -> {}", first.policy, last.policy);
         assert!(last.value < 0.5 * first.value, "{arch:?}: value {} -> {}", first.value, last.value);
     }
+}
+
+/// The clipped value loss: equal to the plain one while the critic has not moved from the rollout's
+/// values; the larger error of the clipped prediction once it has moved further than the clip.
+#[test]
+fn value_loss_is_clipped_around_the_rollout_values() {
+    let cfg = TrainConfig { network: duet::train_config::NetworkConfig { hidden: [16, 16], critic_hidden: [16, 16], ..Default::default() }, ..Default::default() };
+    let policy = Policy::new(PolicySpec::from_train_config(&cfg, 8, 3, "h", "o"), 3, &Device::Cpu).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut mb = fixed_batch(&policy, 64, &mut rng);
+    let w = LossWeights { clip: 0.2, value_clip: 1.0, value: 1.0, entropy: 0.0, adapter: 0.0 };
+    let plain = loss(&policy, &mb, LossWeights { value_clip: 0.0, ..w }).unwrap().value;
+    let v: Vec<f32> = policy.value(&mb.obs, Grad::Frozen).unwrap().to_vec1().unwrap();
+    let ret: Vec<f32> = mb.returns.to_vec1().unwrap();
+
+    mb.old_values = Some(Tensor::from_slice(&v, v.len(), &Device::Cpu).unwrap());
+    let same = loss(&policy, &mb, w).unwrap().value;
+    assert!((same - plain).abs() < 1e-6 * plain.max(1.0), "unmoved critic: {same} vs {plain}");
+
+    // Rollout values 3 above the current ones: the clipped prediction is old - 1 = v + 2.
+    let old: Vec<f32> = v.iter().map(|x| x + 3.0).collect();
+    mb.old_values = Some(Tensor::from_slice(&old, old.len(), &Device::Cpu).unwrap());
+    let clipped = loss(&policy, &mb, w).unwrap().value;
+    let expected = v.iter().zip(&ret).map(|(v, r)| ((v - r).powi(2)).max((v + 2.0 - r).powi(2)) as f64).sum::<f64>() / v.len() as f64;
+    assert!((clipped - expected).abs() < 1e-4 * expected.max(1.0), "{clipped} vs {expected}");
+    assert!(clipped >= plain - 1e-9);
 }

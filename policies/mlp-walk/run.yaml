@@ -10,6 +10,7 @@ train:
     epochs: 4
     minibatch_size: 1024
     horizon: 32
+    value_clip: 0.0
     value_coef: 1.0
     entropy_coef: 0.0
     max_grad_norm: 1.0

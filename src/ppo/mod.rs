@@ -94,6 +94,8 @@ pub struct Minibatch {
     pub returns: Tensor,
     /// [B, 1]: 1 where the active progressive expert served the sample.
     pub route: Tensor,
+    /// V(s) when the rollout was collected, for the clipped value loss; `None`: unclipped.
+    pub old_values: Option<Tensor>,
 }
 
 /// The loss terms of one minibatch.
@@ -111,6 +113,8 @@ pub struct Losses {
 #[derive(Clone, Copy, Debug)]
 pub struct LossWeights {
     pub clip: f64,
+    /// Value-loss clip (absolute, in return units); 0: plain squared error.
+    pub value_clip: f64,
     pub value: f64,
     pub entropy: f64,
     pub adapter: f64,
@@ -143,7 +147,18 @@ pub fn loss(policy: &Policy, mb: &Minibatch, w: LossWeights) -> Result<Losses> {
     let policy_loss = unclipped.minimum(&clipped)?.mean_all()?.neg()?;
 
     let value = policy.value(&mb.obs, Grad::Track)?;
-    let value_loss = value.sub(&mb.returns)?.sqr()?.mean_all()?;
+    let unclipped_sq = value.sub(&mb.returns)?.sqr()?;
+    // PPO's clipped value loss (as rl_games, which PHC uses): the larger of the plain error and the error
+    // of a prediction kept within value_clip of the rollout's, so one update cannot carry the critic far
+    // from the values its own targets were built from.
+    let value_loss = match (&mb.old_values, w.value_clip > 0.0) {
+        (Some(old), true) => {
+            let moved = value.sub(old)?.clamp(-w.value_clip, w.value_clip)?;
+            let clipped_sq = old.add(&moved)?.sub(&mb.returns)?.sqr()?;
+            unclipped_sq.maximum(&clipped_sq)?.mean_all()?
+        }
+        _ => unclipped_sq.mean_all()?,
+    };
     let entropy = (log_std.sum_all()? + 0.5 * d * (1.0 + (2.0 * std::f64::consts::PI).ln()))?;
 
     let mut total = ((&policy_loss + (&value_loss * w.value)?)? - (&entropy * w.entropy)?)?;

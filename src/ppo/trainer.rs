@@ -193,6 +193,7 @@ impl Trainer {
             logp: Tensor::from_vec(ro.logp, m, &dev)?,
             adv: Tensor::from_vec(adv, m, &dev)?,
             ret: Tensor::from_vec(ret, m, &dev)?,
+            values: Tensor::from_slice(&ro.values, m, &dev)?,
             route: Tensor::from_vec(ro.route, (m, 1), &dev)?,
             track: Tensor::from_vec(ro.track, m, &dev)?,
             chain: one_hot(&ro.chain, self.policy.spec.expert_slots, &dev)?,
@@ -292,7 +293,7 @@ impl Trainer {
     /// `ppo.epochs` passes over the rollout in shuffled minibatches.
     fn ppo_epochs(&mut self, all: &Batch, m: usize, stats: &mut UpdateStats) -> Result<()> {
         let p = self.cfg.ppo.clone();
-        let weights = LossWeights { clip: p.clip, value: p.value_coef, entropy: p.entropy_coef, adapter: self.cfg.progressive.adapter_loss_weight };
+        let weights = LossWeights { clip: p.clip, value_clip: p.value_clip, value: p.value_coef, entropy: p.entropy_coef, adapter: self.cfg.progressive.adapter_loss_weight };
         let groups = self.policy.trainable_groups();
         let mut n = 0.0;
         let mut order: Vec<u32> = (0..m as u32).collect();
@@ -429,6 +430,7 @@ struct Batch {
     logp: Tensor,
     adv: Tensor,
     ret: Tensor,
+    values: Tensor,
     route: Tensor,
     track: Tensor,
     chain: Tensor,
@@ -441,6 +443,7 @@ impl Batch {
             obs: self.obs.index_select(&idx, 0)?,
             actions: self.actions.index_select(&idx, 0)?,
             old_logp: self.logp.index_select(&idx, 0)?,
+            old_values: Some(self.values.index_select(&idx, 0)?),
             advantages: self.adv.index_select(&idx, 0)?,
             returns: self.ret.index_select(&idx, 0)?,
             route: self.route.index_select(&idx, 0)?,
