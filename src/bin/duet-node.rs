@@ -47,6 +47,11 @@ struct Cli {
 }
 
 fn main() -> Result<()> {
+    // The policy runs on two rows per step: let candle do it on the control thread. Handing a batch of 2
+    // to a thread pool costs wake-ups, which are slow on idle VMs (docs/node.md) and only add latency.
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        std::env::set_var("RAYON_NUM_THREADS", "1");
+    }
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=error"))
         .init();
     let cli = Cli::parse();

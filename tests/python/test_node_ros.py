@@ -243,7 +243,11 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     assert d["controller"].startswith("policy ") and "(mlp)" in d["controller"], d["controller"]
     time.sleep(1.0)
     js = probe.messages("/duet/a/joint_states")
-    assert len(js) >= 25, f"{len(js)} joint states in the second after loading the policy"
+    # The rate itself is checked by the 30 Hz test; here the policy must keep the loop going, one state
+    # per control step (a loaded CI machine once delivered only 19 in this second).
+    assert len(js) >= 15, f"{len(js)} joint states in the second after loading the policy"
+    stamps = [secs(m.header.stamp) for _, m in js]
+    assert all(abs((b - a) - 1 / 30) < 1e-6 for a, b in zip(stamps, stamps[1:])), "no control step lost"
     assert all(math.isfinite(x) for _, m in js for x in m.position + m.effort)
     assert _get(probe, "policy").string_value == str(run / "policy")
     assert _set(probe, "policy", "").successful
