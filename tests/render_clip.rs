@@ -75,7 +75,7 @@ fn a_policy_tracks_the_clip_with_the_clip_as_ghost() {
     use duet::policy::{Policy, PolicySpec};
     use duet::render::rollout::tracked_frames;
     use duet::render::tracking::PolicyController;
-    use duet::task::{ObsLayout, TaskConfig, OBS_DIM};
+    use duet::task::{ObsLayout, OBS_DIM};
     use duet::train_config::{Arch, TrainConfig};
     let h = Humanoid::default_description();
     let dir = out_dir().join("untrained_policy");
@@ -84,7 +84,7 @@ fn a_policy_tracks_the_clip_with_the_clip_as_ghost() {
     Policy::new(spec, 7, &candle_core::Device::Cpu).unwrap().save_dir(&dir).unwrap();
 
     let (clip, reference) = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
-    let mut controller = PolicyController::load(&dir, &h, clip, &reference.clip, TaskConfig::default()).unwrap();
+    let mut controller = PolicyController::load(&dir, &h, clip, &reference.clip).unwrap();
     let frames = tracked_frames(&h, &duet::sim::SimConfig::default(), &reference, &mut controller, &[]).unwrap();
     assert_eq!(frames.len(), reference.poses.len());
     assert_eq!((frames[0].characters.len(), frames[0].ghosts.len()), (2, 2));

@@ -194,7 +194,7 @@ fn policy_rollout_matches_what_eval_scores() {
     lib.add("walk", clip.clone(), Split::Train, Vec::new());
     let report = eval::evaluate(&lib, &h, &sim, &TaskConfig::default(), &mut |obs: &[f32]| policy.act(obs)).unwrap();
 
-    let mut controller = PolicyController::load(&dir, &h, clip, "walk", TaskConfig::default()).unwrap();
+    let mut controller = PolicyController::load(&dir, &h, clip, "walk").unwrap();
     let frames = tracked_frames(&h, &sim, &reference, &mut controller, &[]).unwrap();
     let eval_errors = &report.clips[0].frame_error_mm;
     // Eval's k-th error is after step k + 1, the renderer's frame k + 1.

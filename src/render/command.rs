@@ -11,8 +11,6 @@ use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
 use crate::motion::Clip;
 use crate::sim::{scenes, Pose3d, SimConfig};
-use crate::task::TaskConfig;
-use crate::train_config::RunRecord;
 
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,9 +87,7 @@ impl RenderCommand {
                     }
                     // The policy is refused here, before any simulation, when its humanoid is not the
                     // one the clip is rendered and simulated with.
-                    // The task settings (action mapping, partner term) the policy was trained with.
-                    let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_else(TaskConfig::default);
-                    let mut controller = PolicyController::load(dir, humanoid, clip, &reference.clip, task)?;
+                    let mut controller = PolicyController::load(dir, humanoid, clip, &reference.clip)?;
                     (tracked_frames(humanoid, sim, &reference, &mut controller, &self.throws)?, reference.fps)
                 } else {
                     (self.frames_of(humanoid, sim, &reference)?, reference.fps)

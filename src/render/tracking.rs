@@ -3,10 +3,9 @@
 
 use std::path::Path;
 
-use candle_core::Device;
 
 use super::rollout::Controller;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::dataset::Split;
 use crate::motion::library::MotionLibrary;
@@ -14,7 +13,7 @@ use crate::motion::Clip;
 use crate::policy::Policy;
 use crate::sim::{Character, World};
 use crate::task::env::{pose_of, references};
-use crate::task::{action_to_targets, observe, ObsLayout, TaskConfig, OBS_DIM};
+use crate::task::{action_to_targets, load_policy, observe, TaskConfig, OBS_DIM};
 use crate::train_config::Arch;
 
 pub struct PolicyController {
@@ -30,17 +29,9 @@ pub struct PolicyController {
 
 impl PolicyController {
     /// Load `dir` (refused when its humanoid or observation layout is not this run's) to track `clip`
-    /// (`name` labels it) with `task`'s action mapping and partner switch.
-    pub fn load(dir: &Path, humanoid: &Humanoid, clip: Clip, name: &str, task: TaskConfig) -> Result<PolicyController> {
-        let policy = Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &Device::Cpu)?;
-        if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
-            return Err(Error::Other(format!(
-                "{}: the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}",
-                dir.display(),
-                policy.spec.obs_dim,
-                policy.spec.act_dim
-            )));
-        }
+    /// (`name` labels it) with the action mapping and partner switch of its run.yaml.
+    pub fn load(dir: &Path, humanoid: &Humanoid, clip: Clip, name: &str) -> Result<PolicyController> {
+        let (policy, task) = load_policy(dir, humanoid)?;
         let fps = clip.meta.fps;
         let pair = clip.is_pair();
         let mut library = MotionLibrary::new(humanoid);

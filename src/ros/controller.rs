@@ -4,17 +4,14 @@
 
 use std::path::Path;
 
-use candle_core::Device;
-
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::fk::Skeleton;
 use crate::motion::library::{RefFrame, RootAndLocal};
 use crate::policy::Policy;
 use crate::sim::{Character, Pose3d, World};
 use crate::task::env::SOLO_OFFSET;
-use crate::task::{action_to_targets, observe, ObsLayout, RewardConfig, TaskConfig, OBS_DIM};
-use crate::train_config::RunRecord;
+use crate::task::{action_to_targets, load_policy, observe, RewardConfig, TaskConfig, OBS_DIM};
 
 /// What a controller says about one character besides its targets (mirrored in `/duet/status`).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -68,16 +65,7 @@ impl PolicyController {
     /// Loads a policy directory (policy.safetensors, policy.yaml, and run.yaml for the task settings);
     /// refused, naming the directory, when it was trained for another humanoid or observation layout.
     pub fn load(dir: &Path, humanoid: &Humanoid) -> Result<PolicyController> {
-        let policy = Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &Device::Cpu)?;
-        if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
-            return Err(Error::Other(format!(
-                "{}: the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}",
-                dir.display(),
-                policy.spec.obs_dim,
-                policy.spec.act_dim
-            )));
-        }
-        let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
+        let (policy, task) = load_policy(dir, humanoid)?;
         let label = format!("policy {} ({})", dir.display(), policy.spec.arch.name());
         Ok(PolicyController { policy, task, label, obs: vec![0.0; OBS_DIM], targets: vec![0.0; NUM_DOFS] })
     }
@@ -150,6 +138,8 @@ impl ReferenceFrames {
 mod tests {
     use super::*;
     use crate::humanoid::{hinge_rotation, BodyId};
+    use crate::task::ObsLayout;
+    use candle_core::Device;
     use nalgebra::Vector3;
 
     #[test]
