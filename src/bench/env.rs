@@ -22,12 +22,20 @@ pub struct EnvBench {
     pub worlds: usize,
     /// Control steps per world timed in each configuration.
     pub steps: usize,
+    /// Rounds of the three configurations, interleaved; medians are reported (single rounds on this VM
+    /// gave thread_scaling anywhere from 1.34 to 2.09).
+    pub repeat: usize,
 }
 
 impl Default for EnvBench {
     fn default() -> Self {
-        EnvBench { worlds: 16, steps: 150 }
+        EnvBench { worlds: 16, steps: 150, repeat: 5 }
     }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
 }
 
 /// Physics alone: one world tracking clip 0 with PD targets at the reference, single thread.
@@ -81,21 +89,43 @@ fn task_steps(lib: &Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &E
 }
 
 pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &EnvBench) -> Result<serde_json::Value> {
-    let physics = physics_only(&lib, h, sim, bench.steps * 4);
-    let one = task_steps(&lib, h, sim, bench, 1)?;
-    let two = task_steps(&lib, h, sim, bench, 2)?;
+    let (mut physics, mut one, mut two, mut ratios, mut scalings) = (vec![], vec![], vec![], vec![], vec![]);
+    for _ in 0..bench.repeat.max(1) {
+        let p = physics_only(&lib, h, sim, bench.steps * 4);
+        let t1 = task_steps(&lib, h, sim, bench, 1)?;
+        let t2 = task_steps(&lib, h, sim, bench, 2)?;
+        ratios.push(t1 / p);
+        scalings.push(t2 / t1);
+        physics.push(p);
+        one.push(t1);
+        two.push(t2);
+    }
+    let (ratio_range, scaling_range) = ([min(&ratios), max(&ratios)], [min(&scalings), max(&scalings)]);
+    let (physics, one, two, overhead, scaling) = (median(physics), median(one), median(two), median(ratios), median(scalings));
     println!("| figure | control steps/s (one world, both characters) |");
     println!("|---|---|");
     println!("| physics only, 1 thread | {physics:.0} |");
     println!("| task (obs, reward, policy forward), 1 thread, {} worlds | {one:.0} |", bench.worlds);
     println!("| task, 2 threads | {two:.0} |");
+    println!("(medians of {} interleaved rounds; per-round overhead_ratio {:.2}-{:.2}, thread_scaling {:.2}-{:.2})", bench.repeat.max(1), ratio_range[0], ratio_range[1], scaling_range[0], scaling_range[1]);
     Ok(json!({
         "physics_only_steps_per_s": physics,
         "env_steps_per_s_1t": one,
         "env_steps_per_s_2t": two,
-        "overhead_ratio": one / physics,
-        "thread_scaling": two / one,
+        "overhead_ratio": overhead,
+        "thread_scaling": scaling,
+        "overhead_ratio_range": ratio_range,
+        "thread_scaling_range": scaling_range,
+        "rounds": bench.repeat.max(1),
         "worlds": bench.worlds,
         "clip": lib.clips[0].name,
     }))
+}
+
+fn min(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::INFINITY, f64::min)
+}
+
+fn max(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
 }

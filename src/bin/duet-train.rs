@@ -83,6 +83,9 @@ struct EnvArgs {
     /// Control steps per world per configuration.
     #[arg(long, default_value_t = 150)]
     steps: usize,
+    /// Interleaved rounds of the three configurations; medians are reported.
+    #[arg(long, default_value_t = 5)]
+    repeat: usize,
 }
 
 #[derive(Args)]
@@ -227,7 +230,7 @@ fn main() -> Result<()> {
         Command::Bench { which: BenchCommand::Env(args) } => {
             let (h, cfg) = args.model.load()?;
             let lib = duet::motion::library::MotionLibrary::from_manifest(&args.data, &h, None)?;
-            let bench = duet::bench::env::EnvBench { worlds: args.worlds, steps: args.steps };
+            let bench = duet::bench::env::EnvBench { worlds: args.worlds, steps: args.steps, repeat: args.repeat };
             let summary = duet::bench::env::run(std::sync::Arc::new(lib), &h, &cfg, &bench)?;
             println!("{summary}");
         }

@@ -104,6 +104,10 @@ impl Controller for PolicyController {
     }
 }
 
+/// Root speed above which consecutive reference poses count as a jump, not motion, m/s (sprinting
+/// humans reach ~10; mocap roots at 30 Hz rarely exceed 5).
+const MAX_REFERENCE_SPEED: f64 = 12.0;
+
 /// Reference frames from a stream of poses: FK, and velocities differenced from the previous pose of
 /// the same character (zero on the first frame after a reset), the same quantities the motion library
 /// gives the trainer.
@@ -129,7 +133,9 @@ impl ReferenceFrames {
         local[0] = pose.root_rot;
         let now: RootAndLocal = (pose.root_pos, local);
         let before = self.previous[c.index()].replace(now).unwrap_or(now);
-        let dt = if before == now { 0.0 } else { self.dt };
+        // A jump (a looping demo wrapping around, a new stream) is not motion: zero velocities there.
+        let jumped = (now.0 - before.0).norm() > MAX_REFERENCE_SPEED * self.dt;
+        let dt = if before == now || jumped { 0.0 } else { self.dt };
         RefFrame::from_poses(&self.skeleton, now, before, now, dt)
     }
 }

@@ -59,7 +59,8 @@ impl DemoClip {
 
     /// The frame shown `t` seconds into the loop.
     pub fn frame_at(&self, t: f64) -> &[Pose3d; 2] {
-        let i = (t.max(0.0) * self.fps).floor() as usize % self.frames.len();
+        // (+1e-6: k periods of 1/30 s summed in floating point must land on frame k, not k - 1.)
+        let i = (t.max(0.0) * self.fps + 1e-6).floor() as usize % self.frames.len();
         &self.frames[i]
     }
 

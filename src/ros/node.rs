@@ -648,7 +648,8 @@ fn choose_reference(b: &ReferenceBuffer, params: &NodeParams, demo: &DemoClip, d
     match params.on_reference_loss {
         OnReferenceLoss::Hold if b.accepted > 0 => ("hold", b.pose.clone(), b.last_stamp_raw, age),
         OnReferenceLoss::Limp => ("limp", b.pose.clone(), Time::default(), age),
-        _ => ("demo", demo.frame_at(demo_time).clone(), Time::default(), age),
+        // The step aims at the frame one period ahead, as in training (a live stream has no look-ahead).
+        _ => ("demo", demo.frame_at(demo_time + 1.0 / params.control_rate_hz).clone(), Time::default(), age),
     }
 }
 
@@ -713,7 +714,9 @@ mod tests {
         let t0 = Instant::now();
         let mut p = NodeParams::default();
         assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).0, "demo");
-        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, *demo.frame_at(1.0));
+        // The demo step aims one control period ahead, as training does.
+        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, *demo.frame_at(1.0 + 1.0 / p.control_rate_hz));
+        assert_ne!(*demo.frame_at(1.0 + 1.0 / p.control_rate_hz), *demo.frame_at(1.0));
         p.on_reference_loss = OnReferenceLoss::Hold;
         assert_eq!(choose_reference(&b, &p, &demo, 0.0, t0).0, "demo", "hold with nothing ever streamed");
         let msg = MultiDOFJointState {

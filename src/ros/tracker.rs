@@ -94,6 +94,14 @@ impl Tracker {
         }
     }
 
+    /// Teleports both characters onto reference frames, velocities included; the frame history stays.
+    fn reset_onto(&mut self, goals: &[crate::motion::library::RefFrame; 2]) {
+        self.set_limp(false);
+        for c in Character::ALL {
+            self.world.set_pose(c, &goals[c.index()].sim_pose());
+        }
+    }
+
     /// Throws a ball; returns its object index.
     pub fn throw(&mut self, mass: f64, speed: f64, c: Character, body: BodyId) -> usize {
         self.world.throw_object(mass, speed, c, body)
@@ -141,12 +149,14 @@ impl Tracker {
                 object_contact_impulse: s.object_contact_impulse,
             }
         });
+        // Resets start from the reference frame with its velocities, as training and evaluation do (a
+        // policy started from rest on a walking reference falls again at once).
         if nonfinite {
             self.nonfinite_resets += 1;
-            self.reset(reference);
+            self.reset_onto(&goals);
         } else if drive == Drive::Track && reports.iter().any(|r| r.fallen) {
             self.fall_resets += 1;
-            self.reset(reference);
+            self.reset_onto(&goals);
         }
         reports
     }
@@ -211,5 +221,25 @@ mod tests {
         let z = |t: &Tracker| t.world().state(Character::A).body_pos[BodyId::from_name("Head").unwrap().0].z;
         assert!(z(&held) > 1.0, "tracked head height {}", z(&held));
         assert!(z(&limp) < z(&held) - 0.2, "limp head {} vs tracked {}", z(&limp), z(&held));
+    }
+
+    /// A fall reset starts the characters on the reference with its velocities (differenced from the
+    /// previous frame), as training does; a jump in the reference is not taken for motion.
+    #[test]
+    fn a_fall_reset_keeps_the_reference_velocity_and_ignores_jumps() {
+        let h = Humanoid::default_description();
+        let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut reference = start_poses(t.world());
+        t.step(&reference, Drive::Track);
+        // Both references move 1 m/s along x while `a`'s also jumps 3 m away: `a` falls, both reset.
+        for r in reference.iter_mut() {
+            r.root_pos.x += 1.0 / 30.0;
+        }
+        reference[0].root_pos.y += 3.0;
+        t.step(&reference, Drive::Track);
+        assert_eq!(t.fall_resets, 1);
+        let (a, b) = (t.world().state(Character::A), t.world().state(Character::B));
+        assert!(a.body_linvel[0].norm() < 1e-6, "a jump gives no velocity: {:?}", a.body_linvel[0]);
+        assert!((b.body_linvel[0].x - 1.0).abs() < 1e-3, "b restarts at the reference's 1 m/s: {:?}", b.body_linvel[0]);
     }
 }
