@@ -15,6 +15,15 @@ fn library(h: &Humanoid) -> Arc<MotionLibrary> {
     Arc::new(MotionLibrary::from_manifest(Path::new("data/manifest.yaml"), h, None).expect("shipped data set"))
 }
 
+/// A library of the shipped real two-person clip alone.
+fn handshake_library(h: &Humanoid) -> MotionLibrary {
+    let full = library(h);
+    let hs = full.clips.iter().find(|c| c.clip.is_pair() && !c.clip.meta.synthetic).expect("the real pair");
+    let mut lib = MotionLibrary::new(h);
+    lib.add(&hs.name, hs.clip.clone(), hs.split, hs.tags.clone());
+    lib
+}
+
 /// Zero residual actions: PD targets at the reference, no balance, so characters fall and restart.
 fn run(env: &mut TrackingEnv, steps: usize) -> (Vec<f32>, Vec<f32>, usize) {
     let rows = env.rows();
@@ -69,11 +78,9 @@ fn the_same_seed_gives_the_same_rollout() {
 #[test]
 fn evaluation_runs_every_clip_to_its_end() {
     let h = Humanoid::default_description();
-    let full = library(&h);
     // The hand-shake pair only, to keep the test short.
-    let mut lib = MotionLibrary::new(&h);
-    let hs = full.clips.iter().find(|c| c.clip.is_pair() && !c.clip.meta.synthetic).expect("the real pair");
-    lib.add(&hs.name, hs.clip.clone(), hs.split, hs.tags.clone());
+    let lib = handshake_library(&h);
+    let hs = &lib.clips[0];
     let mut zero = |obs: &[f32]| -> duet::Result<Vec<f32>> { Ok(vec![0.0; obs.len() / OBS_DIM * NUM_DOFS]) };
     let report = eval::evaluate(&lib, &h, &SimConfig::default(), &TaskConfig::default(), &mut zero).unwrap();
     assert_eq!(report.clips.len(), 1);
@@ -94,11 +101,7 @@ fn evaluation_runs_every_clip_to_its_end() {
 #[test]
 fn clip_end_ends_the_task_and_the_episode_limit_times_out() {
     let h = Humanoid::default_description();
-    let full = library(&h);
-    let mut lib = MotionLibrary::new(&h);
-    let hs = full.clips.iter().find(|c| c.clip.is_pair() && !c.clip.meta.synthetic).expect("the real pair");
-    lib.add(&hs.name, hs.clip.clone(), hs.split, hs.tags.clone());
-    let lib = Arc::new(lib);
+    let lib = Arc::new(handshake_library(&h));
     // Counts of (terminated, truncated, ended) over 100 steps of one world; nobody may fail.
     let count = |episode_steps: usize, bootstrap_clip_end: bool| {
         let task = TaskConfig { termination_distance: 1e9, episode_steps, bootstrap_clip_end, ..TaskConfig::default() };
