@@ -323,8 +323,8 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
         full = waving_pair(i * 0.001)
         return {k: full[k] for k in ("a/Pelvis", "a/R_Shoulder")}
     flood = [reference_msg(base + 2.0 + i * 0.001, partial(i)) for i in range(1000)]
-    time.sleep(0.5)
     probe.clear("/duet/a/joint_states")
+    time.sleep(0.5)
     flood_start = time.time()
     for i, m in enumerate(flood):
         pub.publish(m)
@@ -335,7 +335,14 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
     flood_s = time.time() - flood_start
     time.sleep(1.5)
     # Rate over the flood and the 1.5 s after it, from arrival times; simulated time must keep pace too.
-    js = [(t, secs(m.header.stamp)) for t, m in probe.messages("/duet/a/joint_states") if t >= flood_start]
+    # The window runs from the last state that arrived before the flood to the last one of all: both arrive
+    # while this process is quiet. Arrival times stamped during the flood are late by however long the
+    # busy publishing loop held the GIL (one such late first arrival once read as a 1.34x pace), so they
+    # bound nothing; every state in the window still counts for the no-step-lost check.
+    received = [(t, secs(m.header.stamp)) for t, m in probe.messages("/duet/a/joint_states")]
+    before_flood = [i for i, (t, _) in enumerate(received) if t < flood_start]
+    assert before_flood, "joint states arrived in the 0.5 s before the flood"
+    js = received[before_flood[-1]:]
     rate = (len(js) - 1) / (js[-1][0] - js[0][0])
     sim_pace = (js[-1][1] - js[0][1]) / (js[-1][0] - js[0][0])
     assert all(abs((b[1] - a[1]) - 1 / 30) < 1e-6 for a, b in zip(js, js[1:])), "no control step lost"
