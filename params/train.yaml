@@ -77,4 +77,7 @@ task:                      # src/task/config.rs documents each field and its sou
   residual_action: true
   action_scale: 1.0
   partner_obs: true
-  obs_noise: 0.0
+  obs_noise: 0.0            # robustness runs: Gaussian noise scale on observations
+  throw_masses: []           # robustness runs: kg, e.g. [3, 7, 15] (the paper's)
+  throw_interval_s: 1.0      # mean time between throws per world
+  throw_speed: 5.0           # m/s

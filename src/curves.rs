@@ -88,6 +88,64 @@ pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]
     Ok((!labelled).then(|| "no TrueType font found (install fonts-dejavu-core): curves drawn without labels".to_string()))
 }
 
+/// One run's curve for [`plot_runs`]: (samples, value) per update and its expert activations.
+#[derive(Clone, Debug, Default)]
+pub struct RunCurve {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    pub activations: Vec<f64>,
+}
+
+/// Several runs in one panel (the comparison's reward figure), each a 10-update moving average in its
+/// own colour with a legend, its activations as short ticks of that colour along the bottom.
+pub fn plot_runs(path: &Path, title: &str, y_desc: &str, runs: &[RunCurve]) -> Result<Option<String>> {
+    const WINDOW: usize = 10;
+    let labelled = font_ready();
+    let err = |e: String| Error::Other(format!("{}: {e}", path.display()));
+    let smooth = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        let finite: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1.is_finite()).collect();
+        (0..finite.len())
+            .map(|i| {
+                let lo = i.saturating_sub(WINDOW - 1);
+                (finite[i].0, finite[lo..=i].iter().map(|p| p.1).sum::<f64>() / (i + 1 - lo) as f64)
+            })
+            .collect()
+    };
+    let smoothed: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| smooth(&r.points)).collect();
+    let max_x = smoothed.iter().flatten().map(|p| p.0).fold(1.0, f64::max);
+    let (lo, hi) = smoothed.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (lo, hi) = if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
+    let pad = 0.05 * (hi - lo);
+    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut builder = ChartBuilder::on(&root);
+    builder.margin(10);
+    if labelled {
+        builder.x_label_area_size(30).y_label_area_size(60).caption(title, ("sans-serif", 20));
+    }
+    let mut chart = builder.build_cartesian_2d(0.0..max_x, (lo - pad)..(hi + pad)).map_err(|e| err(e.to_string()))?;
+    if labelled {
+        chart.configure_mesh().x_desc("samples").y_desc(y_desc).x_label_formatter(&|x| samples_label(*x)).draw().map_err(|e| err(e.to_string()))?;
+    }
+    let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    for (i, (run, data)) in runs.iter().zip(smoothed).enumerate() {
+        let colour = colours[i % colours.len()];
+        let series = chart.draw_series(LineSeries::new(data, colour.stroke_width(2))).map_err(|e| err(e.to_string()))?;
+        if labelled {
+            series.label(run.name.clone()).legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+        let tick = 0.06 * (hi - lo + 2.0 * pad);
+        for a in &run.activations {
+            chart.draw_series(LineSeries::new([(*a, lo - pad), (*a, lo - pad + tick)], colour.stroke_width(3))).map_err(|e| err(e.to_string()))?;
+        }
+    }
+    if labelled {
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).position(SeriesLabelPosition::LowerRight).draw().map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok((!labelled).then(|| "no TrueType font found (install fonts-dejavu-core): drawn without labels".to_string()))
+}
+
 /// Axis label for a sample count: 0, 500k, 1.5M.
 fn samples_label(x: f64) -> String {
     if x.abs() >= 1e6 {

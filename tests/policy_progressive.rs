@@ -247,3 +247,24 @@ fn soft_moe_trains_all_experts_and_its_gate_jointly() {
     assert!(names.iter().any(|n| n.starts_with("actor.gate.")));
     assert_eq!(values(&p.mean(&x, &route, Grad::Frozen).unwrap()).len(), 20 * ACT);
 }
+
+#[test]
+fn a_policy_limited_to_its_first_experts_acts_as_it_did_before_the_next_activation() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut p = policy(Arch::Progressive, 4);
+    p.update_normalizer(&values(&random((50, OBS), &mut rng))).unwrap();
+    let obs = values(&random((64, OBS), &mut rng));
+    perturb_expert(&p, 0, &mut rng);
+    let one_expert = p.act(&obs).unwrap();
+    assert!(p.activate_next_expert().unwrap());
+    // Expert 1 trains after its activation: the full policy now acts differently.
+    perturb_expert(&p, 1, &mut rng);
+    let two_experts = p.act(&obs).unwrap();
+    assert!(one_expert.iter().zip(&two_experts).any(|(a, b)| (a - b).abs() > 1e-3));
+    p.limit_experts(1).unwrap();
+    assert_eq!(p.act(&obs).unwrap(), one_expert);
+    let err = p.limit_experts(2).unwrap_err().to_string();
+    assert!(err.contains("1 expert(s) in use"), "{err}");
+    let err = policy(Arch::Mlp, 1).limit_experts(1).unwrap_err().to_string();
+    assert!(err.contains("mlp policy has no experts"), "{err}");
+}

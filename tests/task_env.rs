@@ -131,3 +131,32 @@ fn clip_end_ends_the_task_and_the_episode_limit_times_out() {
     // (An episode that starts within 5 steps of the clip's end still ends there.)
     assert!(fail == 0 && timeout >= 30 && ended < timeout / 4, "the episode limit times out: {fail} {timeout} {ended}");
 }
+
+/// Thrown objects and observation noise apply in evaluation from a fixed seed: a perturbed score
+/// repeats exactly and differs from the clean one.
+#[test]
+fn perturbed_evaluation_repeats_and_differs_from_clean() {
+    let h = Humanoid::default_description();
+    let lib = handshake_library(&h);
+    let score = |task: &TaskConfig| {
+        let mut seen = Vec::new();
+        let mut zero = |obs: &[f32]| -> duet::Result<Vec<f32>> {
+            seen.extend_from_slice(obs);
+            Ok(vec![0.0; obs.len() / OBS_DIM * NUM_DOFS])
+        };
+        let r = eval::evaluate(&lib, &h, &SimConfig::default(), task, &mut zero).unwrap();
+        (r.mpjpe_mm, seen)
+    };
+    let clean = score(&TaskConfig::default());
+    let throws = TaskConfig { throw_masses: vec![15.0], throw_interval_s: 0.5, ..TaskConfig::default() };
+    let (hit, hit_obs) = score(&throws);
+    assert_eq!(hit, score(&throws).0, "the same throws every time");
+    assert!((hit - clean.0).abs() > 1.0, "15 kg objects change the tracking: {hit} vs {}", clean.0);
+    // The first observation precedes any throw; noise changes it.
+    assert_eq!(hit_obs[..OBS_DIM], clean.1[..OBS_DIM]);
+    let noisy = TaskConfig { obs_noise: 0.3, ..TaskConfig::default() };
+    let (_, noisy_obs) = score(&noisy);
+    let d: Vec<f32> = noisy_obs[..OBS_DIM].iter().zip(&clean.1[..OBS_DIM]).map(|(a, b)| a - b).collect();
+    let sd = (d.iter().map(|x| x * x).sum::<f32>() / d.len() as f32).sqrt();
+    assert!((sd - 0.3).abs() < 0.05, "noise of scale 0.3 on every entry: measured {sd}");
+}

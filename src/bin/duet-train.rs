@@ -30,6 +30,9 @@ enum Command {
     Train(train_cli::TrainArgs),
     /// Success rate and MPJPE of a policy on a data set (table; last line: JSON).
     Eval(train_cli::EvalArgs),
+    /// The paper's experiments at one equal budget from a plan (params/compare.yaml): runs, evaluations,
+    /// results.md with the paper's numbers beside ours. Resumable; see docs/compare.md.
+    Compare(train_cli::compare::CompareArgs),
     /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
     /// DIR/ (one PNG per frame). See docs/render.md.
     Render(RenderArgs),
@@ -286,6 +289,7 @@ fn main() -> Result<()> {
         }
         Command::Train(args) => train_cli::train(args)?,
         Command::Eval(args) => train_cli::eval(args)?,
+        Command::Compare(args) => train_cli::compare::compare(args)?,
         Command::Render(args) => {
             let (h, cfg) = args.model.load()?;
             let source = match (args.motion, args.scene) {

@@ -329,6 +329,20 @@ impl Policy {
         Ok(true)
     }
 
+    /// Acts with the first `k` experts (columns) only: as the policy was when expert `k + 1` was
+    /// activated, since earlier experts are frozen from then on (the normaliser and gating network
+    /// have trained since). The expert-contribution table evaluates each `k` this way.
+    pub fn limit_experts(&mut self, k: usize) -> Result<()> {
+        if !matches!(self.actor, Actor::Stack(_)) {
+            return Err(Error::Other(format!("a {} policy has no experts to leave out", self.spec.arch.name())));
+        }
+        if k == 0 || k > self.spec.experts_in_use {
+            return Err(Error::Other(format!("--experts {k}: the policy has {} expert(s) in use", self.spec.experts_in_use)));
+        }
+        self.spec.experts_in_use = k;
+        Ok(())
+    }
+
     /// Every tensor of the policy by name, sorted (the parameters, then the normaliser in f64).
     pub fn named_tensors(&self) -> Result<Vec<(String, Tensor)>> {
         let mut out: Vec<(String, Tensor)> =

@@ -419,6 +419,16 @@ impl World {
         Some(ObjectState { mass: o.mass, pos: Point3::from(nv(rb.translation())), linvel: nv(rb.linvel()) })
     }
 
+    /// Removes every thrown object (a training episode restarts without the last one's objects). Indices
+    /// from [`World::throw_object`] start again at 0.
+    pub fn clear_objects(&mut self) {
+        for o in self.objects.drain(..) {
+            if self.physics.bodies.get(o.body).is_some() {
+                self.physics.remove_body_with_colliders(o.body, true);
+            }
+        }
+    }
+
     /// Number of objects thrown so far.
     pub fn objects_thrown(&self) -> usize {
         self.objects.len()

@@ -98,6 +98,13 @@ pub struct TaskConfig {
     pub partner_obs: bool,
     /// Standard deviation of Gaussian noise added to observations (robustness runs: 0.1, 0.3, 0.7).
     pub obs_noise: f64,
+    /// Masses of objects thrown at the characters, kg, one drawn per throw; empty: none (robustness
+    /// runs: the paper's 3, 7, 15). src/task/perturb.rs.
+    pub throw_masses: Vec<f64>,
+    /// Mean time between throws in each world, s. 1.0: about two throws per hand-shake (2.5 s).
+    pub throw_interval_s: f64,
+    /// Speed of a thrown object, m/s (a 15 kg object at 5 m/s carries 75 N s, a hard shove).
+    pub throw_speed: f64,
 }
 
 impl Default for TaskConfig {
@@ -114,6 +121,9 @@ impl Default for TaskConfig {
             action_scale: 1.0,
             partner_obs: true,
             obs_noise: 0.0,
+            throw_masses: Vec::new(),
+            throw_interval_s: 1.0,
+            throw_speed: 5.0,
         }
     }
 }
@@ -156,6 +166,17 @@ impl TaskConfig {
         }
         if !(self.temperature > 0.0 && self.temperature.is_finite()) {
             return Err(bad("temperature", self.temperature, "a positive number"));
+        }
+        for (i, m) in self.throw_masses.iter().enumerate() {
+            if !(*m > 0.0 && m.is_finite()) {
+                return Err(bad(&format!("throw_masses[{i}]"), *m, "a positive mass in kg"));
+            }
+        }
+        if !(self.throw_interval_s > 0.0 && self.throw_interval_s.is_finite()) {
+            return Err(bad("throw_interval_s", self.throw_interval_s, "a positive number of seconds"));
+        }
+        if !(self.throw_speed > 0.0 && self.throw_speed.is_finite()) {
+            return Err(bad("throw_speed", self.throw_speed, "a positive speed in m/s"));
         }
         if self.worlds == 0 {
             return Err(bad("worlds", 0.0, "at least 1"));

@@ -13,7 +13,6 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
 use super::{action_to_targets, observe, reward, terminated, TaskConfig, OBS_DIM};
@@ -69,8 +68,8 @@ struct Episode {
     final_obs: [Vec<f32>; 2],
     targets: Vec<f64>,
     result: [StepResult; 2],
-    /// Set when the episode ended this step: (clip, mean tracking reward, failed).
-    finished: Option<(usize, f64, bool)>,
+    /// Set when the episode ended this step: (clip, mean tracking reward, failed, control steps).
+    finished: Option<(usize, f64, bool, usize)>,
     /// The clip the last step ran on (an ended episode has already restarted on another).
     scored_clip: usize,
 }
@@ -95,16 +94,32 @@ pub struct EnvMetrics {
     /// Episodes ended, and how many by early termination.
     pub episodes: u64,
     pub failures: u64,
+    /// Summed length of the ended episodes, s (the paper's "Episode" of its sampling-strategy table).
+    pub episode_s_sum: f64,
 }
 
 impl EnvMetrics {
-    /// (MPJPE mm, success rate of ended episodes), then reset. NaN where nothing was measured.
-    pub fn take(&mut self) -> (f64, f64) {
-        let mpjpe = 1000.0 * self.distance_sum / self.distance_n as f64;
-        let success = 1.0 - self.failures as f64 / self.episodes as f64;
+    /// The figures since the last take, then reset. NaN where nothing was measured.
+    pub fn take(&mut self) -> TakenMetrics {
+        let taken = TakenMetrics {
+            mpjpe_mm: 1000.0 * self.distance_sum / self.distance_n as f64,
+            success: 1.0 - self.failures as f64 / self.episodes as f64,
+            episode_s: self.episode_s_sum / self.episodes as f64,
+        };
         *self = EnvMetrics::default();
-        (mpjpe, success)
+        taken
     }
+}
+
+/// What [`EnvMetrics::take`] reports.
+#[derive(Clone, Copy, Debug)]
+pub struct TakenMetrics {
+    /// Mean body distance over scored rows, mm.
+    pub mpjpe_mm: f64,
+    /// Fraction of ended episodes not terminated early.
+    pub success: f64,
+    /// Mean length of the ended episodes, s.
+    pub episode_s: f64,
 }
 
 /// The tracking task over `worlds` parallel two-character worlds.
@@ -170,6 +185,7 @@ fn start_episode(ep: &mut Episode, lib: &MotionLibrary, strategy: SamplingStrate
     ep.t = t.min(end);
     ep.steps = 0;
     ep.track_sum = 0.0;
+    ep.world.clear_objects();
     for (c, r) in Character::ALL.iter().zip(references(lib, clip, ep.t)) {
         ep.world.set_pose(*c, &pose_of(&r));
     }
@@ -183,12 +199,7 @@ fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) 
     for c in Character::ALL {
         let partner = pair.then(|| ep.world.state(c.partner()));
         observe(ep.world.state(c), &goal[c.index()], partner, &mut ep.obs[c.index()]);
-        if task.obs_noise > 0.0 {
-            let normal = Normal::new(0.0, task.obs_noise as f32).expect("finite positive sigma");
-            for v in ep.obs[c.index()].iter_mut() {
-                *v += normal.sample(&mut ep.rng);
-            }
-        }
+        super::perturb::add_obs_noise(&mut ep.obs[c.index()], task, &mut ep.rng);
     }
 }
 
@@ -199,6 +210,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         action_to_targets(a, &goal[c.index()], task, &mut ep.targets);
         ep.world.set_pd_targets(c, &ep.targets);
     }
+    super::perturb::maybe_throw(&mut ep.world, task, lib.clips[ep.clip].clip.is_pair(), dt, &mut ep.rng);
     ep.world.step_control();
     ep.scored_clip = ep.clip;
     ep.t += dt;
@@ -227,7 +239,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
             ep.result[c].ended = !failed[c] && task_over;
             ep.result[c].truncated = !failed[c] && !task_over;
         }
-        ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f)));
+        ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f), ep.steps));
     }
     // Observation of the state reached (the final one if the episode ended).
     write_obs(ep, lib, task, dt);
@@ -308,8 +320,9 @@ impl RolloutEnv for TrackingEnv {
                     out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c]);
                 }
             }
-            if let Some((clip, mean_track, failed)) = ep.finished {
+            if let Some((clip, mean_track, failed, steps)) = ep.finished {
                 metrics.episodes += 1;
+                metrics.episode_s_sum += steps as f64 * dt;
                 metrics.failures += failed as u64;
                 let n = &mut self.counts[clip];
                 n.0 += 1.0;

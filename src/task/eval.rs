@@ -1,16 +1,24 @@
 //! Evaluation exactly as DESIGN section 5 defines it: every clip from its first frame to its end, no
 //! resets. Success: the mean body position error stays below 0.5 m at every frame. MPJPE: mean global
 //! body position error over all frames, bodies and characters, mm. A single-character clip counts only
-//! character `a` (`b` tracks a shifted copy and is not scored).
+//! character `a` (`b` tracks a shifted copy and is not scored). The task's perturbations (thrown
+//! objects, observation noise) apply as in training, drawn from a fixed seed per clip so that a score
+//! repeats; callers evaluating clean tracking pass a task without them.
 
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::env::{pose_of, references};
+use super::perturb;
 use super::{action_to_targets, mean_body_distance, observe, TaskConfig, OBS_DIM};
 use crate::humanoid::{Humanoid, NUM_BODIES, NUM_DOFS};
 use crate::motion::library::MotionLibrary;
 use crate::sim::{Character, SimConfig, World};
 use crate::Result;
+
+/// Seed of the perturbations drawn in evaluation (xor the clip's index).
+const EVAL_SEED: u64 = 0x5EED_E7A1;
 
 /// Success threshold on the mean body distance, m.
 pub const SUCCESS_DISTANCE: f64 = 0.5;
@@ -48,6 +56,8 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
     for (ci, entry) in lib.clips.iter().enumerate() {
         let pair = entry.clip.is_pair();
         let scored = if pair { 2 } else { 1 };
+        let mut rng = ChaCha8Rng::seed_from_u64(EVAL_SEED ^ ci as u64);
+        world.clear_objects();
         for (c, r) in Character::ALL.iter().zip(references(lib, ci, 0.0)) {
             world.set_pose(*c, &pose_of(&r));
         }
@@ -59,13 +69,16 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
             let goal = references(lib, ci, t + dt);
             for c in Character::ALL {
                 let partner = (pair && task.partner_obs).then(|| world.state(c.partner()));
-                observe(world.state(c), &goal[c.index()], partner, &mut obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM]);
+                let row = &mut obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM];
+                observe(world.state(c), &goal[c.index()], partner, row);
+                perturb::add_obs_noise(row, task, &mut rng);
             }
             let actions = act(&obs)?;
             for c in Character::ALL {
                 action_to_targets(&actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS], &goal[c.index()], task, &mut targets);
                 world.set_pd_targets(c, &targets);
             }
+            perturb::maybe_throw(&mut world, task, pair, dt, &mut rng);
             world.step_control();
             let mut frame_sum = 0.0;
             for c in &Character::ALL[..scored] {

@@ -6,6 +6,7 @@ pub mod config;
 pub mod env;
 pub mod eval;
 pub mod obs;
+pub mod perturb;
 pub mod reward;
 
 pub use config::{RewardConfig, TaskConfig};

@@ -1,4 +1,6 @@
-//! `duet-train train` and `duet-train eval`.
+//! `duet-train train`, `duet-train eval` and `duet-train compare` (compare.rs).
+
+pub mod compare;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,8 +18,8 @@ use duet::motion::library::MotionLibrary;
 use duet::policy::{Policy, PolicySpec};
 use duet::ppo::{Trainer, UpdateStats};
 use duet::sim::SimConfig;
-use duet::task::env::TrackingEnv;
-use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
+use duet::task::env::{TakenMetrics, TrackingEnv};
+use duet::task::{eval, perturb, ObsLayout, TaskConfig, OBS_DIM};
 use duet::train_config::{Arch, RunRecord, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -72,6 +74,26 @@ pub struct EvalArgs {
     /// Also write the error of every frame (clip,frame,time_s,error_mm) to this CSV file.
     #[arg(long)]
     frames: Option<PathBuf>,
+    /// Gaussian observation noise of this scale (default 0: clean tracking, whatever the policy was
+    /// trained with).
+    #[arg(long, default_value_t = 0.0)]
+    obs_noise: f64,
+    /// Throw objects of these masses at the characters, kg, comma-separated (e.g. 3,7,15): one per
+    /// `--throw-interval` seconds on average, from a fixed seed per clip.
+    #[arg(long)]
+    throw_masses: Option<String>,
+    #[arg(long, default_value_t = 1.0)]
+    throw_interval: f64,
+    /// Act with the first K experts (columns) of a progressive or PNN policy only.
+    #[arg(long)]
+    experts: Option<usize>,
+}
+
+impl EvalArgs {
+    /// Clean evaluation of `policy` on its own data set and split.
+    fn of(policy: &Path) -> EvalArgs {
+        EvalArgs { policy: policy.to_path_buf(), data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
+    }
 }
 
 fn parse_split(s: &str) -> Result<Option<Split>> {
@@ -103,12 +125,12 @@ fn split_names(s: &Option<String>) -> Option<Vec<String>> {
     s.as_ref().map(|s| s.split(',').map(|n| n.trim().to_string()).filter(|n| !n.is_empty()).collect())
 }
 
-const CSV_HEADER: &str = "update,samples,mean_reward,mean_track_reward,mpjpe_mm,success,episodes_ended,terminated,policy_loss,value_loss,approx_kl,clip_fraction,beta,predicted_active,experts_in_use,activated,rollout_s,update_s,learning_rate,action_std,bootstrap_max";
+const CSV_HEADER: &str = "update,samples,mean_reward,mean_track_reward,mpjpe_mm,success,episodes_ended,terminated,policy_loss,value_loss,approx_kl,clip_fraction,beta,predicted_active,experts_in_use,activated,rollout_s,update_s,learning_rate,action_std,bootstrap_max,episode_s";
 
-fn csv_row(s: &UpdateStats, mpjpe: f64, success: f64) -> String {
+fn csv_row(s: &UpdateStats, m: &TakenMetrics) -> String {
     format!(
-        "{},{},{:.6},{:.6},{:.2},{:.4},{},{},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{},{},{:.3},{:.3},{:.3e},{:.4},{:.3}",
-        s.update, s.samples, s.mean_reward, s.mean_track_reward, mpjpe, success, s.episodes_ended, s.terminated, s.policy_loss, s.value_loss, s.approx_kl, s.clip_fraction, s.beta, s.predicted_active, s.experts_in_use, s.activated as u8, s.rollout_s, s.update_s, s.learning_rate, s.action_std, s.bootstrap_max
+        "{},{},{:.6},{:.6},{:.2},{:.4},{},{},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{},{},{:.3},{:.3},{:.3e},{:.4},{:.3},{:.3}",
+        s.update, s.samples, s.mean_reward, s.mean_track_reward, m.mpjpe_mm, m.success, s.episodes_ended, s.terminated, s.policy_loss, s.value_loss, s.approx_kl, s.clip_fraction, s.beta, s.predicted_active, s.experts_in_use, s.activated as u8, s.rollout_s, s.update_s, s.learning_rate, s.action_std, s.bootstrap_max, m.episode_s
     )
 }
 
@@ -128,7 +150,36 @@ fn read_curves(csv: &Path) -> Result<(Vec<CurvePoint>, Vec<f64>)> {
     Ok((points, activations))
 }
 
+/// What a training call reports when it ends (finished or stopped by Ctrl-C).
+pub struct TrainOutcome {
+    pub samples: u64,
+    pub updates: u64,
+    pub wall_s: f64,
+    pub samples_per_s: f64,
+    pub policy_dir: PathBuf,
+    pub stopped: bool,
+}
+
+/// A flag that Ctrl-C sets (installed once per process: `train` and `compare` share it).
+pub fn ctrl_c_flag() -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
+    Ok(stop)
+}
+
 pub fn train(args: TrainArgs) -> Result<()> {
+    let stop = ctrl_c_flag()?;
+    let o = run_training(&args, &stop)?;
+    println!(
+        "{}",
+        serde_json::json!({"samples": o.samples, "updates": o.updates, "wall_s": o.wall_s, "samples_per_s": o.samples_per_s, "policy": o.policy_dir, "stopped": o.stopped})
+    );
+    Ok(())
+}
+
+/// Trains (or resumes) the run of `args` until its budget or until `stop` is set.
+pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOutcome> {
     let mut cfg = TrainConfig::from_file(&args.config)?;
     if let Some(n) = args.samples {
         cfg.ppo.total_samples = n;
@@ -176,11 +227,6 @@ pub fn train(args: TrainArgs) -> Result<()> {
     // Keep the metrics rows the checkpoint covers (a resumed run repeats the updates after it).
     truncate_csv(&csv_path, trainer.progress.updates)?;
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
-    }
     let bar = ProgressBar::new(cfg.ppo.total_samples);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} samples  {msg}  ETA {eta}").expect("valid template"));
     bar.set_position(trainer.progress.samples);
@@ -205,11 +251,11 @@ pub fn train(args: TrainArgs) -> Result<()> {
                 last_error = Some(e);
             }
         }
-        let (mpjpe, success) = metrics.lock().expect("metrics lock").take();
+        let m = metrics.lock().expect("metrics lock").take();
         let rate = (s.samples - start_samples) as f64 / started.elapsed().as_secs_f64();
         bar.set_position(s.samples);
-        bar.set_message(format!("reward {:.3}  MPJPE {:.0} mm  success {:.2}  {:.0} samples/s  experts {}", s.mean_reward, mpjpe, success, rate, s.experts_in_use));
-        if let Err(e) = writeln!(csv, "{}", csv_row(s, mpjpe, success)) {
+        bar.set_message(format!("reward {:.3}  MPJPE {:.0} mm  success {:.2}  {:.0} samples/s  experts {}", s.mean_reward, m.mpjpe_mm, m.success, rate, s.experts_in_use));
+        if let Err(e) = writeln!(csv, "{}", csv_row(s, &m)) {
             last_error = Some(e.into());
         }
         if s.update % 10 == 0 {
@@ -218,19 +264,22 @@ pub fn train(args: TrainArgs) -> Result<()> {
             }
         }
     };
-    trainer.run(&mut env, Some(&ckpt_dir), &stop, &mut on_update)?;
+    trainer.run(&mut env, Some(&ckpt_dir), stop, &mut on_update)?;
     bar.finish();
     if let Some(e) = last_error {
         return Err(e.context("writing metrics or curves"));
     }
     plot_curves(&csv_path, &curves_path, &title)?;
     save_policy(&trainer.policy)?;
-    let wall = started.elapsed().as_secs_f64();
-    println!(
-        "{}",
-        serde_json::json!({"samples": trainer.progress.samples, "updates": trainer.progress.updates, "wall_s": wall, "samples_per_s": (trainer.progress.samples - start_samples) as f64 / wall, "policy": policy_dir, "stopped": stop.load(Ordering::SeqCst)})
-    );
-    Ok(())
+    let wall_s = started.elapsed().as_secs_f64();
+    Ok(TrainOutcome {
+        samples: trainer.progress.samples,
+        updates: trainer.progress.updates,
+        wall_s,
+        samples_per_s: (trainer.progress.samples - start_samples) as f64 / wall_s,
+        policy_dir,
+        stopped: stop.load(Ordering::SeqCst),
+    })
 }
 
 fn truncate_csv(path: &Path, updates: u64) -> Result<()> {
@@ -250,13 +299,36 @@ fn plot_curves(csv: &Path, png: &Path, title: &str) -> Result<()> {
 }
 
 pub fn eval(args: EvalArgs) -> Result<()> {
+    let (report, summary) = run_eval(&args)?;
+    println!("| clip | kind | frames | success | MPJPE mm |");
+    println!("|---|---|---|---|---|");
+    for c in &report.clips {
+        println!("| {} | {} | {} | {} | {:.1} |", c.name, if c.synthetic { "composed" } else { "real" }, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm);
+    }
+    println!("| all ({}) | | {} | {:.0}% | {:.1} |", summary["split"].as_str().unwrap_or(""), report.frames, 100.0 * report.success, report.mpjpe_mm);
+    println!("{summary}");
+    Ok(())
+}
+
+/// Evaluates as `args` says: the report and its JSON summary (the line `eval` prints last).
+pub fn run_eval(args: &EvalArgs) -> Result<(eval::EvalReport, serde_json::Value)> {
     let h = Humanoid::default_description();
     let record = RunRecord::load(&args.policy)?;
-    let policy = Policy::load_dir(&args.policy, &h.hash(), &ObsLayout::hash(), &Device::Cpu)?;
-    let (task, sim) = match &record {
+    let mut policy = Policy::load_dir(&args.policy, &h.hash(), &ObsLayout::hash(), &Device::Cpu)?;
+    if let Some(k) = args.experts {
+        policy.limit_experts(k).with_context(|| args.policy.display().to_string())?;
+    }
+    let (mut task, sim) = match &record {
         Some(r) => (r.train.task.clone(), r.sim.clone()),
         None => (TaskConfig::default(), SimConfig::default()),
     };
+    task.obs_noise = args.obs_noise;
+    task.throw_masses = match &args.throw_masses {
+        Some(list) => list.split(',').map(|m| m.trim().parse::<f64>().with_context(|| format!("--throw-masses: `{m}` is not a mass in kg"))).collect::<Result<_>>()?,
+        None => Vec::new(),
+    };
+    task.throw_interval_s = args.throw_interval;
+    task.validate("eval flags").map_err(|e| anyhow::anyhow!("{e}"))?;
     let manifest = match (&args.data, &record) {
         (Some(d), _) => d.clone(),
         (None, Some(r)) => PathBuf::from(&r.manifest),
@@ -278,11 +350,6 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         }
         std::fs::write(path, csv).with_context(|| format!("writing {}", path.display()))?;
     }
-    println!("| clip | kind | frames | success | MPJPE mm |");
-    println!("|---|---|---|---|---|");
-    for c in &report.clips {
-        println!("| {} | {} | {} | {} | {:.1} |", c.name, if c.synthetic { "composed" } else { "real" }, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm);
-    }
     let part = |synthetic: bool| {
         let cs: Vec<&eval::ClipResult> = report.clips.iter().filter(|c| c.synthetic == synthetic).collect();
         let frames: usize = cs.iter().map(|c| c.frames).sum();
@@ -296,18 +363,21 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             "mpjpe_mm": cs.iter().map(|c| c.mpjpe_mm * c.frames as f64).sum::<f64>() / frames.max(1) as f64,
         })
     };
-    println!("| all ({split}) | | {} | {:.0}% | {:.1} |", report.frames, 100.0 * report.success, report.mpjpe_mm);
-    println!(
-        "{}",
-        serde_json::json!({
-            "success": report.success,
-            "mpjpe_mm": report.mpjpe_mm,
-            "clips": report.clips.len(),
-            "frames": report.frames,
-            "split": split,
-            "real": part(false),
-            "synthetic": part(true),
-        })
-    );
-    Ok(())
+    let mut summary = serde_json::json!({
+        "success": report.success,
+        "mpjpe_mm": report.mpjpe_mm,
+        "clips": report.clips.len(),
+        "frames": report.frames,
+        "split": split,
+        "real": part(false),
+        "synthetic": part(true),
+    });
+    if perturb::perturbed(&task) {
+        summary["obs_noise"] = serde_json::json!(task.obs_noise);
+        summary["throw_masses"] = serde_json::json!(task.throw_masses);
+    }
+    if let Some(k) = args.experts {
+        summary["experts"] = serde_json::json!(k);
+    }
+    Ok((report, summary))
 }

@@ -1,0 +1,673 @@
+//! `duet-train compare`: the paper's experiments (section 4) at one equal sample budget, from a plan
+//! file (`params/compare.yaml`), into a directory holding every run, every evaluation and the results
+//! page with the paper's numbers beside ours.
+//!
+//! The work is resumable and incremental: each run trains in `OUT/runs/NAME/` and is skipped once
+//! `done.json` is there (a stopped run resumes from its checkpoint); each evaluation is cached as
+//! `OUT/evals/KEY.json`. The tables are rebuilt from what exists after every run, so a partial
+//! comparison shows what it has and names what is missing. A run whose resolved configuration no
+//! longer matches the plan is refused by name rather than mixed into the tables.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use duet::curves::{self, RunCurve};
+use duet::task::config::Sampling;
+use duet::train_config::{Arch, TrainConfig};
+use serde::{Deserialize, Serialize};
+
+use super::{ctrl_c_flag, run_eval, run_training, EvalArgs, TrainArgs};
+
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The plan: data, budget, studies.
+    #[arg(long, default_value = "params/compare.yaml")]
+    plan: PathBuf,
+    /// Directory of the comparison (runs/, evals/, results.md, results.json, rewards.png).
+    #[arg(long)]
+    out: PathBuf,
+    /// Only these studies (comma-separated: tracking, experts, robustness, ablation, sampling).
+    #[arg(long)]
+    studies: Option<String>,
+    /// Rebuild the tables from the runs and evaluations already there; train and evaluate nothing.
+    #[arg(long)]
+    tables_only: bool,
+}
+
+/// One of the paper's experiments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Study {
+    /// Table 1: success and MPJPE on the train and test sets per architecture.
+    Tracking,
+    /// Table 4: the progressive policy with its first k experts, and each expert's training time.
+    Experts,
+    /// Table 3: tracking under thrown objects and observation noise.
+    Robustness,
+    /// Table 5: without progressive sampling, without adapters, without the adapter loss.
+    Ablation,
+    /// Table 6: the four motion-sampling strategies.
+    Sampling,
+}
+
+impl std::str::FromStr for Study {
+    type Err = anyhow::Error;
+    fn from_str(s: &str) -> Result<Study> {
+        serde_yaml::from_str(s).map_err(|_| anyhow::anyhow!("--studies: unknown study `{s}`, expected tracking | experts | robustness | ablation | sampling"))
+    }
+}
+
+/// `params/compare.yaml`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Training configuration every run starts from.
+    pub config: PathBuf,
+    /// Data-set manifest.
+    pub data: PathBuf,
+    /// Training clips (absent: the manifest's train split).
+    #[serde(default)]
+    pub train_clips: Option<Vec<String>>,
+    /// Test clips (absent: the manifest's test split).
+    #[serde(default)]
+    pub test_clips: Option<Vec<String>>,
+    /// Every run's budget in samples (character-steps).
+    pub samples: u64,
+    pub studies: Vec<Study>,
+    #[serde(default)]
+    pub robustness: RobustnessPlan,
+}
+
+/// How the robustness table is made.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobustnessPlan {
+    /// Retrain every architecture with the perturbations, as the paper does; false evaluates the
+    /// tracking study's policies under them instead (no extra training).
+    pub retrain: bool,
+    /// Thrown-object masses, kg: one training run throws all of them, each is evaluated on its own.
+    pub throw_masses: Vec<f64>,
+    /// Observation-noise scales evaluated.
+    pub obs_noise: Vec<f64>,
+    /// The noise scale the noise runs train with.
+    pub train_obs_noise: f64,
+}
+
+impl Default for RobustnessPlan {
+    fn default() -> RobustnessPlan {
+        RobustnessPlan { retrain: true, throw_masses: vec![3.0, 7.0, 15.0], obs_noise: vec![0.1, 0.3, 0.7], train_obs_noise: 0.3 }
+    }
+}
+
+impl Plan {
+    pub fn from_file(path: &Path) -> Result<Plan> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let plan: Plan = serde_yaml::from_str(&text).with_context(|| format!("{}: not a comparison plan", path.display()))?;
+        if plan.samples == 0 {
+            bail!("{}: samples must be positive", path.display());
+        }
+        if plan.studies.is_empty() {
+            bail!("{}: studies is empty", path.display());
+        }
+        let r = &plan.robustness;
+        if r.throw_masses.iter().chain(&r.obs_noise).chain([&r.train_obs_noise]).any(|v| !(*v > 0.0 && v.is_finite())) {
+            bail!("{}: robustness masses and noise scales must be positive numbers", path.display());
+        }
+        Ok(plan)
+    }
+}
+
+/// One training run of the comparison.
+struct RunSpec {
+    name: String,
+    cfg: TrainConfig,
+}
+
+const ARCHS: [Arch; 4] = [Arch::Mlp, Arch::Moe, Arch::Pnn, Arch::Progressive];
+
+fn arch_label(a: Arch) -> &'static str {
+    match a {
+        Arch::Mlp => "MLP",
+        Arch::Moe => "MoE",
+        Arch::Pnn => "PNN",
+        Arch::Progressive => "Ours (progressive)",
+    }
+}
+
+/// The runs the studies need, in order, each once.
+fn runs_of(plan: &Plan, base: &TrainConfig, studies: &[Study]) -> Vec<RunSpec> {
+    let with = |f: &dyn Fn(&mut TrainConfig)| {
+        let mut c = base.clone();
+        c.ppo.total_samples = plan.samples;
+        f(&mut c);
+        c
+    };
+    let arch = |a: Arch| with(&|c: &mut TrainConfig| c.network.arch = a);
+    let mut runs: Vec<RunSpec> = Vec::new();
+    let mut add = |name: String, cfg: TrainConfig| {
+        if !runs.iter().any(|r| r.name == name) {
+            runs.push(RunSpec { name, cfg });
+        }
+    };
+    for s in studies {
+        match s {
+            // The method first, then the baselines (a comparison stopped early still has the pair that matters most).
+            Study::Tracking => [Arch::Progressive, Arch::Mlp, Arch::Pnn, Arch::Moe].iter().for_each(|a| add(a.name().into(), arch(*a))),
+            Study::Experts => add("progressive".into(), arch(Arch::Progressive)),
+            Study::Robustness => {
+                for a in ARCHS {
+                    if plan.robustness.retrain {
+                        let masses = plan.robustness.throw_masses.clone();
+                        add(format!("{}-throws", a.name()), with(&|c: &mut TrainConfig| {
+                            c.network.arch = a;
+                            c.task.throw_masses = masses.clone();
+                        }));
+                        let noise = plan.robustness.train_obs_noise;
+                        add(format!("{}-noise", a.name()), with(&|c: &mut TrainConfig| {
+                            c.network.arch = a;
+                            c.task.obs_noise = noise;
+                        }));
+                    } else {
+                        add(a.name().into(), arch(a));
+                    }
+                }
+            }
+            Study::Ablation => {
+                add("progressive".into(), arch(Arch::Progressive));
+                for (name, f) in ablations() {
+                    add(format!("progressive-{name}"), with(&|c: &mut TrainConfig| {
+                        c.network.arch = Arch::Progressive;
+                        f(c);
+                    }));
+                }
+            }
+            Study::Sampling => {
+                for (name, sampling) in SAMPLINGS {
+                    add(sampling_run(name, sampling, base), with(&|c: &mut TrainConfig| {
+                        c.network.arch = Arch::Progressive;
+                        c.task.sampling = sampling;
+                    }));
+                }
+            }
+        }
+    }
+    runs
+}
+
+type Ablation = (&'static str, fn(&mut TrainConfig));
+
+/// The paper's Table 5 rows after the full setup.
+fn ablations() -> [Ablation; 3] {
+    [
+        ("no-pss", |c| c.progressive.progressive_sampling = false),
+        ("no-adapters", |c| c.progressive.adapters = false),
+        ("no-adapter-loss", |c| c.progressive.adapter_loss_weight = 0.0),
+    ]
+}
+
+/// The run of a sampling strategy: the base config's own strategy is the `progressive` run itself.
+fn sampling_run(name: &str, sampling: Sampling, base: &TrainConfig) -> String {
+    if sampling == base.task.sampling {
+        "progressive".into()
+    } else {
+        format!("progressive-{name}")
+    }
+}
+
+const SAMPLINGS: [(&str, Sampling); 4] =
+    [("uniform", Sampling::Uniform), ("duration", Sampling::Duration), ("success-rate", Sampling::SuccessRate), ("tracking-reward", Sampling::Softmax)];
+
+/// An evaluation of a run's policy, cached under its key.
+struct EvalJob {
+    key: String,
+    run: String,
+    args: EvalArgs,
+}
+
+/// What `done.json` records of a finished run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct RunDone {
+    samples: u64,
+    updates: u64,
+}
+
+/// Figures read back from a run's metrics.csv.
+#[derive(Clone, Debug, Default, Serialize)]
+struct RunFigures {
+    samples: u64,
+    updates: u64,
+    /// Rollout plus update time over the run (resumes included), s.
+    training_s: f64,
+    /// Training time while each expert (column) was the newest, s.
+    expert_training_s: Vec<f64>,
+    /// Training success rate and episode length over the last tenth of the updates.
+    late_success: f64,
+    late_episode_s: f64,
+    #[serde(skip)]
+    curve: Vec<(f64, f64)>,
+    #[serde(skip)]
+    activations: Vec<f64>,
+}
+
+fn read_figures(csv: &Path) -> Result<RunFigures> {
+    let text = std::fs::read_to_string(csv).with_context(|| format!("reading {}", csv.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).with_context(|| format!("{}: no column `{name}`", csv.display()));
+    let (samples_c, track_c, success_c, experts_c, activated_c, rollout_c, update_c) =
+        (col("samples")?, col("mean_track_reward")?, col("success")?, col("experts_in_use")?, col("activated")?, col("rollout_s")?, col("update_s")?);
+    let episode_c = col("episode_s").ok();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect()).collect();
+    let mut f = RunFigures { updates: rows.len() as u64, ..RunFigures::default() };
+    for r in &rows {
+        let dt = r[rollout_c] + r[update_c];
+        f.training_s += dt;
+        let k = (r[experts_c] as usize).max(1);
+        if f.expert_training_s.len() < k {
+            f.expert_training_s.resize(k, 0.0);
+        }
+        f.expert_training_s[k - 1] += dt;
+        f.samples = r[samples_c] as u64;
+        f.curve.push((r[samples_c], r[track_c]));
+        if r[activated_c] == 1.0 {
+            f.activations.push(r[samples_c]);
+        }
+    }
+    let late = &rows[rows.len() - (rows.len() / 10).max(1).min(rows.len())..];
+    let mean = |c: usize| {
+        let v: Vec<f64> = late.iter().map(|r| r[c]).filter(|v| v.is_finite()).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    f.late_success = mean(success_c);
+    f.late_episode_s = episode_c.map_or(f64::NAN, mean);
+    Ok(f)
+}
+
+/// Everything a comparison directory holds, as the tables read it.
+struct Results {
+    plan: Plan,
+    /// The base config's sampling strategy (its run is `progressive` itself).
+    base_sampling: Sampling,
+    runs: BTreeMap<String, RunFigures>,
+    evals: BTreeMap<String, serde_json::Value>,
+    /// Runs the plan asks for that have not finished.
+    missing_runs: Vec<String>,
+}
+
+impl Results {
+    fn eval(&self, key: &str) -> Option<&serde_json::Value> {
+        self.evals.get(key)
+    }
+}
+
+fn split_clips(names: &Option<Vec<String>>) -> Option<String> {
+    names.as_ref().map(|n| n.join(","))
+}
+
+fn eval_jobs(plan: &Plan, base: &TrainConfig, studies: &[Study], out: &Path, runs: &BTreeMap<String, RunFigures>) -> Vec<EvalJob> {
+    let policy = |run: &str| out.join("runs").join(run).join("policy");
+    let mut jobs: Vec<EvalJob> = Vec::new();
+    let mut add = |key: String, run: &str, args: EvalArgs| {
+        if !jobs.iter().any(|j| j.key == key) {
+            jobs.push(EvalJob { key, run: run.to_string(), args });
+        }
+    };
+    let train = |run: &str| EvalArgs::of(&policy(run));
+    let test = |run: &str| {
+        let mut a = EvalArgs::of(&policy(run));
+        a.split = Some("test".into());
+        a.clips = split_clips(&plan.test_clips);
+        a
+    };
+    let train_and_test = |add: &mut dyn FnMut(String, &str, EvalArgs), run: &str| {
+        add(format!("{run}--train"), run, train(run));
+        add(format!("{run}--test"), run, test(run));
+    };
+    for s in studies {
+        match s {
+            Study::Tracking => ARCHS.iter().for_each(|a| train_and_test(&mut add, a.name())),
+            Study::Experts => {
+                let experts = runs.get("progressive").map_or(0, |f| f.expert_training_s.len());
+                for k in 1..=experts {
+                    let mut a = test("progressive");
+                    a.experts = Some(k);
+                    add(format!("progressive--test--experts{k}"), "progressive", a);
+                }
+            }
+            Study::Robustness => {
+                let r = &plan.robustness;
+                for a in ARCHS {
+                    let (throws, noise) = if r.retrain { (format!("{}-throws", a.name()), format!("{}-noise", a.name())) } else { (a.name().to_string(), a.name().to_string()) };
+                    for m in &r.throw_masses {
+                        let mut e = train(&throws);
+                        e.throw_masses = Some(m.to_string());
+                        add(format!("{throws}--train--throw{m}kg"), &throws, e);
+                    }
+                    for n in &r.obs_noise {
+                        let mut e = train(&noise);
+                        e.obs_noise = *n;
+                        add(format!("{noise}--train--noise{n}"), &noise, e);
+                    }
+                }
+            }
+            Study::Ablation => {
+                train_and_test(&mut add, "progressive");
+                for (name, _) in ablations() {
+                    train_and_test(&mut add, &format!("progressive-{name}"));
+                }
+            }
+            Study::Sampling => {
+                for (name, sampling) in SAMPLINGS {
+                    let run = sampling_run(name, sampling, base);
+                    add(format!("{run}--train"), &run, train(&run));
+                }
+            }
+        }
+    }
+    jobs
+}
+
+pub fn compare(args: CompareArgs) -> Result<()> {
+    let plan = Plan::from_file(&args.plan)?;
+    let studies: Vec<Study> = match &args.studies {
+        Some(list) => list.split(',').map(|s| s.trim().parse()).collect::<Result<_>>()?,
+        None => plan.studies.clone(),
+    };
+    let base = TrainConfig::from_file(&plan.config)?;
+    let runs = runs_of(&plan, &base, &studies);
+    std::fs::create_dir_all(args.out.join("evals")).with_context(|| format!("creating {}", args.out.display()))?;
+    std::fs::write(args.out.join("plan.yaml"), serde_yaml::to_string(&plan)?).context("writing plan.yaml")?;
+    let stop = if args.tables_only { Arc::new(AtomicBool::new(false)) } else { ctrl_c_flag()? };
+    for run in &runs {
+        let dir = args.out.join("runs").join(&run.name);
+        let config_path = dir.join("config.yaml");
+        let yaml = serde_yaml::to_string(&run.cfg)?;
+        if let Ok(existing) = std::fs::read_to_string(&config_path) {
+            if existing != yaml {
+                bail!("{}: run `{}` was trained with another configuration than the plan now gives; move it away to retrain", config_path.display(), run.name);
+            }
+        }
+        if args.tables_only || dir.join("done.json").exists() {
+            continue;
+        }
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::write(&config_path, &yaml).with_context(|| format!("writing {}", config_path.display()))?;
+        let resume = duet::ppo::checkpoint::list(&dir.join("checkpoints")).map(|l| !l.is_empty()).unwrap_or(false);
+        eprintln!("compare: run `{}` ({}){}", run.name, run.cfg.network.arch.name(), if resume { ", resuming" } else { "" });
+        let t = TrainArgs {
+            config: config_path.clone(),
+            data: plan.data.clone(),
+            split: "train".into(),
+            clips: split_clips(&plan.train_clips),
+            out: dir.clone(),
+            resume,
+            samples: None,
+            arch: None,
+            worlds: None,
+            sim: None,
+        };
+        let outcome = run_training(&t, &stop)?;
+        if outcome.stopped {
+            eprintln!("compare: stopped during `{}`; run the same command again to resume", run.name);
+            break;
+        }
+        let done = RunDone { samples: outcome.samples, updates: outcome.updates };
+        std::fs::write(dir.join("done.json"), serde_json::to_string_pretty(&done)?).context("writing done.json")?;
+        write_tables(&args.out, &args.plan, &plan, &base, &studies, &runs)?;
+    }
+    if !stop.load(Ordering::SeqCst) && !args.tables_only {
+        let figures = finished_runs(&args.out, &runs)?;
+        for job in eval_jobs(&plan, &base, &studies, &args.out, &figures) {
+            let path = args.out.join("evals").join(format!("{}.json", job.key));
+            if path.exists() || !figures.contains_key(&job.run) {
+                continue;
+            }
+            eprintln!("compare: eval {}", job.key);
+            let (_, summary) = run_eval(&job.args).with_context(|| format!("evaluating {}", job.key))?;
+            std::fs::write(&path, serde_json::to_string_pretty(&summary)?).with_context(|| format!("writing {}", path.display()))?;
+        }
+    }
+    let page = write_tables(&args.out, &args.plan, &plan, &base, &studies, &runs)?;
+    println!("{}", page.display());
+    Ok(())
+}
+
+fn finished_runs(out: &Path, runs: &[RunSpec]) -> Result<BTreeMap<String, RunFigures>> {
+    let mut figures = BTreeMap::new();
+    for r in runs {
+        let dir = out.join("runs").join(&r.name);
+        if dir.join("done.json").exists() {
+            figures.insert(r.name.clone(), read_figures(&dir.join("metrics.csv"))?);
+        }
+    }
+    Ok(figures)
+}
+
+/// Rebuilds results.md, results.json and rewards.png from what the directory holds; returns the page.
+fn write_tables(out: &Path, plan_path: &Path, plan: &Plan, base: &TrainConfig, studies: &[Study], runs: &[RunSpec]) -> Result<PathBuf> {
+    let figures = finished_runs(out, runs)?;
+    let mut evals = BTreeMap::new();
+    for entry in std::fs::read_dir(out.join("evals")).with_context(|| format!("reading {}", out.join("evals").display()))? {
+        let path = entry?.path();
+        if let (Some(stem), Some("json")) = (path.file_stem().and_then(|s| s.to_str()), path.extension().and_then(|s| s.to_str())) {
+            let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+            evals.insert(stem.to_string(), serde_json::from_str(&text).with_context(|| format!("{}: not an eval summary", path.display()))?);
+        }
+    }
+    let missing_runs = runs.iter().filter(|r| !figures.contains_key(&r.name)).map(|r| r.name.clone()).collect();
+    let results = Results { plan: plan.clone(), base_sampling: base.task.sampling, runs: figures, evals, missing_runs };
+    let page = out.join("results.md");
+    std::fs::write(&page, results_page(&results, studies, plan_path, out)?).with_context(|| format!("writing {}", page.display()))?;
+    let json = serde_json::json!({ "plan": plan, "runs": results.runs, "evals": results.evals, "missing_runs": results.missing_runs });
+    std::fs::write(out.join("results.json"), serde_json::to_string_pretty(&json)?).context("writing results.json")?;
+    Ok(page)
+}
+
+/// The paper's numbers (paper.tex, InterHuman): Table 1 (train success, MPJPE, test success, MPJPE).
+const PAPER_TRACKING: [(&str, [f64; 4]); 4] =
+    [("mlp", [53.3, 81.3, 28.5, 117.0]), ("moe", [76.2, 55.7, 64.0, 69.4]), ("pnn", [82.3, 50.9, 78.7, 58.1]), ("progressive", [91.8, 37.9, 85.2, 43.4])];
+/// Table 3: object perturbation (success, MPJPE), noise injection (success, MPJPE).
+const PAPER_ROBUSTNESS: [(&str, [f64; 4]); 4] =
+    [("mlp", [14.5, 177.6, 20.3, 139.9]), ("moe", [52.4, 90.6, 57.1, 81.1]), ("pnn", [55.3, 84.3, 59.5, 77.0]), ("progressive", [75.3, 59.0, 80.2, 52.9])];
+/// Table 4: expert k (success, MPJPE, training hours).
+const PAPER_EXPERTS: [[f64; 3]; 5] = [[61.1, 83.4, 29.0], [72.6, 60.2, 19.0], [82.7, 47.5, 15.0], [85.2, 43.4, 7.0], [85.8, 42.7, 2.0]];
+/// Table 5: full, w/o PSS, w/o adapter, w/o adapter loss (success, MPJPE, training hours).
+const PAPER_ABLATION: [[f64; 3]; 4] = [[85.2, 43.4, 70.0], [68.0, 64.1, 167.0], [76.3, 60.9, 122.0], [82.3, 49.1, 70.0]];
+/// Table 6: uniform, duration, success rate, tracking reward (success, episode seconds).
+const PAPER_SAMPLING: [[f64; 2]; 4] = [[74.4, 14.9], [81.7, 17.1], [88.4, 20.5], [91.8, 21.2]];
+
+fn pct(v: Option<f64>) -> String {
+    v.filter(|v| v.is_finite()).map_or("-".into(), |v| format!("{:.1}%", 100.0 * v))
+}
+
+fn mm(v: Option<f64>) -> String {
+    v.filter(|v| v.is_finite()).map_or("-".into(), |v| format!("{v:.1}"))
+}
+
+fn minutes(s: f64) -> String {
+    if s < 60.0 {
+        format!("{s:.1} s")
+    } else {
+        format!("{:.1} min", s / 60.0)
+    }
+}
+
+fn field(v: Option<&serde_json::Value>, name: &str) -> Option<f64> {
+    v.and_then(|v| v.get(name)).and_then(|x| x.as_f64())
+}
+
+/// Mean success and frame-weighted MPJPE over several evaluations (e.g. the three masses).
+fn pooled(evals: &[Option<&serde_json::Value>]) -> (Option<f64>, Option<f64>) {
+    if evals.is_empty() || evals.iter().any(|e| e.is_none()) {
+        return (None, None);
+    }
+    let n = evals.len() as f64;
+    let success = evals.iter().map(|e| field(*e, "success").unwrap_or(f64::NAN)).sum::<f64>() / n;
+    let frames: f64 = evals.iter().map(|e| field(*e, "frames").unwrap_or(0.0)).sum();
+    let mpjpe = evals.iter().map(|e| field(*e, "mpjpe_mm").unwrap_or(f64::NAN) * field(*e, "frames").unwrap_or(0.0)).sum::<f64>() / frames;
+    (Some(success), Some(mpjpe))
+}
+
+fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out: &Path) -> Result<String> {
+    let p = &r.plan;
+    let clips = |c: &Option<Vec<String>>, split: &str| c.as_ref().map_or(format!("the manifest's {split} split"), |c| c.join(", "));
+    let mut s = format!(
+        "# Comparison: the paper's experiments on our data\n\n\
+         Written by `duet-train compare --plan {plan} --out {out}` (rebuilt after every run; the command resumes \
+         where it stopped). Every run trains from `{config}` with a budget of **{samples} samples** \
+         (character-steps) on {train} from `{data}`; the test set is {test}. Times are rollout plus update time \
+         on the machine that ran it. The paper's numbers (InterHuman, ~70 h on an A100) are beside ours for \
+         reference: different data, scale and budget.\n\n",
+        plan = plan_path.display(),
+        out = out.display(),
+        config = p.config.display(),
+        samples = p.samples,
+        train = clips(&p.train_clips, "train"),
+        data = p.data.display(),
+        test = clips(&p.test_clips, "test"),
+    );
+    if !r.missing_runs.is_empty() {
+        s += &format!("Not finished yet: {}.\n\n", r.missing_runs.iter().map(|m| format!("`{m}`")).collect::<Vec<_>>().join(", "));
+    }
+    s += "## Runs\n\n| run | samples | updates | training time | samples/s |\n|---|---|---|---|---|\n";
+    for (name, f) in &r.runs {
+        s += &format!("| {name} | {} | {} | {} | {:.0} |\n", f.samples, f.updates, minutes(f.training_s), f.samples as f64 / f.training_s);
+    }
+    for study in studies {
+        s += "\n";
+        match study {
+            Study::Tracking => {
+                s += "## Tracking (the paper's Table 1)\n\n| | train success | train MPJPE mm | test success | test MPJPE mm | training time | paper: train success / MPJPE, test success / MPJPE |\n|---|---|---|---|---|---|---|\n";
+                for (arch, paper) in PAPER_TRACKING {
+                    let (tr, te) = (r.eval(&format!("{arch}--train")), r.eval(&format!("{arch}--test")));
+                    let time = r.runs.get(arch).map_or("-".into(), |f| minutes(f.training_s));
+                    s += &format!(
+                        "| {} | {} | {} | {} | {} | {time} | {:.1}% / {:.1}, {:.1}% / {:.1} |\n",
+                        arch_label(arch.parse().expect("known arch")),
+                        pct(field(tr, "success")),
+                        mm(field(tr, "mpjpe_mm")),
+                        pct(field(te, "success")),
+                        mm(field(te, "mpjpe_mm")),
+                        paper[0],
+                        paper[1],
+                        paper[2],
+                        paper[3]
+                    );
+                }
+                if let Some(png) = reward_figure(r, out)? {
+                    s += &format!("\n![tracking reward per update](rewards.png)\n\n{png}\n");
+                }
+            }
+            Study::Experts => {
+                s += "## Expert contribution (the paper's Table 4)\n\nThe progressive policy acting with its first k experts (as it was when expert k+1 was activated: earlier experts are frozen from then on), on the test set; training time is the time while expert k was the newest.\n\n| | test success | test MPJPE mm | training time | paper: success / MPJPE / hours |\n|---|---|---|---|---|\n";
+                let times = r.runs.get("progressive").map(|f| f.expert_training_s.clone()).unwrap_or_default();
+                for (k, t) in times.iter().enumerate() {
+                    let e = r.eval(&format!("progressive--test--experts{}", k + 1));
+                    let paper = PAPER_EXPERTS.get(k).map_or("-".into(), |p| format!("{:.1}% / {:.1} / {:.0}", p[0], p[1], p[2]));
+                    s += &format!("| Expert {} | {} | {} | {} | {paper} |\n", k + 1, pct(field(e, "success")), mm(field(e, "mpjpe_mm")), minutes(*t));
+                }
+                if times.is_empty() {
+                    s += "| (the progressive run has not finished) | | | | |\n";
+                }
+            }
+            Study::Robustness => {
+                let rp = &p.robustness;
+                let how = if rp.retrain {
+                    format!("each architecture retrained with the perturbation (objects of {:?} kg thrown at random; observation noise {}), as the paper does", rp.throw_masses, rp.train_obs_noise)
+                } else {
+                    "the tracking study's policies, trained without perturbations".to_string()
+                };
+                s += &format!("## Robustness (the paper's Table 3)\n\nOn the training clips, {how}; one object per second on average at a random upper body, 5 m/s; noise N(0, scale^2) on every observation entry. \"all\" pools the levels.\n\n");
+                let mut head = String::from("| |");
+                let mut rule = String::from("|---|");
+                for m in &rp.throw_masses {
+                    head += &format!(" {m} kg success / MPJPE |");
+                    rule += "---|";
+                }
+                head += " objects, all |";
+                rule += "---|";
+                for n in &rp.obs_noise {
+                    head += &format!(" noise {n} success / MPJPE |");
+                    rule += "---|";
+                }
+                head += " noise, all | paper: objects, noise (success / MPJPE) |\n";
+                rule += "---|---|\n";
+                s += &head;
+                s += &rule;
+                for (arch, paper) in PAPER_ROBUSTNESS {
+                    let (throws, noise) = if rp.retrain { (format!("{arch}-throws"), format!("{arch}-noise")) } else { (arch.to_string(), arch.to_string()) };
+                    let mut row = format!("| {} |", arch_label(arch.parse().expect("known arch")));
+                    let objects: Vec<_> = rp.throw_masses.iter().map(|m| r.eval(&format!("{throws}--train--throw{m}kg"))).collect();
+                    for e in &objects {
+                        row += &format!(" {} / {} |", pct(field(*e, "success")), mm(field(*e, "mpjpe_mm")));
+                    }
+                    let (ps, pm) = pooled(&objects);
+                    row += &format!(" {} / {} |", pct(ps), mm(pm));
+                    let noisy: Vec<_> = rp.obs_noise.iter().map(|n| r.eval(&format!("{noise}--train--noise{n}"))).collect();
+                    for e in &noisy {
+                        row += &format!(" {} / {} |", pct(field(*e, "success")), mm(field(*e, "mpjpe_mm")));
+                    }
+                    let (ps, pm) = pooled(&noisy);
+                    row += &format!(" {} / {} | {:.1}% / {:.1}, {:.1}% / {:.1} |\n", pct(ps), mm(pm), paper[0], paper[1], paper[2], paper[3]);
+                    s += &row;
+                }
+            }
+            Study::Ablation => {
+                s += "## Ablation (the paper's Table 5)\n\n| | train success | train MPJPE mm | test success | test MPJPE mm | training time | paper: success / MPJPE / hours |\n|---|---|---|---|---|---|---|\n";
+                let rows = [("Full setup", "progressive".to_string())].into_iter().chain(ablations().into_iter().zip(["w/o PSS", "w/o adapters", "w/o adapter loss"]).map(|((n, _), label)| (label, format!("progressive-{n}"))));
+                for ((label, run), paper) in rows.zip(PAPER_ABLATION) {
+                    let (tr, te) = (r.eval(&format!("{run}--train")), r.eval(&format!("{run}--test")));
+                    let time = r.runs.get(&run).map_or("-".into(), |f| minutes(f.training_s));
+                    s += &format!(
+                        "| {label} | {} | {} | {} | {} | {time} | {:.1}% / {:.1} / {:.0} |\n",
+                        pct(field(tr, "success")),
+                        mm(field(tr, "mpjpe_mm")),
+                        pct(field(te, "success")),
+                        mm(field(te, "mpjpe_mm")),
+                        paper[0],
+                        paper[1],
+                        paper[2]
+                    );
+                }
+            }
+            Study::Sampling => {
+                s += "## Motion sampling (the paper's Table 6)\n\nThe progressive policy per strategy: success rate and mean length of the episodes ended in the last tenth of training (episodes end at the clip's end, so they are bounded by the clips' lengths), and `duet-train eval` on the training clips. Tracking reward is our `softmax` strategy.\n\n| | training success | episode s | eval success | eval MPJPE mm | paper: success / episode s |\n|---|---|---|---|---|---|\n";
+                for ((name, sampling), paper) in SAMPLINGS.into_iter().zip(PAPER_SAMPLING) {
+                    let run = if sampling == r.base_sampling { "progressive".to_string() } else { format!("progressive-{name}") };
+                    let f = r.runs.get(&run);
+                    let e = r.eval(&format!("{run}--train"));
+                    s += &format!(
+                        "| {name} | {} | {} | {} | {} | {:.1}% / {:.1} |\n",
+                        pct(f.map(|f| f.late_success)),
+                        f.map_or("-".into(), |f| format!("{:.2}", f.late_episode_s)),
+                        pct(field(e, "success")),
+                        mm(field(e, "mpjpe_mm")),
+                        paper[0],
+                        paper[1]
+                    );
+                }
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// rewards.png: the tracking study's mean tracking reward per update, expert activations marked.
+fn reward_figure(r: &Results, out: &Path) -> Result<Option<String>> {
+    let curves: Vec<RunCurve> = ARCHS
+        .iter()
+        .filter_map(|a| r.runs.get(a.name()).map(|f| RunCurve { name: arch_label(*a).to_string(), points: f.curve.clone(), activations: f.activations.clone() }))
+        .collect();
+    if curves.is_empty() {
+        return Ok(None);
+    }
+    let warning = curves::plot_runs(&out.join("rewards.png"), "mean tracking reward per update (10-update moving average)", "tracking reward", &curves)?;
+    Ok(Some(format!(
+        "Mean tracking reward of the rollout's rows per PPO update against samples; vertical ticks in a run's colour: an expert (column) activated.{}",
+        warning.map_or(String::new(), |w| format!(" ({w})"))
+    )))
+}

@@ -1,0 +1,103 @@
+//! `duet-train compare` end to end on a tiny budget: every architecture is trained and evaluated, the
+//! tables hold our figures beside the paper's, a second invocation trains nothing again, and a plan
+//! that no longer matches a finished run is refused by name.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("duet-compare-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A training config of 4 worlds x 16 steps (128 samples per update), else the defaults.
+fn tiny_config(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string("params/train.yaml").unwrap();
+    let text = text
+        .lines()
+        .map(|l| match l.trim_start().split(':').next() {
+            Some("worlds") => "  worlds: 4".to_string(),
+            Some("horizon") => "  horizon: 16".to_string(),
+            Some("minibatch_size") => "  minibatch_size: 64".to_string(),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("train.yaml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn plan(dir: &Path, samples: u64) -> PathBuf {
+    let path = dir.join("plan.yaml");
+    std::fs::write(
+        &path,
+        format!(
+            "config: {}\ndata: data/manifest.yaml\ntrain_clips: [cmu_18_01_19_01_handshake]\ntest_clips: [composed_kick_vs_wave]\n\
+             samples: {samples}\nstudies: [tracking, experts, robustness]\n\
+             robustness:\n  retrain: false\n  throw_masses: [15]\n  obs_noise: [0.3]\n  train_obs_noise: 0.3\n",
+            tiny_config(dir).display()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn compare(plan: &Path, out: &Path) -> (bool, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_duet-train")).args(["compare", "--plan"]).arg(plan).arg("--out").arg(out).output().unwrap();
+    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn eval(out: &Path, key: &str) -> serde_json::Value {
+    let path = out.join("evals").join(format!("{key}.json"));
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
+#[test]
+fn a_comparison_trains_every_architecture_once_and_tabulates_it() {
+    let dir = tmp("all");
+    let out = dir.join("cmp");
+    let (ok, err) = compare(&plan(&dir, 256), &out);
+    assert!(ok, "{err}");
+    for arch in ["mlp", "moe", "pnn", "progressive"] {
+        let done: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("runs").join(arch).join("done.json")).unwrap()).unwrap();
+        assert_eq!(done["samples"], 256, "{arch}: the stated budget");
+        for key in [format!("{arch}--train"), format!("{arch}--test"), format!("{arch}--train--throw15kg"), format!("{arch}--train--noise0.3")] {
+            let e = eval(&out, &key);
+            let (s, m) = (e["success"].as_f64().unwrap(), e["mpjpe_mm"].as_f64().unwrap());
+            assert!((0.0..=1.0).contains(&s) && m.is_finite() && m > 0.0, "{key}: {e}");
+        }
+        assert_eq!(eval(&out, &format!("{arch}--test"))["split"], "test");
+        // The perturbed evaluations are the perturbed ones.
+        assert_eq!(eval(&out, &format!("{arch}--train--throw15kg"))["throw_masses"], serde_json::json!([15.0]));
+        assert_eq!(eval(&out, &format!("{arch}--train--noise0.3"))["obs_noise"], 0.3);
+        assert_ne!(eval(&out, &format!("{arch}--train--throw15kg"))["mpjpe_mm"], eval(&out, &format!("{arch}--train"))["mpjpe_mm"]);
+    }
+    assert_eq!(eval(&out, "progressive--test--experts1")["experts"], 1);
+    let page = std::fs::read_to_string(out.join("results.md")).unwrap();
+    // Table 1: our four rows with the evaluated figures and the paper's beside them.
+    for (label, arch, paper) in [("MLP", "mlp", "53.3%"), ("MoE", "moe", "76.2%"), ("PNN", "pnn", "82.3%"), ("Ours (progressive)", "progressive", "91.8%")] {
+        let row = page.lines().find(|l| l.starts_with(&format!("| {label} | "))).unwrap_or_else(|| panic!("no row {label}:\n{page}"));
+        let mpjpe = eval(&out, &format!("{arch}--train"))["mpjpe_mm"].as_f64().unwrap();
+        assert!(row.contains(&format!("| {mpjpe:.1} |")) && row.contains(paper), "{row}");
+    }
+    assert!(page.contains("## Expert contribution") && page.contains("| Expert 1 |"), "{page}");
+    assert!(page.contains("## Robustness") && page.contains("15 kg success / MPJPE"), "{page}");
+    assert!(out.join("rewards.png").exists());
+
+    // Again: everything is there, nothing is retrained.
+    let metrics = out.join("runs/mlp/metrics.csv");
+    let before = std::fs::metadata(&metrics).unwrap().modified().unwrap();
+    let (ok, err) = compare(&dir.join("plan.yaml"), &out);
+    assert!(ok, "{err}");
+    assert!(!err.contains("compare: run"), "{err}");
+    assert_eq!(std::fs::metadata(&metrics).unwrap().modified().unwrap(), before);
+
+    // Another budget no longer matches the finished runs: refused, naming the run.
+    let (ok, err) = compare(&plan(&dir, 512), &out);
+    assert!(!ok);
+    assert!(err.contains("run `mlp` was trained with another configuration"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
