@@ -129,15 +129,28 @@ impl ReferenceFrames {
     }
 
     pub fn next(&mut self, c: Character, pose: &Pose3d) -> RefFrame {
-        let mut local = pose.local_rot;
-        local[0] = pose.root_rot;
-        let now: RootAndLocal = (pose.root_pos, local);
+        let now = root_and_local(pose);
         let before = self.previous[c.index()].replace(now).unwrap_or(now);
         // A jump (a looping demo wrapping around, a new stream) is not motion: zero velocities there.
         let jumped = (now.0 - before.0).norm() > MAX_REFERENCE_SPEED * self.dt;
         let dt = if before == now || jumped { 0.0 } else { self.dt };
         RefFrame::from_poses(&self.skeleton, now, before, now, dt)
     }
+
+    /// The frame of `pose` with velocities differenced forward to `next` (one period later), as the
+    /// first frame of a playback; the history restarts at `pose`.
+    pub fn start(&mut self, c: Character, pose: &Pose3d, next: &Pose3d) -> RefFrame {
+        let (now, after) = (root_and_local(pose), root_and_local(next));
+        self.previous[c.index()] = Some(now);
+        let jumped = (after.0 - now.0).norm() > MAX_REFERENCE_SPEED * self.dt;
+        RefFrame::from_poses(&self.skeleton, now, now, after, if jumped { 0.0 } else { self.dt })
+    }
+}
+
+fn root_and_local(pose: &Pose3d) -> RootAndLocal {
+    let mut local = pose.local_rot;
+    local[0] = pose.root_rot;
+    (pose.root_pos, local)
 }
 
 #[cfg(test)]

@@ -59,9 +59,18 @@ impl DemoClip {
 
     /// The frame shown `t` seconds into the loop.
     pub fn frame_at(&self, t: f64) -> &[Pose3d; 2] {
+        &self.frames[self.index_at(t)]
+    }
+
+    /// Index of the frame shown at `t`: it drops back towards 0 when the loop starts over.
+    pub fn index_at(&self, t: f64) -> usize {
         // (+1e-6: k periods of 1/30 s summed in floating point must land on frame k, not k - 1.)
-        let i = (t.max(0.0) * self.fps + 1e-6).floor() as usize % self.frames.len();
-        &self.frames[i]
+        (t.max(0.0) * self.fps + 1e-6).floor() as usize % self.frames.len()
+    }
+
+    /// Frames in one loop.
+    pub fn frames(&self) -> usize {
+        self.frames.len()
     }
 
     pub fn duration_s(&self) -> f64 {

@@ -22,6 +22,8 @@ pub struct LoopFigures {
     pub overruns: u64,
     pub fall_resets: u64,
     pub nonfinite_resets: u64,
+    /// Restarts of the demo loop (the characters start its first frame again).
+    pub loop_restarts: u64,
     pub reference_source: String,
     pub controller: String,
 }
@@ -68,6 +70,7 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
         kv("overruns", l.overruns),
         kv("fall_resets", l.fall_resets),
         kv("nonfinite_resets", l.nonfinite_resets),
+        kv("demo_loop_restarts", l.loop_restarts),
         kv("controller", &l.controller),
     ];
     if let Some(n) = input.recorded {

@@ -72,6 +72,7 @@ pub struct RunSummary {
     pub reference_accepted: u64,
     pub reference_rejected: u64,
     pub fall_resets: u64,
+    pub demo_loop_restarts: u64,
     pub recorded: std::collections::BTreeMap<String, u64>,
 }
 
@@ -402,6 +403,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
     let mut sim_offset = 0.0; // simulated time of worlds replaced by a control-rate change
     let mut demo_time = 0.0;
+    // The demo frame the last step aimed at: a smaller one next means the loop started over.
+    let mut last_demo_index: Option<usize> = None;
     let mut ticks: u64 = 0;
     let mut overruns: u64 = 0;
     let mut all_jitter_ms: Vec<f32> = Vec::new();
@@ -411,10 +414,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut pace_ticks: u64 = 0;
     let (mut window_start, mut window_sim, mut window_ticks) = (Instant::now(), 0.0, 0u64);
     let mut last_source = String::new();
-    {
-        let b = buffer.lock().unwrap();
-        tracker.reset(&b.pose);
-    }
+    // The node starts on the demo (nothing streamed yet), moving as it does.
+    tracker.start_moving(demo.frame_at(0.0), demo.frame_at(1.0 / params.control_rate_hz));
 
     while !stop.load(Ordering::Acquire) {
         let want_realtime = opts.rt_priority.is_some() && params.realtime_factor > 0.0;
@@ -472,7 +473,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         }
 
         // Which frame to track.
-        let (source, target, ref_stamp, age) =
+        let (source, mut target, ref_stamp, age) =
             choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, Instant::now());
         if source != last_source {
             log::info!("reference source: {source}");
@@ -505,10 +506,24 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             }
         }
 
+        let period = 1.0 / params.control_rate_hz;
+        // The demo's loop jumps from its last frame back to its first: the characters restart on the
+        // first frame moving as the clip does, and this step aims at the second (a reset of its own, as
+        // an evaluation starts a clip; the jump would otherwise read as a fall).
+        let mut demo_index = (source == "demo").then(|| demo.index_at(demo_time + period));
+        if let (Some(now), Some(before)) = (demo_index, last_demo_index) {
+            if now < before {
+                demo_time = 0.0;
+                tracker.start_moving(demo.frame_at(0.0), demo.frame_at(period));
+                target = demo.frame_at(period).clone();
+                demo_index = Some(demo.index_at(period));
+                figures.loop_restarts += 1;
+            }
+        }
+        last_demo_index = demo_index;
         let drive = if source == "limp" { Drive::Limp } else { Drive::Track };
         let reports = tracker.step(&target, drive);
         ticks += 1;
-        let period = 1.0 / params.control_rate_hz;
         if source == "demo" {
             demo_time += period;
         }
@@ -630,6 +645,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         reference_accepted: b.accepted,
         reference_rejected: b.rejected_total(),
         fall_resets: tracker.fall_resets,
+        demo_loop_restarts: figures.loop_restarts,
         recorded,
     };
     drop(b);

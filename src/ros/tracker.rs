@@ -94,6 +94,20 @@ impl Tracker {
         }
     }
 
+    /// Teleports both characters onto `now`, moving as the reference moves from `now` to `next` (one
+    /// control period later): how a clip's playback starts (the demo and each of its loops), as
+    /// training and evaluation start on a clip frame with its velocities. The next step should aim at
+    /// `next`. A character started at rest on a moving reference lags it and falls (the hand-shake
+    /// pair walks in: `policies/mlp-handshake` fell at frame 34 that way, 57 mm MPJPE in eval).
+    pub fn start_moving(&mut self, now: &[Pose3d; 2], next: &[Pose3d; 2]) {
+        self.set_limp(false);
+        self.frames.reset();
+        for c in Character::ALL {
+            let frame = self.frames.start(c, &now[c.index()], &next[c.index()]);
+            self.world.set_pose(c, &frame.sim_pose());
+        }
+    }
+
     /// Teleports both characters onto reference frames, velocities included; the frame history stays.
     fn reset_onto(&mut self, goals: &[crate::motion::library::RefFrame; 2]) {
         self.set_limp(false);
@@ -241,5 +255,36 @@ mod tests {
         let (a, b) = (t.world().state(Character::A), t.world().state(Character::B));
         assert!(a.body_linvel[0].norm() < 1e-6, "a jump gives no velocity: {:?}", a.body_linvel[0]);
         assert!((b.body_linvel[0].x - 1.0).abs() < 1e-3, "b restarts at the reference's 1 m/s: {:?}", b.body_linvel[0]);
+    }
+
+    /// The shipped hand-shake policy on the embedded demo: started moving with the clip (as evaluation
+    /// starts it), it tracks the whole loop without a fall; started at rest it lags the walking pair
+    /// and falls (measured: at frame ~34, 460 mm before the reset).
+    #[test]
+    fn a_playback_started_moving_tracks_the_demo_as_evaluation_does() {
+        use super::super::controller::PolicyController;
+        use super::super::demo::DemoClip;
+        let h = Humanoid::default_description();
+        let demo = DemoClip::embedded();
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake");
+        let run = |moving: bool| {
+            let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(PolicyController::load(&dir, &h).unwrap()));
+            if moving {
+                t.start_moving(demo.frame_at(0.0), demo.frame_at(1.0 / 30.0));
+            } else {
+                t.reset(demo.frame_at(0.0));
+            }
+            let mut worst: f64 = 0.0;
+            for k in 1..demo.frames() {
+                let r = t.step(demo.frame_at(k as f64 / 30.0), Drive::Track);
+                worst = worst.max(r[0].mpjpe_mm).max(r[1].mpjpe_mm);
+            }
+            (t.fall_resets, worst)
+        };
+        let (falls, worst) = run(true);
+        assert_eq!(falls, 0, "worst frame {worst:.0} mm");
+        assert!(worst < 250.0, "worst frame {worst:.0} mm");
+        let (falls_at_rest, _) = run(false);
+        assert!(falls_at_rest >= 1, "started at rest on the walking pair");
     }
 }

@@ -142,6 +142,20 @@ def test_clock_is_simulation_time_and_robot_description_is_latched(node, probe):
     assert {"a/bodies", "b/bodies", "a/reference", "b/reference", "a/contact", "b/contact"} <= namespaces
 
 
+def test_demo_loop_restarts_are_counted_apart_from_falls(node, probe):
+    loop = "duet_node: control loop"
+    before = diag_values(latest_diagnostics(probe, after=time.time()), loop)
+    assert diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")["source"] == "demo"
+    # The embedded hand-shake loops every 2.53 s: 3.5 s of simulated time holds at least one restart.
+    start_sim = float(before["sim_time_s"])
+    probe.wait_for(lambda: float(diag_values(latest_diagnostics(probe, after=time.time()), loop)["sim_time_s"]) > start_sim + 3.5,
+                   20, "3.5 s of simulated time")
+    after = diag_values(latest_diagnostics(probe, after=time.time()), loop)
+    restarts = int(after["demo_loop_restarts"]) - int(before["demo_loop_restarts"])
+    sim_s = float(after["sim_time_s"]) - start_sim
+    assert 1 <= restarts <= math.ceil(sim_s / 2.5), f"{restarts} loop restarts in {sim_s:.1f} s"
+
+
 def test_streamed_reference_is_the_one_tracked(node, probe):
     demo = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
     assert demo["source"] == "demo"
