@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
@@ -145,13 +145,15 @@ class NodeProcess:
 class Probe:
     """An rclpy node spun in a background thread, collecting (receive wall time, message) per topic."""
 
-    def __init__(self, name="duet_probe"):
+    def __init__(self, name="duet_probe", single_threaded=False):
         if not rclpy.ok():
             rclpy.init()
         self.node = Node(name)
         self.received = {}
         self.lock = threading.Lock()
-        self.executor = MultiThreadedExecutor(num_threads=2)
+        # The tests call services from the test thread while callbacks run, hence two threads by default;
+        # a single-threaded executor dispatches each callback with less overhead (the latency bench).
+        self.executor = SingleThreadedExecutor() if single_threaded else MultiThreadedExecutor(num_threads=2)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
         self._thread.start()
