@@ -12,7 +12,7 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-/// A training config of 4 worlds x 16 steps (128 samples per update), else the defaults.
+/// A training config of 4 worlds x 16 steps (128 samples per update) and 2 PNN columns, else the defaults.
 fn tiny_config(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string("params/train.yaml").unwrap();
     let text = text
@@ -21,6 +21,8 @@ fn tiny_config(dir: &Path) -> PathBuf {
             Some("worlds") => "  worlds: 4".to_string(),
             Some("horizon") => "  horizon: 16".to_string(),
             Some("minibatch_size") => "  minibatch_size: 64".to_string(),
+            // The hand-shake alone is three 1 s windows (src/task/schedule.rs): two PNN columns.
+            Some("columns") => "  columns: 2".to_string(),
             _ => l.to_string(),
         })
         .collect::<Vec<_>>()
@@ -98,6 +100,6 @@ fn a_comparison_trains_every_architecture_once_and_tabulates_it() {
     // Another budget no longer matches the finished runs: refused, naming the run.
     let (ok, err) = compare(&plan(&dir, 512), &out);
     assert!(!ok);
-    assert!(err.contains("run `mlp` was trained with another configuration"), "{err}");
+    assert!(err.contains("run `progressive` was trained with another configuration"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -160,3 +160,55 @@ fn perturbed_evaluation_repeats_and_differs_from_clean() {
     let sd = (d.iter().map(|x| x * x).sum::<f32>() / d.len() as f32).sqrt();
     assert!((sd - 0.3).abs() < 0.05, "noise of scale 0.3 on every entry: measured {sd}");
 }
+
+/// The PNN baseline's schedule: the interaction clips cut into 1 s windows, grouped into one subset per
+/// column of about equal duration, far-apart windows before close ones; each stage's episodes start in
+/// its own subset only.
+#[test]
+fn pnn_subsets_tile_the_data_in_schedule_order() {
+    use duet::task::schedule::{pnn_subsets, sample_start, WINDOW_S};
+    use rand::SeedableRng;
+    let h = Humanoid::default_description();
+    let full = library(&h);
+    let mut lib = MotionLibrary::new(&h);
+    for name in ["cmu_18_01_19_01_handshake", "composed_punch_vs_wave", "composed_kick_vs_stand"] {
+        let c = full.clips.iter().find(|c| c.name == name).unwrap();
+        lib.add(&c.name, c.clip.clone(), c.split, c.tags.clone());
+    }
+    let subsets = pnn_subsets(&lib, 4).unwrap();
+    assert_eq!(subsets.len(), 4);
+    let total: f64 = lib.durations().iter().sum();
+    for s in &subsets {
+        let d: f64 = s.iter().map(|w| w.duration()).sum();
+        assert!(!s.is_empty() && (d - total / 4.0).abs() <= WINDOW_S, "subset of {d:.2} s, a quarter is {:.2}", total / 4.0);
+    }
+    // Every clip tiled exactly once.
+    for (ci, entry) in lib.clips.iter().enumerate() {
+        let mut ws: Vec<_> = subsets.iter().flatten().filter(|w| w.clip == ci).collect();
+        ws.sort_by(|a, b| a.start.total_cmp(&b.start));
+        assert_eq!(ws[0].start, 0.0);
+        assert!(ws.windows(2).all(|p| (p[0].end - p[1].start).abs() < 1e-12));
+        assert!((ws.last().unwrap().end - entry.clip.duration()).abs() < 1e-12);
+    }
+    // Pairs by falling distance between the characters: subset k is no closer than subset k + 1.
+    for k in 0..3 {
+        let closest = subsets[k].iter().map(|w| w.score).fold(f64::INFINITY, f64::min);
+        let farthest_next = subsets[k + 1].iter().map(|w| w.score).fold(f64::NEG_INFINITY, f64::max);
+        assert!(closest >= farthest_next, "subset {k}: {closest:.3} m vs {farthest_next:.3} m next");
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+    for _ in 0..200 {
+        let (clip, t) = sample_start(&subsets[2], &mut rng);
+        assert!(subsets[2].iter().any(|w| w.clip == clip && w.start <= t && t < w.end));
+    }
+    // Too many columns for the data, and stages outside the schedule, are refused.
+    let err = pnn_subsets(&handshake_library(&h), 4).unwrap_err().to_string();
+    assert!(err.contains("pnn.columns 4") && err.contains("3 windows"), "{err}");
+    let lib = Arc::new(lib);
+    let mut env = TrackingEnv::new(lib.clone(), &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Uniform, 2).with_pnn_schedule(4).unwrap();
+    env.set_stage(3).unwrap();
+    env.reset(1).unwrap();
+    assert!(env.set_stage(4).unwrap_err().to_string().contains("4 subsets"));
+    let mut plain = TrackingEnv::new(lib, &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Uniform, 2);
+    assert!(plain.set_stage(1).is_err());
+}

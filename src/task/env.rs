@@ -134,6 +134,8 @@ pub struct TrackingEnv {
     /// Per clip: (episodes, failures, sum of episode mean tracking rewards), for `stats`.
     counts: Vec<(f64, f64, f64)>,
     episodes: Vec<Episode>,
+    /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now.
+    pnn: Option<(Vec<Vec<super::schedule::Window>>, usize)>,
 }
 
 impl TrackingEnv {
@@ -165,7 +167,20 @@ impl TrackingEnv {
             stats: vec![ClipStats::default(); n],
             counts: vec![(0.0, 0.0, 0.0); n],
             episodes,
+            pnn: None,
         }
+    }
+
+    /// The PNN baseline's manual schedule: the data cut into `columns` subsets; episodes start in the
+    /// subset [`RolloutEnv::set_stage`] names (subset 0 until then).
+    pub fn with_pnn_schedule(mut self, columns: usize) -> Result<TrackingEnv> {
+        self.pnn = Some((super::schedule::pnn_subsets(&self.lib, columns)?, 0));
+        Ok(self)
+    }
+
+    /// The PNN subsets, when the schedule is on.
+    pub fn pnn_subsets(&self) -> Option<&[Vec<super::schedule::Window>]> {
+        self.pnn.as_ref().map(|(s, _)| s.as_slice())
     }
 
     pub fn clip_stats(&self) -> &[ClipStats] {
@@ -177,8 +192,18 @@ impl TrackingEnv {
     }
 }
 
-fn start_episode(ep: &mut Episode, lib: &MotionLibrary, strategy: SamplingStrategy, stats: &[ClipStats]) -> Result<()> {
-    let (clip, t) = lib.sample(strategy, stats, &mut ep.rng)?;
+/// Where episodes start: the motion-sampling strategy over the whole library, or one PNN subset.
+#[derive(Clone, Copy)]
+enum Starts<'a> {
+    Library(SamplingStrategy, &'a [ClipStats]),
+    Subset(&'a [super::schedule::Window]),
+}
+
+fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts) -> Result<()> {
+    let (clip, t) = match starts {
+        Starts::Library(strategy, stats) => lib.sample(strategy, stats, &mut ep.rng)?,
+        Starts::Subset(windows) => super::schedule::sample_start(windows, &mut ep.rng),
+    };
     // Leave at least one control step before the clip's end.
     let end = (lib.clips[clip].clip.duration() - 1.0 / 30.0).max(0.0);
     ep.clip = clip;
@@ -203,7 +228,7 @@ fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) 
     }
 }
 
-fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &TaskConfig, dt: f64, strategy: SamplingStrategy, stats: &[ClipStats]) -> Result<()> {
+fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &TaskConfig, dt: f64, starts: Starts) -> Result<()> {
     let goal = &ep.goal;
     for c in Character::ALL {
         let a = &actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS];
@@ -247,11 +272,12 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         let [a, b] = &ep.obs;
         ep.final_obs[0].copy_from_slice(a);
         ep.final_obs[1].copy_from_slice(b);
-        start_episode(ep, lib, strategy, stats)?;
+        start_episode(ep, lib, starts)?;
         write_obs(ep, lib, task, dt);
     }
     Ok(())
 }
+
 
 impl RolloutEnv for TrackingEnv {
     fn obs_dim(&self) -> usize {
@@ -273,12 +299,27 @@ impl RolloutEnv for TrackingEnv {
 
     fn reset(&mut self, seed: u64) -> Result<()> {
         let dt = self.dt();
+        let starts = match &self.pnn {
+            Some((subsets, stage)) => Starts::Subset(&subsets[*stage]),
+            None => Starts::Library(self.strategy, &self.stats),
+        };
         for (i, ep) in self.episodes.iter_mut().enumerate() {
             ep.rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64));
-            start_episode(ep, &self.lib, self.strategy, &self.stats)?;
+            start_episode(ep, &self.lib, starts)?;
             write_obs(ep, &self.lib, &self.task, dt);
         }
         Ok(())
+    }
+
+    fn set_stage(&mut self, stage: usize) -> Result<()> {
+        match &mut self.pnn {
+            Some((subsets, current)) if stage < subsets.len() => {
+                *current = stage;
+                Ok(())
+            }
+            Some((subsets, _)) => Err(crate::Error::Other(format!("PNN stage {stage}: the schedule has {} subsets", subsets.len()))),
+            None => Err(crate::Error::Other("PNN stage set on an environment without a PNN schedule (TrackingEnv::with_pnn_schedule)".into())),
+        }
     }
 
     fn observe(&mut self, obs: &mut [f32]) -> Result<()> {
@@ -295,11 +336,15 @@ impl RolloutEnv for TrackingEnv {
         let rows = self.rows();
         out.resize(rows, OBS_DIM);
         let dt = self.dt();
-        let (lib, task, strategy, stats) = (&self.lib, &self.task, self.strategy, &self.stats);
+        let starts = match &self.pnn {
+            Some((subsets, stage)) => Starts::Subset(&subsets[*stage]),
+            None => Starts::Library(self.strategy, &self.stats),
+        };
+        let (lib, task) = (&self.lib, &self.task);
         self.episodes
             .par_iter_mut()
             .zip(actions.par_chunks(2 * NUM_DOFS))
-            .try_for_each(|(ep, a)| step_episode(ep, a, lib, task, dt, strategy, stats))?;
+            .try_for_each(|(ep, a)| step_episode(ep, a, lib, task, dt, starts))?;
         let mut metrics = self.metrics.lock().expect("metrics lock");
         for (i, ep) in self.episodes.iter().enumerate() {
             // A single-character clip scores `a` only (b tracks a shifted copy of the same motion).

@@ -7,6 +7,7 @@ pub mod env;
 pub mod eval;
 pub mod obs;
 pub mod perturb;
+pub mod schedule;
 pub mod reward;
 
 pub use config::{RewardConfig, TaskConfig};

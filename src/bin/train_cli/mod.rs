@@ -200,6 +200,13 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOut
     let lib = Arc::new(load_library(&args.data, &h, &args.split, clips.as_deref())?);
     eprintln!("data: {} clips from {} ({}), {:.1} s", lib.clips.len(), args.data.display(), args.split, lib.durations().iter().sum::<f64>());
     let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
+    if cfg.network.arch == Arch::Pnn {
+        env = env.with_pnn_schedule(cfg.pnn.columns)?;
+        for (k, subset) in env.pnn_subsets().unwrap_or_default().iter().enumerate() {
+            let names: Vec<String> = subset.iter().map(|w| format!("{} {:.1}-{:.1} s", lib.clips[w.clip].name, w.start, w.end)).collect();
+            eprintln!("PNN column {k}: {}", names.join(", "));
+        }
+    }
     let metrics = env.metrics.clone();
     let device = Device::Cpu;
     let ckpt_dir = args.out.join("checkpoints");
