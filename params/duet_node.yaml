@@ -1,11 +1,14 @@
-# duet-node parameters (ROS 2 parameter file; DESIGN section 8). Mirrors `NodeParams::default()`.
+# duet-node parameters (ROS 2 parameter file; DESIGN section 8). Mirrors `NodeParams::default()` except
+# `policy`, which names the shipped progressive policy (the built-in default, used when no parameter file
+# is found, is no policy).
 # Load with `duet-node --params-file params/duet_node.yaml` (the default) or, from a ROS launch file,
 # `parameters=["params/duet_node.yaml"]`. Every entry can be changed at run time with the ROS 2 parameter
 # services (`ros2 param set /duet/duet_node realtime_factor 0`, or rclpy's AsyncParameterClient).
 duet_node:
   ros__parameters:
-    # Policy directory (policies/<name>/); empty: PD targets are the reference pose itself.
-    policy: ""
+    # Policy directory (policies/<name>/, relative to the working directory); empty: PD targets are the
+    # reference pose itself.
+    policy: "policies/progressive"
     # Two-character clip tracked while nothing streams /duet/reference; empty: the shipped hand-shake.
     demo_motion: ""
     # Control steps per simulated second (the data rate).

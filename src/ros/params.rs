@@ -42,7 +42,7 @@ impl OnReferenceLoss {
     }
 }
 
-/// `duet_node` parameters (DESIGN section 8). Defaults mirror `params/duet_node.yaml`.
+/// `duet_node` parameters (DESIGN section 8). Defaults mirror `params/duet_node.yaml` but for its `policy`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct NodeParams {
@@ -174,10 +174,16 @@ impl NodeParams {
 mod tests {
     use super::*;
 
+    /// The shipped file is the defaults plus the shipped progressive policy, which loads.
     #[test]
-    fn shipped_parameter_file_equals_the_defaults() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("params/duet_node.yaml");
-        assert_eq!(NodeParams::from_file(&path).unwrap(), NodeParams::default());
+    fn shipped_parameter_file_equals_the_defaults_with_the_shipped_policy() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let shipped = NodeParams::from_file(&root.join("params/duet_node.yaml")).unwrap();
+        assert_eq!(shipped.policy, "policies/progressive");
+        assert_eq!(NodeParams { policy: String::new(), ..shipped.clone() }, NodeParams::default());
+        let h = crate::humanoid::Humanoid::default_description();
+        let controller = super::super::controller::PolicyController::load(&root.join(&shipped.policy), &h).unwrap();
+        assert!(super::super::controller::Controller::name(&controller).contains("(progressive)"));
     }
 
     #[test]

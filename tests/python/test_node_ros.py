@@ -68,12 +68,21 @@ def probe(node):
     p.close()
 
 
+_CLIENTS = {}
+
+
 def call(probe, srv_type, name, request, timeout=10.0):
-    client = probe.node.create_client(srv_type, name)
-    assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
-    future = client.call_async(request)
+    # One client per service for the whole module. A fresh client per call raced DDS discovery: the node
+    # can receive a request before it has matched the new client's response reader, and the answer is
+    # then never delivered (volatile durability); seen once in three runs while a policy ran.
+    key = (id(probe), name)
+    if key not in _CLIENTS:
+        client = probe.node.create_client(srv_type, name)
+        assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
+        time.sleep(1.0)  # let the node match the client's response reader too
+        _CLIENTS[key] = client
+    future = _CLIENTS[key].call_async(request)
     probe.wait_for(future.done, timeout, f"answer from {name}")
-    probe.node.destroy_client(client)
     return future.result()
 
 
@@ -246,9 +255,12 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     subprocess.run([str(TRAIN_BIN), "train", "--clips", "cmu_16_11_walk", "--worlds", "8", "--samples", "512",
                     "--out", str(run)], cwd=REPO, check=True, capture_output=True, timeout=300)
     loop = "duet_node: control loop"
+    # The shipped parameter file starts the node on the shipped progressive policy.
+    default = diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"]
+    assert default.startswith("policy policies/progressive") and "(progressive)" in default, default
     bad = _set(probe, "policy", str(tmp_path / "no-such-policy"))
     assert not bad.successful and "no-such-policy" in bad.reason, bad.reason
-    assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == "reference-pose"
+    assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == default
     r = _set(probe, "policy", str(run / "policy"))
     assert r.successful, r.reason
     time.sleep(0.5)
@@ -267,6 +279,7 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     assert _set(probe, "policy", "").successful
     time.sleep(0.5)
     assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == "reference-pose"
+    assert _set(probe, "policy", "policies/progressive").successful
 
 
 def ghost_pelvis(markers, character):
