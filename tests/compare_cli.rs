@@ -1,6 +1,6 @@
 //! `duet-train compare` end to end on a tiny budget: every architecture is trained and evaluated, the
-//! tables hold our figures beside the paper's, a second invocation trains nothing again, and a plan
-//! that no longer matches a finished run is refused by name.
+//! tables hold our figures beside the paper's, a second invocation trains nothing again, an evaluation
+//! whose weights are gone is refused by name, and a plan that no longer matches a finished run is too.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -96,6 +96,16 @@ fn a_comparison_trains_every_architecture_once_and_tabulates_it() {
     assert!(ok, "{err}");
     assert!(!err.contains("compare: run"), "{err}");
     assert_eq!(std::fs::metadata(&metrics).unwrap().modified().unwrap(), before);
+
+    // On another machine (weights not committed): the cached evaluations still make the tables; an
+    // evaluation that was never cached cannot be made up, and the run is named.
+    std::fs::remove_dir_all(out.join("runs/mlp/policy")).unwrap();
+    let (ok, err) = compare(&dir.join("plan.yaml"), &out);
+    assert!(ok, "{err}");
+    std::fs::remove_file(out.join("evals/mlp--test.json")).unwrap();
+    let (ok, err) = compare(&dir.join("plan.yaml"), &out);
+    assert!(!ok);
+    assert!(err.contains("run `mlp` is finished but its weights are not here") && err.contains("mlp--test"), "{err}");
 
     // Another budget no longer matches the finished runs: refused, naming the run.
     let (ok, err) = compare(&plan(&dir, 512), &out);

@@ -419,22 +419,40 @@ pub fn compare(args: CompareArgs) -> Result<()> {
         }
         let done = RunDone { samples: outcome.samples, updates: outcome.updates };
         std::fs::write(dir.join("done.json"), serde_json::to_string_pretty(&done)?).context("writing done.json")?;
+        // Evaluated at once: the evaluations are committed, the weights are not, so a comparison
+        // carried to another machine keeps every figure of the runs it finished.
+        run_pending_evals(&args.out, &plan, &base, &studies, &runs, Some(&run.name))?;
         write_tables(&args.out, &args.plan, &plan, &base, &studies, &runs)?;
     }
     if !stop.load(Ordering::SeqCst) && !args.tables_only {
-        let figures = finished_runs(&args.out, &runs)?;
-        for job in eval_jobs(&plan, &base, &studies, &args.out, &figures) {
-            let path = args.out.join("evals").join(format!("{}.json", job.key));
-            if path.exists() || !figures.contains_key(&job.run) {
-                continue;
-            }
-            eprintln!("compare: eval {}", job.key);
-            let (_, summary) = run_eval(&job.args).with_context(|| format!("evaluating {}", job.key))?;
-            std::fs::write(&path, serde_json::to_string_pretty(&summary)?).with_context(|| format!("writing {}", path.display()))?;
-        }
+        run_pending_evals(&args.out, &plan, &base, &studies, &runs, None)?;
     }
     let page = write_tables(&args.out, &args.plan, &plan, &base, &studies, &runs)?;
     println!("{}", page.display());
+    Ok(())
+}
+
+/// Runs the evaluations of finished runs (of `only` if given) that are not cached yet.
+fn run_pending_evals(out: &Path, plan: &Plan, base: &TrainConfig, studies: &[Study], runs: &[RunSpec], only: Option<&str>) -> Result<()> {
+    let figures = finished_runs(out, runs)?;
+    for job in eval_jobs(plan, base, studies, out, &figures) {
+        let path = out.join("evals").join(format!("{}.json", job.key));
+        if path.exists() || !figures.contains_key(&job.run) || only.is_some_and(|r| r != job.run) {
+            continue;
+        }
+        if !job.args.policy.join("policy.safetensors").exists() {
+            bail!(
+                "{}: run `{}` is finished but its weights are not here and evaluation `{}` was never cached; move {} away to retrain it",
+                job.args.policy.display(),
+                job.run,
+                job.key,
+                out.join("runs").join(&job.run).display()
+            );
+        }
+        eprintln!("compare: eval {}", job.key);
+        let (_, summary) = run_eval(&job.args).with_context(|| format!("evaluating {}", job.key))?;
+        std::fs::write(&path, serde_json::to_string_pretty(&summary)?).with_context(|| format!("writing {}", path.display()))?;
+    }
     Ok(())
 }
 
