@@ -487,7 +487,9 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         while let Ok(Some((id, _))) = reset_srv.receive_request() {
             tracker.reset(&target);
             buffer.lock().unwrap().forget_stamp();
-            let r = TriggerResponse { success: true, message: format!("reset both characters to the {source} frame") };
+            // The simulated time says which /duet/state is the first after the reset (stamped later).
+            let at = sim_offset + tracker.world().time();
+            let r = TriggerResponse { success: true, message: format!("reset both characters to the {source} frame at simulated time {at:.6} s") };
             if reset_srv.send_response(id, r).is_err() {
                 log::warn!("could not answer a reset request");
             }

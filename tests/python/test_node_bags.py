@@ -82,6 +82,8 @@ def test_node_mcap_and_rclpy_bag_read_back_with_every_topic_and_matching_counts(
     for topic, n in rec_counts.items():
         assert len(bag_msgs[topic]) == n, f"{topic}: bag {len(bag_msgs[topic])}, recorder received {n}"
     js = [secs(m.header.stamp) for _, m in bag_msgs["/duet/a/joint_states"]]
-    assert len(js) > 150
+    # At least the 3 s the streamer ran (the recorder's discovery of the node takes a variable part of the
+    # rest); that none in its span was lost is the check below.
+    assert len(js) > 90, len(js)
     assert len(js) == round((js[-1] - js[0]) * 30) + 1, "consecutive steps, none lost"
     assert bag_msgs["/duet/robot_description"][0][1].data.startswith("<robot")

@@ -175,12 +175,15 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_1000)
     probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
     time.sleep(0.5)
-    # Both characters 1.5 m to the left of where the demo has them: the node must follow the stream.
+    # Both characters 3 m to the left (y = 3; the demo's pelvises stay within y 0.48-0.79): the node must
+    # follow the stream. The offset is large so that "which reference" is decided with a wide margin
+    # (1 m) whatever the policy's tracking quality on this synthetic wave: the default policy drifted
+    # 0.3-0.4 m from it in 4 s, which is tracking error, not the wrong reference.
     start = time.time()
     sent = 0
     while time.time() - start < 4.0:
         t = time.time() - start
-        pub.publish(reference_msg(time.time(), waving_pair(t, a_root=(-0.5, 1.5, 0.96), b_root=(0.5, 1.5, 0.96))))
+        pub.publish(reference_msg(time.time(), waving_pair(t, a_root=(-0.5, 3.0, 0.96), b_root=(0.5, 3.0, 0.96))))
         sent += 1
         time.sleep(0.02)
     stop = time.time()
@@ -189,8 +192,8 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     ref = diag_values(during[-1], "duet_node: reference")
     assert ref["source"] == "stream", ref
     streamed = [m for t, m in probe.messages("/duet/state") if t < stop][-1]
-    assert abs(state_pelvis(streamed, "a")[1] - 1.5) < 0.3, state_pelvis(streamed, "a")
-    assert abs(state_pelvis(streamed, "b")[1] - 1.5) < 0.3, state_pelvis(streamed, "b")
+    assert abs(state_pelvis(streamed, "a")[1] - 3.0) < 1.0, state_pelvis(streamed, "a")
+    assert abs(state_pelvis(streamed, "b")[1] - 3.0) < 1.0, state_pelvis(streamed, "b")
     # After the stream stops the node goes back to the demo (on_reference_loss: demo, after the timeout).
     probe.node.destroy_publisher(pub)
     assert _set(probe, "reference_timeout_s", 0.5).successful
@@ -298,7 +301,10 @@ def test_limp_then_reset_puts_the_characters_back_on_the_reference(node, probe):
     r = call(probe, Trigger, "/duet/reset", Trigger.Request())
     assert r.success and "limp" in r.message, r.message
     after = time.time()
-    first = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/state") if t > after], 5,
+    # The answer names the simulated time of the reset; the states stamped later followed it (a state of
+    # a tick before may still be on its way: topics and services are delivered independently).
+    reset_at = float(r.message.split("simulated time ")[1].split(" s")[0])
+    first = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/state") if secs(m.header.stamp) > reset_at + 1e-6], 5,
                            "a state after the reset")[0]
     markers = probe.wait_for(lambda: [m for t, m in probe.messages("/duet/markers") if t > after], 5,
                              "markers after the reset")[0]
