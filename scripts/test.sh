@@ -7,5 +7,7 @@ bash scripts/setup_mujoco_venv.sh
 cargo test --release --workspace --all-targets
 # duet-node against real rclpy peers from PyPI, in a private network namespace (scripts/test_node.sh).
 # Its flood test failed 1 of 2 runs while /duet/reference kept only 10 frames; with a 1000-frame reader
-# history it passed 4 of 4 full runs on this VM kind (2 idle, 2 under training load, 2026-12-12).
+# history it passed 4 of 4 full runs on this VM kind (2 idle, 2 under training load, 2026-12-12). With the
+# progressive policy as the node's default, 2026-12-16: the streamed-reference and limp-reset checks were
+# made independent of tracking quality and of delivery order (test_node_ros.py says how).
 bash scripts/test_node.sh
