@@ -97,6 +97,12 @@ fn a_comparison_trains_every_architecture_once_and_tabulates_it() {
     assert!(!err.contains("compare: run"), "{err}");
     assert_eq!(std::fs::metadata(&metrics).unwrap().modified().unwrap(), before);
 
+    // One study alone trains nothing new here, and the page keeps the other studies' tables.
+    let o = Command::new(env!("CARGO_BIN_EXE_duet-train")).args(["compare", "--studies", "tracking", "--plan"]).arg(dir.join("plan.yaml")).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = std::fs::read_to_string(out.join("results.md")).unwrap();
+    assert!(page.contains("## Robustness") && page.contains("| Expert 1 |"), "{page}");
+
     // On another machine (weights not committed): the cached evaluations still make the tables; an
     // evaluation that was never cached cannot be made up, and the run is named.
     std::fs::remove_dir_all(out.join("runs/mlp/policy")).unwrap();

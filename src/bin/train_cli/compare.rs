@@ -379,6 +379,13 @@ pub fn compare(args: CompareArgs) -> Result<()> {
     };
     let base = TrainConfig::from_file(&plan.config)?;
     let runs = runs_of(&plan, &base, &studies);
+    // The page covers the whole plan (and any study named beyond it), whichever studies this
+    // invocation trains: a run of one study must not drop the tables of another.
+    let mut page_studies = plan.studies.clone();
+    page_studies.extend(studies.iter().copied());
+    page_studies.sort();
+    page_studies.dedup();
+    let page_runs = runs_of(&plan, &base, &page_studies);
     std::fs::create_dir_all(args.out.join("evals")).with_context(|| format!("creating {}", args.out.display()))?;
     std::fs::write(args.out.join("plan.yaml"), serde_yaml::to_string(&plan)?).context("writing plan.yaml")?;
     let stop = if args.tables_only { Arc::new(AtomicBool::new(false)) } else { ctrl_c_flag()? };
@@ -422,12 +429,12 @@ pub fn compare(args: CompareArgs) -> Result<()> {
         // Evaluated at once: the evaluations are committed, the weights are not, so a comparison
         // carried to another machine keeps every figure of the runs it finished.
         run_pending_evals(&args.out, &plan, &base, &studies, &runs, Some(&run.name))?;
-        write_tables(&args.out, &args.plan, &plan, &base, &studies, &runs)?;
+        write_tables(&args.out, &args.plan, &plan, &base, &page_studies, &page_runs)?;
     }
     if !stop.load(Ordering::SeqCst) && !args.tables_only {
         run_pending_evals(&args.out, &plan, &base, &studies, &runs, None)?;
     }
-    let page = write_tables(&args.out, &args.plan, &plan, &base, &studies, &runs)?;
+    let page = write_tables(&args.out, &args.plan, &plan, &base, &page_studies, &page_runs)?;
     println!("{}", page.display());
     Ok(())
 }
