@@ -1,10 +1,11 @@
 //! duet-node's run loop: a ROS 2 node (ros2-client on RustDDS, spun on tokio) around the tracker.
 //!
-//! Threads: tokio runs the node's spinner (discovery, parameter services) and the `/duet/reference`
-//! reader, which validates every message the moment it arrives (so a burst never overflows the DDS
-//! history) into the shared [`ReferenceBuffer`]. The control loop runs on its own thread at a fixed
-//! rate on simulation time: it takes the current reference, steps the world, and publishes.
-//! Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
+//! Threads: tokio runs the node's spinner (discovery, parameter services). The control loop runs on
+//! its own thread at a fixed rate on simulation time: each step first takes every `/duet/reference`
+//! message waiting in the DDS reader, validating each into the [`ReferenceBuffer`], then steps the world
+//! on the newest frame and publishes. Taking the frames in the control thread itself, just before they
+//! are used, keeps a thread wake-up (a reader task on tokio) off the path from a reference to the state
+//! that used it. Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
 
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr};
@@ -12,7 +13,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use futures::StreamExt;
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
@@ -68,6 +68,9 @@ pub struct RunSummary {
     pub control_rate_hz: f64,
     /// p99 of |wake-up - deadline| over every paced step, ms (0 when never paced).
     pub tick_jitter_p99_ms: f64,
+    /// From taking the reference frames to publishing the step's `/duet/state`, ms: p50 and p99.
+    pub step_p50_ms: f64,
+    pub step_p99_ms: f64,
     pub overruns: u64,
     pub reference_accepted: u64,
     pub reference_rejected: u64,
@@ -99,10 +102,10 @@ fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
     Error::Other(format!("ROS 2: {what}: {e:?}"))
 }
 
-/// QoS of the DESIGN table: reliable, volatile, keep last 10.
-/// Reader history of `/duet/reference`, frames.
+/// Reader history of `/duet/reference`, frames: a 1 kHz flood fills ~34 between two steps.
 const REFERENCE_HISTORY: usize = 1000;
 
+/// QoS of the DESIGN table: reliable, volatile, keep last `depth` (10 in the table).
 fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
         .reliability(Reliability::Reliable { when_full: WhenFull::Wait(Duration::from_millis(10)) })
@@ -348,8 +351,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             &ServiceTypeName::new("duet_msgs", "Throw"), service_qos.clone(), service_qos)
         .map_err(|e| ros_err("throw service", e))?;
     // Reliable like DESIGN's table, but a deep reader history (DESIGN: keep last 10): history depth is not
-    // part of QoS matching, and a burst (a 1 kHz flood, or a reader task woken late on an idle VM)
-    // then waits in the cache instead of overwriting frames the publisher sent reliably.
+    // part of QoS matching, and the frames of a burst (a 1 kHz flood) then wait in the cache for the next
+    // step instead of overwriting frames the publisher sent reliably.
     let ref_qos = reliable(REFERENCE_HISTORY);
     let ref_topic = node
         .create_topic(&Name::new(&ns, "reference").map_err(|e| ros_err("reference", e))?,
@@ -363,7 +366,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
     let mut tracker = Tracker::new(&humanoid, &sim_cfg, controller(&opts.params)?);
     let mut demo = demo_clip(&opts.params)?;
-    let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
+    let mut buffer = ReferenceBuffer::new(demo.frame_at(0.0).clone());
+    let mut rejections_logged: u64 = 0;
 
     let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
     rt.spawn(async move {
@@ -371,7 +375,6 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             log::error!("ROS spinner stopped: {e:?}");
         }
     });
-    rt.spawn(read_references(ref_sub, buffer.clone()));
     let sig_stop = stop.clone();
     rt.spawn(async move {
         let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
@@ -408,6 +411,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut ticks: u64 = 0;
     let mut overruns: u64 = 0;
     let mut all_jitter_ms: Vec<f32> = Vec::new();
+    let mut step_ms: Vec<f32> = Vec::new();
     let mut window_jitter_ms: Vec<f64> = Vec::new();
     let run_start = Instant::now();
     let mut pace_start = Instant::now();
@@ -437,7 +441,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 sim_offset += tracker.world().time();
                 sim_cfg.control_hz = new.control_rate_hz;
                 tracker.rebuild(&sim_cfg);
-                tracker.reset(&buffer.lock().unwrap().pose);
+                tracker.reset(&buffer.pose);
             }
             if new.policy != params.policy {
                 match controller(&new) {
@@ -472,9 +476,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             params = new;
         }
 
-        // Which frame to track.
-        let (source, mut target, ref_stamp, age) =
-            choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, Instant::now());
+        // Which frame to track: the newest of those waiting, taken now.
+        let taken_at = Instant::now();
+        take_references(&ref_sub, &mut buffer, &mut rejections_logged);
+        let (source, mut target, ref_stamp, age) = choose_reference(&buffer, &params, &demo, demo_time, Instant::now());
         if source != last_source {
             log::info!("reference source: {source}");
             if source == "demo" {
@@ -486,7 +491,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         // Services, applied before this step.
         while let Ok(Some((id, _))) = reset_srv.receive_request() {
             tracker.reset(&target);
-            buffer.lock().unwrap().forget_stamp();
+            buffer.forget_stamp();
             // The simulated time says which /duet/state is the first after the reset (stamped later).
             let at = sim_offset + tracker.world().time();
             let r = TriggerResponse { success: true, message: format!("reset both characters to the {source} frame at simulated time {at:.6} s") };
@@ -537,12 +542,14 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
 
         // Publications of this step.
         let world = tracker.world();
+        // The state first after the clock: it is what a tracking client waits on.
         sink.send(&pubs.clock, "/clock", Clock { clock: stamp }, stamp);
+        sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
+        step_ms.push((taken_at.elapsed().as_secs_f64() * 1e3) as f32);
         for c in Character::ALL {
             sink.send(&pubs.joint_states[c.index()], &topics.joint_states[c.index()],
                 outputs.joint_state(stamp, world.state(c)), stamp);
         }
-        sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
         let status = TrackingStatus {
             header: Header { stamp, frame_id: "world".into() },
             reference_source: source.into(),
@@ -581,11 +588,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             figures.overruns = overruns;
             window_jitter_ms.clear();
             (window_start, window_sim, window_ticks) = (Instant::now(), sim_time, ticks);
-            let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
             let d = diagnostics(&DiagnosticsInput {
                 stamp,
-                reference: &reference,
-                reference_age_s: age,
+                reference: &buffer,
+                reference_age_s: buffer.age_s(Instant::now()),
                 loop_figures: &figures,
                 characters: &reports,
                 recorded: sink.recorded(),
@@ -597,7 +603,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                     "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
                     sim_time, figures.realtime_factor, figures.rate_hz, reports[0].mpjpe_mm,
                     reports[0].partner_contact_impulse, reports[1].mpjpe_mm, reports[1].partner_contact_impulse,
-                    reports[0].routing.routed_expert, reports[1].routing.routed_expert, reference.rejected_total()
+                    reports[0].routing.routed_expert, reports[1].routing.routed_expert, buffer.rejected_total()
                 );
             }
         }
@@ -626,7 +632,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 pace_ticks = 0;
             }
         } else {
-            // As fast as possible, but let the reader and the DDS threads in.
+            // As fast as possible, but let the DDS threads in.
             std::thread::yield_now();
         }
     }
@@ -635,7 +641,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let wall_s = run_start.elapsed().as_secs_f64();
     let sim_time_s = sim_offset + tracker.world().time();
     let jitter: Vec<f64> = all_jitter_ms.iter().map(|x| *x as f64).collect();
-    let b = buffer.lock().unwrap();
+    let step: Vec<f64> = step_ms.iter().map(|x| *x as f64).collect();
+    let b = &buffer;
     let summary = RunSummary {
         ticks,
         sim_time_s,
@@ -643,6 +650,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         realtime_factor: sim_time_s / wall_s,
         control_rate_hz: ticks as f64 / wall_s,
         tick_jitter_p99_ms: quantile(&jitter, 0.99),
+        step_p50_ms: quantile(&step, 0.5),
+        step_p99_ms: quantile(&step, 0.99),
         overruns,
         reference_accepted: b.accepted,
         reference_rejected: b.rejected_total(),
@@ -650,7 +659,6 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         demo_loop_restarts: figures.loop_restarts,
         recorded,
     };
-    drop(b);
     rt.shutdown_timeout(Duration::from_millis(200));
     Ok(summary)
 }
@@ -686,21 +694,21 @@ fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId),
     Ok((c, body))
 }
 
-/// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly.
-async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>) {
-    let mut stream = Box::pin(sub.async_stream());
-    let mut logged: u64 = 0;
-    while let Some(item) = stream.next().await {
-        match item {
-            Ok((msg, _info)) => {
-                let rejection = buffer.lock().unwrap().offer(&msg, Instant::now());
-                if let Some(r) = rejection {
-                    logged += 1;
-                    if logged <= 20 || logged.is_power_of_two() {
+/// Takes every `/duet/reference` message waiting in the DDS reader, oldest first, into the buffer;
+/// logs rejections sparingly (the first 20, then at powers of two). Bounded by the reader's history, so
+/// a reader that keeps failing cannot hold the step.
+fn take_references(sub: &ros2_client::Subscription<MultiDOFJointState>, buffer: &mut ReferenceBuffer, logged: &mut u64) {
+    for _ in 0..=REFERENCE_HISTORY {
+        match sub.take() {
+            Ok(Some((msg, _info))) => {
+                if let Some(r) = buffer.offer(&msg, Instant::now()) {
+                    *logged += 1;
+                    if *logged <= 20 || logged.is_power_of_two() {
                         log::warn!("/duet/reference rejected ({}): {} [{} rejected so far]", r.reason.key(), r.detail, logged);
                     }
                 }
             }
+            Ok(None) => return,
             Err(e) => log::warn!("/duet/reference: {e:?}"),
         }
     }

@@ -20,14 +20,25 @@ pub fn to_cdr<T: serde::Serialize>(msg: &T, out: &mut Vec<u8>) -> Result<()> {
         .map_err(|e| Error::Other(format!("CDR serialisation: {e}")))
 }
 
-/// An open MCAP recording. Channels are added on first use of a topic.
+/// What the control loop hands the writer thread: a channel's first message carries its schema.
+struct Record {
+    topic: String,
+    schema: Option<(&'static str, String)>,
+    cdr: Vec<u8>,
+    log_time_ns: u64,
+    publish_time_ns: u64,
+}
+
+/// Messages the writer thread may fall behind by before `write` waits for it (bounded memory).
+const QUEUE: usize = 4096;
+
+/// An open MCAP recording. The caller serialises each message (cheap); a writer thread owns the file,
+/// so chunk compression and disk writes never delay the control loop's step.
 pub struct Recorder {
     path: PathBuf,
-    writer: mcap::Writer<BufWriter<File>>,
-    channels: BTreeMap<String, u16>,
-    sequence: u32,
-    scratch: Vec<u8>,
-    /// Messages written per topic (reported at the end and in `/diagnostics`).
+    queue: Option<std::sync::mpsc::SyncSender<Record>>,
+    writer: Option<std::thread::JoinHandle<Result<BTreeMap<String, u64>>>>,
+    /// Messages handed to the writer per topic (reported in `/diagnostics`; `finish` gives those written).
     pub counts: BTreeMap<String, u64>,
 }
 
@@ -39,51 +50,89 @@ impl Recorder {
             .library("duet-node")
             .create(BufWriter::new(file))
             .map_err(|e| Error::Other(format!("{}: {e}", path.display())))?;
-        Ok(Recorder {
-            path: path.to_path_buf(),
-            writer,
-            channels: BTreeMap::new(),
-            sequence: 0,
-            scratch: Vec::with_capacity(16 * 1024),
-            counts: BTreeMap::new(),
-        })
+        let (queue, records) = std::sync::mpsc::sync_channel(QUEUE);
+        let thread_path = path.to_path_buf();
+        let writer = std::thread::Builder::new()
+            .name("duet-record".into())
+            .spawn(move || write_records(writer, records, &thread_path))
+            .map_err(|e| Error::Other(format!("{}: recorder thread: {e}", path.display())))?;
+        Ok(Recorder { path: path.to_path_buf(), queue: Some(queue), writer: Some(writer), counts: BTreeMap::new() })
     }
 
     pub fn path(&self) -> &Path {
         &self.path
     }
 
-    /// Writes one message on `topic`; `log_time_ns` is the wall-clock publish time (ns since the epoch),
-    /// `publish_time_ns` the message's own time (simulation time for the node's topics).
+    /// Queues one message on `topic`; `log_time_ns` is the wall-clock publish time (ns since the epoch),
+    /// `publish_time_ns` the message's own time (simulation time for the node's topics). An error means
+    /// the writer thread stopped (its own error comes from `finish`).
     pub fn write<T: RosType>(&mut self, topic: &str, msg: &T, log_time_ns: u64, publish_time_ns: u64) -> Result<()> {
-        let err = |e: mcap::McapError| Error::Other(format!("{}: {e}", self.path.display()));
-        let channel = match self.channels.get(topic) {
-            Some(id) => *id,
-            None => {
-                let schema = self.writer.add_schema(T::TYPE_NAME, "ros2msg", T::definition().as_bytes()).map_err(err)?;
-                let id = self.writer.add_channel(schema, topic, "cdr", &BTreeMap::new()).map_err(err)?;
-                self.channels.insert(topic.to_string(), id);
-                id
-            }
-        };
-        to_cdr(msg, &mut self.scratch)?;
-        self.sequence = self.sequence.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(
-                &mcap::records::MessageHeader { channel_id: channel, sequence: self.sequence, log_time: log_time_ns,
-                    publish_time: publish_time_ns },
-                &self.scratch,
-            )
-            .map_err(err)?;
-        *self.counts.entry(topic.to_string()).or_insert(0) += 1;
+        let mut cdr = Vec::new();
+        to_cdr(msg, &mut cdr)?;
+        let count = self.counts.entry(topic.to_string()).or_insert(0);
+        let schema = (*count == 0).then(|| (T::TYPE_NAME, T::definition()));
+        let record = Record { topic: topic.to_string(), schema, cdr, log_time_ns, publish_time_ns };
+        let queue = self.queue.as_ref().expect("queue open until finish");
+        queue.send(record).map_err(|_| Error::Other(format!("{}: the recorder thread stopped", self.path.display())))?;
+        *count += 1;
         Ok(())
     }
 
-    /// Writes the summary and closes the file (also done on drop, but errors are only seen here).
+    /// Waits for the writer thread to write everything queued, the summary, and close the file. Returns
+    /// the messages written per topic.
     pub fn finish(mut self) -> Result<BTreeMap<String, u64>> {
-        self.writer.finish().map_err(|e| Error::Other(format!("{}: {e}", self.path.display())))?;
-        Ok(std::mem::take(&mut self.counts))
+        self.close()
     }
+
+    fn close(&mut self) -> Result<BTreeMap<String, u64>> {
+        drop(self.queue.take());
+        match self.writer.take() {
+            Some(w) => w.join().map_err(|_| Error::Other(format!("{}: the recorder thread panicked", self.path.display())))?,
+            None => Ok(BTreeMap::new()),
+        }
+    }
+}
+
+impl Drop for Recorder {
+    /// A recording dropped without `finish` is still closed properly (its errors are lost).
+    fn drop(&mut self) {
+        let _ = self.close();
+    }
+}
+
+/// The writer thread: channels are added on first use of a topic; ends when the queue closes.
+fn write_records(
+    mut writer: mcap::Writer<BufWriter<File>>,
+    records: std::sync::mpsc::Receiver<Record>,
+    path: &Path,
+) -> Result<BTreeMap<String, u64>> {
+    let err = |e: mcap::McapError| Error::Other(format!("{}: {e}", path.display()));
+    let mut channels: BTreeMap<String, u16> = BTreeMap::new();
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let mut sequence: u32 = 0;
+    for r in records {
+        let channel = match (channels.get(&r.topic), &r.schema) {
+            (Some(id), _) => *id,
+            (None, Some((type_name, definition))) => {
+                let schema = writer.add_schema(type_name, "ros2msg", definition.as_bytes()).map_err(err)?;
+                let id = writer.add_channel(schema, &r.topic, "cdr", &BTreeMap::new()).map_err(err)?;
+                channels.insert(r.topic.clone(), id);
+                id
+            }
+            (None, None) => unreachable!("a topic's first record carries its schema"),
+        };
+        sequence = sequence.wrapping_add(1);
+        writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader { channel_id: channel, sequence, log_time: r.log_time_ns,
+                    publish_time: r.publish_time_ns },
+                &r.cdr,
+            )
+            .map_err(err)?;
+        *counts.entry(r.topic).or_insert(0) += 1;
+    }
+    writer.finish().map_err(err)?;
+    Ok(counts)
 }
 
 #[cfg(test)]

@@ -4,9 +4,10 @@
    rclpy publisher streams a reference at 29 Hz with header.stamp = its
    wall clock; an rclpy subscriber notes when each /duet/state arrives. The node's MCAP says, for every
    step (sim stamp), which reference stamp it used (/duet/status.reference_stamp). ref_to_state = arrival
-   of the first /duet/state whose step used a frame - that frame's stamp, split into three hops from the
-   MCAP's wall-clock log times and the status's reference_age_s (in: to the node's reader; wait: to the
-   step's publication; out: to the rclpy subscriber). control_rate_hz and
+   of the first /duet/state whose step used a frame - that frame's stamp, split at the MCAP's wall-clock
+   log time of that state into in (DDS delivery + the wait for the next step + the step itself, which
+   takes the waiting frames from the DDS reader as it starts) and out (to the rclpy subscriber). The
+   node's summary gives the step's share (frames taken -> state published, p50/p99). control_rate_hz and
    tick_jitter_p99_ms come from the node's own run summary (|wake-up - deadline| of every step).
 2. Fast run (realtime_factor 0) of 60 simulated seconds: fast_mode_realtime_factor = sim s / wall s.
 
@@ -58,7 +59,7 @@ def paced(seconds, rate, rt_priority, multi_threaded):
         arrivals = {stamp_key(m.header.stamp): t for t, m in probe.messages("/duet/state")}
         probe.close()
         summary = node.stop()
-    used = {}  # reference stamp -> (sim stamp of the first step that used it, wall time the node had it)
+    used = {}  # reference stamp -> sim stamp of the first step that used it
     state_published = {}  # sim stamp -> wall time the node published that step's /duet/state (MCAP log time)
     with AnyReader([mcap]) as reader:
         conns = [c for c in reader.connections if c.topic in ("/duet/status", "/duet/state")]
@@ -67,20 +68,16 @@ def paced(seconds, rate, rt_priority, multi_threaded):
             if conn.topic == "/duet/state":
                 state_published[stamp_key(s.header.stamp)] = log_ns * 1e-9
             elif s.reference_source == "stream" and stamp_key(s.reference_stamp) not in used:
-                # reference_age_s is measured when the step picks its frame, just before it runs: the
-                # status's log time minus the age is (within the step's ~1 ms) when the node received it.
-                used[stamp_key(s.reference_stamp)] = (stamp_key(s.header.stamp), log_ns * 1e-9 - s.reference_age_s)
+                used[stamp_key(s.reference_stamp)] = stamp_key(s.header.stamp)
     lat, hops = [], []
     for ref in sent:
-        if ref not in used:
+        step = used.get(ref)
+        if step is None or step not in arrivals:
             continue
-        step, received = used[ref]
-        if step in arrivals:
-            sent_at = ref[0] + ref[1] * 1e-9
-            lat.append((arrivals[step] - sent_at) * 1e3)
-            if step in state_published:
-                hops.append(((received - sent_at) * 1e3, (state_published[step] - received) * 1e3,
-                             (arrivals[step] - state_published[step]) * 1e3))
+        sent_at = ref[0] + ref[1] * 1e-9
+        lat.append((arrivals[step] - sent_at) * 1e3)
+        if step in state_published:
+            hops.append(((state_published[step] - sent_at) * 1e3, (arrivals[step] - state_published[step]) * 1e3))
     return summary, np.array(lat), np.array(hops), len(sent)
 
 
@@ -104,16 +101,17 @@ def main():
     rclpy.init()
     summary, lat, hops, n_sent = paced(args.seconds, args.rate, args.rt_priority, args.multi_threaded_probe)
     print(f"paced run (rt priority {args.rt_priority or 'none'}): {summary['ticks']} steps in {summary['wall_s']:.1f} s, {summary['control_rate_hz']:.3f} Hz, "
-          f"tick jitter p99 {summary['tick_jitter_p99_ms']:.3f} ms, overruns {summary['overruns']}")
+          f"tick jitter p99 {summary['tick_jitter_p99_ms']:.3f} ms, overruns {summary['overruns']}, "
+          f"step (frames taken -> state published) p50 {summary['step_p50_ms']:.2f} p99 {summary['step_p99_ms']:.2f} ms")
     print(f"reference frames sent {n_sent}, matched to a state {len(lat)}; ref->state ms: "
           f"p50 {np.percentile(lat, 50):.2f}  p99 {np.percentile(lat, 99):.2f}  max {lat.max():.2f}")
-    names = ("rclpy publish -> node received", "received -> state published (wait for the tick + step)",
+    names = ("rclpy publish -> state published (DDS + wait for the next step + the step)",
              "state published -> rclpy received")
     hop_figures = {}
     for i, name in enumerate(names):
         p50, p99 = np.percentile(hops[:, i], 50), np.percentile(hops[:, i], 99)
         print(f"  hop {name}: p50 {p50:.2f}  p99 {p99:.2f}  max {hops[:, i].max():.2f} ms")
-        hop_figures[("in", "wait", "out")[i]] = (round(float(p50), 3), round(float(p99), 3))
+        hop_figures[("in", "out")[i]] = (round(float(p50), 3), round(float(p99), 3))
     fs = fast(args.fast_sim_seconds)
     print(f"fast run: {fs['sim_time_s']:.1f} sim s in {fs['wall_s']:.2f} wall s = {fs['realtime_factor']:.2f}x")
     rclpy.shutdown()
@@ -125,7 +123,7 @@ def main():
         "fast_mode_realtime_factor": round(fs["realtime_factor"], 2),
         "rt_priority": args.rt_priority,
         "hop_in_p50_p99_ms": hop_figures["in"],
-        "hop_wait_p50_p99_ms": hop_figures["wait"],
+        "step_p50_p99_ms": (round(summary["step_p50_ms"], 3), round(summary["step_p99_ms"], 3)),
         "hop_out_p50_p99_ms": hop_figures["out"],
     }))
 
