@@ -36,6 +36,9 @@ moe:
 
 pnn:
   columns: 4
+  composer: true             # PHC's composer over the frozen columns (the paper's PNN gating network)
+  composer_share: 0.2        # of ppo.total_samples; the columns split the rest
+  composer_hidden: [128, 128]
 
 progressive:
   max_experts: 4             # paper

@@ -202,17 +202,35 @@ impl Default for MoeConfig {
     }
 }
 
-/// The PNN baseline: one column per data subset, trained in turn (manual schedule).
+/// The PNN baseline: one column per data subset, trained in turn (manual schedule), then a composer.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PnnConfig {
-    /// Columns = data subsets, each trained on an equal share of `ppo.total_samples`. The paper: four.
+    /// Columns = data subsets, each trained on an equal share of the columns' budget. The paper: four.
     pub columns: usize,
+    /// After the columns, train a composer (PHC's scheme; the paper's PNN "gating network"): softmax
+    /// weights over the frozen columns' outputs, trained by PPO on the whole data. Without it the
+    /// newest column acts on every input. On by default; a `pnn` section written before the field
+    /// existed (no `composer` key) means off, so older runs and policies keep their meaning.
+    #[serde(default)]
+    pub composer: bool,
+    /// Share of `ppo.total_samples` the composer stage gets; the columns split the rest equally.
+    pub composer_share: f64,
+    pub composer_hidden: [usize; 2],
 }
 
 impl Default for PnnConfig {
     fn default() -> PnnConfig {
-        PnnConfig { columns: 4 }
+        PnnConfig { columns: 4, composer: true, composer_share: 0.2, composer_hidden: [128, 128] }
+    }
+}
+
+impl PnnConfig {
+    /// Samples after which column `stage` (0-based) has had its share of `total` and the next stage
+    /// (column `stage + 1`, or the composer after the last column) begins.
+    pub fn stage_end(&self, total: u64, stage: usize) -> u64 {
+        let columns_budget = if self.composer { (total as f64 * (1.0 - self.composer_share)) as u64 } else { total };
+        columns_budget / self.columns as u64 * (stage as u64 + 1)
     }
 }
 
@@ -342,6 +360,9 @@ impl TrainConfig {
         at_least("moe.gate_hidden[0]", self.moe.gate_hidden[0], 1)?;
         at_least("moe.gate_hidden[1]", self.moe.gate_hidden[1], 1)?;
         at_least("pnn.columns", self.pnn.columns, 1)?;
+        unit_open("pnn.composer_share", self.pnn.composer_share)?;
+        at_least("pnn.composer_hidden[0]", self.pnn.composer_hidden[0], 1)?;
+        at_least("pnn.composer_hidden[1]", self.pnn.composer_hidden[1], 1)?;
 
         let g = &self.progressive;
         at_least("progressive.max_experts", g.max_experts, 1)?;
@@ -368,6 +389,23 @@ impl TrainConfig {
             Arch::Progressive => self.progressive.max_experts,
         }
     }
+
+    /// The configuration with the sections the architecture does not read (`moe`, `pnn`,
+    /// `progressive` of the others) at their defaults: two runs of one architecture are the same run
+    /// when these are equal.
+    pub fn effective(&self) -> TrainConfig {
+        let mut c = self.clone();
+        if c.network.arch != Arch::Moe {
+            c.moe = MoeConfig::default();
+        }
+        if c.network.arch != Arch::Pnn {
+            c.pnn = PnnConfig::default();
+        }
+        if c.network.arch != Arch::Progressive {
+            c.progressive = ProgressiveConfig::default();
+        }
+        c
+    }
 }
 
 #[cfg(test)]
@@ -378,6 +416,29 @@ mod tests {
     fn shipped_file_equals_defaults() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("params/train.yaml");
         assert_eq!(TrainConfig::from_file(&path).unwrap(), TrainConfig::default());
+    }
+
+    #[test]
+    fn pnn_stages_split_the_budget_and_old_sections_keep_no_composer() {
+        let p = PnnConfig::default();
+        assert!(p.composer);
+        // 4 columns share 80 % of 1000 samples; the composer gets the rest.
+        assert_eq!((0..4).map(|k| p.stage_end(1000, k)).collect::<Vec<_>>(), [200, 400, 600, 800]);
+        let plain = PnnConfig { composer: false, ..p.clone() };
+        assert_eq!((0..4).map(|k| plain.stage_end(1000, k)).collect::<Vec<_>>(), [250, 500, 750, 1000]);
+        // A section from before the composer existed.
+        let old: PnnConfig = serde_yaml::from_str("columns: 4").unwrap();
+        assert!(!old.composer);
+        // Sections an architecture does not read do not make two runs differ.
+        let (mut a, mut b) = (TrainConfig::default(), TrainConfig::default());
+        a.network.arch = Arch::Mlp;
+        b.network.arch = Arch::Mlp;
+        b.pnn = old;
+        assert_ne!(a, b);
+        assert_eq!(a.effective(), b.effective());
+        a.network.arch = Arch::Pnn;
+        b.network.arch = Arch::Pnn;
+        assert_ne!(a.effective(), b.effective());
     }
 }
 

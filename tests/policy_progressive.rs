@@ -268,3 +268,108 @@ fn a_policy_limited_to_its_first_experts_acts_as_it_did_before_the_next_activati
     let err = policy(Arch::Mlp, 1).limit_experts(1).unwrap_err().to_string();
     assert!(err.contains("mlp policy has no experts"), "{err}");
 }
+
+/// A PNN policy with the composer on, every column trained (random weights) and the composer acting.
+fn composed_pnn(seed: u64, rng: &mut ChaCha8Rng) -> Policy {
+    let mut cfg = TrainConfig::default();
+    cfg.network.arch = Arch::Pnn;
+    cfg.network.hidden = [16, 12];
+    cfg.network.critic_hidden = [8, 8];
+    cfg.pnn.composer = true;
+    cfg.pnn.composer_hidden = [8, 8];
+    let mut p = Policy::new(PolicySpec::from_train_config(&cfg, OBS, ACT, "humanoid-h", "layout-h"), seed, &Device::Cpu).unwrap();
+    for k in 0..4 {
+        perturb_expert(&p, k, rng);
+        if k < 3 {
+            assert!(!p.start_composer().unwrap(), "no composer before every column is trained");
+            assert!(p.activate_next_expert().unwrap());
+        }
+    }
+    // The composer's weights start away from uniform, as after training.
+    for (name, t) in p.named_tensors().unwrap() {
+        if name.starts_with("actor.composer.") {
+            let dims = t.dims().to_vec();
+            let n: usize = dims.iter().product();
+            p.var(&name).unwrap().set(&Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), dims, &Device::Cpu).unwrap()).unwrap();
+        }
+    }
+    assert!(p.start_composer().unwrap());
+    assert!(!p.start_composer().unwrap(), "started once");
+    p
+}
+
+#[test]
+fn pnn_composer_acts_with_the_weighted_sum_of_its_frozen_columns() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut p = composed_pnn(22, &mut rng);
+    p.update_normalizer(&values(&random((50, OBS), &mut rng))).unwrap();
+    let obs = values(&random((40, OBS), &mut rng));
+    let x = p.normalize(&Tensor::from_slice(&obs, (40, OBS), &Device::Cpu).unwrap()).unwrap();
+    let w: Vec<Vec<f32>> = p.composer_weights(&x).unwrap().unwrap().to_vec2().unwrap();
+    let (composed, routing) = p.act_with_routing(&obs).unwrap();
+    // The composer's log sigma starts at the last column's.
+    assert_eq!(values(&p.var("actor.log_std.4").unwrap()), values(&p.var("actor.log_std.3").unwrap()));
+    // Column k's own output: the policy limited to columns 0..=k (the newest acts alone).
+    let mut columns = vec![Vec::new(); 4];
+    for k in (0..4).rev() {
+        p.limit_experts(k + 1).unwrap();
+        columns[k] = p.act(&obs).unwrap();
+    }
+    for row in 0..40 {
+        assert!((w[row].iter().sum::<f32>() - 1.0).abs() < 1e-5);
+        let heaviest = (0..4).max_by(|&a, &b| w[row][a].total_cmp(&w[row][b])).unwrap();
+        assert_eq!(routing[row].expert, heaviest, "row {row}: reported expert");
+        for a in 0..ACT {
+            let expected: f32 = (0..4).map(|k| w[row][k] * columns[k][row * ACT + a]).sum();
+            assert!((composed[row * ACT + a] - expected).abs() < 1e-5, "row {row} action {a}: {} vs {expected}", composed[row * ACT + a]);
+        }
+    }
+    // The columns differ, so the weighting matters.
+    assert!(columns[0].iter().zip(&columns[3]).any(|(a, b)| (a - b).abs() > 1e-3));
+}
+
+#[test]
+fn pnn_composer_alone_learns_while_it_acts_and_survives_a_reload() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let p = composed_pnn(24, &mut rng);
+    let n = 48;
+    let obs = random((n, OBS), &mut rng);
+    let route = Tensor::ones((n, 1), DType::F32, &Device::Cpu).unwrap();
+    let mean = p.mean(&obs, &route, Grad::Frozen).unwrap();
+    let actions = (&mean + random((n, ACT), &mut rng)).unwrap();
+    let old_logp = (gaussian_log_prob(&actions, &mean, &p.log_std(Grad::Frozen)).unwrap() - 0.1).unwrap();
+    let mb = Minibatch {
+        obs: obs.clone(),
+        actions,
+        old_logp,
+        advantages: Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &Device::Cpu).unwrap(),
+        returns: Tensor::zeros(n, DType::F32, &Device::Cpu).unwrap(),
+        route,
+        old_values: None,
+    };
+    let l = loss(&p, &mb, LossWeights { clip: 0.2, value_clip: 0.0, value: 1.0, entropy: 0.01, adapter: 0.03 }).unwrap();
+    let grads = l.total.backward().unwrap();
+    let grad_of = |name: &str| grads.get(p.var(name).unwrap().as_tensor()).map(|g| values(g).iter().map(|x| x.abs()).sum::<f32>()).unwrap_or(0.0);
+    let mut checked = 0;
+    for (name, _) in p.named_tensors().unwrap() {
+        if name.starts_with("actor.experts.") || (name.starts_with("actor.log_std.") && name != "actor.log_std.4") {
+            assert_eq!(grad_of(&name), 0.0, "frozen column parameter {name}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 4 * 6 + 4, "checked {checked}");
+    for name in ["actor.composer.l0.weight", "actor.composer.l2.weight", "actor.log_std.4"] {
+        assert!(grad_of(name) > 0.0, "{name} must get a gradient");
+    }
+    for (name, _) in &p.trainable_groups()[0] {
+        assert!(name.starts_with("actor.composer.") || name == "actor.log_std.4", "{name} is trained");
+    }
+    // Saved and loaded, the composer still acts.
+    let dir = std::env::temp_dir().join(format!("duet-composer-{}", std::process::id()));
+    let x = values(&obs);
+    p.save_dir(&dir).unwrap();
+    let q = Policy::load_dir(&dir, "humanoid-h", "layout-h", &Device::Cpu).unwrap();
+    assert!(q.spec.composing);
+    assert_eq!(q.act(&x).unwrap(), p.act(&x).unwrap());
+    let _ = std::fs::remove_dir_all(&dir);
+}

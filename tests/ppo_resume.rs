@@ -29,6 +29,9 @@ fn config(arch: Arch, updates: u64) -> TrainConfig {
     cfg.progressive.stagnation_window = 1;
     cfg.progressive.stagnation_threshold = 1.0;
     cfg.pnn.columns = 2;
+    // The composer stage starts within the run (after 160 of 192 samples), so the resume crosses it.
+    cfg.pnn.composer = true;
+    cfg.pnn.composer_hidden = [8, 8];
     cfg.ppo.horizon = 8;
     cfg.ppo.minibatch_size = 16;
     cfg.ppo.epochs = 2;
@@ -114,6 +117,10 @@ fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
         assert!(params(&init) != a, "{arch:?}: training changed nothing");
         if arch != Arch::Mlp {
             assert!(full.policy.spec.experts_in_use > 1, "{arch:?}: the run activated experts");
+        }
+        if arch == Arch::Pnn {
+            assert!(full.policy.spec.composing && trainer.policy.spec.composing, "the PNN run reached its composer stage");
+            assert_eq!(full.progress.stage, 2);
         }
         let _ = std::fs::remove_dir_all(&tmp);
     }

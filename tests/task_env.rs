@@ -208,7 +208,10 @@ fn pnn_subsets_tile_the_data_in_schedule_order() {
     let mut env = TrackingEnv::new(lib.clone(), &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Uniform, 2).with_pnn_schedule(4).unwrap();
     env.set_stage(3).unwrap();
     env.reset(1).unwrap();
-    assert!(env.set_stage(4).unwrap_err().to_string().contains("4 subsets"));
+    // Stage 4, one past the last subset, is the composer's: episodes start anywhere in the data.
+    env.set_stage(4).unwrap();
+    env.reset(1).unwrap();
+    assert!(env.set_stage(5).unwrap_err().to_string().contains("4 subsets"));
     let mut plain = TrackingEnv::new(lib, &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Uniform, 2);
     assert!(plain.set_stage(1).is_err());
 }

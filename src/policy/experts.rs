@@ -237,6 +237,35 @@ pub fn stagnated(history: &[f64], window: usize, threshold: f64) -> bool {
     mean(&history[n - window..]) - mean(&history[n - 2 * window..n - window]) < threshold
 }
 
+/// The PNN baseline's composer (PHC's scheme): softmax weights over the frozen columns, the action mean
+/// their weighted sum. Trained by PPO after the last column, on the whole data.
+#[derive(Clone, Debug)]
+pub struct Composer {
+    pub mlp: Mlp,
+}
+
+impl Composer {
+    pub fn new(in_dim: usize, hidden: [usize; 2], columns: usize, slope: f64, vb: VarBuilder) -> candle_core::Result<Composer> {
+        Ok(Composer { mlp: Mlp::new(in_dim, hidden, columns, slope, 1.0, vb)? })
+    }
+
+    /// Weights [N, columns], rows summing to 1.
+    pub fn weights(&self, x: &Tensor, grad: Grad) -> candle_core::Result<Tensor> {
+        candle_nn::ops::softmax(&self.mlp.forward(x, grad)?, D::Minus1)
+    }
+
+    /// The mean: sum_k w_k(x) * column_k(x) over every column of `stack`, the columns frozen.
+    pub fn mean(&self, stack: &ExpertStack, x: &Tensor, grad: Grad) -> candle_core::Result<Tensor> {
+        let w = self.weights(x, grad)?;
+        let outs = stack.outputs(x, stack.experts.len() - 1, usize::MAX)?;
+        let mut mean = outs[0].broadcast_mul(&w.narrow(1, 0, 1)?)?;
+        for (k, o) in outs.iter().enumerate().skip(1) {
+            mean = (mean + o.broadcast_mul(&w.narrow(1, k, 1)?)?)?;
+        }
+        Ok(mean)
+    }
+}
+
 /// Soft-gated mixture (the MoE baseline): mean = sum_e softmax(gate(x))_e * expert_e(x), all trained.
 #[derive(Clone, Debug)]
 pub struct SoftMoe {

@@ -4,7 +4,8 @@
 //! `policy.safetensors` (weights and normaliser) + `policy.yaml` ([`PolicySpec`], the resolved config).
 //!
 //! Parameter names: `actor.experts.{i}.l{0,1,2}.{weight,bias}`, `actor.experts.{i}.adapters.{layer}.{j}.*`,
-//! `actor.log_std.{i}`, `actor.gate.*` (MoE), `critic.*`, `gating.*`, `obs_norm.{mean,var,count}` (f64).
+//! `actor.log_std.{i}`, `actor.gate.*` (MoE), `actor.composer.*` (PNN), `critic.*`, `gating.*`,
+//! `obs_norm.{mean,var,count}` (f64).
 
 pub mod experts;
 pub mod layers;
@@ -20,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::train_config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig, TrainConfig};
 use crate::{Error, Result};
-use experts::{route_lowest, routed_fraction, Combine, ExpertStack, Gating, SoftMoe};
+use experts::{route_lowest, routed_fraction, Combine, Composer, ExpertStack, Gating, SoftMoe};
 use layers::{seeded_builder, Grad, Mlp};
 use normalizer::ObsNormalizer;
 
@@ -52,6 +53,9 @@ pub struct PolicySpec {
     /// Data-set manifest it was trained on (eval's default), relative to the repository root.
     #[serde(default)]
     pub dataset: Option<String>,
+    /// PNN: the composer acts (and trains) instead of the newest column, once every column is trained.
+    #[serde(default)]
+    pub composing: bool,
 }
 
 impl PolicySpec {
@@ -69,6 +73,7 @@ impl PolicySpec {
             humanoid_hash: humanoid_hash.to_string(),
             obs_layout_hash: obs_layout_hash.to_string(),
             dataset: None,
+            composing: false,
         }
     }
 }
@@ -112,6 +117,7 @@ pub struct Policy {
     log_std: Vec<Var>,
     critic: Mlp,
     gating: Option<Gating>,
+    composer: Option<Composer>,
 }
 
 impl Policy {
@@ -138,8 +144,13 @@ impl Policy {
                 actor_vb.clone(),
             )?),
         };
+        let composer = match spec.arch {
+            Arch::Pnn if spec.pnn.composer => Some(Composer::new(obs, spec.pnn.composer_hidden, spec.expert_slots, slope, actor_vb.pp("composer"))?),
+            _ => None,
+        };
+        // One log sigma per expert (column), and the composer's own after them.
         let sigma_slots = match spec.arch {
-            Arch::Pnn | Arch::Progressive => spec.expert_slots,
+            Arch::Pnn | Arch::Progressive => spec.expert_slots + composer.is_some() as usize,
             Arch::Mlp | Arch::Moe => 1,
         };
         let log_std = (0..sigma_slots)
@@ -152,7 +163,7 @@ impl Policy {
         };
         let normalizer = ObsNormalizer::new(obs, n.obs_clip);
         let norm_tensors = normalizer.tensors(device)?;
-        Ok(Policy { spec, device: device.clone(), varmap, normalizer, norm_tensors, actor, log_std, critic, gating })
+        Ok(Policy { spec, device: device.clone(), varmap, normalizer, norm_tensors, actor, log_std, critic, gating, composer })
     }
 
     pub fn device(&self) -> &Device {
@@ -178,6 +189,9 @@ impl Policy {
         if let Some(g) = &mut self.gating {
             mlps.push(&mut g.mlp);
         }
+        if let Some(c) = &mut self.composer {
+            mlps.push(&mut c.mlp);
+        }
         for m in mlps {
             m.fused = fused;
         }
@@ -202,16 +216,39 @@ impl Policy {
     /// reach only what is trained now; frozen experts are constants.
     pub fn mean(&self, obs_n: &Tensor, route: &Tensor, grad: Grad) -> Result<Tensor> {
         let active = self.active();
-        Ok(match &self.actor {
-            Actor::Mlp(m) => m.forward(obs_n, grad)?,
-            Actor::Moe(m) => m.mean(obs_n, grad)?,
-            Actor::Stack(s) => s.mean(obs_n, active, route, if grad == Grad::Track { active } else { usize::MAX })?,
+        Ok(match (&self.actor, self.composing()) {
+            (Actor::Stack(s), Some(c)) => c.mean(s, obs_n, grad)?,
+            (Actor::Mlp(m), _) => m.forward(obs_n, grad)?,
+            (Actor::Moe(m), _) => m.mean(obs_n, grad)?,
+            (Actor::Stack(s), None) => s.mean(obs_n, active, route, if grad == Grad::Track { active } else { usize::MAX })?,
         })
     }
 
-    /// The active expert's log sigma [act_dim]; only it enters the Gaussian.
+    /// The PNN composer, while it is the one acting.
+    fn composing(&self) -> Option<&Composer> {
+        self.composer.as_ref().filter(|_| self.spec.composing)
+    }
+
+    /// The composer's weights over the columns [N, columns] for normalised observations, while it acts.
+    pub fn composer_weights(&self, obs_n: &Tensor) -> Result<Option<Tensor>> {
+        Ok(match self.composing() {
+            Some(c) => Some(c.weights(obs_n, Grad::Frozen)?),
+            None => None,
+        })
+    }
+
+    /// The log sigma in the Gaussian now: the active expert's, or the composer's while it trains.
+    fn sigma_slot(&self) -> usize {
+        if self.composing().is_some() {
+            self.log_std.len() - 1
+        } else {
+            self.active().min(self.log_std.len() - 1)
+        }
+    }
+
+    /// The active expert's (or the composer's) log sigma [act_dim]; only it enters the Gaussian.
     pub fn log_std(&self, grad: Grad) -> Tensor {
-        let v = &self.log_std[self.active().min(self.log_std.len() - 1)];
+        let v = &self.log_std[self.sigma_slot()];
         match grad {
             Grad::Track => v.as_tensor().clone(),
             Grad::Frozen => v.as_detached_tensor(),
@@ -265,10 +302,23 @@ impl Policy {
                 .collect(),
             _ => vec![Vec::new(); rows],
         };
+        // Under the PNN composer, a row's expert is the column it weights most.
+        let heaviest: Option<Vec<usize>> = match self.composer_weights(&x)? {
+            Some(w) => Some(w.argmax(1)?.to_vec1::<u32>()?.into_iter().map(|i| i as usize).collect()),
+            None => None,
+        };
         let routing = predicted
             .into_iter()
             .zip(&route.mask)
-            .map(|(predicted, &m)| RowRouting { predicted, expert: if m > 0.5 || k == 0 { k } else { k - 1 } })
+            .enumerate()
+            .map(|(row, (predicted, &m))| {
+                let expert = match &heaviest {
+                    Some(h) => h[row],
+                    None if m > 0.5 || k == 0 => k,
+                    None => k - 1,
+                };
+                RowRouting { predicted, expert }
+            })
             .collect();
         let mask = Tensor::from_vec(route.mask, (rows, 1), &self.device)?;
         Ok((self.mean(&x, &mask, Grad::Frozen)?.flatten_all()?.to_vec1()?, routing))
@@ -278,12 +328,13 @@ impl Policy {
     /// with the active log sigma, and the critic (so the value loss's scale cannot shrink the policy step).
     pub fn trainable_groups(&self) -> [Vec<(String, Var)>; 2] {
         let k = self.active();
-        let mut actor = match &self.actor {
-            Actor::Mlp(m) => m.vars(),
-            Actor::Moe(m) => m.vars(),
-            Actor::Stack(s) => s.trained_vars(k),
+        let mut actor = match (&self.actor, self.composing()) {
+            (Actor::Stack(_), Some(c)) => c.mlp.vars(),
+            (Actor::Mlp(m), _) => m.vars(),
+            (Actor::Moe(m), _) => m.vars(),
+            (Actor::Stack(s), None) => s.trained_vars(k),
         };
-        actor.push(self.log_std[k.min(self.log_std.len() - 1)].clone());
+        actor.push(self.log_std[self.sigma_slot()].clone());
         [self.named(actor), self.named(self.critic.vars())]
     }
 
@@ -329,6 +380,19 @@ impl Policy {
         Ok(true)
     }
 
+    /// PNN: the last column is trained; the composer takes over (acting and training, every column
+    /// frozen), its log sigma starting from the last column's. Returns false without a composer, or
+    /// before every column is in use.
+    pub fn start_composer(&mut self) -> Result<bool> {
+        if self.composer.is_none() || self.spec.composing || self.spec.experts_in_use < self.spec.expert_slots {
+            return Ok(false);
+        }
+        let last = self.log_std.len() - 1;
+        self.log_std[last].set(&self.log_std[last - 1].as_tensor().copy()?)?;
+        self.spec.composing = true;
+        Ok(true)
+    }
+
     /// Acts with the first `k` experts (columns) only: as the policy was when expert `k + 1` was
     /// activated, since earlier experts are frozen from then on (the normaliser and gating network
     /// have trained since). The expert-contribution table evaluates each `k` this way.
@@ -340,6 +404,9 @@ impl Policy {
             return Err(Error::Other(format!("--experts {k}: the policy has {} expert(s) in use", self.spec.experts_in_use)));
         }
         self.spec.experts_in_use = k;
+        // As the policy was before the next stage began: for the PNN, before its composer took over
+        // (with every column kept, the last column alone acts).
+        self.spec.composing = false;
         Ok(())
     }
 
@@ -411,6 +478,13 @@ impl Policy {
         }
         if spec.obs_layout_hash != obs_layout_hash {
             return Err(mismatch("obs_layout_hash", &spec.obs_layout_hash, obs_layout_hash, "observation layout"));
+        }
+        if spec.composing && !(spec.arch == Arch::Pnn && spec.pnn.composer && spec.experts_in_use == spec.expert_slots) {
+            return Err(Error::Invalid {
+                file: yaml_path.display().to_string(),
+                field: "composing".into(),
+                msg: "only a PNN with pnn.composer and every column in use has a composer acting".into(),
+            });
         }
         if spec.experts_in_use == 0 || spec.experts_in_use > spec.expert_slots {
             return Err(Error::Invalid {

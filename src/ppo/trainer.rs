@@ -62,7 +62,7 @@ pub struct UpdateStats {
 pub struct Progress {
     pub updates: u64,
     pub samples: u64,
-    /// PNN data subset being trained.
+    /// PNN data subset being trained (`pnn.columns`: the composer's stage, on the whole data).
     pub stage: usize,
     /// Seed of the last environment reset.
     pub env_seed: u64,
@@ -393,7 +393,8 @@ impl Trainer {
     }
 
     /// Progressive: activate the next expert when the active one's predicted reward stagnates.
-    /// PNN: the next column and data subset after each equal share of the sample budget.
+    /// PNN: the next column and data subset after each equal share of the columns' budget, then the
+    /// composer on the whole data.
     fn schedule_experts(&mut self, env: &mut dyn RolloutEnv, predicted_active: f64) -> Result<bool> {
         let activated = match self.cfg.network.arch {
             Arch::Progressive => {
@@ -403,15 +404,15 @@ impl Trainer {
                     && self.policy.activate_next_expert()?
             }
             Arch::Pnn => {
-                let share = self.cfg.ppo.total_samples / self.cfg.pnn.columns as u64;
-                let due = self.progress.samples >= share * (self.progress.stage as u64 + 1);
-                if due && self.policy.activate_next_expert()? {
+                // Each column gets its share; then the composer (stage `columns`), if configured.
+                let due = self.progress.samples >= self.cfg.pnn.stage_end(self.cfg.ppo.total_samples, self.progress.stage);
+                let next = due && self.progress.stage + 1 < self.cfg.pnn.columns && self.policy.activate_next_expert()?;
+                let composer = due && !next && self.progress.stage + 1 == self.cfg.pnn.columns && self.policy.start_composer()?;
+                if next || composer {
                     self.progress.stage += 1;
                     env.set_stage(self.progress.stage)?;
-                    true
-                } else {
-                    false
                 }
+                next || composer
             }
             Arch::Mlp | Arch::Moe => false,
         };

@@ -134,7 +134,8 @@ pub struct TrackingEnv {
     /// Per clip: (episodes, failures, sum of episode mean tracking rewards), for `stats`.
     counts: Vec<(f64, f64, f64)>,
     episodes: Vec<Episode>,
-    /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now.
+    /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now (one
+    /// past the last: anywhere, as the sampling strategy says, for the composer).
     pnn: Option<(Vec<Vec<super::schedule::Window>>, usize)>,
 }
 
@@ -172,7 +173,8 @@ impl TrackingEnv {
     }
 
     /// The PNN baseline's manual schedule: the data cut into `columns` subsets; episodes start in the
-    /// subset [`RolloutEnv::set_stage`] names (subset 0 until then).
+    /// subset [`RolloutEnv::set_stage`] names (subset 0 until then; stage `columns` is the composer's, on
+    /// the whole data).
     pub fn with_pnn_schedule(mut self, columns: usize) -> Result<TrackingEnv> {
         self.pnn = Some((super::schedule::pnn_subsets(&self.lib, columns)?, 0));
         Ok(self)
@@ -300,8 +302,8 @@ impl RolloutEnv for TrackingEnv {
     fn reset(&mut self, seed: u64) -> Result<()> {
         let dt = self.dt();
         let starts = match &self.pnn {
-            Some((subsets, stage)) => Starts::Subset(&subsets[*stage]),
-            None => Starts::Library(self.strategy, &self.stats),
+            Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
+            _ => Starts::Library(self.strategy, &self.stats),
         };
         for (i, ep) in self.episodes.iter_mut().enumerate() {
             ep.rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64));
@@ -313,11 +315,12 @@ impl RolloutEnv for TrackingEnv {
 
     fn set_stage(&mut self, stage: usize) -> Result<()> {
         match &mut self.pnn {
-            Some((subsets, current)) if stage < subsets.len() => {
+            // One past the last subset: the composer's stage, on the whole data.
+            Some((subsets, current)) if stage <= subsets.len() => {
                 *current = stage;
                 Ok(())
             }
-            Some((subsets, _)) => Err(crate::Error::Other(format!("PNN stage {stage}: the schedule has {} subsets", subsets.len()))),
+            Some((subsets, _)) => Err(crate::Error::Other(format!("PNN stage {stage}: the schedule has {} subsets (and the composer's stage {})", subsets.len(), subsets.len()))),
             None => Err(crate::Error::Other("PNN stage set on an environment without a PNN schedule (TrackingEnv::with_pnn_schedule)".into())),
         }
     }
@@ -337,8 +340,8 @@ impl RolloutEnv for TrackingEnv {
         out.resize(rows, OBS_DIM);
         let dt = self.dt();
         let starts = match &self.pnn {
-            Some((subsets, stage)) => Starts::Subset(&subsets[*stage]),
-            None => Starts::Library(self.strategy, &self.stats),
+            Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
+            _ => Starts::Library(self.strategy, &self.stats),
         };
         let (lib, task) = (&self.lib, &self.task);
         self.episodes

@@ -393,10 +393,12 @@ pub fn compare(args: CompareArgs) -> Result<()> {
         let dir = args.out.join("runs").join(&run.name);
         let config_path = dir.join("config.yaml");
         let yaml = serde_yaml::to_string(&run.cfg)?;
-        // Compared as configurations, not text: a field added to the config since (with its default)
-        // leaves a finished run valid.
+        // Compared as configurations, not text, and only in what the run's architecture reads: a field
+        // added to the config since (with its default), or another architecture's section, leaves a
+        // finished run valid.
         if let Ok(existing) = std::fs::read_to_string(&config_path) {
-            if TrainConfig::from_yaml_str(&existing, &config_path.display().to_string()).ok().as_ref() != Some(&run.cfg) {
+            let same = TrainConfig::from_yaml_str(&existing, &config_path.display().to_string()).ok().map(|c| c.effective());
+            if same != Some(run.cfg.effective()) {
                 bail!("{}: run `{}` was trained with another configuration than the plan now gives; move it away to retrain", config_path.display(), run.name);
             }
         }

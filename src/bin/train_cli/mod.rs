@@ -202,9 +202,13 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOut
     let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
     if cfg.network.arch == Arch::Pnn {
         env = env.with_pnn_schedule(cfg.pnn.columns)?;
+        let total = cfg.ppo.total_samples;
         for (k, subset) in env.pnn_subsets().unwrap_or_default().iter().enumerate() {
             let names: Vec<String> = subset.iter().map(|w| format!("{} {:.1}-{:.1} s", lib.clips[w.clip].name, w.start, w.end)).collect();
-            eprintln!("PNN column {k}: {}", names.join(", "));
+            eprintln!("PNN column {k} (until sample {}): {}", cfg.pnn.stage_end(total, k), names.join(", "));
+        }
+        if cfg.pnn.composer {
+            eprintln!("PNN composer over the {} columns: from sample {} on, the whole data", cfg.pnn.columns, cfg.pnn.stage_end(total, cfg.pnn.columns - 1));
         }
     }
     let metrics = env.metrics.clone();
