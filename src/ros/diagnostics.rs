@@ -115,6 +115,50 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
     DiagnosticArray { header: Header { stamp: input.stamp, frame_id: String::new() }, status }
 }
 
+/// Whole-run distribution of a duration in ms, in fixed memory however long the node runs: 10 us bins
+/// up to 250 ms, longer ones in one overflow bin (reported as the largest seen).
+#[derive(Clone, Debug)]
+pub struct DurationHistogram {
+    bins: Vec<u64>,
+    count: u64,
+    max_ms: f64,
+}
+
+const BIN_MS: f64 = 0.01;
+const BINS: usize = 25_000;
+
+impl Default for DurationHistogram {
+    fn default() -> DurationHistogram {
+        DurationHistogram { bins: vec![0; BINS + 1], count: 0, max_ms: 0.0 }
+    }
+}
+
+impl DurationHistogram {
+    pub fn add(&mut self, ms: f64) {
+        let ms = if ms.is_finite() { ms.max(0.0) } else { f64::MAX };
+        self.bins[((ms / BIN_MS) as usize).min(BINS)] += 1;
+        self.count += 1;
+        self.max_ms = self.max_ms.max(ms);
+    }
+
+    /// The p-quantile (0..=1) by nearest rank, as the upper edge of its bin (within 10 us; the
+    /// largest sample seen if it lies in the overflow bin); 0 when empty.
+    pub fn quantile(&self, p: f64) -> f64 {
+        if self.count == 0 {
+            return 0.0;
+        }
+        let rank = ((self.count - 1) as f64 * p).round() as u64 + 1;
+        let mut seen = 0;
+        for (i, n) in self.bins.iter().enumerate() {
+            seen += n;
+            if seen >= rank {
+                return if i == BINS { self.max_ms } else { ((i + 1) as f64 * BIN_MS).min(self.max_ms) };
+            }
+        }
+        self.max_ms
+    }
+}
+
 /// p-quantile (0..=1) of a sample, by sorting a copy; 0 for an empty sample.
 pub fn quantile(samples: &[f64], p: f64) -> f64 {
     if samples.is_empty() {
@@ -153,6 +197,24 @@ mod tests {
         assert_eq!(r.level, DIAG_WARN);
         assert!(r.message.contains("empty"));
         assert_eq!(d.status.len(), 4);
+    }
+
+    #[test]
+    fn duration_histogram_quantiles_are_within_a_bin_of_the_exact_ones() {
+        let mut h = DurationHistogram::default();
+        assert_eq!(h.quantile(0.99), 0.0);
+        let s: Vec<f64> = (0..1000).map(|i| 0.137 * i as f64 / 7.0).collect();
+        for &x in &s {
+            h.add(x);
+        }
+        for p in [0.0, 0.5, 0.9, 0.99, 1.0] {
+            let exact = quantile(&s, p);
+            let got = h.quantile(p);
+            assert!(got >= exact - 1e-9 && got - exact <= BIN_MS + 1e-9, "p {p}: {got} vs {exact}");
+        }
+        // Beyond the bins: the largest sample seen.
+        h.add(900.0);
+        assert_eq!(h.quantile(1.0), 900.0);
     }
 
     #[test]

@@ -22,7 +22,7 @@ use ros2_client::{
 
 use super::controller::{Controller, PolicyController, ReferencePose};
 use super::demo::DemoClip;
-use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, LoopFigures};
+use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures};
 use super::msgs::*;
 use super::outputs::Outputs;
 use super::params::{NodeParams, OnReferenceLoss, NODE_NAME};
@@ -410,8 +410,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut last_demo_index: Option<usize> = None;
     let mut ticks: u64 = 0;
     let mut overruns: u64 = 0;
-    let mut all_jitter_ms: Vec<f32> = Vec::new();
-    let mut step_ms: Vec<f32> = Vec::new();
+    let mut all_jitter_ms = DurationHistogram::default();
+    let mut step_ms = DurationHistogram::default();
     let mut window_jitter_ms: Vec<f64> = Vec::new();
     let run_start = Instant::now();
     let mut pace_start = Instant::now();
@@ -545,7 +545,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         // The state first after the clock: it is what a tracking client waits on.
         sink.send(&pubs.clock, "/clock", Clock { clock: stamp }, stamp);
         sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
-        step_ms.push((taken_at.elapsed().as_secs_f64() * 1e3) as f32);
+        step_ms.add(taken_at.elapsed().as_secs_f64() * 1e3);
         for c in Character::ALL {
             sink.send(&pubs.joint_states[c.index()], &topics.joint_states[c.index()],
                 outputs.joint_state(stamp, world.state(c)), stamp);
@@ -623,7 +623,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 (now - deadline).as_secs_f64() * 1e3
             };
             window_jitter_ms.push(late_ms);
-            all_jitter_ms.push(late_ms as f32);
+            all_jitter_ms.add(late_ms);
             if late_ms > wall_period * 1e3 {
                 overruns += 1;
             }
@@ -640,8 +640,6 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let recorded = sink.stop()?;
     let wall_s = run_start.elapsed().as_secs_f64();
     let sim_time_s = sim_offset + tracker.world().time();
-    let jitter: Vec<f64> = all_jitter_ms.iter().map(|x| *x as f64).collect();
-    let step: Vec<f64> = step_ms.iter().map(|x| *x as f64).collect();
     let b = &buffer;
     let summary = RunSummary {
         ticks,
@@ -649,9 +647,9 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         wall_s,
         realtime_factor: sim_time_s / wall_s,
         control_rate_hz: ticks as f64 / wall_s,
-        tick_jitter_p99_ms: quantile(&jitter, 0.99),
-        step_p50_ms: quantile(&step, 0.5),
-        step_p99_ms: quantile(&step, 0.99),
+        tick_jitter_p99_ms: all_jitter_ms.quantile(0.99),
+        step_p50_ms: step_ms.quantile(0.5),
+        step_p99_ms: step_ms.quantile(0.99),
         overruns,
         reference_accepted: b.accepted,
         reference_rejected: b.rejected_total(),
