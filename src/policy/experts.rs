@@ -256,14 +256,18 @@ impl Composer {
 
     /// The mean: sum_k w_k(x) * column_k(x) over every column of `stack`, the columns frozen.
     pub fn mean(&self, stack: &ExpertStack, x: &Tensor, grad: Grad) -> candle_core::Result<Tensor> {
-        let w = self.weights(x, grad)?;
         let outs = stack.outputs(x, stack.experts.len() - 1, usize::MAX)?;
-        let mut mean = outs[0].broadcast_mul(&w.narrow(1, 0, 1)?)?;
-        for (k, o) in outs.iter().enumerate().skip(1) {
-            mean = (mean + o.broadcast_mul(&w.narrow(1, k, 1)?)?)?;
-        }
-        Ok(mean)
+        mix(&outs, &self.weights(x, grad)?)
     }
+}
+
+/// sum_k w[:, k] * outs[k]: the soft mixture of the MoE and of the PNN composer.
+fn mix(outs: &[Tensor], w: &Tensor) -> candle_core::Result<Tensor> {
+    let mut mean = outs[0].broadcast_mul(&w.narrow(1, 0, 1)?)?;
+    for (k, o) in outs.iter().enumerate().skip(1) {
+        mean = (mean + o.broadcast_mul(&w.narrow(1, k, 1)?)?)?;
+    }
+    Ok(mean)
 }
 
 /// Soft-gated mixture (the MoE baseline): mean = sum_e softmax(gate(x))_e * expert_e(x), all trained.
@@ -295,16 +299,8 @@ impl SoftMoe {
     }
 
     pub fn mean(&self, x: &Tensor, grad: Grad) -> candle_core::Result<Tensor> {
-        let w = self.weights(x, grad)?;
-        let mut mean: Option<Tensor> = None;
-        for (e, expert) in self.experts.iter().enumerate() {
-            let term = expert.forward(x, grad)?.broadcast_mul(&w.narrow(1, e, 1)?)?;
-            mean = Some(match mean {
-                None => term,
-                Some(m) => (m + term)?,
-            });
-        }
-        Ok(mean.expect("at least one expert"))
+        let outs = self.experts.iter().map(|e| e.forward(x, grad)).collect::<candle_core::Result<Vec<_>>>()?;
+        mix(&outs, &self.weights(x, grad)?)
     }
 
     pub fn vars(&self) -> Vec<Var> {
