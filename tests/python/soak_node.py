@@ -1,6 +1,7 @@
 """duet-node soak (not in CI; scripts/soak_node.sh): a 100 Hz reference stream of which 1 % is malformed,
 for --minutes (default 10). Checks: the node never exits, every good frame is accepted, every bad one is
-rejected, the control rate holds, and resident memory grows by at most 5 MB after a 30 s warm-up.
+rejected, the control rate holds, and resident memory grows by at most 5 MB from a 30 s warm-up to the end
+of the stream.
 Prints the figures and, as its last line, one JSON object."""
 
 import argparse
@@ -77,6 +78,9 @@ def main():
             target = start + n / args.rate
             while time.time() < target:
                 time.sleep(min(0.002, max(0.0, target - time.time())))
+        # Growth is measured while the stream runs; the stop (the node falls back to its demo) is a
+        # one-off change of work, reported apart.
+        rss_streaming = rss_kib(node.proc.pid)
         time.sleep(1.5)
         after = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
         loop = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: control loop")
@@ -86,16 +90,20 @@ def main():
         summary = node.stop()
     accepted = int(after["accepted"]) - int(before["accepted"])
     rejected = int(after["rejected_total"]) - int(before["rejected_total"])
-    growth_mb = (rss_end - (rss_warm or rss[0][1])) / 1024
+    growth_mb = (rss_streaming - (rss_warm or rss[0][1])) / 1024
     print(f"soak {args.minutes} min at {args.rate} Hz: sent {good} good + {bad} malformed; accepted {accepted}, "
           f"rejected {rejected}; node alive {alive}; control rate {summary['control_rate_hz']:.3f} Hz, "
           f"overruns {summary['overruns']}; RSS {rss[0][1] / 1024:.1f} MB at start, "
-          f"{(rss_warm or 0) / 1024:.1f} MB after 30 s, {rss_end / 1024:.1f} MB at end")
+          f"{(rss_warm or 0) / 1024:.1f} MB after 30 s, {rss_streaming / 1024:.1f} MB at the end of the stream, "
+          f"{rss_end / 1024:.1f} MB after it stopped")
+    # The whole series: a plateau (allocator warm-up) reads differently from a steady climb (a leak).
+    print("RSS MB every 30 s: " + " ".join(f"{kib / 1024:.1f}" for t, kib in rss if round(t) % 30 < 10))
     print(json.dumps({"minutes": args.minutes, "good_sent": good, "bad_sent": bad, "accepted": accepted,
                       "rejected": rejected, "lost_good_frames": good - accepted, "alive": alive,
                       "control_rate_hz": round(summary["control_rate_hz"], 3),
                       "last_window_rate_hz": float(loop["control_rate_hz"]),
-                      "rss_growth_mb": round(growth_mb, 2)}))
+                      "rss_growth_mb": round(growth_mb, 2),
+                      "rss_after_stop_mb": round(rss_end / 1024, 1)}))
     rclpy.shutdown()
     ok = alive and accepted == good and rejected == bad and growth_mb <= 5.0
     raise SystemExit(0 if ok else 1)
