@@ -36,6 +36,11 @@ moe:
   - 128
 pnn:
   columns: 4
+  composer: true
+  composer_share: 0.2
+  composer_hidden:
+  - 128
+  - 128
 progressive:
   max_experts: 4
   ratio_rule: min
