@@ -129,6 +129,10 @@ struct RunSpec {
 
 const ARCHS: [Arch; 4] = [Arch::Mlp, Arch::Moe, Arch::Pnn, Arch::Progressive];
 
+/// The order runs train in: the method first, then the baselines (a comparison stopped early still
+/// has the pair that matters most).
+const TRAINING_ORDER: [Arch; 4] = [Arch::Progressive, Arch::Mlp, Arch::Pnn, Arch::Moe];
+
 fn arch_label(a: Arch) -> &'static str {
     match a {
         Arch::Mlp => "MLP",
@@ -155,11 +159,10 @@ fn runs_of(plan: &Plan, base: &TrainConfig, studies: &[Study]) -> Vec<RunSpec> {
     };
     for s in studies {
         match s {
-            // The method first, then the baselines (a comparison stopped early still has the pair that matters most).
-            Study::Tracking => [Arch::Progressive, Arch::Mlp, Arch::Pnn, Arch::Moe].iter().for_each(|a| add(a.name().into(), arch(*a))),
+            Study::Tracking => TRAINING_ORDER.iter().for_each(|a| add(a.name().into(), arch(*a))),
             Study::Experts => add("progressive".into(), arch(Arch::Progressive)),
             Study::Robustness => {
-                for a in ARCHS {
+                for a in TRAINING_ORDER {
                     if plan.robustness.retrain {
                         let masses = plan.robustness.throw_masses.clone();
                         add(format!("{}-throws", a.name()), with(&|c: &mut TrainConfig| {
