@@ -68,6 +68,26 @@ fn activation_leaves_the_action_unchanged_for_every_input() {
     assert!(!p.activate_next_expert().unwrap(), "at most max_experts");
 }
 
+/// The gradients of the full PPO loss on one random minibatch of `obs` with `route`: actions near the
+/// policy's mean, old log-probabilities a little lower, random advantages.
+fn loss_gradients(p: &Policy, obs: Tensor, route: Tensor, rng: &mut ChaCha8Rng) -> candle_core::backprop::GradStore {
+    let n = obs.dim(0).unwrap();
+    let mean = p.mean(&obs, &route, Grad::Frozen).unwrap();
+    let actions = (&mean + random((n, ACT), rng)).unwrap();
+    let old_logp = (gaussian_log_prob(&actions, &mean, &p.log_std(Grad::Frozen)).unwrap() - 0.1).unwrap();
+    let mb = Minibatch {
+        obs,
+        actions,
+        old_logp,
+        advantages: Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &Device::Cpu).unwrap(),
+        returns: Tensor::zeros(n, DType::F32, &Device::Cpu).unwrap(),
+        route,
+        old_values: None,
+    };
+    let l = loss(p, &mb, LossWeights { clip: 0.2, value_clip: 0.0, value: 1.0, entropy: 0.01, adapter: 0.03 }).unwrap();
+    l.total.backward().unwrap()
+}
+
 #[test]
 fn frozen_experts_and_their_log_sigmas_get_zero_gradient() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
@@ -79,20 +99,7 @@ fn frozen_experts_and_their_log_sigmas_get_zero_gradient() {
     let n = 64;
     let obs = random((n, OBS), &mut rng);
     let route = Tensor::from_vec((0..n).map(|i| (i % 2) as f32).collect(), (n, 1), &Device::Cpu).unwrap();
-    let mean = p.mean(&obs, &route, Grad::Frozen).unwrap();
-    let actions = (&mean + random((n, ACT), &mut rng)).unwrap();
-    let old_logp = (gaussian_log_prob(&actions, &mean, &p.log_std(Grad::Frozen)).unwrap() - 0.1).unwrap();
-    let mb = Minibatch {
-        obs,
-        actions,
-        old_logp,
-        advantages: Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &Device::Cpu).unwrap(),
-        returns: Tensor::zeros(n, DType::F32, &Device::Cpu).unwrap(),
-        route,
-        old_values: None,
-    };
-    let l = loss(&p, &mb, LossWeights { clip: 0.2, value_clip: 0.0, value: 1.0, entropy: 0.01, adapter: 0.03 }).unwrap();
-    let grads = l.total.backward().unwrap();
+    let grads = loss_gradients(&p, obs, route, &mut rng);
     let mut frozen = 0;
     let mut trained_nonzero = 0;
     for (name, _) in p.named_tensors().unwrap() {
@@ -335,20 +342,7 @@ fn pnn_composer_alone_learns_while_it_acts_and_survives_a_reload() {
     let n = 48;
     let obs = random((n, OBS), &mut rng);
     let route = Tensor::ones((n, 1), DType::F32, &Device::Cpu).unwrap();
-    let mean = p.mean(&obs, &route, Grad::Frozen).unwrap();
-    let actions = (&mean + random((n, ACT), &mut rng)).unwrap();
-    let old_logp = (gaussian_log_prob(&actions, &mean, &p.log_std(Grad::Frozen)).unwrap() - 0.1).unwrap();
-    let mb = Minibatch {
-        obs: obs.clone(),
-        actions,
-        old_logp,
-        advantages: Tensor::from_vec((0..n).map(|_| rng.random_range(-1.0f32..1.0)).collect(), n, &Device::Cpu).unwrap(),
-        returns: Tensor::zeros(n, DType::F32, &Device::Cpu).unwrap(),
-        route,
-        old_values: None,
-    };
-    let l = loss(&p, &mb, LossWeights { clip: 0.2, value_clip: 0.0, value: 1.0, entropy: 0.01, adapter: 0.03 }).unwrap();
-    let grads = l.total.backward().unwrap();
+    let grads = loss_gradients(&p, obs.clone(), route, &mut rng);
     let grad_of = |name: &str| grads.get(p.var(name).unwrap().as_tensor()).map(|g| values(g).iter().map(|x| x.abs()).sum::<f32>()).unwrap_or(0.0);
     let mut checked = 0;
     for (name, _) in p.named_tensors().unwrap() {
