@@ -410,7 +410,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut last_demo_index: Option<usize> = None;
     let mut ticks: u64 = 0;
     let mut overruns: u64 = 0;
-    let mut all_jitter_ms = DurationHistogram::default();
+    let mut run_jitter_ms = DurationHistogram::default();
     let mut step_ms = DurationHistogram::default();
     let mut window_jitter_ms: Vec<f64> = Vec::new();
     let run_start = Instant::now();
@@ -623,7 +623,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 (now - deadline).as_secs_f64() * 1e3
             };
             window_jitter_ms.push(late_ms);
-            all_jitter_ms.add(late_ms);
+            run_jitter_ms.add(late_ms);
             if late_ms > wall_period * 1e3 {
                 overruns += 1;
             }
@@ -640,19 +640,18 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let recorded = sink.stop()?;
     let wall_s = run_start.elapsed().as_secs_f64();
     let sim_time_s = sim_offset + tracker.world().time();
-    let b = &buffer;
     let summary = RunSummary {
         ticks,
         sim_time_s,
         wall_s,
         realtime_factor: sim_time_s / wall_s,
         control_rate_hz: ticks as f64 / wall_s,
-        tick_jitter_p99_ms: all_jitter_ms.quantile(0.99),
+        tick_jitter_p99_ms: run_jitter_ms.quantile(0.99),
         step_p50_ms: step_ms.quantile(0.5),
         step_p99_ms: step_ms.quantile(0.99),
         overruns,
-        reference_accepted: b.accepted,
-        reference_rejected: b.rejected_total(),
+        reference_accepted: buffer.accepted,
+        reference_rejected: buffer.rejected_total(),
         fall_resets: tracker.fall_resets,
         demo_loop_restarts: figures.loop_restarts,
         recorded,
