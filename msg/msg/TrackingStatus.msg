@@ -11,8 +11,7 @@ string reference_source
 # "stream" or "hold"); lets a client match its frame to the first state that used it.
 builtin_interfaces/Time reference_stamp
 
-# Seconds since the last accepted /duet/reference frame arrived (wall clock; a frame arrives when a step
-# takes it from the DDS reader); -1 if none ever did.
+# Seconds since the last accepted /duet/reference frame arrived (wall clock); -1 if none ever did.
 float64 reference_age_s
 
 # How the PD targets were made: the policy directory's name, or "reference-pose" while no policy is loaded.

@@ -1,11 +1,11 @@
 //! duet-node's run loop: a ROS 2 node (ros2-client on RustDDS, spun on tokio) around the tracker.
 //!
-//! Threads: tokio runs the node's spinner (discovery, parameter services). The control loop runs on
-//! its own thread at a fixed rate on simulation time: each step first takes every `/duet/reference`
-//! message waiting in the DDS reader, validating each into the [`ReferenceBuffer`], then steps the world
-//! on the newest frame and publishes. Taking the frames in the control thread itself, just before they
-//! are used, keeps a thread wake-up (a reader task on tokio) off the path from a reference to the state
-//! that used it. Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
+//! Threads: tokio runs the node's spinner (discovery, parameter services) and the `/duet/reference`
+//! reader, which validates every message the moment it arrives (so a burst never overflows the DDS
+//! history, and a frame is counted even if its publisher goes away right after sending it) into the
+//! shared [`ReferenceBuffer`]. The control loop runs on its own thread at a fixed rate on simulation
+//! time: it takes the current reference, steps the world, and publishes.
+//! Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
 
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr};
@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use futures::StreamExt;
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
@@ -68,7 +69,7 @@ pub struct RunSummary {
     pub control_rate_hz: f64,
     /// p99 of |wake-up - deadline| over every paced step, ms (0 when never paced).
     pub tick_jitter_p99_ms: f64,
-    /// From taking the reference frames to publishing the step's `/duet/state`, ms: p50 and p99.
+    /// From picking the reference frame to publishing the step's `/duet/state`, ms: p50 and p99.
     pub step_p50_ms: f64,
     pub step_p99_ms: f64,
     pub overruns: u64,
@@ -102,7 +103,7 @@ fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
     Error::Other(format!("ROS 2: {what}: {e:?}"))
 }
 
-/// Reader history of `/duet/reference`, frames: a 1 kHz flood fills ~34 between two steps.
+/// Reader history of `/duet/reference`, frames.
 const REFERENCE_HISTORY: usize = 1000;
 
 /// QoS of the DESIGN table: reliable, volatile, keep last `depth` (10 in the table).
@@ -351,8 +352,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             &ServiceTypeName::new("duet_msgs", "Throw"), service_qos.clone(), service_qos)
         .map_err(|e| ros_err("throw service", e))?;
     // Reliable like DESIGN's table, but a deep reader history (DESIGN: keep last 10): history depth is not
-    // part of QoS matching, and the frames of a burst (a 1 kHz flood) then wait in the cache for the next
-    // step instead of overwriting frames the publisher sent reliably.
+    // part of QoS matching, and a burst (a 1 kHz flood, or a reader task woken late on an idle VM)
+    // then waits in the cache instead of overwriting frames the publisher sent reliably.
     let ref_qos = reliable(REFERENCE_HISTORY);
     let ref_topic = node
         .create_topic(&Name::new(&ns, "reference").map_err(|e| ros_err("reference", e))?,
@@ -366,8 +367,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
     let mut tracker = Tracker::new(&humanoid, &sim_cfg, controller(&opts.params)?);
     let mut demo = demo_clip(&opts.params)?;
-    let mut buffer = ReferenceBuffer::new(demo.frame_at(0.0).clone());
-    let mut rejections_logged: u64 = 0;
+    let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
 
     let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
     rt.spawn(async move {
@@ -375,6 +375,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             log::error!("ROS spinner stopped: {e:?}");
         }
     });
+    rt.spawn(read_references(ref_sub, buffer.clone()));
     let sig_stop = stop.clone();
     rt.spawn(async move {
         let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
@@ -441,7 +442,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 sim_offset += tracker.world().time();
                 sim_cfg.control_hz = new.control_rate_hz;
                 tracker.rebuild(&sim_cfg);
-                tracker.reset(&buffer.pose);
+                tracker.reset(&buffer.lock().unwrap().pose);
             }
             if new.policy != params.policy {
                 match controller(&new) {
@@ -476,10 +477,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             params = new;
         }
 
-        // Which frame to track: the newest of those waiting, taken now.
+        // Which frame to track.
         let taken_at = Instant::now();
-        take_references(&ref_sub, &mut buffer, &mut rejections_logged);
-        let (source, mut target, ref_stamp, age) = choose_reference(&buffer, &params, &demo, demo_time, Instant::now());
+        let (source, mut target, ref_stamp, age) =
+            choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, taken_at);
         if source != last_source {
             log::info!("reference source: {source}");
             if source == "demo" {
@@ -491,7 +492,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         // Services, applied before this step.
         while let Ok(Some((id, _))) = reset_srv.receive_request() {
             tracker.reset(&target);
-            buffer.forget_stamp();
+            buffer.lock().unwrap().forget_stamp();
             // The simulated time says which /duet/state is the first after the reset (stamped later).
             let at = sim_offset + tracker.world().time();
             let r = TriggerResponse { success: true, message: format!("reset both characters to the {source} frame at simulated time {at:.6} s") };
@@ -588,10 +589,11 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             figures.overruns = overruns;
             window_jitter_ms.clear();
             (window_start, window_sim, window_ticks) = (Instant::now(), sim_time, ticks);
+            let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
             let d = diagnostics(&DiagnosticsInput {
                 stamp,
-                reference: &buffer,
-                reference_age_s: buffer.age_s(Instant::now()),
+                reference: &reference,
+                reference_age_s: age,
                 loop_figures: &figures,
                 characters: &reports,
                 recorded: sink.recorded(),
@@ -603,7 +605,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                     "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
                     sim_time, figures.realtime_factor, figures.rate_hz, reports[0].mpjpe_mm,
                     reports[0].partner_contact_impulse, reports[1].mpjpe_mm, reports[1].partner_contact_impulse,
-                    reports[0].routing.routed_expert, reports[1].routing.routed_expert, buffer.rejected_total()
+                    reports[0].routing.routed_expert, reports[1].routing.routed_expert, reference.rejected_total()
                 );
             }
         }
@@ -632,7 +634,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 pace_ticks = 0;
             }
         } else {
-            // As fast as possible, but let the DDS threads in.
+            // As fast as possible, but let the reader and the DDS threads in.
             std::thread::yield_now();
         }
     }
@@ -640,6 +642,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let recorded = sink.stop()?;
     let wall_s = run_start.elapsed().as_secs_f64();
     let sim_time_s = sim_offset + tracker.world().time();
+    let b = buffer.lock().unwrap();
     let summary = RunSummary {
         ticks,
         sim_time_s,
@@ -650,12 +653,13 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         step_p50_ms: step_ms.quantile(0.5),
         step_p99_ms: step_ms.quantile(0.99),
         overruns,
-        reference_accepted: buffer.accepted,
-        reference_rejected: buffer.rejected_total(),
+        reference_accepted: b.accepted,
+        reference_rejected: b.rejected_total(),
         fall_resets: tracker.fall_resets,
         demo_loop_restarts: figures.loop_restarts,
         recorded,
     };
+    drop(b);
     rt.shutdown_timeout(Duration::from_millis(200));
     Ok(summary)
 }
@@ -691,21 +695,21 @@ fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId),
     Ok((c, body))
 }
 
-/// Takes every `/duet/reference` message waiting in the DDS reader, oldest first, into the buffer;
-/// logs rejections sparingly (the first 20, then at powers of two). Bounded by the reader's history, so
-/// a reader that keeps failing cannot hold the step.
-fn take_references(sub: &ros2_client::Subscription<MultiDOFJointState>, buffer: &mut ReferenceBuffer, logged: &mut u64) {
-    for _ in 0..=REFERENCE_HISTORY {
-        match sub.take() {
-            Ok(Some((msg, _info))) => {
-                if let Some(r) = buffer.offer(&msg, Instant::now()) {
-                    *logged += 1;
-                    if *logged <= 20 || logged.is_power_of_two() {
+/// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly.
+async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>) {
+    let mut stream = Box::pin(sub.async_stream());
+    let mut logged: u64 = 0;
+    while let Some(item) = stream.next().await {
+        match item {
+            Ok((msg, _info)) => {
+                let rejection = buffer.lock().unwrap().offer(&msg, Instant::now());
+                if let Some(r) = rejection {
+                    logged += 1;
+                    if logged <= 20 || logged.is_power_of_two() {
                         log::warn!("/duet/reference rejected ({}): {} [{} rejected so far]", r.reason.key(), r.detail, logged);
                     }
                 }
             }
-            Ok(None) => return,
             Err(e) => log::warn!("/duet/reference: {e:?}"),
         }
     }

@@ -5,9 +5,9 @@
    wall clock; an rclpy subscriber notes when each /duet/state arrives. The node's MCAP says, for every
    step (sim stamp), which reference stamp it used (/duet/status.reference_stamp). ref_to_state = arrival
    of the first /duet/state whose step used a frame - that frame's stamp, split at the MCAP's wall-clock
-   log time of that state into in (DDS delivery + the wait for the next step + the step itself, which
-   takes the waiting frames from the DDS reader as it starts) and out (to the rclpy subscriber). The
-   node's summary gives the step's share (frames taken -> state published, p50/p99). control_rate_hz and
+   log time of that state into in (DDS delivery to the node's reader + the wait for the next step + the
+   step) and out (to the rclpy subscriber). The node's summary gives the step's share (frame picked ->
+   state published, p50/p99). control_rate_hz and
    tick_jitter_p99_ms come from the node's own run summary (|wake-up - deadline| of every step).
 2. Fast run (realtime_factor 0) of 60 simulated seconds: fast_mode_realtime_factor = sim s / wall s.
 
@@ -102,7 +102,7 @@ def main():
     summary, lat, hops, n_sent = paced(args.seconds, args.rate, args.rt_priority, args.multi_threaded_probe)
     print(f"paced run (rt priority {args.rt_priority or 'none'}): {summary['ticks']} steps in {summary['wall_s']:.1f} s, {summary['control_rate_hz']:.3f} Hz, "
           f"tick jitter p99 {summary['tick_jitter_p99_ms']:.3f} ms, overruns {summary['overruns']}, "
-          f"step (frames taken -> state published) p50 {summary['step_p50_ms']:.2f} p99 {summary['step_p99_ms']:.2f} ms")
+          f"step (frame picked -> state published) p50 {summary['step_p50_ms']:.2f} p99 {summary['step_p99_ms']:.2f} ms")
     print(f"reference frames sent {n_sent}, matched to a state {len(lat)}; ref->state ms: "
           f"p50 {np.percentile(lat, 50):.2f}  p99 {np.percentile(lat, 99):.2f}  max {lat.max():.2f}")
     names = ("rclpy publish -> state published (DDS + wait for the next step + the step)",
