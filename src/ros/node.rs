@@ -478,9 +478,9 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         }
 
         // Which frame to track.
-        let taken_at = Instant::now();
+        let picked_at = Instant::now();
         let (source, mut target, ref_stamp, age) =
-            choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, taken_at);
+            choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, picked_at);
         if source != last_source {
             log::info!("reference source: {source}");
             if source == "demo" {
@@ -546,7 +546,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         // The state first after the clock: it is what a tracking client waits on.
         sink.send(&pubs.clock, "/clock", Clock { clock: stamp }, stamp);
         sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
-        step_ms.add(taken_at.elapsed().as_secs_f64() * 1e3);
+        step_ms.add(picked_at.elapsed().as_secs_f64() * 1e3);
         for c in Character::ALL {
             sink.send(&pubs.joint_states[c.index()], &topics.joint_states[c.index()],
                 outputs.joint_state(stamp, world.state(c)), stamp);
