@@ -119,3 +119,44 @@ fn a_comparison_trains_every_architecture_once_and_tabulates_it() {
     assert!(err.contains("run `progressive` was trained with another configuration"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_mixed_data_set_is_tabulated_by_kind_of_clip() {
+    let dir = tmp("mixed");
+    let out = dir.join("cmp");
+    let plan = dir.join("plan.yaml");
+    std::fs::write(
+        &plan,
+        format!(
+            "config: {}\ndata: data/manifest.yaml\ntrain_clips: [cmu_18_01_19_01_handshake, deepmimic_walk]\n\
+             test_clips: [composed_kick_vs_wave, deepmimic_run]\nsamples: 256\nstudies: [tracking]\n",
+            tiny_config(&dir).display()
+        ),
+    )
+    .unwrap();
+    let (ok, err) = compare(&plan, &out);
+    assert!(ok, "{err}");
+    let page = std::fs::read_to_string(out.join("results.md")).unwrap();
+    assert!(page.contains("| | train interactions | train single clips | test interactions | test single clips |"), "{page}");
+    for (label, arch) in [("MLP", "mlp"), ("MoE", "moe"), ("PNN", "pnn"), ("Ours (progressive)", "progressive")] {
+        let mut cells = Vec::new();
+        for split in ["train", "test"] {
+            let e = eval(&out, &format!("{arch}--{split}"));
+            let clips = e["per_clip"].as_array().unwrap();
+            assert_eq!(clips.len(), 2, "{e}");
+            // Each kind's summary is its one clip, and the frame-weighted pair of them is the total.
+            let (pairs, singles) = (&e["pairs"], &e["singles"]);
+            assert_eq!(pairs["clips"], 1);
+            assert_eq!(singles["clips"], 1);
+            let frames = |g: &serde_json::Value| g["frames"].as_f64().unwrap();
+            let total = (pairs["mpjpe_mm"].as_f64().unwrap() * frames(pairs) + singles["mpjpe_mm"].as_f64().unwrap() * frames(singles)) / (frames(pairs) + frames(singles));
+            assert!((total - e["mpjpe_mm"].as_f64().unwrap()).abs() < 1e-6, "{e}");
+            for g in [pairs, singles] {
+                cells.push(format!("{:.1}%", 100.0 * g["success"].as_f64().unwrap()) + &format!(" / {:.1}", g["mpjpe_mm"].as_f64().unwrap()));
+            }
+        }
+        let want = format!("| {label} | {} |", cells.join(" | "));
+        assert!(page.lines().any(|l| l == want), "no row `{want}`:\n{page}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

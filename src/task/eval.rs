@@ -31,6 +31,8 @@ pub struct ClipResult {
     pub mpjpe_mm: f64,
     /// Whether this clip is a composed (synthetic) interaction, kept apart in reports.
     pub synthetic: bool,
+    /// Whether this clip has two characters (an interaction) rather than one, kept apart in reports.
+    pub pair: bool,
     /// Mean body distance per frame (mean over the scored characters), mm: where tracking drifts.
     #[serde(skip)]
     pub frame_error_mm: Vec<f64>,
@@ -94,7 +96,7 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
             frame_error_mm.push(1000.0 * frame_sum / scored as f64);
         }
         let synthetic = entry.clip.meta.synthetic;
-        clips.push(ClipResult { name: entry.name.clone(), frames: steps, success, mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64, synthetic, frame_error_mm });
+        clips.push(ClipResult { name: entry.name.clone(), frames: steps, success, mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64, synthetic, pair, frame_error_mm });
     }
     let frames: usize = clips.iter().map(|c| c.frames).sum();
     let success = clips.iter().filter(|c| c.success).count() as f64 / clips.len().max(1) as f64;

@@ -590,6 +590,7 @@ fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out: &Path) ->
                         paper[3]
                     );
                 }
+                s += &tracking_by_kind(r);
                 if let Some(png) = reward_figure(r, out)? {
                     s += &format!("\n![tracking reward per update](rewards.png)\n\n{png}\n");
                 }
@@ -702,4 +703,32 @@ fn reward_figure(r: &Results, out: &Path) -> Result<Option<String>> {
         "Mean tracking reward of the rollout's rows per PPO update against samples; vertical ticks in a run's colour: an expert (column) activated.{}",
         warning.map_or(String::new(), |w| format!(" ({w})"))
     )))
+}
+
+/// The tracking table split into interactions and single clips, when a split holds both kinds (a
+/// mixed data set's totals hide which kind a policy tracks). Empty otherwise.
+fn tracking_by_kind(r: &Results) -> String {
+    let group = |key: &str, kind: &str| r.eval(key).and_then(|e| e.get(kind)).filter(|g| !g.is_null());
+    let mixed = ARCHS.iter().any(|a| ["train", "test"].iter().any(|split| {
+        let key = format!("{}--{split}", a.name());
+        group(&key, "pairs").is_some() && group(&key, "singles").is_some()
+    }));
+    if !mixed {
+        return String::new();
+    }
+    let mut s = String::from(
+        "\nBy kind of clip (success / MPJPE mm; a single clip scores its one character):\n\n\
+         | | train interactions | train single clips | test interactions | test single clips |\n|---|---|---|---|---|\n",
+    );
+    for arch in ARCHS {
+        let cell = |split: &str, kind: &str| {
+            let g = group(&format!("{}--{split}", arch.name()), kind);
+            match g {
+                Some(g) => format!("{} / {}", pct(field(Some(g), "success")), mm(field(Some(g), "mpjpe_mm"))),
+                None => "-".into(),
+            }
+        };
+        s += &format!("| {} | {} | {} | {} | {} |\n", arch_label(arch), cell("train", "pairs"), cell("train", "singles"), cell("test", "pairs"), cell("test", "singles"));
+    }
+    s
 }

@@ -361,8 +361,9 @@ pub fn run_eval(args: &EvalArgs) -> Result<(eval::EvalReport, serde_json::Value)
         }
         std::fs::write(path, csv).with_context(|| format!("writing {}", path.display()))?;
     }
-    let part = |synthetic: bool| {
-        let cs: Vec<&eval::ClipResult> = report.clips.iter().filter(|c| c.synthetic == synthetic).collect();
+    // Summaries of a group of clips: real and composed apart, interactions and single clips apart.
+    let part = |keep: &dyn Fn(&eval::ClipResult) -> bool| {
+        let cs: Vec<&eval::ClipResult> = report.clips.iter().filter(|c| keep(c)).collect();
         let frames: usize = cs.iter().map(|c| c.frames).sum();
         if cs.is_empty() {
             return serde_json::Value::Null;
@@ -380,8 +381,11 @@ pub fn run_eval(args: &EvalArgs) -> Result<(eval::EvalReport, serde_json::Value)
         "clips": report.clips.len(),
         "frames": report.frames,
         "split": split,
-        "real": part(false),
-        "synthetic": part(true),
+        "real": part(&|c| !c.synthetic),
+        "synthetic": part(&|c| c.synthetic),
+        "pairs": part(&|c| c.pair),
+        "singles": part(&|c| !c.pair),
+        "per_clip": report.clips.iter().map(|c| serde_json::json!({"name": c.name, "frames": c.frames, "success": c.success, "mpjpe_mm": c.mpjpe_mm})).collect::<Vec<_>>(),
     });
     if perturb::perturbed(&task) {
         summary["obs_noise"] = serde_json::json!(task.obs_noise);
