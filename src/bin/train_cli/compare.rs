@@ -544,6 +544,13 @@ fn pooled(evals: &[Option<&serde_json::Value>]) -> (Option<f64>, Option<f64>) {
     (Some(success), Some(mpjpe))
 }
 
+/// A run's cells of the train/test tables: train success, MPJPE, test success, MPJPE, training time.
+fn train_test_cells(r: &Results, run: &str) -> String {
+    let (tr, te) = (r.eval(&format!("{run}--train")), r.eval(&format!("{run}--test")));
+    let time = r.runs.get(run).map_or("-".into(), |f| minutes(f.training_s));
+    format!("{} | {} | {} | {} | {time}", pct(field(tr, "success")), mm(field(tr, "mpjpe_mm")), pct(field(te, "success")), mm(field(te, "mpjpe_mm")))
+}
+
 fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out: &Path) -> Result<String> {
     let p = &r.plan;
     let clips = |c: &Option<Vec<String>>, split: &str| c.as_ref().map_or(format!("the manifest's {split} split"), |c| c.join(", "));
@@ -575,15 +582,10 @@ fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out: &Path) ->
             Study::Tracking => {
                 s += "## Tracking (the paper's Table 1)\n\n| | train success | train MPJPE mm | test success | test MPJPE mm | training time | paper: train success / MPJPE, test success / MPJPE |\n|---|---|---|---|---|---|---|\n";
                 for (arch, paper) in PAPER_TRACKING {
-                    let (tr, te) = (r.eval(&format!("{arch}--train")), r.eval(&format!("{arch}--test")));
-                    let time = r.runs.get(arch).map_or("-".into(), |f| minutes(f.training_s));
                     s += &format!(
-                        "| {} | {} | {} | {} | {} | {time} | {:.1}% / {:.1}, {:.1}% / {:.1} |\n",
+                        "| {} | {} | {:.1}% / {:.1}, {:.1}% / {:.1} |\n",
                         arch_label(arch.parse().expect("known arch")),
-                        pct(field(tr, "success")),
-                        mm(field(tr, "mpjpe_mm")),
-                        pct(field(te, "success")),
-                        mm(field(te, "mpjpe_mm")),
+                        train_test_cells(r, arch),
                         paper[0],
                         paper[1],
                         paper[2],
@@ -653,18 +655,7 @@ fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out: &Path) ->
                 s += "## Ablation (the paper's Table 5)\n\n| | train success | train MPJPE mm | test success | test MPJPE mm | training time | paper: success / MPJPE / hours |\n|---|---|---|---|---|---|---|\n";
                 let rows = [("Full setup", "progressive".to_string())].into_iter().chain(ablations().into_iter().zip(["w/o PSS", "w/o adapters", "w/o adapter loss"]).map(|((n, _), label)| (label, format!("progressive-{n}"))));
                 for ((label, run), paper) in rows.zip(PAPER_ABLATION) {
-                    let (tr, te) = (r.eval(&format!("{run}--train")), r.eval(&format!("{run}--test")));
-                    let time = r.runs.get(&run).map_or("-".into(), |f| minutes(f.training_s));
-                    s += &format!(
-                        "| {label} | {} | {} | {} | {} | {time} | {:.1}% / {:.1} / {:.0} |\n",
-                        pct(field(tr, "success")),
-                        mm(field(tr, "mpjpe_mm")),
-                        pct(field(te, "success")),
-                        mm(field(te, "mpjpe_mm")),
-                        paper[0],
-                        paper[1],
-                        paper[2]
-                    );
+                    s += &format!("| {label} | {} | {:.1}% / {:.1} / {:.0} |\n", train_test_cells(r, &run), paper[0], paper[1], paper[2]);
                 }
             }
             Study::Sampling => {
