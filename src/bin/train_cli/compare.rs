@@ -713,11 +713,8 @@ fn tracking_by_kind(r: &Results) -> String {
     );
     for arch in ARCHS {
         let cell = |split: &str, kind: &str| {
-            let g = group(&format!("{}--{split}", arch.name()), kind);
-            match g {
-                Some(g) => format!("{} / {}", pct(field(Some(g), "success")), mm(field(Some(g), "mpjpe_mm"))),
-                None => "-".into(),
-            }
+            group(&format!("{}--{split}", arch.name()), kind)
+                .map_or("-".into(), |g| format!("{} / {}", pct(field(Some(g), "success")), mm(field(Some(g), "mpjpe_mm"))))
         };
         s += &format!("| {} | {} | {} | {} | {} |\n", arch_label(arch), cell("train", "pairs"), cell("train", "singles"), cell("test", "pairs"), cell("test", "singles"));
     }
