@@ -19,6 +19,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python"))
 
 import rclpy  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.signals import SignalHandlerOptions  # noqa: E402
 from sensor_msgs.msg import MultiDOFJointState  # noqa: E402
@@ -94,7 +95,9 @@ def main():
         target = start + n / rate
         while time.time() < target:
             rclpy.spin_once(node, timeout_sec=max(0.0, min(0.01, target - time.time())))
-    # Stay a moment so the last frames are delivered reliably.
+    # Stay until the node's reader has acknowledged every frame (a frame still unacknowledged when the
+    # publisher goes away is lost), then a moment more.
+    pub.wait_for_all_acked(Duration(seconds=5))
     for _ in range(5):
         rclpy.spin_once(node, timeout_sec=0.1)
     print(json.dumps({"published": n, "rate_hz": rate}), flush=True)
