@@ -8,11 +8,161 @@ clips:
   - real
   - cmu
   - handshake
+  - hands
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
   characters: 2
   frames: 76
   duration_s: 2.5
   synthetic: false
   source: 18_01.bvh + 19_01.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_02_19_02_handshake
+  path: cmu_18_02_19_02_handshake.safetensors
+  split: test
+  tags:
+  - interaction
+  - real
+  - cmu
+  - handshake
+  - hands
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 76
+  duration_s: 2.5
+  synthetic: false
+  source: 18_02.bvh + 19_02.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_04_19_04_pull
+  path: cmu_18_04_19_04_pull.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - pull
+  - hands
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 102
+  duration_s: 3.367
+  synthetic: false
+  source: 18_04.bvh + 19_04.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_07_19_07_lead
+  path: cmu_18_07_19_07_lead.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - lead
+  - arm
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 73
+  duration_s: 2.4
+  synthetic: false
+  source: 18_07.bvh + 19_07.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_02_21_02_link_arms
+  path: cmu_20_02_21_02_link_arms.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - link_arms
+  - arm
+  contact_kinds:
+  - hands
+  - arm
+  penetration_max_mm: 60.6
+  contact_frames: 0-57
+  contact_share: 1.0
+  characters: 2
+  frames: 58
+  duration_s: 1.9
+  synthetic: false
+  source: 20_02.bvh + 21_02.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_03_21_03_link_arms
+  path: cmu_20_03_21_03_link_arms.safetensors
+  split: test
+  tags:
+  - interaction
+  - real
+  - cmu
+  - link_arms
+  - arm
+  contact_kinds:
+  - hands
+  - arm
+  penetration_max_mm: 32.2
+  contact_frames: 0-68
+  contact_share: 1.0
+  characters: 2
+  frames: 69
+  duration_s: 2.267
+  synthetic: false
+  source: 20_03.bvh + 21_03.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_11_21_11_high_five
+  path: cmu_20_11_21_11_high_five.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - high_five
+  - hands
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 58
+  duration_s: 1.9
+  synthetic: false
+  source: 20_11.bvh + 21_11.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_22_12_23_12_stumble
+  path: cmu_22_12_23_12_stumble.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - stumble
+  - body
+  contact_kinds:
+  - hands
+  - arm
+  - body
+  penetration_max_mm: 26.5
+  contact_frames: 0-18
+  contact_share: 0.25
+  characters: 2
+  frames: 76
+  duration_s: 2.5
+  synthetic: false
+  source: 22_12.bvh + 23_12.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_16_11_walk
   path: cmu_16_11_walk.safetensors
@@ -72,7 +222,7 @@ clips:
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_131_03_hop
   path: cmu_131_03_hop.safetensors
-  split: test
+  split: train
   tags:
   - single
   - real
@@ -86,7 +236,7 @@ clips:
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_141_16_wave
   path: cmu_141_16_wave.safetensors
-  split: test
+  split: train
   tags:
   - single
   - real
@@ -114,7 +264,7 @@ clips:
   licence: MIT (xbpeng/DeepMimic, Copyright (c) 2018 Xue Bin Peng); clips attributed to CMU/SFU mocap
 - name: deepmimic_run
   path: deepmimic_run.safetensors
-  split: test
+  split: train
   tags:
   - single
   - real
@@ -198,7 +348,7 @@ clips:
   licence: MIT (xbpeng/DeepMimic, Copyright (c) 2018 Xue Bin Peng); clips attributed to CMU/SFU mocap
 - name: deepmimic_dance_b
   path: deepmimic_dance_b.safetensors
-  split: test
+  split: train
   tags:
   - single
   - real
@@ -296,7 +446,7 @@ clips:
   licence: MIT (xbpeng/DeepMimic, Copyright (c) 2018 Xue Bin Peng); clips attributed to CMU/SFU mocap
 - name: deepmimic_getup_faceup
   path: deepmimic_getup_faceup.safetensors
-  split: test
+  split: train
   tags:
   - single
   - real
@@ -315,6 +465,13 @@ clips:
   - interaction
   - synthetic
   - strike
+  - body
+  contact_kinds:
+  - hands
+  - arm
+  penetration_max_mm: 56.7
+  contact_frames: 28-46
+  contact_share: 0.297
   characters: 2
   frames: 64
   duration_s: 2.1
@@ -328,6 +485,12 @@ clips:
   - interaction
   - synthetic
   - strike
+  - body
+  contact_kinds:
+  - body
+  penetration_max_mm: 48.8
+  contact_frames: '24'
+  contact_share: 0.022
   characters: 2
   frames: 46
   duration_s: 1.5
@@ -336,11 +499,17 @@ clips:
   licence: MIT (xbpeng/DeepMimic, Copyright (c) 2018 Xue Bin Peng); clips attributed to CMU/SFU mocap
 - name: composed_kick_vs_wave
   path: composed_kick_vs_wave.safetensors
-  split: test
+  split: train
   tags:
   - interaction
   - synthetic
   - strike
+  - body
+  contact_kinds:
+  - body
+  penetration_max_mm: 53.4
+  contact_frames: '19'
+  contact_share: 0.022
   characters: 2
   frames: 46
   duration_s: 1.5

@@ -1,11 +1,14 @@
-# The paper's experiments (section 4) at one equal budget: `duet-train compare --out DIR`.
-# Each run trains from `config` with `samples` samples; see docs/compare.md.
+# The paper's experiments (section 4) on the real CMU two-person pairs, at one equal budget:
+# `duet-train compare --out experiments/compare-real`. Each run trains from `config` with `samples`
+# samples; see docs/compare.md. The split is the manifest's (data/manifest.yaml, docs/motion.md): six
+# pairs to train on, the second takes of the hand-shake and of linking arms held out.
 config: params/train.yaml
 data: data/manifest.yaml
-# The interactions: the real hand-shake pair and two composed pairs; the held-out composed pair is the test set.
-train_clips: [cmu_18_01_19_01_handshake, composed_punch_vs_wave, composed_kick_vs_stand]
-test_clips: [composed_kick_vs_wave]
-samples: 2000000
+train_clips: [cmu_18_01_19_01_handshake, cmu_18_04_19_04_pull, cmu_18_07_19_07_lead, cmu_20_02_21_02_link_arms, cmu_20_11_21_11_high_five, cmu_22_12_23_12_stumble]
+test_clips: [cmu_18_02_19_02_handshake, cmu_20_03_21_03_link_arms]
+# The most any run may spend (the tracking issue's cap); the comparison is to run at the budget where
+# the first method reaches 90 % training success, once that is measured.
+samples: 30000000
 studies: [tracking, experts, robustness, ablation, sampling]
 robustness:
   retrain: true              # the paper retrains every model with the perturbation

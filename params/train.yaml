@@ -75,6 +75,7 @@ task:                      # src/task/config.rs documents each field and its sou
     energy_coef: 0.0001      # per W; PHC 5e-4, ProtoMotions 1e-5 (src/task/config.rs)
     energy_weight: 0.5       # paper
   termination_distance: 0.5  # m, mean body distance (DESIGN section 5)
+  termination_any_body_m: 0.0  # training only: also end when any body is this far, m (PHC 0.25); 0 = off
   episode_steps: 300         # PHC: 10 s
   bootstrap_clip_end: false  # clip end = end of the task (value 0); true: a bootstrapped time-out
   residual_action: true

@@ -4,9 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RAW="${1:-../shared/data}"
-cargo build --quiet --bin duet-train
-./target/debug/duet-train data rebuild --shared "$RAW" --out data
+cargo build --release --quiet --bin duet-train
+./target/release/duet-train data rebuild --shared "$RAW" --out data
 for clip in data/*.safetensors; do
   printf '%s ' "$clip"
-  ./target/debug/duet-train inspect "$clip" | tail -n 1
+  ./target/release/duet-train inspect "$clip" | tail -n 1
 done

@@ -10,6 +10,13 @@ pub enum Error {
     Parse { file: String, msg: String },
     #[error("{file}: field `{field}`: {msg}")]
     Invalid { file: String, field: String, msg: String },
+    /// A two-character reference whose bodies interpenetrate deeper than the simulator can follow.
+    #[error(
+        "{clip}: the characters interpenetrate {:.0} mm at frame {frame} (a's {body_a} inside b's {body_b}); \
+         the bar is {:.0} mm: place them further apart (a larger --gap or --distance) or to the side (--offset)",
+        1000.0 * depth_m, 1000.0 * max_m
+    )]
+    Implausible { clip: String, frame: usize, body_a: String, body_b: String, depth_m: f64, max_m: f64 },
     #[error("{0}")]
     Other(String),
 }

@@ -117,6 +117,24 @@ pub enum Shape {
     Sphere { center: [f64; 3], radius: f64 },
 }
 
+impl Shape {
+    /// This shape as the simulator collides it: a rapier shape and its pose in the body frame. The
+    /// world's colliders and the reference plausibility check (`motion::contact`) both use it, so a
+    /// reference is judged against the very geometry that will be simulated.
+    pub fn collision_shape(&self) -> (rapier3d::prelude::SharedShape, rapier3d::math::Pose) {
+        use rapier3d::math::{Pose, Vector};
+        use rapier3d::prelude::SharedShape;
+        let v = |p: &[f64; 3]| Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
+        match self {
+            Shape::Capsule { from, to, radius } => (SharedShape::capsule(v(from), v(to), *radius as f32), Pose::IDENTITY),
+            Shape::Box { center, half_extents: [x, y, z] } => {
+                (SharedShape::cuboid(*x as f32, *y as f32, *z as f32), Pose::from_translation(v(center)))
+            }
+            Shape::Sphere { center, radius } => (SharedShape::ball(*radius as f32), Pose::from_translation(v(center))),
+        }
+    }
+}
+
 /// The YAML form of a shape: a one-key map (`capsule: {...}`), which serde_yaml 0.9 does not accept
 /// for a plain enum.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]

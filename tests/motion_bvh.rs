@@ -126,3 +126,50 @@ fn non_numeric_and_nan_name_the_line() {
     let bad_offset = text.replacen("OFFSET", "OFFSET x", 2);
     expect_err(&bad_offset, &["line", "`x`"]);
 }
+
+/// `text` with `delta` degrees added to the first rotation channel of `joint` in frame row `row`
+/// (0-based). The channel's column is found from the hierarchy (the root has 6 channels, others 3).
+fn nudge_joint(text: &str, joint: &str, row: usize, delta: f64) -> String {
+    let joints: Vec<&str> = text
+        .lines()
+        .filter_map(|l| {
+            let t = l.trim();
+            t.strip_prefix("ROOT ").or_else(|| t.strip_prefix("JOINT ")).map(str::trim)
+        })
+        .collect();
+    let j = joints.iter().position(|n| *n == joint).expect("joint in the hierarchy");
+    let col = if j == 0 { 3 } else { 6 + 3 * (j - 1) };
+    let line = row_line(text, row) - 1;
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut values: Vec<f64> = lines[line].split_whitespace().map(|v| v.parse().unwrap()).collect();
+    values[col] += delta;
+    lines[line] = values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ");
+    lines.join("\n") + "\n"
+}
+
+/// Regression (CMU 21_03): the uncaptured finger joints jitter by more than 10 degrees between the
+/// first two real frames; the T-pose frame before them is still the converter's and is dropped, so the
+/// two files of a pair keep one clock.
+#[test]
+fn finger_jitter_after_the_tpose_does_not_keep_the_tpose() {
+    let text = nudge_joint(&read("19_01_first150.bvh"), "LeftFingerBase", 2, 13.0);
+    let m = bvh::parse(&text, "19_01_jitter.bvh", CMU_UNIT_M).unwrap();
+    assert_eq!(m.frames(), 149, "the T-pose frame is dropped despite the finger jitter");
+    // A captured joint that jumps as much is real motion, not a T-pose tell: the frame stays.
+    let text = nudge_joint(&read("19_01_first150.bvh"), "LeftForeArm", 2, 13.0);
+    assert_eq!(bvh::parse(&text, "19_01_jump.bvh", CMU_UNIT_M).unwrap().frames(), 150);
+}
+
+#[test]
+fn a_pair_with_finger_jitter_in_one_file_imports_on_one_clock() {
+    use duet::humanoid::Humanoid;
+    use duet::motion::import::{import, ImportOptions};
+    let dir = std::env::temp_dir().join(format!("duet-bvh-jitter-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let b = dir.join("19_01_jitter.bvh");
+    std::fs::write(&b, nudge_joint(&read("19_01_first150.bvh"), "LeftFingerBase", 2, 13.0)).unwrap();
+    let clip = import(&[&fixture("18_01_first150.bvh"), &b], &Humanoid::default_description(), &ImportOptions::default()).unwrap();
+    assert_eq!(clip.characters.len(), 2);
+    assert_eq!(clip.characters[0].frames(), clip.characters[1].frames());
+    std::fs::remove_dir_all(&dir).ok();
+}

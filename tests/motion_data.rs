@@ -7,6 +7,7 @@ use std::process::Command;
 use duet::humanoid::Humanoid;
 use duet::motion::clip::Clip;
 use duet::motion::dataset::{Manifest, Split};
+use duet::motion::contact::{frame_ranges, MAX_PENETRATION_M};
 use duet::motion::import::inspect;
 use duet::motion::library::MotionLibrary;
 
@@ -35,7 +36,12 @@ fn shipped_manifest_and_clips_load_and_meet_the_goals() {
     let m = Manifest::load(&repo("data/manifest.yaml")).unwrap();
     assert!(m.clips.iter().any(|e| e.split == Split::Test) && m.clips.iter().any(|e| e.split == Split::Train));
     let real_pairs: Vec<_> = m.clips.iter().filter(|e| e.characters == 2 && !e.synthetic).collect();
-    assert_eq!(real_pairs.len(), 1, "the CMU hand-shake pair");
+    assert_eq!(real_pairs.len(), 8, "every CMU two-person trial of the raw set");
+    // The test split is the held-out real pairs, and nothing else.
+    for e in m.clips.iter().filter(|e| e.split == Split::Test) {
+        assert!(e.characters == 2 && !e.synthetic, "{} is in the test split", e.name);
+    }
+    assert_eq!(m.clips.iter().filter(|e| e.split == Split::Test).count(), 2);
     assert!(m.clips.iter().filter(|e| e.synthetic).count() >= 1, "at least one composed interaction");
     for e in &m.clips {
         let clip = Clip::load(&repo("data").join(&e.path)).unwrap();
@@ -52,6 +58,18 @@ fn shipped_manifest_and_clips_load_and_meet_the_goals() {
         if e.characters == 2 && !e.synthetic {
             let (ours, src) = (r.hand_dist_min_m.unwrap(), r.source_hand_dist_min_m.unwrap());
             assert!((ours - src).abs() <= 0.05, "{}: hand distance {ours} vs source {src}", e.name);
+        }
+        // Pairs: the manifest's plausibility figures are the clip's, and no shipped pair is deeper
+        // than the bar composition is held to.
+        match &r.contact {
+            Some(c) => {
+                assert!(c.penetration_max_m <= MAX_PENETRATION_M, "{}: {} m deep", e.name, c.penetration_max_m);
+                assert_eq!(e.penetration_max_mm, Some((c.penetration_max_m * 10_000.0).round() / 10.0), "{}", e.name);
+                assert_eq!(e.contact_frames.as_deref(), Some(frame_ranges(&c.contact_frames).as_str()), "{}", e.name);
+                let kinds: Vec<String> = c.kinds().iter().map(|k| k.to_string()).collect();
+                assert_eq!(e.contact_kinds.as_ref(), Some(&kinds), "{}", e.name);
+            }
+            None => assert!(e.penetration_max_mm.is_none() && e.contact_frames.is_none(), "{}", e.name),
         }
     }
     let demo = duet::motion::dataset::demo_clip();
@@ -113,14 +131,53 @@ fn compose_command_marks_the_clip_synthetic() {
     let out = dir.join("c.safetensors");
     let (a, b) = (repo("data/deepmimic_punch.safetensors"), repo("data/cmu_141_16_wave.safetensors"));
     let (ok, stdout, stderr) =
-        train(&["import", "--compose", "--gap", "0.12", "--out", out.to_str().unwrap(), a.to_str().unwrap(), b.to_str().unwrap()]);
+        train(&["import", "--compose", "--gap", "0.2", "--out", out.to_str().unwrap(), a.to_str().unwrap(), b.to_str().unwrap()]);
     assert!(ok, "{stderr}");
-    assert!(stdout.contains("within 0.120 m"), "{stdout}");
+    assert!(stdout.contains("within 0.200 m"), "{stdout}");
     let clip = Clip::load(&out).unwrap();
     assert!(clip.meta.synthetic && clip.is_pair());
     let (ok, stdout, _) = train(&["import", "--compose", "--distance", "1.5", "--hold-b", "--out", out.to_str().unwrap(), a.to_str().unwrap(), b.to_str().unwrap()]);
     assert!(ok);
     assert_eq!(last_json(&stdout)["synthetic"], true);
+}
+
+/// The punch placed 0.12 m from the waving partner's trunk (the placement shipped until 2026-12-17) puts
+/// a's elbow 102 mm deep in b's chest: refused, naming the frame and the bodies, and nothing written.
+#[test]
+fn a_composed_fist_inside_the_partner_is_refused_naming_frame_and_bodies() {
+    let dir = tmp_dir("implausible");
+    let out = dir.join("fist_inside.safetensors");
+    let (a, b) = (repo("data/deepmimic_punch.safetensors"), repo("data/cmu_141_16_wave.safetensors"));
+    let (ok, _, stderr) =
+        train(&["import", "--compose", "--gap", "0.12", "--out", out.to_str().unwrap(), a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert!(!ok, "an interpenetrating placement must be refused");
+    for needle in ["interpenetrate", "frame 49", "a's R_Elbow", "b's Chest", "humanoid3d_punch.txt", "141_16.bvh", "the bar is 75 mm"] {
+        assert!(stderr.contains(needle), "missing `{needle}`: {stderr}");
+    }
+    assert!(!out.exists(), "nothing may be written");
+    // The library call gives the typed error with the same facts.
+    let h = Humanoid::default_description();
+    let (ca, cb) = (Clip::load(&a).unwrap(), Clip::load(&b).unwrap());
+    let e = duet::motion::compose::compose_at_gap(&ca, &cb, &Default::default(), 0.12, &h).unwrap_err();
+    match e {
+        duet::Error::Implausible { frame, body_a, body_b, depth_m, max_m, .. } => {
+            assert_eq!((frame, body_a.as_str(), body_b.as_str()), (49, "R_Elbow", "Chest"));
+            assert!(depth_m > max_m && max_m == MAX_PENETRATION_M, "{depth_m} vs {max_m}");
+        }
+        other => panic!("expected Implausible, got {other}"),
+    }
+}
+
+#[test]
+fn inspect_of_a_pair_prints_its_contact() {
+    let (ok, stdout, stderr) = train(&["inspect", repo("data/cmu_22_12_23_12_stumble.safetensors").to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    for needle in ["penetration max", "contact frames", "contact kinds   hands, arm, body", "a R_Wrist    b L_Shoulder"] {
+        assert!(stdout.contains(needle), "missing `{needle}`: {stdout}");
+    }
+    let j = last_json(&stdout);
+    assert!(j["contact"]["penetration_max_m"].as_f64().unwrap() > 0.0);
+    assert!(!j["contact"]["contact_frames"].as_array().unwrap().is_empty());
 }
 
 #[test]

@@ -275,16 +275,29 @@ fn build_motion(file: &str, joints: &[Joint], rows: &[Vec<f64>], dt: f64, unit_m
 
 /// The cgspeed converter inserted a synthetic T-pose as frame 0 at the frame-1 root position: the root
 /// does not move between frames 0 and 1 while the pose jumps (tens of degrees at some joint, where
-/// 1/120 s of real motion moves a joint a degree or two).
+/// 1/120 s of real motion moves a joint a degree or two). The "real motion is smooth" side of the test
+/// looks only at captured joints: the finger and thumb joints carry no captured data in this conversion
+/// (Hahne's READMEFIRST) and can jitter by more than 10 degrees from one frame to the next (CMU 21_03
+/// frame 1 -> 2: 12.7 deg at LeftFingerBase), which once kept 21_03's T-pose while its partner 20_03 lost
+/// its own, and the pair's two durations differed by a frame.
 fn has_fake_tpose(m: &SourceMotion) -> bool {
     if m.frames() < 3 {
         return false;
     }
     let root_still = (m.root_pos[0] - m.root_pos[1]).norm() < 1e-6;
-    let jump = |a: usize, b: usize| {
-        m.local_rot[a].iter().zip(&m.local_rot[b]).map(|(p, q)| p.angle_to(q)).fold(0.0, f64::max)
+    let captured: Vec<usize> = (0..m.skeleton.len()).filter(|&j| !is_uncaptured_hand_joint(&m.skeleton.names[j])).collect();
+    let jump = |a: usize, b: usize, joints: &[usize]| {
+        joints.iter().map(|&j| m.local_rot[a][j].angle_to(&m.local_rot[b][j])).fold(0.0, f64::max)
     };
-    root_still && jump(0, 1) > 20f64.to_radians() && jump(1, 2) < 10f64.to_radians()
+    let all: Vec<usize> = (0..m.skeleton.len()).collect();
+    root_still && jump(0, 1, &all) > 20f64.to_radians() && jump(1, 2, &captured) < 10f64.to_radians()
+}
+
+/// Finger and thumb joints of the CMU conversions (`LeftFingerBase`, `LeftHandIndex1`, `LThumb`,
+/// `LFingers`, ...), which hold no captured rotation.
+fn is_uncaptured_hand_joint(name: &str) -> bool {
+    let n = name.to_ascii_lowercase();
+    n.contains("finger") || n.contains("thumb") || n.contains("handindex")
 }
 
 pub fn load(path: &Path, unit_m: f64) -> Result<SourceMotion> {

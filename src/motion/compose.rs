@@ -7,6 +7,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::error::{Error, Result};
 use crate::humanoid::{BodyId, Humanoid, NUM_BODIES};
 use crate::motion::clip::{CharacterMotion, Clip, ClipMeta, RetargetStats};
+use crate::motion::contact::{pair_contact, MAX_PENETRATION_M};
 use crate::motion::fk::Skeleton;
 
 /// Where and when to place the two characters.
@@ -72,7 +73,32 @@ fn place(m: &CharacterMotion, start: usize, n: usize, hold: bool, target_heading
     out
 }
 
+/// Compose `a` and `b` as placed by `opts`; refused with [`Error::Implausible`] (naming the frame and
+/// the bodies) if the placed characters interpenetrate deeper than [`MAX_PENETRATION_M`].
 pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
+    let (clip, report) = place_pair(a, b, opts, humanoid)?;
+    refuse_implausible(&clip, humanoid)?;
+    Ok((clip, report))
+}
+
+/// An error if the pair's shapes interpenetrate deeper than [`MAX_PENETRATION_M`] anywhere.
+pub fn refuse_implausible(clip: &Clip, humanoid: &Humanoid) -> Result<()> {
+    let Some(c) = pair_contact(clip, humanoid) else { return Ok(()) };
+    match c.penetration_at {
+        Some((frame, body_a, body_b)) if c.penetration_max_m > MAX_PENETRATION_M => Err(Error::Implausible {
+            clip: clip.meta.source.clone(),
+            frame,
+            body_a,
+            body_b,
+            depth_m: c.penetration_max_m,
+            max_m: MAX_PENETRATION_M,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The placement itself, unchecked (the gap search tries many).
+fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
     for (name, c) in [("a", a), ("b", b)] {
         if c.is_pair() {
             return Err(Error::Invalid { file: c.meta.source.clone(), field: format!("input {name}"), msg: "composition takes single-character clips".into() });
@@ -165,7 +191,7 @@ pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -
 /// so for a strike that travels, b stands where the strike first reaches it.
 pub fn compose_at_gap(a: &Clip, b: &Clip, opts: &ComposeOptions, gap: f64, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
     let bearing = opts.bearing.unwrap_or_else(|| strike_bearing(a, opts, humanoid));
-    let at = |d: f64| compose(a, b, &ComposeOptions { distance: d, bearing: Some(bearing), ..opts.clone() }, humanoid);
+    let at = |d: f64| place_pair(a, b, &ComposeOptions { distance: d, bearing: Some(bearing), ..opts.clone() }, humanoid);
     const FAR: f64 = 4.0;
     const STEP: f64 = 0.02;
     if at(FAR)?.1.closest_m < gap {
@@ -188,7 +214,9 @@ pub fn compose_at_gap(a: &Clip, b: &Clip, opts: &ComposeOptions, gap: f64, human
             hi = mid;
         }
     }
-    at(hi)
+    let (clip, report) = at(hi)?;
+    refuse_implausible(&clip, humanoid)?;
+    Ok((clip, report))
 }
 
 /// Direction (relative to a's initial heading) of the strike: where, seen from a's initial root, the hand

@@ -7,6 +7,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
 use crate::motion::clip::{Clip, ClipMeta, CLIP_FPS};
+use crate::motion::contact::{pair_contact, PairContact};
 use crate::motion::fk::Skeleton;
 use crate::motion::npz::UpAxis;
 use crate::motion::retarget::{closest_hand_distance, our_hands, retarget_all};
@@ -169,6 +170,8 @@ pub struct InspectReport {
     /// Pairs: closest hand distance in the clip, and in the source if known, m.
     pub hand_dist_min_m: Option<f64>,
     pub source_hand_dist_min_m: Option<f64>,
+    /// Pairs: interpenetration of the two characters' collision shapes and where they touch.
+    pub contact: Option<PairContact>,
 }
 
 pub fn inspect(clip: &Clip, humanoid: &Humanoid) -> InspectReport {
@@ -204,5 +207,6 @@ pub fn inspect(clip: &Clip, humanoid: &Humanoid) -> InspectReport {
         bone_dir_err_deg_max: stats.and_then(|s| s.bone_dir_err_deg_max.iter().copied().reduce(f64::max)),
         hand_dist_min_m: hand,
         source_hand_dist_min_m: stats.and_then(|s| s.source_hand_dist_min_m),
+        contact: pair_contact(clip, humanoid),
     }
 }

@@ -7,6 +7,7 @@
 pub mod bvh;
 pub mod clip;
 pub mod compose;
+pub mod contact;
 pub mod dataset;
 pub mod deepmimic;
 pub mod fk;

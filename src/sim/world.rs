@@ -18,7 +18,7 @@ use rapier3d::math::{Pose, Rotation as RRot, Vector as RVec};
 use rapier3d::prelude::*;
 
 use super::config::SimConfig;
-use crate::humanoid::{hinge_angles, hinge_angles_within, hinge_rates, hinge_rotation, BodyId, Humanoid, Shape, NUM_BODIES, NUM_DOFS};
+use crate::humanoid::{hinge_angles, hinge_angles_within, hinge_rates, hinge_rotation, BodyId, Humanoid, NUM_BODIES, NUM_DOFS};
 
 /// The two characters. Everything per character is indexed by this.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -546,15 +546,8 @@ fn insert_character(physics: &mut PhysicsWorld, humanoid: &Humanoid, cfg: &SimCo
         let h = physics.insert_body(rb);
         bodies[b.0] = h;
         for shape in &humanoid.body(b).shapes {
-            let builder = match shape {
-                Shape::Capsule { from, to, radius } => {
-                    ColliderBuilder::capsule_from_endpoints(rv(&Vector3::from(*from)), rv(&Vector3::from(*to)), *radius as f32)
-                }
-                Shape::Box { center, half_extents: [x, y, z] } => {
-                    ColliderBuilder::cuboid(*x as f32, *y as f32, *z as f32).translation(rv(&Vector3::from(*center)))
-                }
-                Shape::Sphere { center, radius } => ColliderBuilder::ball(*radius as f32).translation(rv(&Vector3::from(*center))),
-            };
+            let (collision_shape, pose_in_body) = shape.collision_shape();
+            let builder = ColliderBuilder::new(collision_shape).position(pose_in_body);
             physics.insert_collider(
                 builder
                     .density(0.0)

@@ -80,6 +80,10 @@ pub struct TaskConfig {
     pub reward: RewardConfig,
     /// Early termination when a character's mean body distance to its reference exceeds this, m.
     pub termination_distance: f64,
+    /// Training only: also end an episode when any single body of a character is further than this
+    /// from its reference, m (PHC's rule, 0.25 m); 0 = off, the mean rule alone. Evaluation's success
+    /// test is unchanged by it (`eval::SUCCESS_DISTANCE` on the mean). docs/learning.md measures it.
+    pub termination_any_body_m: f64,
     /// Episode limit in control steps (PHC: 300 = 10 s). A time-out: bootstrapped from the critic.
     pub episode_steps: usize,
     /// Whether reaching the end of the clip is a time-out (bootstrapped from the critic) or the end of
@@ -115,6 +119,7 @@ impl Default for TaskConfig {
             worlds: 64,
             reward: RewardConfig::default(),
             termination_distance: 0.5,
+            termination_any_body_m: 0.0,
             episode_steps: 300,
             bootstrap_clip_end: false,
             residual_action: true,
@@ -160,6 +165,9 @@ impl TaskConfig {
         }
         if !(self.termination_distance > 0.0 && self.termination_distance.is_finite()) {
             return Err(bad("termination_distance", self.termination_distance, "a positive number of metres"));
+        }
+        if !(self.termination_any_body_m >= 0.0 && self.termination_any_body_m.is_finite()) {
+            return Err(bad("termination_any_body_m", self.termination_any_body_m, "0 (off) or a positive number of metres"));
         }
         if !(self.action_scale > 0.0 && self.action_scale.is_finite()) {
             return Err(bad("action_scale", self.action_scale, "a positive number"));

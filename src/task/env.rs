@@ -15,7 +15,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{action_to_targets, observe, reward, terminated, TaskConfig, OBS_DIM};
+use super::{action_to_targets, observe, reward, training_terminated, TaskConfig, OBS_DIM};
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
 use crate::ppo::{RolloutEnv, StepOutput};
@@ -251,7 +251,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
     for c in Character::ALL {
         let s = ep.world.state(c);
         let r = reward(s, &goal[c.index()], &task.reward);
-        failed[c.index()] = nonfinite || terminated(s, &goal[c.index()], task.termination_distance);
+        failed[c.index()] = nonfinite || training_terminated(s, &goal[c.index()], task);
         let finite = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
         let distance = super::mean_body_distance(s, &goal[c.index()]);
         ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance, terminated: false, truncated: false, ended: false };

@@ -47,6 +47,18 @@ pub fn terminated(sim: &CharacterState, reference: &RefFrame, threshold: f64) ->
     !(mean_body_distance(sim, reference) <= threshold)
 }
 
+/// Largest distance of any one body from its reference, m (PHC's termination measure).
+pub fn max_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
+    (0..NUM_BODIES).map(|j| (sim.body_pos[j] - reference.body_pos[j]).norm()).fold(0.0, f64::max)
+}
+
+/// Training's early termination: the mean rule, and with `task.termination_any_body_m` > 0 also any
+/// single body beyond that distance. NaN distances terminate.
+pub fn training_terminated(sim: &CharacterState, reference: &RefFrame, task: &TaskConfig) -> bool {
+    terminated(sim, reference, task.termination_distance)
+        || (task.termination_any_body_m > 0.0 && !(max_body_distance(sim, reference) <= task.termination_any_body_m))
+}
+
 /// PD targets from a policy action: the reference's hinge angles plus `scale * action` when `residual`,
 /// else `scale * action` alone. The simulation clamps the result to the joint limits.
 pub fn action_to_targets(action: &[f32], reference: &RefFrame, cfg: &TaskConfig, out: &mut [f64]) {

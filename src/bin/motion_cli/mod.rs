@@ -8,6 +8,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use duet::humanoid::Humanoid;
 use duet::motion::clip::Clip;
 use duet::motion::compose::{compose, compose_at_gap, ComposeOptions};
+use duet::motion::contact;
 use duet::motion::dataset;
 use duet::motion::import::{self, ImportOptions};
 use duet::motion::npz::UpAxis;
@@ -168,6 +169,21 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
     if let Some(h) = r.hand_dist_min_m {
         let src = r.source_hand_dist_min_m.map_or("unknown".to_string(), |s| format!("{s:.3} m"));
         println!("closest hand distance {h:.3} m (source {src})");
+    }
+    if let Some(c) = &r.contact {
+        let at = c.penetration_at.as_ref().map_or(String::new(), |(f, a, b)| format!(" at frame {f} (a {a}, b {b})"));
+        println!("penetration max {:.1} mm{at} (bar {:.0} mm)", 1000.0 * c.penetration_max_m, 1000.0 * contact::MAX_PENETRATION_M);
+        println!(
+            "contact frames  {} of {} ({:.1} %): {}",
+            c.contact_frames.len(),
+            r.frames,
+            100.0 * c.contact_share,
+            if c.contact_frames.is_empty() { "none".to_string() } else { contact::frame_ranges(&c.contact_frames) }
+        );
+        println!("contact kinds   {}", c.kinds().join(", "));
+        for t in &c.touching {
+            println!("  a {:<10} b {:<10} {:>3} frames, {:.2}-{:.2} s", t.a, t.b, t.frames, t.first as f64 / r.fps, t.last as f64 / r.fps);
+        }
     }
     if !clip.meta.description.is_empty() {
         println!("notes           {}", clip.meta.description);

@@ -33,7 +33,7 @@ pub struct TrainArgs {
     /// train | test | all.
     #[arg(long, default_value = "train")]
     split: String,
-    /// Only these clips of the manifest (comma-separated names).
+    /// Only these clips of the manifest (comma-separated names, from any split).
     #[arg(long)]
     clips: Option<String>,
     /// Run directory: checkpoints/, metrics.csv, curves.png, policy/.
@@ -105,12 +105,16 @@ fn parse_split(s: &str) -> Result<Option<Split>> {
     }
 }
 
+/// The clips of `split`, or, when clips are named, those clips wherever they sit in the manifest (a
+/// study's own held-out clips need not be the manifest's test split).
 fn load_library(manifest: &Path, h: &Humanoid, split: &str, clips: Option<&[String]>) -> Result<MotionLibrary> {
-    let mut lib = MotionLibrary::from_manifest(manifest, h, parse_split(split)?).with_context(|| format!("loading {}", manifest.display()))?;
+    let split_filter = parse_split(split)?;
+    let load = |s| MotionLibrary::from_manifest(manifest, h, s).with_context(|| format!("loading {}", manifest.display()));
+    let mut lib = load(if clips.is_some() { None } else { split_filter })?;
     if let Some(names) = clips {
         for n in names {
             if !lib.clips.iter().any(|c| &c.name == n) {
-                bail!("{}: no clip `{n}` in split {split}", manifest.display());
+                bail!("{}: no clip `{n}`", manifest.display());
             }
         }
         lib.clips.retain(|c| names.contains(&c.name));
@@ -254,12 +258,32 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOut
         std::fs::write(policy_dir.join("run.yaml"), &record_yaml).context("writing run.yaml")
     };
     let every = cfg.checkpoint.every_updates;
+    // The learning curve: clean evaluation on the training clips at every checkpoint (its own worlds and
+    // seeds: the training run is unchanged by it). Rows past the checkpoint a run resumes from go.
+    let curve_path = args.out.join("eval_curve.csv");
+    let clean_task = TaskConfig { obs_noise: 0.0, throw_masses: Vec::new(), ..cfg.task.clone() };
+    let curve_header = format!("update,samples,success,mpjpe_mm,{}", lib.clips.iter().map(|c| format!("{}_mm", c.name)).collect::<Vec<_>>().join(","));
+    keep_curve_rows(&curve_path, &curve_header, trainer.progress.updates)?;
+    let mut curve = std::fs::OpenOptions::new().append(true).open(&curve_path).with_context(|| format!("opening {}", curve_path.display()))?;
     let mut last_error: Option<anyhow::Error> = None;
     // The policy directory follows the checkpoints, so a running training can be evaluated and rendered.
     let mut on_update = |s: &UpdateStats, policy: &Policy| {
         if s.update % every == 0 {
             if let Err(e) = save_policy(policy) {
                 last_error = Some(e);
+            }
+            let mut act = |obs: &[f32]| policy.act(obs);
+            let row = eval::evaluate(&lib, &h, &record.sim, &clean_task, &mut act).map(|r| {
+                let per_clip: Vec<String> = r.clips.iter().map(|c| format!("{:.2}", c.mpjpe_mm)).collect();
+                format!("{},{},{:.4},{:.2},{}", s.update, s.samples, r.success, r.mpjpe_mm, per_clip.join(","))
+            });
+            match row {
+                Ok(row) => {
+                    if let Err(e) = writeln!(curve, "{row}") {
+                        last_error = Some(e.into());
+                    }
+                }
+                Err(e) => last_error = Some(e.into()),
             }
         }
         let m = metrics.lock().expect("metrics lock").take();
@@ -291,6 +315,18 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOut
         policy_dir,
         stopped: stop.load(Ordering::SeqCst),
     })
+}
+
+/// The eval curve's rows up to update `updates` (a fresh file with `header` if there is none, or if
+/// its header is another run's).
+fn keep_curve_rows(path: &Path, header: &str, updates: u64) -> Result<()> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let mut lines = text.lines();
+    let mut kept = vec![header.to_string()];
+    if lines.next() == Some(header) {
+        kept.extend(lines.filter(|l| l.split(',').next().and_then(|u| u.parse::<u64>().ok()).is_some_and(|u| u <= updates)).map(str::to_string));
+    }
+    std::fs::write(path, kept.join("\n") + "\n").with_context(|| format!("writing {}", path.display()))
 }
 
 fn truncate_csv(path: &Path, updates: u64) -> Result<()> {
