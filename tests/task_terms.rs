@@ -3,7 +3,7 @@
 use duet::humanoid::{Humanoid, NUM_BODIES, NUM_DOFS};
 use duet::motion::library::RefFrame;
 use duet::sim::CharacterState;
-use duet::task::{reward, terminated, TaskConfig};
+use duet::task::{reward, terminated, training_terminated, TaskConfig};
 use nalgebra::{UnitQuaternion, Vector3};
 
 fn rest_reference(h: &Humanoid) -> RefFrame {
@@ -107,4 +107,26 @@ fn termination_at_half_a_metre_mean_body_distance() {
     // A non-finite state terminates.
     s.body_pos[3].x = f64::NAN;
     assert!(terminated(&s, &r, 0.5));
+}
+
+/// PHC's rule as an option of training: one hand 0.3 m off (mean 12.5 mm) ends the episode only when
+/// `termination_any_body_m` is set below that; the mean rule still applies either way.
+#[test]
+fn training_termination_by_any_single_body_is_an_option() {
+    let h = Humanoid::default_description();
+    let r = rest_reference(&h);
+    let mut s = state_at(&r);
+    s.body_pos[18].x += 0.3;
+    let off = TaskConfig::default();
+    assert_eq!(off.termination_any_body_m, 0.0, "off by default: training as before");
+    assert!(!training_terminated(&s, &r, &off));
+    let phc = TaskConfig { termination_any_body_m: 0.25, ..TaskConfig::default() };
+    assert!(training_terminated(&s, &r, &phc));
+    let lax = TaskConfig { termination_any_body_m: 0.35, ..TaskConfig::default() };
+    assert!(!training_terminated(&s, &r, &lax));
+    for p in s.body_pos.iter_mut() {
+        p.z -= 0.6;
+    }
+    assert!(training_terminated(&s, &r, &lax), "the mean rule still ends it");
+    assert!(TaskConfig { termination_any_body_m: -1.0, ..TaskConfig::default() }.validate("t.yaml").unwrap_err().to_string().contains("task.termination_any_body_m"));
 }

@@ -127,6 +127,7 @@ pub struct TrackingEnv {
     /// Shared with the caller (progress display, metrics CSV).
     pub metrics: Arc<std::sync::Mutex<EnvMetrics>>,
     lib: Arc<MotionLibrary>,
+    humanoid: Humanoid,
     sim: SimConfig,
     task: TaskConfig,
     strategy: SamplingStrategy,
@@ -162,6 +163,7 @@ impl TrackingEnv {
         TrackingEnv {
             metrics: Arc::default(),
             lib,
+            humanoid: humanoid.clone(),
             sim: sim.clone(),
             task: task.clone(),
             strategy,
@@ -306,6 +308,10 @@ impl RolloutEnv for TrackingEnv {
             _ => Starts::Library(self.strategy, &self.stats),
         };
         for (i, ep) in self.episodes.iter_mut().enumerate() {
+            // A fresh world, not the old one posed anew: rapier keeps solver and contact caches across
+            // `set_pose`, so a reset world would step differently from the new one a resumed run
+            // builds, and a run resumed from a checkpoint would drift from the uninterrupted run.
+            ep.world = World::new(&self.humanoid, &self.sim);
             ep.rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64));
             start_episode(ep, &self.lib, starts)?;
             write_obs(ep, &self.lib, &self.task, dt);
