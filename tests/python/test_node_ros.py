@@ -258,9 +258,9 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     subprocess.run([str(TRAIN_BIN), "train", "--clips", "cmu_16_11_walk", "--worlds", "8", "--samples", "512",
                     "--out", str(run)], cwd=REPO, check=True, capture_output=True, timeout=300)
     loop = "duet_node: control loop"
-    # The shipped parameter file starts the node on the shipped progressive policy.
+    # The shipped parameter file starts the node on the shipped hand-shake policy.
     default = diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"]
-    assert default.startswith("policy policies/progressive") and "(progressive)" in default, default
+    assert default.startswith("policy policies/mlp-handshake") and "(mlp)" in default, default
     bad = _set(probe, "policy", str(tmp_path / "no-such-policy"))
     assert not bad.successful and "no-such-policy" in bad.reason, bad.reason
     assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == default
@@ -282,7 +282,7 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     assert _set(probe, "policy", "").successful
     time.sleep(0.5)
     assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == "reference-pose"
-    assert _set(probe, "policy", "policies/progressive").successful
+    assert _set(probe, "policy", "policies/mlp-handshake").successful
 
 
 def ghost_pelvis(markers, character):
