@@ -96,17 +96,18 @@ pub struct RunCurve {
     pub activations: Vec<f64>,
 }
 
-/// Several runs in one panel (the comparison's reward figure), each a 10-update moving average in its
-/// own colour with a legend, its activations as short ticks of that colour along the bottom.
-pub fn plot_runs(path: &Path, title: &str, y_desc: &str, runs: &[RunCurve]) -> Result<Option<String>> {
-    const WINDOW: usize = 10;
+/// Several runs in one panel (the comparison's reward figure, the learning curves of docs/learning.md),
+/// each a `window`-point moving average (1: as measured) in its own colour with a legend, its
+/// activations as short ticks of that colour along the bottom.
+pub fn plot_runs(path: &Path, title: &str, y_desc: &str, runs: &[RunCurve], window: usize) -> Result<Option<String>> {
+    let window = window.max(1);
     let labelled = font_ready();
     let err = |e: String| Error::Other(format!("{}: {e}", path.display()));
     let smooth = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
         let finite: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1.is_finite()).collect();
         (0..finite.len())
             .map(|i| {
-                let lo = i.saturating_sub(WINDOW - 1);
+                let lo = i.saturating_sub(window - 1);
                 (finite[i].0, finite[lo..=i].iter().map(|p| p.1).sum::<f64>() / (i + 1 - lo) as f64)
             })
             .collect()

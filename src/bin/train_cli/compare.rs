@@ -689,7 +689,7 @@ fn reward_figure(r: &Results, out: &Path) -> Result<Option<String>> {
     if curves.is_empty() {
         return Ok(None);
     }
-    let warning = curves::plot_runs(&out.join("rewards.png"), "mean tracking reward per update (10-update moving average)", "tracking reward", &curves)?;
+    let warning = curves::plot_runs(&out.join("rewards.png"), "mean tracking reward per update (10-update moving average)", "tracking reward", &curves, 10)?;
     Ok(Some(format!(
         "Mean tracking reward of the rollout's rows per PPO update against samples; vertical ticks in a run's colour: an expert (column) activated.{}",
         warning.map_or(String::new(), |w| format!(" ({w})"))
