@@ -42,7 +42,7 @@ pnn:
 
 progressive:
   max_experts: 4             # paper
-  ratio_rule: min            # min (DESIGN section 6) | paper_max (the paper's printed equation)
+  ratio_rule: min            # min (docs/design.md section 6) | paper_max (the paper's printed equation)
   progressive_sampling: true
   adapters: true
   adapter_loss_weight: 0.03  # paper
@@ -74,8 +74,10 @@ task:                      # src/task/config.rs documents each field and its sou
     k_joint_vel: 0.05        # ours
     energy_coef: 0.0001      # per W; PHC 5e-4, ProtoMotions 1e-5 (src/task/config.rs)
     energy_weight: 0.5       # paper
-  termination_distance: 0.5  # m, mean body distance (DESIGN section 5)
+  termination_distance: 0.5  # m, mean body distance (docs/design.md section 5)
   termination_any_body_m: 0.0  # training only: also end when any body is this far, m (PHC 0.25); 0 = off
+  failure_start_share: 0.0     # training only: share of starts drawn where episodes failed; 0 = off
+  failure_start_lead_s: 0.5    # such a start is this long before the recorded failure, s
   episode_steps: 300         # PHC: 10 s
   bootstrap_clip_end: false  # clip end = end of the task (value 0); true: a bootstrapped time-out
   residual_action: true

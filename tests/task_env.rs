@@ -215,3 +215,53 @@ fn pnn_subsets_tile_the_data_in_schedule_order() {
     let mut plain = TrackingEnv::new(lib, &h, &SimConfig::default(), &TaskConfig::default(), SamplingStrategy::Uniform, 2);
     assert!(plain.set_stage(1).is_err());
 }
+
+/// The failure-start lever: a start time drawn in proportion to the failures per frame, `lead` before.
+#[test]
+fn failure_starts_are_drawn_in_proportion_to_failures_before_them() {
+    use duet::task::env::failure_start;
+    assert_eq!(failure_start(&[0.0; 10], 0.5, 30.0, 0.3), None, "no failure yet: the uniform start stands");
+    // 1 failure at frame 30 (1 s), 3 at frame 60 (2 s): a quarter of the draws start at 0.5 s.
+    let mut counts = vec![0.0; 90];
+    counts[30] = 1.0;
+    counts[60] = 3.0;
+    let starts: Vec<f64> = (0..1000).map(|k| failure_start(&counts, 0.5, 30.0, k as f64 / 1000.0).unwrap()).collect();
+    let early = starts.iter().filter(|t| (**t - 0.5).abs() < 1e-9).count();
+    let late = starts.iter().filter(|t| (**t - 1.5).abs() < 1e-9).count();
+    assert_eq!((early, late), (250, 750));
+    assert_eq!(failure_start(&counts, 2.0, 30.0, 0.0), Some(0.0), "never before the clip's start");
+}
+
+#[test]
+fn failed_episodes_are_counted_at_their_frame_and_kept_by_a_checkpoint() {
+    let h = Humanoid::default_description();
+    let lib = Arc::new(handshake_library(&h));
+    let task = TaskConfig { failure_start_share: 1.0, ..TaskConfig::default() };
+    let mut env = TrackingEnv::new(lib.clone(), &h, &SimConfig::default(), &task, SamplingStrategy::Duration, 4);
+    env.reset(3).unwrap();
+    run(&mut env, 150);
+    let failed = env.metrics.lock().unwrap().failures;
+    let counted: f64 = env.failure_counts()[0].iter().sum();
+    assert!(counted > 0.0, "zero actions fall: some episodes fail");
+    assert_eq!(counted as u64, failed, "every failed episode counted once");
+    // A checkpoint's state restores the counts into a new environment.
+    let saved = env.save_state();
+    let mut other = TrackingEnv::new(lib, &h, &SimConfig::default(), &task, SamplingStrategy::Duration, 4);
+    other.load_state(&saved).unwrap();
+    assert_eq!(other.failure_counts(), env.failure_counts());
+}
+
+/// Off (share 0), the lever changes nothing: the rollout equals the default config's draw for draw.
+#[test]
+fn failure_starts_off_leave_the_rollout_unchanged() {
+    let h = Humanoid::default_description();
+    let lib = Arc::new(handshake_library(&h));
+    let rollout = |task: &TaskConfig| {
+        let mut env = TrackingEnv::new(lib.clone(), &h, &SimConfig::default(), task, SamplingStrategy::Duration, 2);
+        env.reset(9).unwrap();
+        run(&mut env, 120).1
+    };
+    let default = rollout(&TaskConfig::default());
+    assert_eq!(default, rollout(&TaskConfig { failure_start_lead_s: 1.0, ..TaskConfig::default() }));
+    assert_ne!(default, rollout(&TaskConfig { failure_start_share: 1.0, ..TaskConfig::default() }), "on, starts move to the failures");
+}

@@ -4,10 +4,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// Reward terms (DESIGN section 5): r = w_p r_p + w_q r_q + w_v r_v + w_a r_a + w_jp r_jp + w_jv r_jv
+/// Reward terms (docs/design.md section 5): r = w_p r_p + w_q r_q + w_v r_v + w_a r_a + w_jp r_jp + w_jv r_jv
 /// + energy_weight r_energy, each tracking term exp(-k * mean squared error).
 ///
-/// Sources: the four body terms' coefficients are PHC's (100, 10, 0.1, 0.1; notes/anchors.md); PHC
+/// Sources: the four body terms' coefficients are PHC's (100, 10, 0.1, 0.1; docs/learning.md); PHC
 /// weights them 0.5/0.3/0.1/0.1. The paper adds joint-position and joint-velocity terms without
 /// publishing weights (its supplement): we take 0.1 and 0.05 from the body terms' share (ours, so the
 /// weights sum to 1 and the tracking reward stays in [0, 1] for the gating network). Energy: 1e-4 per W,
@@ -56,7 +56,7 @@ impl Default for RewardConfig {
     }
 }
 
-/// Which clip an episode starts from (DESIGN section 5).
+/// Which clip an episode starts from (docs/design.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Sampling {
@@ -84,6 +84,13 @@ pub struct TaskConfig {
     /// from its reference, m (PHC's rule, 0.25 m); 0 = off, the mean rule alone. Evaluation's success
     /// test is unchanged by it (`eval::SUCCESS_DISTANCE` on the mean). docs/learning.md measures it.
     pub termination_any_body_m: f64,
+    /// Training only: the share of episode starts drawn where episodes have failed instead of uniformly
+    /// in the clip (0 = off). The clip is chosen by `sampling` as always; the start time is then drawn
+    /// in proportion to the failures recorded at each frame of that clip, `failure_start_lead_s` before
+    /// the failure, so the policy practises the approach to its hardest moments. docs/learning.md.
+    pub failure_start_share: f64,
+    /// How long before a recorded failure such an episode starts, s.
+    pub failure_start_lead_s: f64,
     /// Episode limit in control steps (PHC: 300 = 10 s). A time-out: bootstrapped from the critic.
     pub episode_steps: usize,
     /// Whether reaching the end of the clip is a time-out (bootstrapped from the critic) or the end of
@@ -120,6 +127,8 @@ impl Default for TaskConfig {
             reward: RewardConfig::default(),
             termination_distance: 0.5,
             termination_any_body_m: 0.0,
+            failure_start_share: 0.0,
+            failure_start_lead_s: 0.5,
             episode_steps: 300,
             bootstrap_clip_end: false,
             residual_action: true,
@@ -168,6 +177,12 @@ impl TaskConfig {
         }
         if !(self.termination_any_body_m >= 0.0 && self.termination_any_body_m.is_finite()) {
             return Err(bad("termination_any_body_m", self.termination_any_body_m, "0 (off) or a positive number of metres"));
+        }
+        if !((0.0..=1.0).contains(&self.failure_start_share)) {
+            return Err(bad("failure_start_share", self.failure_start_share, "a share between 0 and 1"));
+        }
+        if !(self.failure_start_lead_s >= 0.0 && self.failure_start_lead_s.is_finite()) {
+            return Err(bad("failure_start_lead_s", self.failure_start_lead_s, "a non-negative number of seconds"));
         }
         if !(self.action_scale > 0.0 && self.action_scale.is_finite()) {
             return Err(bad("action_scale", self.action_scale, "a positive number"));

@@ -11,7 +11,7 @@
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
@@ -21,6 +21,14 @@ use crate::motion::library::{ClipStats, MotionLibrary, RefFrame, SamplingStrateg
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{BodyVelocities, Character, Pose3d, SimConfig, World};
 use crate::Result;
+
+/// What a checkpoint keeps of the environment: per clip (episodes, failures, sum of mean tracking
+/// rewards), and the failures per clip and frame.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedEnv {
+    counts: Vec<(f64, f64, f64)>,
+    failures: Vec<Vec<f64>>,
+}
 
 /// Lateral offset of `b` when both characters track the same single-character clip, m.
 pub const SOLO_OFFSET: f64 = 5.0;
@@ -68,8 +76,9 @@ struct Episode {
     final_obs: [Vec<f32>; 2],
     targets: Vec<f64>,
     result: [StepResult; 2],
-    /// Set when the episode ended this step: (clip, mean tracking reward, failed, control steps).
-    finished: Option<(usize, f64, bool, usize)>,
+    /// Set when the episode ended this step: (clip, mean tracking reward, failed, control steps, time in
+    /// the clip when it ended, s).
+    finished: Option<(usize, f64, bool, usize, f64)>,
     /// The clip the last step ran on (an ended episode has already restarted on another).
     scored_clip: usize,
 }
@@ -134,6 +143,8 @@ pub struct TrackingEnv {
     stats: Vec<ClipStats>,
     /// Per clip: (episodes, failures, sum of episode mean tracking rewards), for `stats`.
     counts: Vec<(f64, f64, f64)>,
+    /// Per clip and control frame: episodes that failed there (the failure-start lever).
+    failures: Vec<Vec<f64>>,
     episodes: Vec<Episode>,
     /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now (one
     /// past the last: anywhere, as the sampling strategy says, for the composer).
@@ -143,6 +154,7 @@ pub struct TrackingEnv {
 impl TrackingEnv {
     pub fn new(lib: Arc<MotionLibrary>, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, strategy: SamplingStrategy, worlds: usize) -> TrackingEnv {
         let n = lib.clips.len();
+        let failures = lib.clips.iter().map(|c| vec![0.0; (c.clip.duration() * sim.control_hz).round() as usize + 1]).collect();
         let episodes = (0..worlds)
             .map(|_| Episode {
                 goal: references(&lib, 0, 0.0),
@@ -169,6 +181,7 @@ impl TrackingEnv {
             strategy,
             stats: vec![ClipStats::default(); n],
             counts: vec![(0.0, 0.0, 0.0); n],
+            failures,
             episodes,
             pnn: None,
         }
@@ -191,21 +204,65 @@ impl TrackingEnv {
         &self.stats
     }
 
+    /// Failed episodes per clip and control frame (where each ended).
+    pub fn failure_counts(&self) -> &[Vec<f64>] {
+        &self.failures
+    }
+
     fn dt(&self) -> f64 {
         1.0 / self.sim.control_hz
     }
 }
 
-/// Where episodes start: the motion-sampling strategy over the whole library, or one PNN subset.
+/// Where episodes start: the motion-sampling strategy over the whole library (and, with a failure
+/// share, the frames where episodes failed), or one PNN subset.
 #[derive(Clone, Copy)]
 enum Starts<'a> {
-    Library(SamplingStrategy, &'a [ClipStats]),
+    Library(SamplingStrategy, &'a [ClipStats], FailureStarts<'a>),
     Subset(&'a [super::schedule::Window]),
+}
+
+/// Failures recorded per clip and frame (at the control rate), and how starts use them.
+#[derive(Clone, Copy)]
+struct FailureStarts<'a> {
+    failures: &'a [Vec<f64>],
+    share: f64,
+    lead_s: f64,
+    fps: f64,
+}
+
+/// A start time `lead_s` before a failure frame drawn in proportion to `failures` (counts per frame at
+/// `fps`); `None` when the clip has no failure recorded. `u` is a uniform draw in [0, 1).
+pub fn failure_start(failures: &[f64], lead_s: f64, fps: f64, u: f64) -> Option<f64> {
+    let total: f64 = failures.iter().sum();
+    if !(total > 0.0) {
+        return None;
+    }
+    let mut left = u * total;
+    for (f, n) in failures.iter().enumerate() {
+        if left < *n {
+            return Some((f as f64 / fps - lead_s).max(0.0));
+        }
+        left -= n;
+    }
+    let last = failures.iter().rposition(|n| *n > 0.0).expect("total > 0");
+    Some((last as f64 / fps - lead_s).max(0.0))
 }
 
 fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts) -> Result<()> {
     let (clip, t) = match starts {
-        Starts::Library(strategy, stats) => lib.sample(strategy, stats, &mut ep.rng)?,
+        Starts::Library(strategy, stats, fs) => {
+            let (clip, t) = lib.sample(strategy, stats, &mut ep.rng)?;
+            if fs.share > 0.0 {
+                let (pick, u): (f64, f64) = (ep.rng.random(), ep.rng.random());
+                match failure_start(&fs.failures[clip], fs.lead_s, fs.fps, u) {
+                    Some(tf) if pick < fs.share => (clip, tf),
+                    _ => (clip, t),
+                }
+            } else {
+                (clip, t)
+            }
+        }
         Starts::Subset(windows) => super::schedule::sample_start(windows, &mut ep.rng),
     };
     // Leave at least one control step before the clip's end.
@@ -268,7 +325,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
             ep.result[c].ended = !failed[c] && task_over;
             ep.result[c].truncated = !failed[c] && !task_over;
         }
-        ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f), ep.steps));
+        ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f), ep.steps, ep.t));
     }
     // Observation of the state reached (the final one if the episode ended).
     write_obs(ep, lib, task, dt);
@@ -305,7 +362,7 @@ impl RolloutEnv for TrackingEnv {
         let dt = self.dt();
         let starts = match &self.pnn {
             Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
-            _ => Starts::Library(self.strategy, &self.stats),
+            _ => Starts::Library(self.strategy, &self.stats, FailureStarts { failures: &self.failures, share: self.task.failure_start_share, lead_s: self.task.failure_start_lead_s, fps: self.sim.control_hz }),
         };
         for (i, ep) in self.episodes.iter_mut().enumerate() {
             // A fresh world, not the old one posed anew: rapier keeps solver and contact caches across
@@ -347,7 +404,7 @@ impl RolloutEnv for TrackingEnv {
         let dt = self.dt();
         let starts = match &self.pnn {
             Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
-            _ => Starts::Library(self.strategy, &self.stats),
+            _ => Starts::Library(self.strategy, &self.stats, FailureStarts { failures: &self.failures, share: self.task.failure_start_share, lead_s: self.task.failure_start_lead_s, fps: self.sim.control_hz }),
         };
         let (lib, task) = (&self.lib, &self.task);
         self.episodes
@@ -374,7 +431,12 @@ impl RolloutEnv for TrackingEnv {
                     out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c]);
                 }
             }
-            if let Some((clip, mean_track, failed, steps)) = ep.finished {
+            if let Some((clip, mean_track, failed, steps, t_end)) = ep.finished {
+                if failed {
+                    let frames = &mut self.failures[clip];
+                    let f = ((t_end * self.sim.control_hz).round() as usize).min(frames.len() - 1);
+                    frames[f] += 1.0;
+                }
                 metrics.episodes += 1;
                 metrics.episode_s_sum += steps as f64 * dt;
                 metrics.failures += failed as u64;
@@ -389,14 +451,24 @@ impl RolloutEnv for TrackingEnv {
     }
 
     fn save_state(&self) -> Vec<u8> {
-        serde_json::to_vec(&self.counts).expect("plain data")
+        serde_json::to_vec(&SavedEnv { counts: self.counts.clone(), failures: self.failures.clone() }).expect("plain data")
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<()> {
         if bytes.is_empty() {
             return Ok(());
         }
-        let counts: Vec<(f64, f64, f64)> = serde_json::from_slice(bytes).map_err(|e| crate::Error::Other(format!("environment state: {e}")))?;
+        // Checkpoints before the failure counts hold the clip counts alone.
+        let saved = serde_json::from_slice::<SavedEnv>(bytes)
+            .or_else(|_| serde_json::from_slice::<Vec<(f64, f64, f64)>>(bytes).map(|counts| SavedEnv { failures: Vec::new(), counts }))
+            .map_err(|e| crate::Error::Other(format!("environment state: {e}")))?;
+        let counts = saved.counts;
+        if !saved.failures.is_empty() {
+            if saved.failures.len() != self.failures.len() || saved.failures.iter().zip(&self.failures).any(|(a, b)| a.len() != b.len()) {
+                return Err(crate::Error::Other("environment state: its failure counts are for other clips".into()));
+            }
+            self.failures = saved.failures;
+        }
         if counts.len() != self.counts.len() {
             return Err(crate::Error::Other(format!("environment state has {} clips, the library {}", counts.len(), self.counts.len())));
         }
