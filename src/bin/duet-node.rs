@@ -1,4 +1,4 @@
-//! duet-node: the ROS 2 node that simulates both characters tracking a reference (DESIGN section 8).
+//! duet-node: the ROS 2 node that simulates both characters tracking a reference (docs/design.md section 8).
 //! With nothing publishing `/duet/reference` it tracks the embedded demo, so running it alone shows it
 //! working. See docs/node.md.
 
@@ -55,9 +55,17 @@ fn main() -> Result<()> {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=error"))
         .init();
     let cli = Cli::parse();
+    // A file named on the command line must exist (from_file names it); the default one is looked up
+    // from the working directory, and when it is not there the node says which settings it runs with.
     let mut params = if cli.params_file.exists() || cli.params_file != PathBuf::from("params/duet_node.yaml") {
         NodeParams::from_file(&cli.params_file)?
     } else {
+        let cwd = std::env::current_dir().map(|d| d.display().to_string()).unwrap_or_else(|_| "?".into());
+        log::warn!(
+            "{} not found in the working directory {cwd}: running with the built-in defaults (no policy: PD targets at the \
+             reference pose; the embedded hand-shake demo); run from the repository root or pass --params-file",
+            cli.params_file.display()
+        );
         NodeParams::default()
     };
     // An empty --record / --urdf counts as not given (the launch file always passes both).
