@@ -3,7 +3,7 @@
 
     stream_reference.py [--clip FILE.safetensors] [--duration S] [--rate HZ] [--loop]
 
-With --clip, plays a motion clip in the DESIGN section 7 layout (`a.root_pos [T,3]`, `a.local_rot
+With --clip, plays a motion clip in the docs/design.md section 7 layout (`a.root_pos [T,3]`, `a.local_rot
 [T,24,4]` x,y,z,w; the same for `b`; fps in the metadata) at its own frame rate. Without it, streams a
 generated pair: both characters standing face to face, `a` waving its right arm. header.stamp is the
 wall-clock time of each frame. Prints a JSON line {"published": n} at the end.
@@ -71,7 +71,7 @@ def main():
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("duet_reference_streamer")
     pub = node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
-    # Wait for the node's reader and give discovery time to settle (notes/ros2.md pitfall 3).
+    # Wait for the node's reader and give discovery time to settle (docs/node.md, "The rclpy peer").
     end = time.time() + 30
     while pub.get_subscription_count() == 0 and time.time() < end:
         rclpy.spin_once(node, timeout_sec=0.1)

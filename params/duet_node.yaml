@@ -1,4 +1,4 @@
-# duet-node parameters (ROS 2 parameter file; DESIGN section 8). Mirrors `NodeParams::default()` except
+# duet-node parameters (ROS 2 parameter file; docs/design.md section 8). Mirrors `NodeParams::default()` except
 # `policy`, which names the shipped hand-shake policy (the built-in default, used when no parameter file
 # is found, is no policy).
 # Load with `duet-node --params-file params/duet_node.yaml` (the default) or, from a ROS launch file,

@@ -1,4 +1,4 @@
-# duet's own SMPL-topology humanoid (DESIGN section 3).
+# duet's own SMPL-topology humanoid (docs/design.md section 3).
 #
 # Frame: z-up, x-forward, y-left (REP 103). The rest pose is a T-pose facing +x with every local rotation
 # the identity, so each body's frame is axis-aligned with the world at rest and `offset` is simply the
@@ -10,7 +10,7 @@
 # Not taken from any SMPL model file. Total mass 69.74 kg.
 #
 # Units: metres, kilograms, radians, N m/rad (kp), N m s/rad (kd), N m (torque_limit).
-# PD gains: the PHC table (shared/notes/anchors.md): hip, knee, ankle 800/80; toe 500/50;
+# PD gains: the PHC table (docs/physics.md): hip, knee, ankle 800/80; toe 500/50;
 # torso, spine, chest 1000/100; neck, head, thorax, shoulder, elbow 500/50; wrist, hand 300/30.
 # Torque limits are this project's choice: sized so that the gains above saturate only for errors
 # beyond ~0.5 rad on the legs and trunk and ~0.4 rad on the arms.

@@ -7,7 +7,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${DUET_ROS_VENV:-$ROOT/.venv-ros}"
 PY="${PYTHON:-python3}"
 
-# Pinned set, measured in ../shared/notes/ros2.md: Jazzy rclpy with the mandatory [fastrtps] extra,
+# Pinned set, measured in docs/node.md ("The rclpy peer"): Jazzy rclpy with the mandatory [fastrtps] extra,
 # the message packages the node speaks, rosbags (bag reader/writer), mcap-ros2-support (MCAP decoder),
 # safetensors (to stream a shipped clip).
 PACKAGES=(

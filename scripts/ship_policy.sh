@@ -50,7 +50,7 @@ open(f"{dest}/eval.md", "w").write(f"""# {dest.split('/')[-1]}: evaluation
 {chr(10).join(table)}
 
 Success {100 * result['success']:.0f}%, MPJPE {result['mpjpe_mm']:.1f} mm over {result['frames']} frames
-(DESIGN section 5: every clip from its first frame to its end, no resets). Per-frame errors:
+(docs/design.md section 5: every clip from its first frame to its end, no resets). Per-frame errors:
 `eval_frames.csv`.
 {test_section}
 ## Budget

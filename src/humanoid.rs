@@ -2,7 +2,7 @@
 //!
 //! The description is pure data; [`crate::sim`] inserts it into a rapier world (twice, for characters
 //! `a` and `b`) and [`crate::export`] writes the same body as MJCF and URDF. Body order is the
-//! canonical SMPL depth-first order of DESIGN section 2 and is enforced at parse time, so a
+//! canonical SMPL depth-first order of docs/design.md section 2 and is enforced at parse time, so a
 //! [`BodyId`] means the same body in every module.
 
 use std::path::Path;
@@ -17,7 +17,7 @@ pub const NUM_BODIES: usize = 24;
 /// Number of PD-driven hinge DoFs: three per non-root body.
 pub const NUM_DOFS: usize = 3 * (NUM_BODIES - 1);
 
-/// Canonical body order (DESIGN section 2), depth first.
+/// Canonical body order (docs/design.md section 2), depth first.
 pub const BODY_NAMES: [&str; NUM_BODIES] = [
     "Pelvis", "L_Hip", "L_Knee", "L_Ankle", "L_Toe", "R_Hip", "R_Knee", "R_Ankle", "R_Toe", "Torso",
     "Spine", "Chest", "Neck", "Head", "L_Thorax", "L_Shoulder", "L_Elbow", "L_Wrist", "L_Hand",

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
 
-/// Which policy network is trained (DESIGN section 6 and its baselines).
+/// Which policy network is trained (docs/design.md section 6 and its baselines).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Arch {
@@ -79,7 +79,7 @@ impl Default for TrainConfig {
     }
 }
 
-/// PPO. PHC's values (anchors.md) where they carry over; the update size is ours, sized for 2 CPU cores.
+/// PPO. PHC's values (docs/learning.md) where they carry over; the update size is ours, sized for 2 CPU cores.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PpoConfig {
@@ -234,7 +234,7 @@ impl PnnConfig {
     }
 }
 
-/// How the routed fraction beta_k is formed from the batch-mean predicted rewards (DESIGN section 6).
+/// How the routed fraction beta_k is formed from the batch-mean predicted rewards (docs/design.md section 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RatioRule {

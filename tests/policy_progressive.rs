@@ -1,5 +1,5 @@
 //! The progressive mixture of experts, each part tested for the property that defines it
-//! (DESIGN section 6). Expected numbers are computed by hand in the comments.
+//! (docs/design.md section 6). Expected numbers are computed by hand in the comments.
 
 use candle_core::{DType, Device, Tensor};
 use duet::policy::experts::{route_lowest, routed_fraction, stagnated, Gating};

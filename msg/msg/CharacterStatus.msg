@@ -6,7 +6,7 @@ string name
 # Mean global body position error against the reference frame, millimetres (all 24 bodies).
 float64 mpjpe_mm
 
-# Tracking reward of this step (DESIGN section 5); NaN when no reward model is loaded.
+# Tracking reward of this step (docs/design.md section 5); NaN when no reward model is loaded.
 float64 tracking_reward
 
 # Predicted tracking reward of each expert from the policy's gating network (empty without a policy).

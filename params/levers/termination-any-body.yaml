@@ -44,7 +44,7 @@ pnn:
 
 progressive:
   max_experts: 4             # paper
-  ratio_rule: min            # min (DESIGN section 6) | paper_max (the paper's printed equation)
+  ratio_rule: min            # min (docs/design.md section 6) | paper_max (the paper's printed equation)
   progressive_sampling: true
   adapters: true
   adapter_loss_weight: 0.03  # paper
@@ -76,7 +76,7 @@ task:                      # src/task/config.rs documents each field and its sou
     k_joint_vel: 0.05        # ours
     energy_coef: 0.0001      # per W; PHC 5e-4, ProtoMotions 1e-5 (src/task/config.rs)
     energy_weight: 0.5       # paper
-  termination_distance: 0.5  # m, mean body distance (DESIGN section 5)
+  termination_distance: 0.5  # m, mean body distance (docs/design.md section 5)
   termination_any_body_m: 0.25  # THE LEVER: PHC's rule, any body beyond 0.25 m ends the episode
   episode_steps: 300         # PHC: 10 s
   bootstrap_clip_end: false  # clip end = end of the task (value 0); true: a bootstrapped time-out

@@ -1,4 +1,4 @@
-//! The motion clip file (DESIGN section 7): safetensors with `a.root_pos [T,3]` and `a.local_rot [T,24,4]`
+//! The motion clip file (docs/design.md section 7): safetensors with `a.root_pos [T,3]` and `a.local_rot [T,24,4]`
 //! (x, y, z, w; canonical body order; index 0 = the root's world rotation, the others relative to the
 //! parent), f32, plus `b.*` for a pair; metadata (fps, source, licence, synthetic, ...) as strings in the
 //! safetensors header, so Python's `safetensors` package reads it as it is.

@@ -1,6 +1,6 @@
 //! The motion library: clips in memory, reference frames at arbitrary times (root lerp, joint slerp),
 //! body and joint velocities by central finite differences in the simulator's frames, and the clip
-//! sampling strategies of DESIGN section 5.
+//! sampling strategies of docs/design.md section 5.
 
 use std::path::Path;
 
@@ -52,7 +52,7 @@ pub struct LibraryClip {
     pub tags: Vec<String>,
 }
 
-/// How to pick the next training clip (DESIGN section 5).
+/// How to pick the next training clip (docs/design.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SamplingStrategy {
     /// Every clip equally likely.

@@ -1,5 +1,5 @@
 //! Reference motion: importers (BVH, DeepMimic, AMASS/InterHuman `.npz`) -> a [`source::SourceMotion`]
-//! in our axes -> [`retarget`] onto our humanoid -> a [`clip::Clip`] (safetensors, DESIGN section 7)
+//! in our axes -> [`retarget`] onto our humanoid -> a [`clip::Clip`] (safetensors, docs/design.md section 7)
 //! -> the [`library::MotionLibrary`] that serves frames, velocities and clip sampling to training and
 //! the node. [`compose`] builds synthetic interactions from two single clips, [`dataset`] the manifest
 //! and the rebuild of the shipped set. See `docs/motion.md`.

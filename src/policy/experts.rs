@@ -1,4 +1,4 @@
-//! Columns of experts joined by lateral adapters: the progressive mixture of experts (DESIGN section 6)
+//! Columns of experts joined by lateral adapters: the progressive mixture of experts (docs/design.md section 6)
 //! and, with a different combination and activation rule, the PNN baseline.
 //!
 //! Expert i is a 3-layer MLP. With h0_j, h1_j the hidden activations of expert j, expert i computes
@@ -128,7 +128,7 @@ impl ExpertStack {
         v
     }
 
-    /// Progressive activation of expert k (DESIGN section 6): copy expert k-1 into all but the last
+    /// Progressive activation of expert k (docs/design.md section 6): copy expert k-1 into all but the last
     /// layer, zero the last layer. The adapters into layer 1 are copied from k-1's for j < k-1 and
     /// zeroed for j = k-1, so expert k's hidden activations start equal to expert k-1's; the adapters
     /// into the last layer keep their random initial values.

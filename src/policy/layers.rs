@@ -79,7 +79,7 @@ pub enum Grad {
 }
 
 /// Fully connected layer y = x W + b. W is stored [in, out] so the forward GEMM reads it contiguously
-/// (learning.md: a transposed view made batch-2 inference slower than stock with the AVX-512 kernel).
+/// (docs/learning.md: a transposed view made batch-2 inference slower than stock with the AVX-512 kernel).
 #[derive(Clone, Debug)]
 pub struct Linear {
     pub weight: Var,
@@ -121,7 +121,7 @@ impl Linear {
 }
 
 /// LeakyReLU as one pass over the data, forward and backward. candle_nn's version is ~12 element-wise
-/// ops in backward; this halves the backward time of the whole network (learning.md). Off CPU (CUDA)
+/// ops in backward; this halves the backward time of the whole network (docs/learning.md). Off CPU (CUDA)
 /// or with `fused` false it falls back to candle_nn's.
 pub fn leaky_relu(x: &Tensor, slope: f64, fused: bool) -> candle_core::Result<Tensor> {
     if fused && x.device().is_cpu() && x.dtype() == DType::F32 {

@@ -264,7 +264,7 @@ impl Policy {
         self.gating.as_ref()
     }
 
-    /// Chooses the rows the active expert serves (DESIGN section 6, progressive sampling).
+    /// Chooses the rows the active expert serves (docs/design.md section 6, progressive sampling).
     pub fn route(&self, obs_n: &Tensor) -> Result<Route> {
         let n = obs_n.dim(0)?;
         let (Some(g), Arch::Progressive) = (&self.gating, self.spec.arch) else {

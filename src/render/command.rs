@@ -15,7 +15,7 @@ use crate::sim::{scenes, Pose3d, SimConfig};
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Source {
-    /// A motion clip (safetensors, DESIGN section 7).
+    /// A motion clip (safetensors, docs/design.md section 7).
     Motion(PathBuf),
     /// A built-in scene, `seconds` long where the scene takes a length: the physics core's `stand`,
     /// `push`, `fall`, `swing` (simulation only, no reference), or `reaching`, a synthetic reference

@@ -34,7 +34,7 @@ impl DemoClip {
         DemoClip::from_clip(&clip, HANDSHAKE_NAME).expect("the embedded hand-shake clip is a pair")
     }
 
-    /// A two-character clip file (DESIGN section 7); a single-character clip is refused.
+    /// A two-character clip file (docs/design.md section 7); a single-character clip is refused.
     pub fn load(path: &Path) -> Result<DemoClip> {
         let clip = Clip::load(path)?;
         DemoClip::from_clip(&clip, &path.display().to_string())

@@ -1,4 +1,4 @@
-//! duet-node's ROS 2 side (DESIGN section 8). Data flow:
+//! duet-node's ROS 2 side (docs/design.md section 8). Data flow:
 //! `/duet/reference` -> [`reference`] (validation, buffer) -> [`tracker`] (world + [`controller`])
 //! -> [`outputs`] (wire messages) -> publishers and [`record`] (MCAP); [`diagnostics`] and
 //! [`params`] (ROS 2 parameter file and services) around it; [`node`] is the run loop.

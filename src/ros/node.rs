@@ -106,7 +106,7 @@ fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
 /// Reader history of `/duet/reference`, frames.
 const REFERENCE_HISTORY: usize = 1000;
 
-/// QoS of the DESIGN table: reliable, volatile, keep last `depth` (10 in the table).
+/// QoS of the table in docs/design.md section 8: reliable, volatile, keep last `depth` (10 in the table).
 fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
         .reliability(Reliability::Reliable { when_full: WhenFull::Wait(Duration::from_millis(10)) })
@@ -142,7 +142,7 @@ fn wall_ns() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
 
-/// The node's publishers, one per topic of DESIGN section 8.
+/// The node's publishers, one per topic of docs/design.md section 8.
 struct Pubs {
     clock: Publisher<Clock>,
     joint_states: [Publisher<JointState>; 2],
@@ -351,7 +351,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         .create_server(ServiceMapping::Enhanced, &Name::new(&ns, "throw").map_err(|e| ros_err("throw", e))?,
             &ServiceTypeName::new("duet_msgs", "Throw"), service_qos.clone(), service_qos)
         .map_err(|e| ros_err("throw service", e))?;
-    // Reliable like DESIGN's table, but a deep reader history (DESIGN: keep last 10): history depth is not
+    // Reliable like docs/design.md section 8, but a deep reader history (docs/design.md departure 8): history depth is not
     // part of QoS matching, and a burst (a 1 kHz flood, or a reader task woken late on an idle VM)
     // then waits in the cache instead of overwriting frames the publisher sent reliably.
     let ref_qos = reliable(REFERENCE_HISTORY);

@@ -42,14 +42,14 @@ impl OnReferenceLoss {
     }
 }
 
-/// `duet_node` parameters (DESIGN section 8). Defaults mirror `params/duet_node.yaml` but for its `policy`.
+/// `duet_node` parameters (docs/design.md section 8). Defaults mirror `params/duet_node.yaml` but for its `policy`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct NodeParams {
     /// Policy directory (`policies/<name>/`); empty: PD targets are the reference pose itself
     /// (reported as controller "reference-pose" in `/duet/status`).
     pub policy: String,
-    /// Two-character clip tracked when no reference is streamed (safetensors, DESIGN section 7); empty:
+    /// Two-character clip tracked when no reference is streamed (safetensors, docs/design.md section 7); empty:
     /// the shipped hand-shake clip. Relative paths are resolved against the working directory.
     pub demo_motion: String,
     /// Control steps per simulated second. 30 Hz is the data rate the policy is trained at.

@@ -1,6 +1,6 @@
 //! The reference stream: validation of `/duet/reference` messages and the buffer the control loop reads.
 //!
-//! Every message is checked whole before any of it is used (DESIGN section 9): a rejected message changes
+//! Every message is checked whole before any of it is used (docs/design.md section 9): a rejected message changes
 //! nothing and is counted under its reason; an accepted one overwrites the joints it names (any subset)
 //! in the current reference pose of each character.
 

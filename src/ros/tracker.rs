@@ -8,7 +8,7 @@ use crate::task::{mean_body_distance, reward};
 
 use super::controller::{Controller, ReferenceFrames, Routing};
 
-/// Mean body distance above which a character counts as fallen (DESIGN section 5's termination test).
+/// Mean body distance above which a character counts as fallen (the termination test of docs/design.md section 5).
 pub const FALLEN_DISTANCE_M: f64 = 0.5;
 
 /// Figures of one character after one control step.

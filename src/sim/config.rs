@@ -14,7 +14,7 @@ use crate::humanoid::BodyId;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
-    /// Policy / PD-target rate, Hz. 30 Hz is the data rate (DESIGN section 4).
+    /// Policy / PD-target rate, Hz. 30 Hz is the data rate (docs/design.md section 4).
     pub control_hz: f64,
     /// Physics steps per second; must be a whole multiple of `control_hz`. 60 Hz x 4 substeps is the
     /// cheapest way to a 1/240 s substep (docs/physics.md: equal substep length gives equal results).
@@ -22,10 +22,10 @@ pub struct SimConfig {
     /// Rapier substeps per physics step (`num_solver_iterations`, dt is divided by it).
     pub substeps: usize,
     /// PGS iterations inside each substep (`num_internal_pgs_iterations`). The cheap lever once
-    /// inertia is regularised: pgs 4 costs ~25% where doubling substeps costs ~45% (notes/physics.md).
+    /// inertia is regularised: pgs 4 costs ~25% where doubling substeps costs ~45% (docs/physics.md).
     pub pgs_iterations: usize,
     /// `num_internal_stabilization_iterations`. Rapier's default 1; 0 doubled the PD error, 2-4 were
-    /// slower with larger gaps (notes/physics.md).
+    /// slower with larger gaps (docs/physics.md).
     pub stabilization_iterations: usize,
     /// Rotational inertia (kg m^2) added about every axis of a body, playing the role of MuJoCo's joint
     /// armature: impulse joints need it on light links between stiff motors, or those links oscillate.
@@ -35,7 +35,7 @@ pub struct SimConfig {
     pub armature_default: f64,
     /// Coulomb friction of every character, object and ground collider (PHC: 1.0).
     pub friction: f64,
-    /// Contacts between bodies of the same character (DESIGN section 4: off by default).
+    /// Contacts between bodies of the same character (docs/design.md section 4: off by default).
     pub self_collision: bool,
     /// Gravity magnitude, m/s^2, along -z.
     pub gravity: f64,

@@ -1,4 +1,4 @@
-//! The two-character simulation (DESIGN section 4): rapier world, PD-driven hinges, read-outs.
+//! The two-character simulation (docs/design.md section 4): rapier world, PD-driven hinges, read-outs.
 
 pub mod config;
 pub mod scenes;

@@ -242,7 +242,7 @@ impl World {
         p.num_solver_iterations = cfg.substeps;
         p.num_internal_pgs_iterations = cfg.pgs_iterations;
         p.num_internal_stabilization_iterations = cfg.stabilization_iterations;
-        // CCD substeps pull articulated links apart (notes/physics.md: 5.9 cm); objects use CCD anyway.
+        // CCD substeps pull articulated links apart (docs/physics.md: 5.9 cm); objects use CCD anyway.
         p.max_ccd_substeps = 0;
 
         let ground = physics.insert_body(RigidBodyBuilder::fixed().translation(RVec::new(0.0, 0.0, -0.5)));

@@ -1,4 +1,4 @@
-//! Evaluation exactly as DESIGN section 5 defines it: every clip from its first frame to its end, no
+//! Evaluation exactly as docs/design.md section 5 defines it: every clip from its first frame to its end, no
 //! resets. Success: the mean body position error stays below 0.5 m at every frame. MPJPE: mean global
 //! body position error over all frames, bodies and characters, mm. A single-character clip counts only
 //! character `a` (`b` tracks a shifted copy and is not scored). The task's perturbations (thrown

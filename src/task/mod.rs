@@ -1,4 +1,4 @@
-//! The tracking task (DESIGN section 5, paper section 3.1) as pure functions over plain data, used
+//! The tracking task (docs/design.md section 5, paper section 3.1) as pure functions over plain data, used
 //! unchanged by the trainer's environments and by the node: observation, action mapping, reward terms,
 //! termination. `env` steps N worlds with them for PPO; `eval` measures success and MPJPE.
 
@@ -41,7 +41,7 @@ pub fn mean_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
     (0..NUM_BODIES).map(|j| (sim.body_pos[j] - reference.body_pos[j]).norm()).sum::<f64>() / NUM_BODIES as f64
 }
 
-/// DESIGN section 5: an episode ends early when a character's mean body distance to its reference
+/// docs/design.md section 5: an episode ends early when a character's mean body distance to its reference
 /// exceeds the threshold (0.5 m; the paper's "lower than 0.5 m" is a typo).
 pub fn terminated(sim: &CharacterState, reference: &RefFrame, threshold: f64) -> bool {
     !(mean_body_distance(sim, reference) <= threshold)

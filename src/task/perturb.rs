@@ -1,4 +1,4 @@
-//! Perturbations of the robustness runs (DESIGN section 4, the paper's section 4 "Perturbations"):
+//! Perturbations of the robustness runs (docs/design.md section 4, the paper's section 4 "Perturbations"):
 //! objects thrown at a character and Gaussian observation noise. One implementation serves training
 //! episodes and evaluation, so a policy is scored under the perturbations it was trained with.
 

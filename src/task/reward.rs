@@ -1,4 +1,4 @@
-//! Reward terms (DESIGN section 5): each tracking term exp(-k * mean squared error) against the
+//! Reward terms (docs/design.md section 5): each tracking term exp(-k * mean squared error) against the
 //! reference frame the step aimed at, plus the energy penalty.
 
 use crate::humanoid::{NUM_BODIES, NUM_DOFS};

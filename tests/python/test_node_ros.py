@@ -1,4 +1,4 @@
-"""duet-node against real rclpy clients (DESIGN section 8 and 9, issue 4 "Done when").
+"""duet-node against real rclpy clients (docs/design.md section 8 and 9, issue 4 "Done when").
 
 Run by scripts/test_node.sh inside `unshare -n` with its own ROS_DOMAIN_ID; never on the open network.
 One node process serves the tests of this module, in file order; counters are compared as deltas.
@@ -102,7 +102,7 @@ def test_graph_has_every_topic_and_service_of_the_design_table(node, probe):
     for name, ty in EXPECTED_TOPICS.items():
         # The graph's type list may hold more than ours on /clock: ros2-client 0.12's spinner always adds
         # a builtin_interfaces/msg/Time reader there (its own sim-time hook). What the node publishes (or,
-        # for the reference, reads) must be exactly the DESIGN type.
+        # for the reference, reads) must be exactly the type of docs/design.md section 8.
         assert ty in topics[name], f"{name}: {topics[name]}"
         info = (probe.node.get_subscriptions_info_by_topic(name) if name == "/duet/reference"
                 else probe.node.get_publishers_info_by_topic(name))
