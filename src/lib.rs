@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod curves;
+pub mod distill;
 pub mod error;
 pub mod export;
 pub mod humanoid;

@@ -33,6 +33,8 @@ enum Command {
     /// The paper's experiments at one equal budget from a plan (params/compare.yaml): runs, evaluations,
     /// results.md with the paper's numbers beside ours. Resumable; see docs/compare.md.
     Compare(train_cli::compare::CompareArgs),
+    /// One student from per-clip teachers by online distillation (DAgger); see docs/learning.md.
+    Distill(train_cli::distill::DistillArgs),
     /// Learning curves of several runs side by side from their eval_curve.csv (two PNGs and a table).
     Curves(train_cli::learning_curves::CurvesArgs),
     /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
@@ -292,6 +294,7 @@ fn main() -> Result<()> {
         Command::Train(args) => train_cli::train(args)?,
         Command::Eval(args) => train_cli::eval(args)?,
         Command::Compare(args) => train_cli::compare::compare(args)?,
+        Command::Distill(args) => train_cli::distill::run(args)?,
         Command::Curves(args) => train_cli::learning_curves::curves(args)?,
         Command::Render(args) => {
             let (h, cfg) = args.model.load()?;

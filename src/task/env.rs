@@ -204,6 +204,11 @@ impl TrackingEnv {
         &self.stats
     }
 
+    /// The clip each row tracks now (two rows, `a` and `b`, per world), for labelling rows by clip.
+    pub fn row_clips(&self) -> Vec<usize> {
+        self.episodes.iter().flat_map(|e| [e.clip, e.clip]).collect()
+    }
+
     /// Failed episodes per clip and control frame (where each ended).
     pub fn failure_counts(&self) -> &[Vec<f64>] {
         &self.failures

@@ -1,6 +1,7 @@
 //! `duet-train train`, `duet-train eval` and `duet-train compare` (compare.rs).
 
 pub mod compare;
+pub mod distill;
 pub mod learning_curves;
 
 use std::io::Write;

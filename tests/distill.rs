@@ -1,0 +1,66 @@
+//! Online distillation on the real hand-shake pair: a student MLP learns from the shipped hand-shake
+//! policy (`policies/mlp-handshake`, 57.1 mm after 5.6M PPO samples) in a few thousand samples, and a
+//! teacher whose actions mean something else is refused by name.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn distill(args: &[&str]) -> (bool, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_duet-train")).current_dir(env!("CARGO_MANIFEST_DIR")).arg("distill").args(args).output().unwrap();
+    (o.status.success(), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("duet_distill_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_student_learns_the_handshake_from_its_teacher_in_thousands_of_samples() {
+    let out = tmp("handshake");
+    let (ok, _, stderr) = distill(&["--teacher", "cmu_18_01_19_01_handshake=policies/mlp-handshake", "--out", out.to_str().unwrap(), "--samples", "8192", "--worlds", "4", "--eval-every", "8"]);
+    assert!(ok, "{stderr}");
+    let rounds = std::fs::read_to_string(out.join("distill.csv")).unwrap();
+    let loss: Vec<f64> = rounds.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    assert_eq!(loss.len(), 32, "8192 samples of 8 rows x 32 steps");
+    assert!(loss[31] < 0.05 * loss[0], "the imitation loss falls: {} -> {}", loss[0], loss[31]);
+    // The student, evaluated as `duet-train eval` does: tracked to the end, near its teacher's 57.1 mm.
+    let curve = std::fs::read_to_string(out.join("eval_curve.csv")).unwrap();
+    let last: Vec<&str> = curve.lines().last().unwrap().split(',').collect();
+    let (success, mpjpe): (f64, f64) = (last[2].parse().unwrap(), last[3].parse().unwrap());
+    assert_eq!(success, 1.0, "the student tracks the hand-shake to its end: {curve}");
+    assert!(mpjpe < 90.0, "student MPJPE {mpjpe} mm (teacher 57.1): {curve}");
+    // Its policy directory is a policy like any other: eval reads it and agrees.
+    let o = Command::new(env!("CARGO_BIN_EXE_duet-train")).current_dir(env!("CARGO_MANIFEST_DIR")).args(["eval", "--policy", out.join("policy").to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    assert!((json["mpjpe_mm"].as_f64().unwrap() - mpjpe).abs() < 0.01, "{json} vs {mpjpe}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn a_teacher_with_other_task_settings_or_a_bad_spec_is_refused_by_name() {
+    let dir = tmp("bad");
+    // The hand-shake teacher copied with absolute actions in its run.yaml.
+    let teacher = dir.join("teacher");
+    std::fs::create_dir_all(&teacher).unwrap();
+    for f in ["policy.safetensors", "policy.yaml"] {
+        std::fs::copy(repo("policies/mlp-handshake").join(f), teacher.join(f)).unwrap();
+    }
+    let run = std::fs::read_to_string(repo("policies/mlp-handshake/run.yaml")).unwrap();
+    assert!(run.contains("residual_action: true"));
+    std::fs::write(teacher.join("run.yaml"), run.replace("residual_action: true", "residual_action: false")).unwrap();
+    let spec = format!("cmu_18_01_19_01_handshake={}", teacher.display());
+    let (ok, _, stderr) = distill(&["--teacher", &spec, "--out", dir.join("out").to_str().unwrap(), "--samples", "256", "--worlds", "4"]);
+    assert!(!ok && stderr.contains("task.residual_action") && stderr.contains("teacher"), "{stderr}");
+    let (ok, _, stderr) = distill(&["--teacher", "policies/mlp-handshake", "--out", dir.join("out2").to_str().unwrap()]);
+    assert!(!ok && stderr.contains("CLIP=POLICY_DIR"), "{stderr}");
+    let (ok, _, stderr) = distill(&["--teacher", "no_such_clip=policies/mlp-handshake", "--out", dir.join("out3").to_str().unwrap()]);
+    assert!(!ok && stderr.contains("no_such_clip"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
