@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # duet-node against real rclpy clients, inside a private network namespace (only `lo`), with its own
 # ROS_DOMAIN_ID, so no DDS packet leaves the test and parallel runs do not see each other.
-# Builds the node, installs the rclpy venv (scripts/setup_ros_venv.sh), runs tests/python with pytest.
+# Builds the node, installs the rclpy venv (scripts/setup_ros_venv.sh), builds duet_msgs and tf2_msgs for
+# it (scripts/setup_ros_interfaces.sh; skipped when nothing changed), runs tests/python with pytest.
 # Needs root (or user namespaces) for `unshare -n`. Extra arguments go to pytest (e.g. -k graph).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 bash scripts/setup_ros_venv.sh
+bash scripts/setup_ros_interfaces.sh
+# shellcheck disable=SC1091
+. .venv-ros/interfaces/env.sh
 # Release by default: the project's test command builds everything with --release, so this reuses it.
 # DUET_NODE_PROFILE=debug tests a debug build instead.
 if [[ "${DUET_NODE_PROFILE:-release}" == debug ]]; then

@@ -1,9 +1,9 @@
 //! duet-node's duet_msgs interfaces over real DDS: `/duet/throw` (duet_msgs/Throw) and `/duet/status`
 //! (duet_msgs/TrackingStatus), driven by a ros2-client peer in this test process.
 //!
-//! rclpy cannot speak duet_msgs without a colcon build of `msg/` (PyPI has no generator toolchain set up
-//! here), so these two are exercised from Rust; every standard-type interface is tested from rclpy in
-//! tests/python. Traffic stays on 127.0.0.1 on a domain id of its own.
+//! The same interfaces are tested from rclpy too (tests/python/test_node_interfaces.py, with duet_msgs
+//! built from `msg/` by scripts/setup_ros_interfaces.sh); this test keeps a Rust peer on them. Traffic
+//! stays on 127.0.0.1 on a domain id of its own.
 
 use std::io::{BufRead, BufReader};
 use std::net::{IpAddr, Ipv4Addr};
@@ -82,7 +82,7 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         assert_eq!(first.characters.len(), 2);
         assert_eq!(first.characters[0].name, "a");
         // The shipped parameter file's default policy drives the characters.
-        assert!(first.controller.starts_with("policy policies/progressive"), "{}", first.controller);
+        assert!(first.controller.starts_with("policy policies/mlp-handshake"), "{}", first.controller);
 
         // A bad request is refused, naming the field.
         let bad = ThrowRequest { mass: 5.0, speed: 8.0, character: "c".into(), body: "Chest".into() };

@@ -19,6 +19,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Transform, Twist
 from sensor_msgs.msg import MultiDOFJointState
@@ -59,6 +61,58 @@ def quat_axis_angle(axis, angle):
     """(x, y, z, w) of a rotation about a unit axis."""
     s = math.sin(angle / 2)
     return (axis[0] * s, axis[1] * s, axis[2] * s, math.cos(angle / 2))
+
+
+def quat_mul(a, b):
+    """Hamilton product a * b of two (x, y, z, w) quaternions."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def quat_rotate(q, v):
+    """The vector v rotated by the unit quaternion q (x, y, z, w)."""
+    x, y, z, w = q
+    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
+    return (v[0] + w * tx + (y * tz - z * ty), v[1] + w * ty + (z * tx - x * tz), v[2] + w * tz + (x * ty - y * tx))
+
+
+def quat_angle(a, b):
+    """Angle (rad) of the rotation between two unit quaternions."""
+    return 2 * math.acos(min(1.0, abs(sum(x * y for x, y in zip(a, b)))))
+
+
+def transform_tuple(tr):
+    """((x, y, z), (qx, qy, qz, qw)) of a geometry_msgs/Transform."""
+    t, r = tr.translation, tr.rotation
+    return (t.x, t.y, t.z), (r.x, r.y, r.z, r.w)
+
+
+def compose(parent, child):
+    """Pose of `child` (given in the parent's frame) in the frame `parent` is given in; poses as
+    ((x, y, z), (qx, qy, qz, qw))."""
+    (pp, pq), (cp, cq) = parent, child
+    off = quat_rotate(pq, cp)
+    return (pp[0] + off[0], pp[1] + off[1], pp[2] + off[2]), quat_mul(pq, cq)
+
+
+def world_poses(parents, local):
+    """Every frame's pose in its tree's root frame: `parents` {frame: parent frame}, `local` {frame: pose in
+    the parent}. A frame whose chain does not reach a root within len(parents) steps raises (a cycle)."""
+    out = {}
+
+    def pose(frame, depth=0):
+        if frame not in parents:
+            return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)
+        if frame not in out:
+            assert depth <= len(parents), f"a cycle through {frame}"
+            out[frame] = compose(pose(parents[frame], depth + 1), local[frame])
+        return out[frame]
+
+    for f in parents:
+        pose(f)
+    return out
 
 
 def reference_msg(stamp_s, joints):
@@ -191,6 +245,38 @@ class Probe:
     def close(self):
         self.executor.shutdown()
         self.node.destroy_node()
+
+
+_CLIENTS = {}
+
+
+def call_service(probe, srv_type, name, request, timeout=10.0):
+    """Calls a service of the node from the probe and waits for the answer."""
+    # One client per service and probe. A fresh client per call raced DDS discovery: the node can receive
+    # a request before it has matched the new client's response reader, and the answer is then never
+    # delivered (volatile durability). (test_node_ros.py keeps its own copy of this.)
+    key = (id(probe), name)
+    if key not in _CLIENTS:
+        client = probe.node.create_client(srv_type, name)
+        assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
+        time.sleep(1.0)  # let the node match the client's response reader too
+        _CLIENTS[key] = client
+    future = _CLIENTS[key].call_async(request)
+    probe.wait_for(future.done, timeout, f"answer from {name}")
+    return future.result()
+
+
+def set_parameter(probe, name, value, node="/duet/duet_node"):
+    """Sets one parameter of the node (a float or a string); returns its SetParametersResult."""
+    p = Parameter()
+    p.name = name
+    if isinstance(value, float):
+        p.value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+    else:
+        p.value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
+    req = SetParameters.Request()
+    req.parameters = [p]
+    return call_service(probe, SetParameters, f"{node}/set_parameters", req).results[0]
 
 
 def diag_values(array, status_name):
