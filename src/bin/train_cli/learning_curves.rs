@@ -80,7 +80,8 @@ pub fn curves(a: CurvesArgs) -> Result<()> {
             eprintln!("{w}");
         }
     }
-    // The table: at each sample count, the newest evaluation at or before it; and the best MPJPE.
+    // The table: at each sample count, the newest evaluation up to 5 % past it (evaluations fall on
+    // checkpoints, e.g. 204.8k for "200k"); and the best MPJPE.
     let mut table = String::from("| run |");
     for n in &at {
         table += &format!(" {} samples: success / MPJPE mm |", samples_name(*n));
@@ -91,8 +92,8 @@ pub fn curves(a: CurvesArgs) -> Result<()> {
     for (name, rows) in &runs {
         table += &format!("| {name} |");
         for n in &at {
-            match rows.iter().rev().find(|r| r.samples <= *n) {
-                Some(r) if rows.last().is_some_and(|l| l.samples >= *n * 0.98) => table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm),
+            match rows.iter().rev().find(|r| r.samples <= *n * 1.05) {
+                Some(r) if rows.last().is_some_and(|l| l.samples >= *n * 0.95) => table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm),
                 _ => table += " not reached |",
             }
         }
