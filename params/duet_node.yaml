@@ -1,5 +1,5 @@
 # duet-node parameters (ROS 2 parameter file; docs/design.md section 8). Mirrors `NodeParams::default()` except
-# `policy`, which names the shipped hand-shake policy (the built-in default, used when no parameter file
+# `policy`, which names the shipped progressive policy (the built-in default, used when no parameter file
 # is found, is no policy).
 # Load with `duet-node --params-file params/duet_node.yaml` (the default) or, from a ROS launch file,
 # `parameters=["params/duet_node.yaml"]`. Every entry can be changed at run time with the ROS 2 parameter
@@ -7,10 +7,9 @@
 duet_node:
   ros__parameters:
     # Policy directory (policies/<name>/, relative to the working directory); empty: PD targets are the
-    # reference pose itself. The hand-shake MLP: it tracks the demo at 57.1 mm and 7 of the 8 real pairs
-    # better than policies/progressive (the 2M-sample comparison's, 160.5 mm on the demo; `duet-train
-    # eval`, 2026-12-17, README "duet-node"), until a progressive policy trained on the real pairs beats it.
-    policy: "policies/mlp-handshake"
+    # reference pose itself. The progressive policy distilled from per-pair teachers: 54.0 mm on the demo
+    # (policies/mlp-handshake 57.1), better than the MLP on 7 of the 8 real pairs (policies/progressive/eval.md).
+    policy: "policies/progressive"
     # Two-character clip tracked while nothing streams /duet/reference; empty: the shipped hand-shake.
     demo_motion: ""
     # Control steps per simulated second (the data rate).

@@ -82,7 +82,7 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         assert_eq!(first.characters.len(), 2);
         assert_eq!(first.characters[0].name, "a");
         // The shipped parameter file's default policy drives the characters.
-        assert!(first.controller.starts_with("policy policies/mlp-handshake"), "{}", first.controller);
+        assert!(first.controller.starts_with("policy policies/progressive"), "{}", first.controller);
 
         // A bad request is refused, naming the field.
         let bad = ThrowRequest { mass: 5.0, speed: 8.0, character: "c".into(), body: "Chest".into() };

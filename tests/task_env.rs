@@ -265,3 +265,23 @@ fn failure_starts_off_leave_the_rollout_unchanged() {
     assert_eq!(default, rollout(&TaskConfig { failure_start_lead_s: 1.0, ..TaskConfig::default() }));
     assert_ne!(default, rollout(&TaskConfig { failure_start_share: 1.0, ..TaskConfig::default() }), "on, starts move to the failures");
 }
+
+/// A clip's evaluation does not depend on the clips evaluated before it (each gets a fresh world).
+#[test]
+fn a_clips_evaluation_is_the_same_alone_and_after_other_clips() {
+    let h = Humanoid::default_description();
+    let full = library(&h);
+    let pick = |names: &[&str]| {
+        let mut lib = MotionLibrary::new(&h);
+        for n in names {
+            let c = full.clips.iter().find(|c| c.name == *n).unwrap();
+            lib.add(&c.name, c.clip.clone(), c.split, c.tags.clone());
+        }
+        lib
+    };
+    let mut zero = |obs: &[f32]| -> duet::Result<Vec<f32>> { Ok(vec![0.0; obs.len() / OBS_DIM * NUM_DOFS]) };
+    let (sim, task) = (SimConfig::default(), TaskConfig::default());
+    let alone = eval::evaluate(&pick(&["cmu_20_02_21_02_link_arms"]), &h, &sim, &task, &mut zero).unwrap();
+    let after = eval::evaluate(&pick(&["cmu_22_12_23_12_stumble", "cmu_20_02_21_02_link_arms"]), &h, &sim, &task, &mut zero).unwrap();
+    assert_eq!(alone.clips[0].frame_error_mm, after.clips[1].frame_error_mm);
+}

@@ -20,6 +20,11 @@ moe:
   - 128
 pnn:
   columns: 4
+  composer: true
+  composer_share: 0.2
+  composer_hidden:
+  - 128
+  - 128
 progressive:
   max_experts: 4
   ratio_rule: min
@@ -33,7 +38,8 @@ progressive:
   stagnation_window: 25
   stagnation_threshold: 0.005
 expert_slots: 4
-experts_in_use: 4
+experts_in_use: 1
 humanoid_hash: e3085632d1c83e47
 obs_layout_hash: 850323178b5e5abb
 dataset: data/manifest.yaml
+composing: false

@@ -17,7 +17,7 @@ train:
     adam_beta1: 0.9
     adam_beta2: 0.999
     adam_eps: 1e-8
-    total_samples: 2000000
+    total_samples: 10000000
   network:
     arch: progressive
     hidden:
@@ -37,6 +37,11 @@ train:
     - 128
   pnn:
     columns: 4
+    composer: true
+    composer_share: 0.2
+    composer_hidden:
+    - 128
+    - 128
   progressive:
     max_experts: 4
     ratio_rule: min
@@ -72,6 +77,9 @@ train:
       energy_coef: 0.0001
       energy_weight: 0.5
     termination_distance: 0.5
+    termination_any_body_m: 0.0
+    failure_start_share: 0.0
+    failure_start_lead_s: 0.5
     episode_steps: 300
     bootstrap_clip_end: false
     residual_action: true
@@ -101,8 +109,8 @@ sim:
   self_collision: false
   gravity: 9.81
 manifest: data/manifest.yaml
-split: train
+split: all
 clips:
 - cmu_18_01_19_01_handshake
-- composed_punch_vs_wave
-- composed_kick_vs_stand
+- cmu_20_02_21_02_link_arms
+- cmu_20_11_21_11_high_five

@@ -174,16 +174,16 @@ impl NodeParams {
 mod tests {
     use super::*;
 
-    /// The shipped file is the defaults plus the shipped hand-shake policy, which loads.
+    /// The shipped file is the defaults plus the shipped progressive policy, which loads.
     #[test]
     fn shipped_parameter_file_equals_the_defaults_with_the_shipped_policy() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let shipped = NodeParams::from_file(&root.join("params/duet_node.yaml")).unwrap();
-        assert_eq!(shipped.policy, "policies/mlp-handshake");
+        assert_eq!(shipped.policy, "policies/progressive");
         assert_eq!(NodeParams { policy: String::new(), ..shipped.clone() }, NodeParams::default());
         let h = crate::humanoid::Humanoid::default_description();
         let controller = super::super::controller::PolicyController::load(&root.join(&shipped.policy), &h).unwrap();
-        assert!(super::super::controller::Controller::name(&controller).contains("(mlp)"));
+        assert!(super::super::controller::Controller::name(&controller).contains("(progressive)"));
     }
 
     #[test]

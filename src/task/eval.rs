@@ -51,7 +51,7 @@ pub struct EvalReport {
 /// Run every clip of `lib` with `act` (raw observations of 2 rows -> 2 x 69 actions).
 pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, act: &mut dyn FnMut(&[f32]) -> Result<Vec<f32>>) -> Result<EvalReport> {
     let dt = 1.0 / sim.control_hz;
-    let mut world = World::new(humanoid, sim);
+    let mut world;
     let mut obs = vec![0.0f32; 2 * OBS_DIM];
     let mut targets = vec![0.0; NUM_DOFS];
     let mut clips = Vec::new();
@@ -59,7 +59,10 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
         let pair = entry.clip.is_pair();
         let scored = if pair { 2 } else { 1 };
         let mut rng = ChaCha8Rng::seed_from_u64(EVAL_SEED ^ ci as u64);
-        world.clear_objects();
+        // A fresh world per clip: rapier keeps solver and contact caches across `set_pose`, so a reused
+        // world made a clip's figures depend on the clips evaluated before it (link arms: 60.9 mm after
+        // five other pairs, 62.3 mm after two).
+        world = World::new(humanoid, sim);
         for (c, r) in Character::ALL.iter().zip(references(lib, ci, 0.0)) {
             world.set_pose(*c, &pose_of(&r));
         }

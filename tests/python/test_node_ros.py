@@ -137,6 +137,53 @@ def test_joint_states_arrive_at_30_hz_with_69_names_and_torque(node, probe):
     assert len(b) > 60
 
 
+def test_a_slow_subscriber_and_graph_queries_leave_the_node_and_the_probe_at_30_hz(node, probe):
+    # What the suite does to the node besides its subscriptions: a second rclpy node in this process with a
+    # slow reliable reader on the largest topics (deep history, a callback that sleeps 0.2 s), graph queries
+    # and parameter service calls. Run on an idle machine (scripts/test_node.sh has no busy loop): the node
+    # must keep its 30 Hz and never wait in `publish`, and the probe must still get every step. (With
+    # rclpy's multi-threaded executor the probe itself fell to 18-21 Hz here while the node kept 30 Hz.)
+    loop = "duet_node: control loop"
+    slow = Probe("slow_probe")
+    slow_calls = []
+
+    def slow_cb(msg):
+        slow_calls.append(time.time())
+        time.sleep(0.2)
+    for ty, topic in ((JointState, "/duet/a/joint_states"), (MultiDOFJointState, "/duet/state"),
+                      (MarkerArray, "/duet/markers")):
+        slow.node.create_subscription(ty, topic, slow_cb, RELIABLE_1000)
+    try:
+        probe.wait_for(lambda: len(slow_calls) >= 2, 15, "the slow subscriber's first messages")
+        before = diag_values(latest_diagnostics(probe, after=time.time()), loop)
+        probe.clear("/duet/a/joint_states")
+        start = time.time()
+        while time.time() - start < 5.0:
+            probe.node.get_topic_names_and_types()
+            probe.node.get_service_names_and_types()
+            probe.node.get_publishers_info_by_topic("/duet/state")
+            assert _get(probe, "realtime_factor").double_value == 1.0
+            time.sleep(0.1)
+        stop = time.time()
+        after = diag_values(latest_diagnostics(probe, after=stop), loop)
+        during = [diag_values(m, loop) for t, m in probe.messages("/diagnostics") if start + 1.0 < t < stop]
+    finally:
+        slow.close()
+    assert len(slow_calls) < 0.5 * 30 * (stop - start), f"the slow subscriber took {len(slow_calls)} messages"
+    # The node's own figures, per wall second.
+    assert during, "/diagnostics while the slow subscriber ran"
+    for d in during:
+        assert abs(float(d["control_rate_hz"]) - 30.0) <= 1.5, d
+    # No step spent a period handing its messages to DDS, and DDS refused none.
+    assert all(float(d["publish_tick_max_ms"]) < 1000 / 30 for d in during), [d["publish_tick_max_ms"] for d in during]
+    assert int(after["publish_errors"]) == int(before["publish_errors"]), (before, after)
+    # What the probe received: every step, at 30 Hz.
+    js = [(t, secs(m.header.stamp)) for t, m in probe.messages("/duet/a/joint_states") if t < stop]
+    rate = (len(js) - 1) / (js[-1][0] - js[0][0])
+    assert abs(rate - 30.0) <= 1.5, f"the probe got joint states at {rate:.2f} Hz"
+    assert all(abs((b[1] - a[1]) - 1 / 30) < 1e-6 for a, b in zip(js, js[1:])), "no control step lost"
+
+
 def test_clock_is_simulation_time_and_robot_description_is_latched(node, probe):
     clocks = [secs(m.clock) for _, m in probe.messages("/clock")]
     assert len(clocks) > 30 and all(b > a for a, b in zip(clocks, clocks[1:]))
@@ -258,9 +305,9 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     subprocess.run([str(TRAIN_BIN), "train", "--clips", "cmu_16_11_walk", "--worlds", "8", "--samples", "512",
                     "--out", str(run)], cwd=REPO, check=True, capture_output=True, timeout=300)
     loop = "duet_node: control loop"
-    # The shipped parameter file starts the node on the shipped hand-shake policy.
+    # The shipped parameter file starts the node on the shipped progressive policy.
     default = diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"]
-    assert default.startswith("policy policies/mlp-handshake") and "(mlp)" in default, default
+    assert default.startswith("policy policies/progressive") and "(progressive)" in default, default
     bad = _set(probe, "policy", str(tmp_path / "no-such-policy"))
     assert not bad.successful and "no-such-policy" in bad.reason, bad.reason
     assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == default
@@ -282,7 +329,7 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     assert _set(probe, "policy", "").successful
     time.sleep(0.5)
     assert diag_values(latest_diagnostics(probe, after=time.time()), loop)["controller"] == "reference-pose"
-    assert _set(probe, "policy", "policies/mlp-handshake").successful
+    assert _set(probe, "policy", "policies/progressive").successful
 
 
 def ghost_pelvis(markers, character):
