@@ -27,16 +27,6 @@ export ROS_LOG_DIR="${ROS_LOG_DIR:-$ROOT/.venv-ros/ros_log}"
 export PYTHONPATH="$ROOT/tests/python${PYTHONPATH:+:$PYTHONPATH}"
 echo "duet-node tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID, private network namespace"
 
-# Keep the vCPUs awake while the timing tests run. Measured on this project's VM kind (2 vCPUs,
-# firecracker): with the machine otherwise idle, wake-ups from sleep are late enough that the node and
-# the rclpy probe fall to 8-27 Hz (tests fail); with any other load they hold 30 Hz (the same tests
-# pass). A lowest-priority busy loop stands in for that load; it takes no CPU from the test processes.
-# This is a workaround, recorded as an open problem of the node (issue 4): an idle machine should not
-# slow it down.
-nice -n 19 bash -c 'while :; do :; done' &
-KEEP_AWAKE=$!
-trap 'kill $KEEP_AWAKE 2>/dev/null || true' EXIT
-
 # shellcheck disable=SC2016
 unshare -n bash -c 'ip link set lo up && exec "$0" -m pytest -q -p no:cacheprovider "$@"' \
   "$ROOT/.venv-ros/bin/python" "$ROOT/tests/python" "$@"

@@ -26,6 +26,33 @@ pub struct LoopFigures {
     pub loop_restarts: u64,
     pub reference_source: String,
     pub controller: String,
+    /// Longest time one step spent handing its messages to DDS over the window, ms.
+    pub publish_tick_max_ms: f64,
+    /// Publications that took longer than 1 ms, and publications DDS refused, since the start.
+    pub publish_over_1ms: u64,
+    pub publish_errors: u64,
+}
+
+/// Time spent inside one topic's `publish` calls over a run.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PublishFigures {
+    pub calls: u64,
+    /// Calls that took longer than 1 ms (serialising the largest message takes well under that).
+    pub over_1ms: u64,
+    pub max_ms: f64,
+    pub total_ms: f64,
+    /// Calls DDS refused (the sample was not sent).
+    pub errors: u64,
+}
+
+impl PublishFigures {
+    pub fn add(&mut self, ms: f64, ok: bool) {
+        self.calls += 1;
+        self.over_1ms += u64::from(ms > 1.0);
+        self.max_ms = self.max_ms.max(ms);
+        self.total_ms += ms;
+        self.errors += u64::from(!ok);
+    }
 }
 
 /// Everything `/diagnostics` reports, gathered by the run loop.
@@ -72,6 +99,9 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
         kv("nonfinite_resets", l.nonfinite_resets),
         kv("demo_loop_restarts", l.loop_restarts),
         kv("controller", &l.controller),
+        kv("publish_tick_max_ms", format!("{:.3}", l.publish_tick_max_ms)),
+        kv("publish_over_1ms", l.publish_over_1ms),
+        kv("publish_errors", l.publish_errors),
     ];
     if let Some(n) = input.recorded {
         loop_values.push(kv("recorded_messages", n));
@@ -139,6 +169,11 @@ impl DurationHistogram {
         self.bins[((ms / BIN_MS) as usize).min(BINS)] += 1;
         self.count += 1;
         self.max_ms = self.max_ms.max(ms);
+    }
+
+    /// The largest sample seen (0 when empty).
+    pub fn max(&self) -> f64 {
+        self.max_ms
     }
 
     /// The p-quantile (0..=1) by nearest rank, as the upper edge of its bin (within 10 us; the
@@ -215,6 +250,17 @@ mod tests {
         // Beyond the bins: the largest sample seen.
         h.add(900.0);
         assert_eq!(h.quantile(1.0), 900.0);
+    }
+
+    #[test]
+    fn publish_figures_count_slow_and_refused_calls() {
+        let mut f = PublishFigures::default();
+        f.add(0.2, true);
+        f.add(10.5, false);
+        f.add(1.0, true);
+        assert_eq!((f.calls, f.over_1ms, f.errors), (3, 1, 1));
+        assert_eq!(f.max_ms, 10.5);
+        assert!((f.total_ms - 11.7).abs() < 1e-9);
     }
 
     #[test]

@@ -23,7 +23,7 @@ use ros2_client::{
 
 use super::controller::{Controller, PolicyController, ReferencePose};
 use super::demo::DemoClip;
-use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures};
+use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures, PublishFigures};
 use super::msgs::*;
 use super::outputs::Outputs;
 use super::params::{NodeParams, OnReferenceLoss, NODE_NAME};
@@ -72,6 +72,12 @@ pub struct RunSummary {
     /// From picking the reference frame to publishing the step's `/duet/state`, ms: p50 and p99.
     pub step_p50_ms: f64,
     pub step_p99_ms: f64,
+    /// Time one step spends in `publish` (all its topics together), ms: p50, p99, max.
+    pub publish_tick_p50_ms: f64,
+    pub publish_tick_p99_ms: f64,
+    pub publish_tick_max_ms: f64,
+    /// Per topic: calls, calls over 1 ms, longest and total time in `publish`, refused samples.
+    pub publish: std::collections::BTreeMap<String, PublishFigures>,
     pub overruns: u64,
     pub reference_accepted: u64,
     pub reference_rejected: u64,
@@ -107,9 +113,12 @@ fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
 const REFERENCE_HISTORY: usize = 1000;
 
 /// QoS of the table in docs/design.md section 8: reliable, volatile, keep last `depth` (10 in the table).
+/// A publication never waits: RustDDS 0.15 refuses a sample only when 8,192 are unacknowledged or unsent
+/// (its send window; the depth does not set it), i.e. a reader minutes behind, which no wait would cure.
+/// The refused sample is counted (`publish_errors`) and the step goes on.
 fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
-        .reliability(Reliability::Reliable { when_full: WhenFull::Wait(Duration::from_millis(10)) })
+        .reliability(Reliability::Reliable { when_full: WhenFull::Fail })
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth })
 }
@@ -205,8 +214,10 @@ impl Topics {
 /// Publishes on ROS and, when recording, writes the same message to the MCAP file.
 struct Sink {
     recorder: Option<Recorder>,
-    /// Publication errors (e.g. a reliable reader too slow for the 10 ms wait), counted, never fatal.
-    publish_errors: u64,
+    /// Per topic, the time spent in `publish` and the samples DDS refused (counted, never fatal).
+    published: std::collections::BTreeMap<String, PublishFigures>,
+    /// Time spent in `publish` since the last `take_tick_ms`, ms.
+    tick_ms: f64,
     record_errors: u64,
 }
 
@@ -221,9 +232,28 @@ impl Sink {
                 }
             }
         }
-        if publisher.publish(msg).is_err() {
-            self.publish_errors += 1;
+        let start = Instant::now();
+        let ok = publisher.publish(msg).is_ok();
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        self.tick_ms += ms;
+        match self.published.get_mut(topic) {
+            Some(f) => f.add(ms, ok),
+            None => {
+                let mut f = PublishFigures::default();
+                f.add(ms, ok);
+                self.published.insert(topic.to_string(), f);
+            }
         }
+    }
+
+    /// Time spent in `publish` since the last call, ms.
+    fn take_tick_ms(&mut self) -> f64 {
+        std::mem::take(&mut self.tick_ms)
+    }
+
+    /// Publications over 1 ms and refused ones, over all topics.
+    fn slow_and_refused(&self) -> (u64, u64) {
+        self.published.values().fold((0, 0), |(s, e), f| (s + f.over_1ms, e + f.errors))
     }
 
     fn recorded(&self) -> Option<u64> {
@@ -387,13 +417,14 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     });
 
     let topics = Topics::new(&ns);
-    let mut sink = Sink { recorder: None, publish_errors: 0, record_errors: 0 };
+    let mut sink = Sink { recorder: None, published: Default::default(), tick_ms: 0.0, record_errors: 0 };
     sink.start(&opts.params.record)?;
     if let Some(urdf) = &opts.robot_description {
         sink.send(&pubs.robot_description, &topics.robot_description, StringMsg { data: urdf.clone() }, Time::default());
     } else {
         log::warn!("no URDF available: /duet/robot_description is not published");
     }
+    sink.take_tick_ms(); // the URDF is no step's publication
     // stdout may be a closed pipe (a parent that stopped reading): never fail the node over it.
     let mut out = std::io::stdout();
     let _ = writeln!(
@@ -413,6 +444,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let mut overruns: u64 = 0;
     let mut run_jitter_ms = DurationHistogram::default();
     let mut step_ms = DurationHistogram::default();
+    let mut publish_tick_ms = DurationHistogram::default();
+    let mut window_publish_max_ms: f64 = 0.0;
     let mut window_jitter_ms: Vec<f64> = Vec::new();
     let run_start = Instant::now();
     let mut pace_start = Instant::now();
@@ -576,6 +609,9 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         sink.send(&pubs.status, &topics.status, status, stamp);
         sink.send(&pubs.tf, "/tf", outputs.tf(stamp, world), stamp);
         sink.send(&pubs.markers, &topics.markers, outputs.markers(stamp, world, &target), stamp);
+        let tick_publish_ms = sink.take_tick_ms();
+        publish_tick_ms.add(tick_publish_ms);
+        window_publish_max_ms = window_publish_max_ms.max(tick_publish_ms);
 
         // Once a wall second: figures, /diagnostics and the status line.
         let wall = window_start.elapsed().as_secs_f64();
@@ -587,6 +623,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             figures.jitter_p99_ms = quantile(&window_jitter_ms, 0.99);
             figures.jitter_max_ms = window_jitter_ms.iter().cloned().fold(0.0, f64::max);
             figures.overruns = overruns;
+            figures.publish_tick_max_ms = std::mem::take(&mut window_publish_max_ms);
+            (figures.publish_over_1ms, figures.publish_errors) = sink.slow_and_refused();
             window_jitter_ms.clear();
             (window_start, window_sim, window_ticks) = (Instant::now(), sim_time, ticks);
             let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
@@ -652,6 +690,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         tick_jitter_p99_ms: run_jitter_ms.quantile(0.99),
         step_p50_ms: step_ms.quantile(0.5),
         step_p99_ms: step_ms.quantile(0.99),
+        publish_tick_p50_ms: publish_tick_ms.quantile(0.5),
+        publish_tick_p99_ms: publish_tick_ms.quantile(0.99),
+        publish_tick_max_ms: publish_tick_ms.max(),
+        publish: sink.published.clone(),
         overruns,
         reference_accepted: b.accepted,
         reference_rejected: b.rejected_total(),

@@ -37,7 +37,7 @@ def paced(seconds, rate, rt_priority, multi_threaded):
     mcap = tmp / "node.mcap"
     extra = ["--rt-priority", rt_priority] if rt_priority else []
     with NodeProcess("--record", mcap, *extra) as node:
-        probe = Probe("duet_bench", single_threaded=not multi_threaded)
+        probe = Probe("duet_bench", multi_threaded=multi_threaded)
         probe.subscribe(MultiDOFJointState, "/duet/state", RELIABLE_10)
         probe.wait_for_messages("/duet/state", 5, timeout=30)
         pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
@@ -96,7 +96,7 @@ def main():
     ap.add_argument("--rt-priority", type=int, default=10,
                     help="SCHED_FIFO priority of the node's control loop in the paced run (0: none)")
     ap.add_argument("--multi-threaded-probe", action="store_true",
-                    help="receive /duet/state on rclpy's MultiThreadedExecutor (as the tests do) instead of the single-threaded one")
+                    help="receive /duet/state on rclpy's MultiThreadedExecutor (as the tests did until 2026-12-17) instead of the single-threaded one")
     args = ap.parse_args()
     rclpy.init()
     summary, lat, hops, n_sent = paced(args.seconds, args.rate, args.rt_priority, args.multi_threaded_probe)

@@ -199,15 +199,17 @@ class NodeProcess:
 class Probe:
     """An rclpy node spun in a background thread, collecting (receive wall time, message) per topic."""
 
-    def __init__(self, name="duet_probe", single_threaded=False):
+    def __init__(self, name="duet_probe", multi_threaded=False):
         if not rclpy.ok():
             rclpy.init()
         self.node = Node(name)
         self.received = {}
         self.lock = threading.Lock()
-        # The tests call services from the test thread while callbacks run, hence two threads by default;
-        # a single-threaded executor dispatches each callback with less overhead (the latency bench).
-        self.executor = SingleThreadedExecutor() if single_threaded else MultiThreadedExecutor(num_threads=2)
+        # Single-threaded: the test thread's service calls only wait on a future, which this thread completes.
+        # rclpy's multi-threaded executor cost about a whole core for the probe's subscriptions on an idle
+        # 2-vCPU VM (0.67 core with a busy loop beside it, 0.42 single-threaded), fell behind the node's
+        # 30 Hz and read as a slow node (docs/node.md, "Timing on an idle VM").
+        self.executor = MultiThreadedExecutor(num_threads=2) if multi_threaded else SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
         self._thread.start()
