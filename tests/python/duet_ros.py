@@ -256,7 +256,7 @@ def call_service(probe, srv_type, name, request, timeout=10.0):
     """Calls a service of the node from the probe and waits for the answer."""
     # One client per service and probe. A fresh client per call raced DDS discovery: the node can receive
     # a request before it has matched the new client's response reader, and the answer is then never
-    # delivered (volatile durability). (test_node_ros.py keeps its own copy of this.)
+    # delivered (volatile durability).
     key = (id(probe), name)
     if key not in _CLIENTS:
         client = probe.node.create_client(srv_type, name)

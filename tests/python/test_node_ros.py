@@ -10,16 +10,16 @@ import time
 
 import pytest
 import rclpy
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters
+from rcl_interfaces.msg import ParameterType
+from rcl_interfaces.srv import GetParameters
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, MultiDOFJointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from duet_ros import (BEST_EFFORT, RELIABLE_10, RELIABLE_1000, REPO, TRAIN_BIN, TRANSIENT_LOCAL, NodeProcess, Probe, diag_values,
-                      latest_diagnostics, reference_msg, secs, subscribe_diagnostics, waving_pair)
+from duet_ros import (BEST_EFFORT, RELIABLE_10, RELIABLE_1000, REPO, TRAIN_BIN, TRANSIENT_LOCAL, NodeProcess, Probe, call_service,
+                      diag_values, latest_diagnostics, reference_msg, secs, set_parameter, subscribe_diagnostics, waving_pair)
 
 EXPECTED_TOPICS = {
     "/duet/reference": "sensor_msgs/msg/MultiDOFJointState",
@@ -66,24 +66,6 @@ def probe(node):
     p.wait_for_messages("/duet/a/joint_states", 5, timeout=30)
     yield p
     p.close()
-
-
-_CLIENTS = {}
-
-
-def call(probe, srv_type, name, request, timeout=10.0):
-    # One client per service for the whole module. A fresh client per call raced DDS discovery: the node
-    # can receive a request before it has matched the new client's response reader, and the answer is
-    # then never delivered (volatile durability); seen once in three runs while a policy ran.
-    key = (id(probe), name)
-    if key not in _CLIENTS:
-        client = probe.node.create_client(srv_type, name)
-        assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
-        time.sleep(1.0)  # let the node match the client's response reader too
-        _CLIENTS[key] = client
-    future = _CLIENTS[key].call_async(request)
-    probe.wait_for(future.done, timeout, f"answer from {name}")
-    return future.result()
 
 
 def state_pelvis(msg, character):
@@ -250,22 +232,13 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     assert int(back["accepted"]) - int(demo["accepted"]) == sent, "every streamed frame accepted"
 
 
-def _set(probe, name, value):
-    req = SetParameters.Request()
-    p = Parameter()
-    p.name = name
-    if isinstance(value, float):
-        p.value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
-    else:
-        p.value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
-    req.parameters = [p]
-    return call(probe, SetParameters, "/duet/duet_node/set_parameters", req).results[0]
+_set = set_parameter
 
 
 def _get(probe, name):
     req = GetParameters.Request()
     req.names = [name]
-    return call(probe, GetParameters, "/duet/duet_node/get_parameters", req).values[0]
+    return call_service(probe, GetParameters, "/duet/duet_node/get_parameters", req).values[0]
 
 
 def test_parameter_get_and_set_take_effect(node, probe):
@@ -345,7 +318,7 @@ def test_limp_then_reset_puts_the_characters_back_on_the_reference(node, probe):
     m = probe.messages("/duet/state")[-1][1]
     ghost = ghost_pelvis(probe.messages("/duet/markers")[-1][1], "a")
     assert ghost[2] - state_pelvis(m, "a")[2] > 0.3, (ghost, state_pelvis(m, "a"))
-    r = call(probe, Trigger, "/duet/reset", Trigger.Request())
+    r = call_service(probe, Trigger, "/duet/reset", Trigger.Request())
     assert r.success and "limp" in r.message, r.message
     after = time.time()
     # The answer names the simulated time of the reset; the states stamped later followed it (a state of
