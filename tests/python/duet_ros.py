@@ -211,8 +211,16 @@ class Probe:
         # 30 Hz and read as a slow node (docs/node.md, "Timing on an idle VM").
         self.executor = MultiThreadedExecutor(num_threads=2) if multi_threaded else SingleThreadedExecutor()
         self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
+
+    def _spin(self):
+        # Our own loop rather than executor.spin(): close() can then stop it and join the thread before the
+        # executor and node are destroyed. Shutting the executor down under a spinning thread destroyed the
+        # guard condition that thread was about to trigger (rclpy InvalidHandle at every test's teardown).
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
 
     def subscribe(self, msg_type, topic, qos=RELIABLE_10):
         self.received.setdefault(topic, [])
@@ -245,6 +253,8 @@ class Probe:
                              f"{count} messages on {topic}")
 
     def close(self):
+        self._stop.set()
+        self._thread.join(timeout=5)
         self.executor.shutdown()
         self.node.destroy_node()
 

@@ -378,19 +378,26 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
     flood = [reference_msg(base + 2.0 + i * 0.001, partial(i)) for i in range(1000)]
     probe.clear("/duet/a/joint_states")
     time.sleep(0.5)
+    # Paced by sleeping, not by spinning on the clock: a spinning publisher fights the probe's callbacks for
+    # the GIL. (On CI the spinning flood once took 2.24 s; here it takes 1.00 s either way, even with both
+    # cores loaded, so that cause is a guess: slowest_publish tells the next time.)
     flood_start = time.time()
+    slowest_publish = 0.0  # one long publish would be DDS flow control (the node acking late), not CPU
     for i, m in enumerate(flood):
+        sent = time.time()
         pub.publish(m)
+        slowest_publish = max(slowest_publish, time.time() - sent)
         good += 1
-        target = flood_start + (i + 1) * 0.001
-        while time.time() < target:
-            pass
+        ahead = flood_start + (i + 1) * 0.001 - time.time()
+        if ahead > 0:
+            time.sleep(ahead)
     flood_s = time.time() - flood_start
+    print(f"flood: {len(flood)} frames sent in {flood_s:.3f} s, slowest publish {slowest_publish * 1e3:.1f} ms")
     time.sleep(1.5)
     # Rate over the flood and the 1.5 s after it, from arrival times; simulated time must keep pace too.
     # The window runs from the last state that arrived before the flood to the last one of all: both arrive
     # while this process is quiet. Arrival times stamped during the flood are late by however long the
-    # busy publishing loop held the GIL (one such late first arrival once read as a 1.34x pace), so they
+    # publishing loop held the GIL (one such late first arrival once read as a 1.34x pace), so they
     # bound nothing; every state in the window still counts for the no-step-lost check.
     received = [(t, secs(m.header.stamp)) for t, m in probe.messages("/duet/a/joint_states")]
     before_flood = [i for i, (t, _) in enumerate(received) if t < flood_start]
@@ -403,7 +410,13 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
     time.sleep(0.5)
     after = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
     probe.node.destroy_publisher(pub)
-    assert flood_s < 1.5, f"the flood took {flood_s:.2f} s to send"
+    # The test's own precondition, not a property of the node: a flood is many reference frames per control
+    # step. Ten per step (300 Hz against the 30 Hz control loop) is what the node must absorb without a
+    # step lost; how fast this Python process manages to send is the machine's business.
+    frames_per_step = len(flood) / (flood_s * 30.0)
+    assert frames_per_step >= 10, (
+        f"not a flood: {len(flood)} frames in {flood_s:.2f} s, {frames_per_step:.1f} per step "
+        f"(slowest publish {slowest_publish * 1e3:.1f} ms)")
     assert abs(rate - 30.0) <= 1.5, f"control rate during the flood: {rate:.2f} Hz"
     for kind, n in bad.items():
         delta = int(after[f"rejected_{kind}"]) - int(before[f"rejected_{kind}"])
