@@ -2,8 +2,9 @@
 //! `/duet/reference` -> [`reference`] (validation, buffer) -> [`tracker`] (world + [`controller`])
 //! -> [`outputs`] (wire messages) -> publishers and [`record`] (MCAP); [`diagnostics`] and
 //! [`params`] (ROS 2 parameter file and services) around it; [`node`] is the run loop.
-//! Wire types live in [`msgs`], apart from the domain types.
+//! Wire types live in [`msgs`], apart from the domain types. [`bag`] scores a recording offline.
 
+pub mod bag;
 pub mod controller;
 pub mod demo;
 pub mod diagnostics;

@@ -14,6 +14,8 @@ pub use config::{RewardConfig, TaskConfig};
 pub use obs::{observe, ObsLayout, OBS_DIM};
 pub use reward::{reward, RewardTerms};
 
+use nalgebra::Point3;
+
 use crate::humanoid::NUM_BODIES;
 use crate::motion::library::RefFrame;
 use crate::sim::CharacterState;
@@ -38,7 +40,13 @@ pub fn load_policy(dir: &std::path::Path, humanoid: &crate::humanoid::Humanoid) 
 
 /// Mean distance between simulated and reference body positions, m (termination and success use it).
 pub fn mean_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
-    (0..NUM_BODIES).map(|j| (sim.body_pos[j] - reference.body_pos[j]).norm()).sum::<f64>() / NUM_BODIES as f64
+    mean_position_distance(&sim.body_pos, &reference.body_pos)
+}
+
+/// Mean distance between corresponding body positions, m: one frame's MPJPE (docs/design.md section 5) from
+/// positions alone, so a recorded bag (`duet::ros::bag`) is scored as evaluation scores a world.
+pub fn mean_position_distance(sim: &[Point3<f64>; NUM_BODIES], reference: &[Point3<f64>; NUM_BODIES]) -> f64 {
+    (0..NUM_BODIES).map(|j| (sim[j] - reference[j]).norm()).sum::<f64>() / NUM_BODIES as f64
 }
 
 /// docs/design.md section 5: an episode ends early when a character's mean body distance to its reference

@@ -452,10 +452,11 @@ fn run_pending_evals(out: &Path, plan: &Plan, base: &TrainConfig, studies: &[Stu
         if path.exists() || !figures.contains_key(&job.run) || only.is_some_and(|r| r != job.run) {
             continue;
         }
-        if !job.args.policy.join("policy.safetensors").exists() {
+        let policy_dir = job.args.policy.as_deref().expect("a comparison evaluates a policy");
+        if !policy_dir.join("policy.safetensors").exists() {
             bail!(
                 "{}: run `{}` is finished but its weights are not here and evaluation `{}` was never cached; move {} away to retrain it",
-                job.args.policy.display(),
+                policy_dir.display(),
                 job.run,
                 job.key,
                 out.join("runs").join(&job.run).display()

@@ -61,8 +61,15 @@ pub struct TrainArgs {
 #[derive(Args)]
 pub struct EvalArgs {
     /// Policy directory (policy.safetensors, policy.yaml, run.yaml).
-    #[arg(long)]
-    policy: PathBuf,
+    #[arg(long, required_unless_present = "bag")]
+    policy: Option<PathBuf>,
+    /// Score a recorded bag of duet-node's topics instead (an MCAP file, or a rosbag2 directory with MCAP
+    /// storage): per character MPJPE and success as evaluation counts them, contact impulses and falls.
+    #[arg(long, conflicts_with_all = ["policy", "data", "split", "clips", "frames", "throw_masses", "experts"])]
+    bag: Option<PathBuf>,
+    /// With --bag: the node's namespace in the bag.
+    #[arg(long, default_value = "/duet", requires = "bag")]
+    namespace: String,
     /// Data-set manifest (default: the one the policy was trained on).
     #[arg(long)]
     data: Option<PathBuf>,
@@ -94,7 +101,7 @@ pub struct EvalArgs {
 impl EvalArgs {
     /// Clean evaluation of `policy` on its own data set and split.
     fn of(policy: &Path) -> EvalArgs {
-        EvalArgs { policy: policy.to_path_buf(), data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
+        EvalArgs { policy: Some(policy.to_path_buf()), bag: None, namespace: "/duet".into(), data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
     }
 }
 
@@ -348,6 +355,9 @@ fn plot_curves(csv: &Path, png: &Path, title: &str) -> Result<()> {
 }
 
 pub fn eval(args: EvalArgs) -> Result<()> {
+    if let Some(bag) = &args.bag {
+        return eval_bag(bag, &args.namespace);
+    }
     let (report, summary) = run_eval(&args)?;
     println!("| clip | kind | frames | success | MPJPE mm |");
     println!("|---|---|---|---|---|");
@@ -359,13 +369,41 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     Ok(())
 }
 
+/// `eval --bag`: a table per character and, last, one JSON line with `success` and `mpjpe_mm` as `eval`'s.
+fn eval_bag(bag: &Path, namespace: &str) -> Result<()> {
+    let r = duet::ros::bag::evaluate_bag(bag, namespace, &Humanoid::default_description())?;
+    println!("| character | frames | success | MPJPE mm | node's MPJPE mm | worst frame mm | falls | partner impulse N s (sum / max) | object impulse N s (sum / max) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for c in &r.characters {
+        println!("| {} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {:.2} / {:.2} | {:.2} / {:.2} |", c.name, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm, c.status_mpjpe_mm, c.worst_frame_mm, c.falls, c.partner_impulse_ns, c.partner_impulse_max_ns, c.object_impulse_ns, c.object_impulse_max_ns);
+    }
+    println!("| both | {} | {:.0}% | {:.1} | | | {} | | |", r.frames, 100.0 * r.success, r.mpjpe_mm, r.characters.iter().map(|c| c.falls).sum::<usize>());
+    eprintln!("{}: {} of {} states scored over {:.2} s; reference from the stream {}, from the markers' ghost {}", bag.display(), r.frames, r.states, r.span_s, r.reference_from_stream, r.reference_from_ghost);
+    let summary = serde_json::json!({
+        "bag": bag,
+        "success": r.success,
+        "mpjpe_mm": r.mpjpe_mm,
+        "frames": r.frames,
+        "states": r.states,
+        "span_s": r.span_s,
+        "falls": r.characters.iter().map(|c| c.falls).sum::<usize>(),
+        "status_mpjpe_mm": r.characters.iter().map(|c| c.status_mpjpe_mm).sum::<f64>() / r.characters.len() as f64,
+        "reference": {"stream": r.reference_from_stream, "ghost": r.reference_from_ghost},
+        "sources": r.sources,
+        "characters": r.characters,
+    });
+    println!("{summary}");
+    Ok(())
+}
+
 /// Evaluates as `args` says: the report and its JSON summary (the line `eval` prints last).
 pub fn run_eval(args: &EvalArgs) -> Result<(eval::EvalReport, serde_json::Value)> {
     let h = Humanoid::default_description();
-    let record = RunRecord::load(&args.policy)?;
-    let mut policy = Policy::load_dir(&args.policy, &h.hash(), &ObsLayout::hash(), &Device::Cpu)?;
+    let policy_dir = args.policy.as_deref().context("--policy: a policy directory is needed without --bag")?;
+    let record = RunRecord::load(policy_dir)?;
+    let mut policy = Policy::load_dir(policy_dir, &h.hash(), &ObsLayout::hash(), &Device::Cpu)?;
     if let Some(k) = args.experts {
-        policy.limit_experts(k).with_context(|| args.policy.display().to_string())?;
+        policy.limit_experts(k).with_context(|| policy_dir.display().to_string())?;
     }
     let (mut task, sim) = match &record {
         Some(r) => (r.train.task.clone(), r.sim.clone()),
@@ -381,7 +419,7 @@ pub fn run_eval(args: &EvalArgs) -> Result<(eval::EvalReport, serde_json::Value)
     let manifest = match (&args.data, &record) {
         (Some(d), _) => d.clone(),
         (None, Some(r)) => PathBuf::from(&r.manifest),
-        (None, None) => bail!("{}: no run.yaml records the data set; pass --data", args.policy.display()),
+        (None, None) => bail!("{}: no run.yaml records the data set; pass --data", policy_dir.display()),
     };
     let split = args.split.clone().or_else(|| record.as_ref().map(|r| r.split.clone())).unwrap_or_else(|| "train".into());
     // The policy's own clip list applies when evaluating the data it was trained on.
