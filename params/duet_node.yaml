@@ -22,3 +22,6 @@ duet_node:
     on_reference_loss: demo
     # MCAP file for the node's own topics; empty: no recording.
     record: ""
+    # realtime: a fixed control rate, the latest reference wins. lockstep: one step per accepted
+    # /duet/reference frame, its state stamped with the frame's stamp; no frame, no step (docs/node.md).
+    stepping: realtime

@@ -26,12 +26,12 @@ use super::demo::DemoClip;
 use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures, PublishFigures};
 use super::msgs::*;
 use super::outputs::Outputs;
-use super::params::{NodeParams, OnReferenceLoss, NODE_NAME};
+use super::params::{NodeParams, OnReferenceLoss, Stepping, NODE_NAME};
 use super::record::Recorder;
 use super::reference::ReferenceBuffer;
-use super::tracker::{Drive, Tracker};
+use super::tracker::{CharacterReport, Drive, Tracker};
 use crate::humanoid::{BodyId, Humanoid};
-use crate::sim::{Character, SimConfig};
+use crate::sim::{Character, Pose3d, SimConfig};
 use crate::{Error, Result};
 
 /// How the node is started (the binary fills this from its command line and the environment).
@@ -316,6 +316,10 @@ fn demo_clip(p: &NodeParams) -> Result<DemoClip> {
 }
 
 /// Runs the node until `stop` is set (or `duration_s` of simulated time passed).
+///
+/// Set-up (DDS, publishers, services, the reader task), then the control loop: inputs (parameter changes,
+/// services, the frame to track) -> one step -> its publications -> the pacer (realtime) or the wait for
+/// the next frame (lockstep).
 pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     check_change(&opts.params, &opts.sim).map_err(|msg| Error::Invalid {
         file: "parameters".into(), field: msg.split(' ').next().unwrap_or("").into(), msg })?;
@@ -394,10 +398,12 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         .map_err(|e| ros_err("reference subscription", e))?;
 
     let humanoid = Humanoid::default_description();
-    let mut sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
-    let mut tracker = Tracker::new(&humanoid, &sim_cfg, controller(&opts.params)?);
-    let mut demo = demo_clip(&opts.params)?;
+    let sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
+    let tracker = Tracker::new(&humanoid, &sim_cfg, controller(&opts.params)?);
+    let demo = demo_clip(&opts.params)?;
     let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
+    let (frames_tx, mut frames_rx) = tokio::sync::mpsc::channel(REFERENCE_HISTORY);
+    let queue = LockstepQueue { on: Arc::new(AtomicBool::new(false)), frames: frames_tx };
 
     let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
     rt.spawn(async move {
@@ -405,7 +411,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             log::error!("ROS spinner stopped: {e:?}");
         }
     });
-    rt.spawn(read_references(ref_sub, buffer.clone()));
+    rt.spawn(read_references(ref_sub, buffer.clone(), queue.clone()));
     let sig_stop = stop.clone();
     rt.spawn(async move {
         let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
@@ -433,30 +439,15 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         opts.domain_id, demo.label, tracker.controller_name()
     );
 
-    let mut params = opts.params.clone();
-    let outputs = Outputs::new();
-    let mut figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
-    let mut sim_offset = 0.0; // simulated time of worlds replaced by a control-rate change
-    let mut demo_time = 0.0;
-    // The demo frame the last step aimed at: a smaller one next means the loop started over.
-    let mut last_demo_index: Option<usize> = None;
-    let mut ticks: u64 = 0;
-    let mut overruns: u64 = 0;
-    let mut run_jitter_ms = DurationHistogram::default();
-    let mut step_ms = DurationHistogram::default();
-    let mut publish_tick_ms = DurationHistogram::default();
-    let mut window_publish_max_ms: f64 = 0.0;
-    let mut window_jitter_ms: Vec<f64> = Vec::new();
+    let mut cl = ControlLoop::new(opts.params.clone(), sim_cfg, tracker, demo, sink, pubs, topics, out,
+        opts.status_line);
+    if cl.params.stepping == Stepping::Lockstep {
+        cl.enter_lockstep(&queue, &mut frames_rx);
+    }
     let run_start = Instant::now();
-    let mut pace_start = Instant::now();
-    let mut pace_ticks: u64 = 0;
-    let (mut window_start, mut window_sim, mut window_ticks) = (Instant::now(), 0.0, 0u64);
-    let mut last_source = String::new();
-    // The node starts on the demo (nothing streamed yet), moving as it does.
-    tracker.start_moving(demo.frame_at(0.0), demo.frame_at(1.0 / params.control_rate_hz));
-
     while !stop.load(Ordering::Acquire) {
-        let want_realtime = opts.rt_priority.is_some() && params.realtime_factor > 0.0;
+        let want_realtime = opts.rt_priority.is_some() && cl.params.realtime_factor > 0.0
+            && cl.params.stepping == Stepping::Realtime;
         if want_realtime != realtime_on {
             match set_realtime(if want_realtime { opts.rt_priority } else { None }) {
                 Ok(()) => log::info!("control loop scheduling: {}", if want_realtime { "SCHED_FIFO" } else { "SCHED_OTHER" }),
@@ -464,79 +455,318 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             }
             realtime_on = want_realtime;
         }
-        let sim_time = sim_offset + tracker.world().time();
-        if opts.duration_s.is_some_and(|d| sim_time >= d - 1e-9) {
+        if opts.duration_s.is_some_and(|d| cl.sim_time() >= d - 1e-9) {
             break;
         }
         // Parameter changes take effect at the next step.
         if shared.changed.swap(false, Ordering::AcqRel) {
             let new = shared.current.lock().unwrap().clone();
-            if new.control_rate_hz != params.control_rate_hz {
-                sim_offset += tracker.world().time();
-                sim_cfg.control_hz = new.control_rate_hz;
-                tracker.rebuild(&sim_cfg);
-                tracker.reset(&buffer.lock().unwrap().pose);
-            }
-            if new.policy != params.policy {
-                match controller(&new) {
-                    Ok(c) => {
-                        tracker.set_controller(c);
-                        log::info!("controller now {}", tracker.controller_name());
-                        figures.controller = tracker.controller_name().to_string();
-                    }
-                    Err(e) => log::error!("parameter policy: {e}"),
-                }
-            }
-            if new.demo_motion != params.demo_motion {
-                match demo_clip(&new) {
-                    Ok(d) => {
-                        log::info!("demo now {} ({:.1} s)", d.label, d.duration_s());
-                        demo = d;
-                        demo_time = 0.0;
-                    }
-                    Err(e) => log::error!("parameter demo_motion: {e}"),
-                }
-            }
-            if new.record != params.record {
-                if let Err(e) = sink.start(&new.record) {
-                    log::error!("parameter record: {e}");
-                }
-            }
-            if new.realtime_factor != params.realtime_factor || new.control_rate_hz != params.control_rate_hz {
-                pace_start = Instant::now();
-                pace_ticks = 0;
-            }
-            log::info!("parameters now {new:?}");
-            params = new;
+            cl.apply_parameters(new, &buffer, &queue, &mut frames_rx);
         }
+        match cl.params.stepping {
+            Stepping::Realtime => {
+                let input = cl.realtime_input(&buffer.lock().unwrap());
+                cl.serve_requests(&reset_srv, &throw_srv, Some(&input), &buffer);
+                let input = cl.demo_loop(input);
+                cl.step_and_publish(&input);
+                cl.publish_window(&buffer, &input.source);
+                cl.pace();
+            }
+            Stepping::Lockstep => {
+                cl.serve_requests(&reset_srv, &throw_srv, None, &buffer);
+                // A short wait so services, parameters and the stop flag are looked at between frames.
+                let frame = rt.block_on(async {
+                    tokio::time::timeout(Duration::from_millis(20), frames_rx.recv()).await.ok().flatten()
+                });
+                if let Some(frame) = frame {
+                    let input = cl.lockstep_input(frame);
+                    cl.step_and_publish(&input);
+                }
+                cl.publish_window(&buffer, "lockstep");
+            }
+        }
+    }
 
-        // Which frame to track.
+    let recorded = cl.sink.stop()?;
+    let wall_s = run_start.elapsed().as_secs_f64();
+    let sim_time_s = cl.sim_time();
+    let b = buffer.lock().unwrap();
+    let summary = RunSummary {
+        ticks: cl.ticks,
+        sim_time_s,
+        wall_s,
+        realtime_factor: sim_time_s / wall_s,
+        control_rate_hz: cl.ticks as f64 / wall_s,
+        tick_jitter_p99_ms: cl.run_jitter_ms.quantile(0.99),
+        step_p50_ms: cl.step_ms.quantile(0.5),
+        step_p99_ms: cl.step_ms.quantile(0.99),
+        publish_tick_p50_ms: cl.publish_tick_ms.quantile(0.5),
+        publish_tick_p99_ms: cl.publish_tick_ms.quantile(0.99),
+        publish_tick_max_ms: cl.publish_tick_ms.max(),
+        publish: cl.sink.published.clone(),
+        overruns: cl.overruns,
+        reference_accepted: b.accepted,
+        reference_rejected: b.rejected_total(),
+        fall_resets: cl.tracker.fall_resets,
+        demo_loop_restarts: cl.figures.loop_restarts,
+        recorded,
+    };
+    drop(b);
+    rt.shutdown_timeout(Duration::from_millis(200));
+    Ok(summary)
+}
+
+/// What one control step tracks and how it is stamped.
+struct StepInput {
+    /// stream | hold | demo | limp | lockstep.
+    source: &'static str,
+    target: [Pose3d; 2],
+    /// header.stamp of the frame tracked (zero for the demo and limp).
+    ref_stamp: Time,
+    /// Seconds since the last accepted frame arrived; -1 if none ever did.
+    age: f64,
+    /// Stamp of the step's publications: the frame's own in lockstep, simulated time otherwise.
+    publish_stamp: Option<Time>,
+    /// When the frame was picked (realtime) or taken from the queue (lockstep): `step_ms` runs from here
+    /// to the step's `/duet/state`.
+    picked_at: Instant,
+}
+
+/// One accepted `/duet/reference` frame for lockstep: the reference pose it left behind (frames may name
+/// any subset of joints, so the whole merged pose travels) and its stamp.
+#[derive(Debug)]
+struct LockstepFrame {
+    pose: [Pose3d; 2],
+    stamp: Time,
+}
+
+/// The reader's side of lockstep: while `on`, every accepted frame is also queued, in order. The queue is
+/// bounded: a full queue holds the reader back, so DDS flow control slows the client instead of frames
+/// being dropped.
+#[derive(Clone)]
+struct LockstepQueue {
+    on: Arc<AtomicBool>,
+    frames: tokio::sync::mpsc::Sender<LockstepFrame>,
+}
+
+/// Deadlines on simulated time: deadline k = start + k * period / realtime_factor. A step that starts late
+/// is counted (jitter, overruns) and the loop catches up, so simulated time keeps pace with the wall clock;
+/// only when it falls more than a second behind does it give up and re-base.
+struct Pacer {
+    start: Instant,
+    ticks: u64,
+}
+
+impl Pacer {
+    fn rebase(&mut self) {
+        self.start = Instant::now();
+        self.ticks = 0;
+    }
+
+    /// Sleeps until the next deadline; returns how late the step starts, ms.
+    fn wait(&mut self, wall_period: f64) -> f64 {
+        self.ticks += 1;
+        let deadline = self.start + Duration::from_secs_f64(self.ticks as f64 * wall_period);
+        let now = Instant::now();
+        let late_ms = if deadline > now {
+            std::thread::sleep(deadline - now);
+            Instant::now().saturating_duration_since(deadline).as_secs_f64() * 1e3
+        } else {
+            (now - deadline).as_secs_f64() * 1e3
+        };
+        if late_ms > 1000.0 {
+            self.rebase();
+        }
+        late_ms
+    }
+}
+
+/// The control loop's state between steps: the simulation, what it tracks, and the figures it reports.
+struct ControlLoop {
+    params: NodeParams,
+    sim_cfg: SimConfig,
+    tracker: Tracker,
+    demo: DemoClip,
+    sink: Sink,
+    pubs: Pubs,
+    topics: Topics,
+    outputs: Outputs,
+    out: std::io::Stdout,
+    status_line: bool,
+    figures: LoopFigures,
+    /// Simulated time of worlds replaced (a control-rate change, lockstep's fresh worlds).
+    sim_offset: f64,
+    demo_time: f64,
+    /// The demo frame the last step aimed at: a smaller one next means the loop started over.
+    last_demo_index: Option<usize>,
+    last_source: String,
+    /// Lockstep: false until a frame has placed both characters in a fresh world.
+    placed: bool,
+    /// The last step's figures and publication stamp (what `/diagnostics` reports between steps).
+    reports: [CharacterReport; 2],
+    stamp: Time,
+    ticks: u64,
+    overruns: u64,
+    run_jitter_ms: DurationHistogram,
+    step_ms: DurationHistogram,
+    publish_tick_ms: DurationHistogram,
+    pacer: Pacer,
+    window_start: Instant,
+    window_sim: f64,
+    window_ticks: u64,
+    window_publish_max_ms: f64,
+    window_jitter_ms: Vec<f64>,
+}
+
+impl ControlLoop {
+    #[allow(clippy::too_many_arguments)]
+    fn new(params: NodeParams, sim_cfg: SimConfig, mut tracker: Tracker, demo: DemoClip, sink: Sink, pubs: Pubs,
+        topics: Topics, out: std::io::Stdout, status_line: bool) -> ControlLoop {
+        // The node starts on the demo (nothing streamed yet), moving as it does.
+        tracker.start_moving(demo.frame_at(0.0), demo.frame_at(1.0 / params.control_rate_hz));
+        let figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
+        let now = Instant::now();
+        ControlLoop {
+            params, sim_cfg, tracker, demo, sink, pubs, topics, outputs: Outputs::new(), out, status_line, figures,
+            sim_offset: 0.0, demo_time: 0.0, last_demo_index: None, last_source: String::new(), placed: true,
+            reports: Default::default(), stamp: Time::default(), ticks: 0, overruns: 0,
+            run_jitter_ms: DurationHistogram::default(), step_ms: DurationHistogram::default(),
+            publish_tick_ms: DurationHistogram::default(), pacer: Pacer { start: now, ticks: 0 },
+            window_start: now, window_sim: 0.0, window_ticks: 0, window_publish_max_ms: 0.0,
+            window_jitter_ms: Vec::new(),
+        }
+    }
+
+    fn sim_time(&self) -> f64 {
+        self.sim_offset + self.tracker.world().time()
+    }
+
+    /// A fresh world (simulated time carries on), for a new control rate or a lockstep start.
+    fn fresh_world(&mut self) {
+        self.sim_offset += self.tracker.world().time();
+        self.tracker.rebuild(&self.sim_cfg);
+    }
+
+    /// Lockstep starts from a fresh world that the next frame places both characters on, so the same
+    /// frames give the same states whatever ran before. Frames queued earlier belong to no step.
+    fn enter_lockstep(&mut self, queue: &LockstepQueue, frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
+        while frames.try_recv().is_ok() {}
+        queue.on.store(true, Ordering::Release);
+        self.fresh_world();
+        self.placed = false;
+    }
+
+    fn leave_lockstep(&mut self, queue: &LockstepQueue, frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
+        queue.on.store(false, Ordering::Release);
+        while frames.try_recv().is_ok() {}
+        self.placed = true;
+    }
+
+    fn apply_parameters(&mut self, new: NodeParams, buffer: &Mutex<ReferenceBuffer>, queue: &LockstepQueue,
+        frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
+        if new.control_rate_hz != self.params.control_rate_hz {
+            self.sim_cfg.control_hz = new.control_rate_hz;
+            self.fresh_world();
+            self.tracker.reset(&buffer.lock().unwrap().pose);
+        }
+        if new.policy != self.params.policy {
+            match controller(&new) {
+                Ok(c) => {
+                    self.tracker.set_controller(c);
+                    log::info!("controller now {}", self.tracker.controller_name());
+                    self.figures.controller = self.tracker.controller_name().to_string();
+                }
+                Err(e) => log::error!("parameter policy: {e}"),
+            }
+        }
+        if new.demo_motion != self.params.demo_motion {
+            match demo_clip(&new) {
+                Ok(d) => {
+                    log::info!("demo now {} ({:.1} s)", d.label, d.duration_s());
+                    self.demo = d;
+                    self.demo_time = 0.0;
+                }
+                Err(e) => log::error!("parameter demo_motion: {e}"),
+            }
+        }
+        if new.record != self.params.record {
+            if let Err(e) = self.sink.start(&new.record) {
+                log::error!("parameter record: {e}");
+            }
+        }
+        if new.stepping != self.params.stepping {
+            match new.stepping {
+                Stepping::Lockstep => self.enter_lockstep(queue, frames),
+                Stepping::Realtime => self.leave_lockstep(queue, frames),
+            }
+            log::info!("stepping now {}", new.stepping.as_str());
+        }
+        if new.realtime_factor != self.params.realtime_factor || new.control_rate_hz != self.params.control_rate_hz
+            || new.stepping != self.params.stepping {
+            self.pacer.rebase();
+        }
+        log::info!("parameters now {new:?}");
+        self.params = new;
+    }
+
+    /// Realtime: the frame to track now, from the stream or `on_reference_loss`.
+    fn realtime_input(&mut self, buffer: &ReferenceBuffer) -> StepInput {
         let picked_at = Instant::now();
-        let (source, mut target, ref_stamp, age) =
-            choose_reference(&buffer.lock().unwrap(), &params, &demo, demo_time, picked_at);
-        if source != last_source {
+        let (source, target, ref_stamp, age) =
+            choose_reference(buffer, &self.params, &self.demo, self.demo_time, picked_at);
+        if source != self.last_source {
             log::info!("reference source: {source}");
             if source == "demo" {
-                demo_time = 0.0;
+                self.demo_time = 0.0;
             }
-            last_source = source.to_string();
+            self.last_source = source.to_string();
         }
+        StepInput { source, target, ref_stamp, age, publish_stamp: None, picked_at }
+    }
 
-        // Services, applied before this step.
+    /// Lockstep: the frame is the target, and the first one after a fresh world places the characters.
+    fn lockstep_input(&mut self, frame: LockstepFrame) -> StepInput {
+        let picked_at = Instant::now();
+        if !self.placed {
+            self.tracker.reset(&frame.pose);
+            self.placed = true;
+        }
+        if self.last_source != "lockstep" {
+            log::info!("reference source: lockstep");
+            self.last_source = "lockstep".into();
+        }
+        StepInput { source: "lockstep", target: frame.pose, ref_stamp: frame.stamp, age: 0.0,
+            publish_stamp: Some(frame.stamp), picked_at }
+    }
+
+    /// Reset and throw requests, applied before the next step. In realtime a reset teleports both
+    /// characters onto `input`'s frame; in lockstep it starts a fresh world for the next frame.
+    fn serve_requests(&mut self, reset_srv: &Server<TriggerRequest, TriggerResponse>,
+        throw_srv: &Server<ThrowRequest, ThrowResponse>, input: Option<&StepInput>, buffer: &Mutex<ReferenceBuffer>) {
         while let Ok(Some((id, _))) = reset_srv.receive_request() {
-            tracker.reset(&target);
-            buffer.lock().unwrap().forget_stamp();
-            // The simulated time says which /duet/state is the first after the reset (stamped later).
-            let at = sim_offset + tracker.world().time();
-            let r = TriggerResponse { success: true, message: format!("reset both characters to the {source} frame at simulated time {at:.6} s") };
-            if reset_srv.send_response(id, r).is_err() {
+            let message = match input {
+                Some(input) => {
+                    self.tracker.reset(&input.target);
+                    buffer.lock().unwrap().forget_stamp();
+                    // The simulated time says which /duet/state is the first after the reset (stamped later).
+                    format!("reset both characters to the {} frame at simulated time {:.6} s", input.source,
+                        self.sim_time())
+                }
+                None => {
+                    self.fresh_world();
+                    self.placed = false;
+                    buffer.lock().unwrap().forget_stamp();
+                    "lockstep: a fresh world; the next reference frame places both characters".to_string()
+                }
+            };
+            if reset_srv.send_response(id, TriggerResponse { success: true, message }).is_err() {
                 log::warn!("could not answer a reset request");
             }
         }
         while let Ok(Some((id, req))) = throw_srv.receive_request() {
             let resp = match throw_request(&req) {
                 Ok((c, body)) => {
-                    let object = tracker.throw(req.mass, req.speed, c, body);
+                    let object = self.tracker.throw(req.mass, req.speed, c, body);
                     ThrowResponse { success: true, message: format!("threw {} kg at {} m/s at {}/{}", req.mass,
                         req.speed, req.character, req.body), object_id: object as i32 }
                 }
@@ -546,54 +776,61 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 log::warn!("could not answer a throw request");
             }
         }
+    }
 
-        let period = 1.0 / params.control_rate_hz;
-        // The demo's loop jumps from its last frame back to its first: the characters restart on the
-        // first frame moving as the clip does, and this step aims at the second (a reset of its own, as
-        // an evaluation starts a clip; the jump would otherwise read as a fall).
-        let mut demo_index = (source == "demo").then(|| demo.index_at(demo_time + period));
-        if let (Some(now), Some(before)) = (demo_index, last_demo_index) {
+    /// The demo's loop jumps from its last frame back to its first: the characters restart on the first
+    /// frame moving as the clip does, and this step aims at the second (a reset of its own, as an
+    /// evaluation starts a clip; the jump would otherwise read as a fall).
+    fn demo_loop(&mut self, mut input: StepInput) -> StepInput {
+        let period = 1.0 / self.params.control_rate_hz;
+        let mut demo_index = (input.source == "demo").then(|| self.demo.index_at(self.demo_time + period));
+        if let (Some(now), Some(before)) = (demo_index, self.last_demo_index) {
             if now < before {
-                demo_time = 0.0;
-                tracker.start_moving(demo.frame_at(0.0), demo.frame_at(period));
-                target = demo.frame_at(period).clone();
-                demo_index = Some(demo.index_at(period));
-                figures.loop_restarts += 1;
+                self.demo_time = 0.0;
+                self.tracker.start_moving(self.demo.frame_at(0.0), self.demo.frame_at(period));
+                input.target = self.demo.frame_at(period).clone();
+                demo_index = Some(self.demo.index_at(period));
+                self.figures.loop_restarts += 1;
             }
         }
-        last_demo_index = demo_index;
-        let drive = if source == "limp" { Drive::Limp } else { Drive::Track };
-        let reports = tracker.step(&target, drive);
-        ticks += 1;
-        if source == "demo" {
-            demo_time += period;
-        }
-        let sim_time = sim_offset + tracker.world().time();
-        let stamp = Time::from_secs(sim_time);
-        figures.fall_resets = tracker.fall_resets;
-        figures.nonfinite_resets = tracker.nonfinite_resets;
-        figures.reference_source = source.to_string();
+        self.last_demo_index = demo_index;
+        input
+    }
 
-        // Publications of this step.
-        let world = tracker.world();
+    /// One control step towards `input.target` and its publications.
+    fn step_and_publish(&mut self, input: &StepInput) {
+        let drive = if input.source == "limp" { Drive::Limp } else { Drive::Track };
+        self.reports = self.tracker.step(&input.target, drive);
+        self.ticks += 1;
+        if input.source == "demo" {
+            self.demo_time += 1.0 / self.params.control_rate_hz;
+        }
+        let stamp = input.publish_stamp.unwrap_or_else(|| Time::from_secs(self.sim_time()));
+        self.stamp = stamp;
+        self.figures.fall_resets = self.tracker.fall_resets;
+        self.figures.nonfinite_resets = self.tracker.nonfinite_resets;
+        self.figures.reference_source = input.source.to_string();
+
+        let (sink, pubs, topics, outputs) = (&mut self.sink, &self.pubs, &self.topics, &self.outputs);
+        let world = self.tracker.world();
         // The state first after the clock: it is what a tracking client waits on.
         sink.send(&pubs.clock, "/clock", Clock { clock: stamp }, stamp);
         sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
-        step_ms.add(picked_at.elapsed().as_secs_f64() * 1e3);
+        self.step_ms.add(input.picked_at.elapsed().as_secs_f64() * 1e3);
         for c in Character::ALL {
             sink.send(&pubs.joint_states[c.index()], &topics.joint_states[c.index()],
                 outputs.joint_state(stamp, world.state(c)), stamp);
         }
         let status = TrackingStatus {
             header: Header { stamp, frame_id: "world".into() },
-            reference_source: source.into(),
-            reference_stamp: ref_stamp,
-            reference_age_s: age,
-            controller: tracker.controller_name().into(),
-            realtime_factor: figures.realtime_factor,
+            reference_source: input.source.into(),
+            reference_stamp: input.ref_stamp,
+            reference_age_s: input.age,
+            controller: self.tracker.controller_name().into(),
+            realtime_factor: self.figures.realtime_factor,
             characters: Character::ALL
                 .iter()
-                .zip(&reports)
+                .zip(&self.reports)
                 .map(|(c, r)| CharacterStatus {
                     name: c.name().into(),
                     mpjpe_mm: r.mpjpe_mm,
@@ -608,102 +845,68 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         };
         sink.send(&pubs.status, &topics.status, status, stamp);
         sink.send(&pubs.tf, "/tf", outputs.tf(stamp, world), stamp);
-        sink.send(&pubs.markers, &topics.markers, outputs.markers(stamp, world, &target), stamp);
+        sink.send(&pubs.markers, &topics.markers, outputs.markers(stamp, world, &input.target), stamp);
         let tick_publish_ms = sink.take_tick_ms();
-        publish_tick_ms.add(tick_publish_ms);
-        window_publish_max_ms = window_publish_max_ms.max(tick_publish_ms);
+        self.publish_tick_ms.add(tick_publish_ms);
+        self.window_publish_max_ms = self.window_publish_max_ms.max(tick_publish_ms);
+    }
 
-        // Once a wall second: figures, /diagnostics and the status line.
-        let wall = window_start.elapsed().as_secs_f64();
-        if wall >= 1.0 {
-            figures.sim_time_s = sim_time;
-            figures.ticks = ticks;
-            figures.rate_hz = (ticks - window_ticks) as f64 / wall;
-            figures.realtime_factor = (sim_time - window_sim) / wall;
-            figures.jitter_p99_ms = quantile(&window_jitter_ms, 0.99);
-            figures.jitter_max_ms = window_jitter_ms.iter().cloned().fold(0.0, f64::max);
-            figures.overruns = overruns;
-            figures.publish_tick_max_ms = std::mem::take(&mut window_publish_max_ms);
-            (figures.publish_over_1ms, figures.publish_errors) = sink.slow_and_refused();
-            window_jitter_ms.clear();
-            (window_start, window_sim, window_ticks) = (Instant::now(), sim_time, ticks);
-            let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
-            let d = diagnostics(&DiagnosticsInput {
-                stamp,
-                reference: &reference,
-                reference_age_s: age,
-                loop_figures: &figures,
-                characters: &reports,
-                recorded: sink.recorded(),
-            });
-            sink.send(&pubs.diagnostics, "/diagnostics", d, stamp);
-            if opts.status_line {
-                let _ = writeln!(
-                    out,
-                    "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
-                    sim_time, figures.realtime_factor, figures.rate_hz, reports[0].mpjpe_mm,
-                    reports[0].partner_contact_impulse, reports[1].mpjpe_mm, reports[1].partner_contact_impulse,
-                    reports[0].routing.routed_expert, reports[1].routing.routed_expert, reference.rejected_total()
-                );
-            }
+    /// Once a wall second: figures, /diagnostics and the status line.
+    fn publish_window(&mut self, buffer: &Mutex<ReferenceBuffer>, source: &str) {
+        let wall = self.window_start.elapsed().as_secs_f64();
+        if wall < 1.0 {
+            return;
         }
+        let sim_time = self.sim_time();
+        let f = &mut self.figures;
+        f.sim_time_s = sim_time;
+        f.ticks = self.ticks;
+        f.rate_hz = (self.ticks - self.window_ticks) as f64 / wall;
+        f.realtime_factor = (sim_time - self.window_sim) / wall;
+        f.jitter_p99_ms = quantile(&self.window_jitter_ms, 0.99);
+        f.jitter_max_ms = self.window_jitter_ms.iter().cloned().fold(0.0, f64::max);
+        f.overruns = self.overruns;
+        f.publish_tick_max_ms = std::mem::take(&mut self.window_publish_max_ms);
+        (f.publish_over_1ms, f.publish_errors) = self.sink.slow_and_refused();
+        self.window_jitter_ms.clear();
+        (self.window_start, self.window_sim, self.window_ticks) = (Instant::now(), sim_time, self.ticks);
+        let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
+        let d = diagnostics(&DiagnosticsInput {
+            stamp: self.stamp,
+            reference: &reference,
+            reference_age_s: age,
+            loop_figures: &self.figures,
+            characters: &self.reports,
+            recorded: self.sink.recorded(),
+        });
+        self.sink.send(&self.pubs.diagnostics, "/diagnostics", d, self.stamp);
+        if self.status_line {
+            let r = &self.reports;
+            let _ = writeln!(
+                self.out,
+                "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
+                sim_time, self.figures.realtime_factor, self.figures.rate_hz, r[0].mpjpe_mm,
+                r[0].partner_contact_impulse, r[1].mpjpe_mm, r[1].partner_contact_impulse,
+                r[0].routing.routed_expert, r[1].routing.routed_expert, reference.rejected_total()
+            );
+        }
+    }
 
-        // Pacing on simulated time: deadline k = start + k * period / realtime_factor. A step that starts
-        // late is counted (jitter, overruns) and the loop catches up, so simulated time keeps pace with the
-        // wall clock; only when it falls more than a second behind does it give up and re-base.
-        if params.realtime_factor > 0.0 {
-            pace_ticks += 1;
-            let wall_period = period / params.realtime_factor;
-            let deadline = pace_start + Duration::from_secs_f64(pace_ticks as f64 * wall_period);
-            let now = Instant::now();
-            let late_ms = if deadline > now {
-                std::thread::sleep(deadline - now);
-                Instant::now().saturating_duration_since(deadline).as_secs_f64() * 1e3
-            } else {
-                (now - deadline).as_secs_f64() * 1e3
-            };
-            window_jitter_ms.push(late_ms);
-            run_jitter_ms.add(late_ms);
+    /// Realtime: waits for the next deadline (or, at realtime_factor 0, only lets the other threads in).
+    fn pace(&mut self) {
+        if self.params.realtime_factor > 0.0 {
+            let wall_period = 1.0 / self.params.control_rate_hz / self.params.realtime_factor;
+            let late_ms = self.pacer.wait(wall_period);
+            self.window_jitter_ms.push(late_ms);
+            self.run_jitter_ms.add(late_ms);
             if late_ms > wall_period * 1e3 {
-                overruns += 1;
-            }
-            if late_ms > 1000.0 {
-                pace_start = Instant::now();
-                pace_ticks = 0;
+                self.overruns += 1;
             }
         } else {
             // As fast as possible, but let the reader and the DDS threads in.
             std::thread::yield_now();
         }
     }
-
-    let recorded = sink.stop()?;
-    let wall_s = run_start.elapsed().as_secs_f64();
-    let sim_time_s = sim_offset + tracker.world().time();
-    let b = buffer.lock().unwrap();
-    let summary = RunSummary {
-        ticks,
-        sim_time_s,
-        wall_s,
-        realtime_factor: sim_time_s / wall_s,
-        control_rate_hz: ticks as f64 / wall_s,
-        tick_jitter_p99_ms: run_jitter_ms.quantile(0.99),
-        step_p50_ms: step_ms.quantile(0.5),
-        step_p99_ms: step_ms.quantile(0.99),
-        publish_tick_p50_ms: publish_tick_ms.quantile(0.5),
-        publish_tick_p99_ms: publish_tick_ms.quantile(0.99),
-        publish_tick_max_ms: publish_tick_ms.max(),
-        publish: sink.published.clone(),
-        overruns,
-        reference_accepted: b.accepted,
-        reference_rejected: b.rejected_total(),
-        fall_resets: tracker.fall_resets,
-        demo_loop_restarts: figures.loop_restarts,
-        recorded,
-    };
-    drop(b);
-    rt.shutdown_timeout(Duration::from_millis(200));
-    Ok(summary)
 }
 
 /// Which frame a step tracks: the stream while it is live, else what `on_reference_loss` says (`hold`
@@ -737,14 +940,26 @@ fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId),
     Ok((c, body))
 }
 
-/// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly.
-async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>) {
+/// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly. In
+/// lockstep it also queues every accepted frame, waiting while the queue is full.
+async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>,
+    queue: LockstepQueue) {
     let mut stream = Box::pin(sub.async_stream());
     let mut logged: u64 = 0;
     while let Some(item) = stream.next().await {
         match item {
             Ok((msg, _info)) => {
-                let rejection = buffer.lock().unwrap().offer(&msg, Instant::now());
+                let (rejection, frame) = {
+                    let mut b = buffer.lock().unwrap();
+                    let rejection = b.offer(&msg, Instant::now());
+                    let frame = (rejection.is_none() && queue.on.load(Ordering::Acquire))
+                        .then(|| LockstepFrame { pose: b.pose.clone(), stamp: b.last_stamp_raw });
+                    (rejection, frame)
+                };
+                if let Some(frame) = frame {
+                    // Closed only when the node stops.
+                    let _ = queue.frames.send(frame).await;
+                }
                 if let Some(r) = rejection {
                     logged += 1;
                     if logged <= 20 || logged.is_power_of_two() {

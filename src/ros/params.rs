@@ -42,6 +42,33 @@ impl OnReferenceLoss {
     }
 }
 
+/// How the control loop advances the simulation.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Stepping {
+    /// A fixed control rate on the wall clock (scaled by `realtime_factor`); the latest reference wins.
+    Realtime,
+    /// One control step per accepted `/duet/reference` frame, stamped with the frame's stamp; no frame,
+    /// no step. For scripted clients that need the same states on every run (Gazebo's and PX4's lockstep).
+    Lockstep,
+}
+
+impl Stepping {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Stepping::Realtime => "realtime",
+            Stepping::Lockstep => "lockstep",
+        }
+    }
+    pub fn parse(s: &str) -> Option<Stepping> {
+        match s {
+            "realtime" => Some(Stepping::Realtime),
+            "lockstep" => Some(Stepping::Lockstep),
+            _ => None,
+        }
+    }
+}
+
 /// `duet_node` parameters (docs/design.md section 8). Defaults mirror `params/duet_node.yaml` but for its `policy`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -63,6 +90,8 @@ pub struct NodeParams {
     pub on_reference_loss: OnReferenceLoss,
     /// MCAP file the node writes its own topics to; empty: no recording.
     pub record: String,
+    /// realtime | lockstep.
+    pub stepping: Stepping,
 }
 
 impl Default for NodeParams {
@@ -75,6 +104,7 @@ impl Default for NodeParams {
             reference_timeout_s: 0.5,
             on_reference_loss: OnReferenceLoss::Demo,
             record: String::new(),
+            stepping: Stepping::Realtime,
         }
     }
 }
@@ -133,6 +163,7 @@ impl NodeParams {
             ("reference_timeout_s", ParameterValue::Double(self.reference_timeout_s)),
             ("on_reference_loss", ParameterValue::String(self.on_reference_loss.as_str().into())),
             ("record", ParameterValue::String(self.record.clone())),
+            ("stepping", ParameterValue::String(self.stepping.as_str().into())),
         ]
     }
 
@@ -162,6 +193,11 @@ impl NodeParams {
                     .ok_or_else(|| format!("parameter `on_reference_loss`: expected hold | demo | limp, got `{s}`"))?;
             }
             "record" => p.record = string(value)?,
+            "stepping" => {
+                let s = string(value)?;
+                p.stepping = Stepping::parse(&s)
+                    .ok_or_else(|| format!("parameter `stepping`: expected realtime | lockstep, got `{s}`"))?;
+            }
             "use_sim_time" => {}
             other => return Err(format!("unknown parameter `{other}`")),
         }
@@ -222,6 +258,12 @@ mod tests {
         assert!(p.with_change("realtime_factor", &ParameterValue::Double(f64::NAN)).is_err());
         assert!(p.with_change("control_rate_hz", &ParameterValue::String("fast".into())).is_err());
         assert!(p.with_change("on_reference_loss", &ParameterValue::String("drop".into())).is_err());
+        assert_eq!(
+            p.with_change("stepping", &ParameterValue::String("lockstep".into())).unwrap().stepping,
+            Stepping::Lockstep
+        );
+        let e = p.with_change("stepping", &ParameterValue::String("step".into())).unwrap_err();
+        assert!(e.contains("stepping") && e.contains("realtime | lockstep"), "{e}");
         assert!(p.with_change("no_such", &ParameterValue::Boolean(true)).is_err());
     }
 }

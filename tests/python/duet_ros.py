@@ -57,6 +57,11 @@ def secs(t):
     return t.sec + t.nanosec * 1e-9
 
 
+def step_gaps(stamps, period=1 / 30):
+    """(index, gap in s) wherever consecutive state stamps are not one control period apart."""
+    return [(i, round(b - a, 6)) for i, (a, b) in enumerate(zip(stamps, stamps[1:])) if abs((b - a) - period) >= 1e-6]
+
+
 def quat_axis_angle(axis, angle):
     """(x, y, z, w) of a rotation about a unit axis."""
     s = math.sin(angle / 2)
@@ -205,6 +210,7 @@ class Probe:
         self.node = Node(name)
         self.received = {}
         self.lock = threading.Lock()
+        self.arrived = threading.Condition(self.lock)  # notified on every message, for wait_for_count
         # Single-threaded: the test thread's service calls only wait on a future, which this thread completes.
         # rclpy's multi-threaded executor cost about a whole core for the probe's subscriptions on an idle
         # 2-vCPU VM (0.67 core with a busy loop beside it, 0.42 single-threaded), fell behind the node's
@@ -226,8 +232,9 @@ class Probe:
         self.received.setdefault(topic, [])
 
         def cb(msg, topic=topic):
-            with self.lock:
+            with self.arrived:
                 self.received[topic].append((time.time(), msg))
+                self.arrived.notify_all()
 
         return self.node.create_subscription(msg_type, topic, cb, qos)
 
@@ -247,6 +254,14 @@ class Probe:
                 return value
             time.sleep(0.05)
         raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+    def wait_for_count(self, topic, count, timeout):
+        """Waits (woken by each arrival, no polling) until `topic` holds `count` messages; returns them."""
+        with self.arrived:
+            if not self.arrived.wait_for(lambda: len(self.received.get(topic, [])) >= count, timeout):
+                raise AssertionError(f"timed out after {timeout} s waiting for {count} messages on {topic} "
+                                     f"({len(self.received.get(topic, []))} arrived)")
+            return list(self.received[topic])
 
     def wait_for_messages(self, topic, count, timeout):
         return self.wait_for(lambda: len(self.messages(topic)) >= count and self.messages(topic), timeout,

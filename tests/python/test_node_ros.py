@@ -19,7 +19,8 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from duet_ros import (BEST_EFFORT, RELIABLE_10, RELIABLE_1000, REPO, TRAIN_BIN, TRANSIENT_LOCAL, NodeProcess, Probe, call_service,
-                      diag_values, latest_diagnostics, reference_msg, secs, set_parameter, subscribe_diagnostics, waving_pair)
+                      diag_values, latest_diagnostics, reference_msg, secs, set_parameter, step_gaps, subscribe_diagnostics,
+                      waving_pair)
 
 EXPECTED_TOPICS = {
     "/duet/reference": "sensor_msgs/msg/MultiDOFJointState",
@@ -163,7 +164,8 @@ def test_a_slow_subscriber_and_graph_queries_leave_the_node_and_the_probe_at_30_
     js = [(t, secs(m.header.stamp)) for t, m in probe.messages("/duet/a/joint_states") if t < stop]
     rate = (len(js) - 1) / (js[-1][0] - js[0][0])
     assert abs(rate - 30.0) <= 1.5, f"the probe got joint states at {rate:.2f} Hz"
-    assert all(abs((b[1] - a[1]) - 1 / 30) < 1e-6 for a, b in zip(js, js[1:])), "no control step lost"
+    gaps = step_gaps([s for _, s in js])
+    assert not gaps, f"no control step lost: (index, gap s) {gaps[:5]} of {len(js)} states"
 
 
 def test_clock_is_simulation_time_and_robot_description_is_latched(node, probe):
@@ -296,7 +298,8 @@ def test_policy_parameter_loads_a_trained_policy_and_refuses_a_missing_one(node,
     # per control step (a loaded CI machine once delivered only 19 in this second).
     assert len(js) >= 15, f"{len(js)} joint states in the second after loading the policy"
     stamps = [secs(m.header.stamp) for _, m in js]
-    assert all(abs((b - a) - 1 / 30) < 1e-6 for a, b in zip(stamps, stamps[1:])), "no control step lost"
+    gaps = step_gaps(stamps)
+    assert not gaps, f"no control step lost: (index, gap s) {gaps[:5]} of {len(stamps)} states"
     assert all(math.isfinite(x) for _, m in js for x in m.position + m.effort)
     assert _get(probe, "policy").string_value == str(run / "policy")
     assert _set(probe, "policy", "").successful
@@ -405,7 +408,8 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
     js = received[before_flood[-1]:]
     rate = (len(js) - 1) / (js[-1][0] - js[0][0])
     sim_pace = (js[-1][1] - js[0][1]) / (js[-1][0] - js[0][0])
-    assert all(abs((b[1] - a[1]) - 1 / 30) < 1e-6 for a, b in zip(js, js[1:])), "no control step lost"
+    gaps = step_gaps([s for _, s in js])
+    assert not gaps, f"no control step lost: (index, gap s) {gaps[:5]} of {len(js)} states"
     assert abs(sim_pace - 1.0) < 0.05, f"simulated time ran at {sim_pace:.3f}x during the flood"
     time.sleep(0.5)
     after = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
