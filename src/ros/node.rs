@@ -3,9 +3,11 @@
 //! Threads: tokio runs the node's spinner (discovery, parameter services) and the `/duet/reference`
 //! reader, which validates every message the moment it arrives (so a burst never overflows the DDS
 //! history, and a frame is counted even if its publisher goes away right after sending it) into the
-//! shared [`ReferenceBuffer`]. The control loop runs on its own thread at a fixed rate on simulation
-//! time: it takes the current reference, steps the world, and publishes.
-//! Paced by `realtime_factor` (1 = wall clock, 0 = as fast as possible).
+//! shared [`ReferenceBuffer`]. The control loop (`ControlLoop`) runs on its own thread: inputs
+//! (parameter changes, services, the frame to track) -> one step -> its publications -> the wait.
+//! `stepping: realtime` waits on a fixed rate in simulated time (`Pacer`, scaled by `realtime_factor`:
+//! 1 = wall clock, 0 = as fast as possible) and tracks the latest frame; `stepping: lockstep` steps once
+//! per accepted frame, which the reader also queues (`LockstepQueue`), and waits for the next one.
 
 use std::io::Write;
 use std::net::{IpAddr, Ipv4Addr};
@@ -72,6 +74,12 @@ pub struct RunSummary {
     /// From picking the reference frame to publishing the step's `/duet/state`, ms: p50 and p99.
     pub step_p50_ms: f64,
     pub step_p99_ms: f64,
+    /// The reader's share: taking a `/duet/reference` sample -> validated into the buffer, lock waits
+    /// included, ms p99.
+    pub reference_offer_p99_ms: f64,
+    /// The node's own share of a frame's way to its state, excluding the wait for the next tick: the
+    /// reader's p99 plus the step's p99 (an upper bound of the p99 of their sum), ms.
+    pub node_latency_p99_ms: f64,
     /// Time one step spends in `publish` (all its topics together), ms: p50, p99, max.
     pub publish_tick_p50_ms: f64,
     pub publish_tick_p99_ms: f64,
@@ -404,6 +412,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
     let (frames_tx, mut frames_rx) = tokio::sync::mpsc::channel(REFERENCE_HISTORY);
     let queue = LockstepQueue { on: Arc::new(AtomicBool::new(false)), frames: frames_tx };
+    let offer_ms = Arc::new(Mutex::new(DurationHistogram::default()));
 
     let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
     rt.spawn(async move {
@@ -411,7 +420,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             log::error!("ROS spinner stopped: {e:?}");
         }
     });
-    rt.spawn(read_references(ref_sub, buffer.clone(), queue.clone()));
+    rt.spawn(read_references(ref_sub, buffer.clone(), queue.clone(), offer_ms.clone()));
     let sig_stop = stop.clone();
     rt.spawn(async move {
         let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
@@ -491,6 +500,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let wall_s = run_start.elapsed().as_secs_f64();
     let sim_time_s = cl.sim_time();
     let b = buffer.lock().unwrap();
+    let reference_offer_p99_ms = offer_ms.lock().unwrap().quantile(0.99);
     let summary = RunSummary {
         ticks: cl.ticks,
         sim_time_s,
@@ -500,6 +510,8 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         tick_jitter_p99_ms: cl.run_jitter_ms.quantile(0.99),
         step_p50_ms: cl.step_ms.quantile(0.5),
         step_p99_ms: cl.step_ms.quantile(0.99),
+        reference_offer_p99_ms,
+        node_latency_p99_ms: reference_offer_p99_ms + cl.step_ms.quantile(0.99),
         publish_tick_p50_ms: cl.publish_tick_ms.quantile(0.5),
         publish_tick_p99_ms: cl.publish_tick_ms.quantile(0.99),
         publish_tick_max_ms: cl.publish_tick_ms.max(),
@@ -943,12 +955,13 @@ fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId),
 /// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly. In
 /// lockstep it also queues every accepted frame, waiting while the queue is full.
 async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>,
-    queue: LockstepQueue) {
+    queue: LockstepQueue, offer_ms: Arc<Mutex<DurationHistogram>>) {
     let mut stream = Box::pin(sub.async_stream());
     let mut logged: u64 = 0;
     while let Some(item) = stream.next().await {
         match item {
             Ok((msg, _info)) => {
+                let taken = Instant::now();
                 let (rejection, frame) = {
                     let mut b = buffer.lock().unwrap();
                     let rejection = b.offer(&msg, Instant::now());
@@ -956,8 +969,9 @@ async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buf
                         .then(|| LockstepFrame { pose: b.pose.clone(), stamp: b.last_stamp_raw });
                     (rejection, frame)
                 };
+                offer_ms.lock().unwrap().add(taken.elapsed().as_secs_f64() * 1e3);
                 if let Some(frame) = frame {
-                    // Closed only when the node stops.
+                    // Waits while the queue is full (not counted above); closed only when the node stops.
                     let _ = queue.frames.send(frame).await;
                 }
                 if let Some(r) = rejection {

@@ -9,7 +9,11 @@
    step) and out (to the rclpy subscriber). The node's summary gives the step's share (frame picked ->
    state published, p50/p99). control_rate_hz and
    tick_jitter_p99_ms come from the node's own run summary (|wake-up - deadline| of every step).
-2. Fast run (realtime_factor 0) of 60 simulated seconds: fast_mode_realtime_factor = sim s / wall s.
+   node_latency_p99_ms: the node's own share without the wait for the tick (reader p99 + step p99, from
+   the node's summary).
+2. Lockstep run (`stepping: lockstep`): a scripted client sends a frame, waits for the /duet/state with
+   that frame's stamp, sends the next; lockstep_ref_to_state = rclpy publish -> rclpy receive of it.
+3. Fast run (realtime_factor 0) of 60 simulated seconds: fast_mode_realtime_factor = sim s / wall s.
 
 Prints figures, and as its last line one JSON object.
 """
@@ -25,7 +29,7 @@ import rclpy
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import MultiDOFJointState
 
-from duet_ros import RELIABLE_10, NodeProcess, Probe, reference_msg, secs, waving_pair
+from duet_ros import REPO, RELIABLE_10, RELIABLE_1000, NodeProcess, Probe, reference_msg, secs, waving_pair
 
 
 def stamp_key(t):
@@ -81,6 +85,30 @@ def paced(seconds, rate, rt_priority, multi_threaded):
     return summary, np.array(lat), np.array(hops), len(sent)
 
 
+def lockstep(frames, multi_threaded):
+    tmp = Path(tempfile.mkdtemp(prefix="duet-bench-lockstep-"))
+    params = (REPO / "params" / "duet_node.yaml").read_text().replace("stepping: realtime", "stepping: lockstep")
+    (tmp / "lockstep.yaml").write_text(params)
+    with NodeProcess("--params-file", tmp / "lockstep.yaml") as node:
+        probe = Probe("duet_bench_lockstep", multi_threaded=multi_threaded)
+        probe.subscribe(MultiDOFJointState, "/duet/state", RELIABLE_1000)
+        pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_1000)
+        probe.wait_for(lambda: pub.get_subscription_count() > 0 and probe.node.count_publishers("/duet/state") > 0,
+                       20, "the node's reference reader and state publisher")
+        time.sleep(1.0)
+        lat = []
+        for k in range(frames):
+            msg = reference_msg(1000.0 + k / 30, waving_pair(k / 30))
+            sent = time.time()
+            pub.publish(msg)
+            arrived = probe.wait_for_count("/duet/state", k + 1, 10)[k]
+            assert secs(arrived[1].header.stamp) == secs(msg.header.stamp), "the state of this frame"
+            lat.append((arrived[0] - sent) * 1e3)
+        probe.close()
+        summary = node.stop()
+    return summary, np.array(lat)
+
+
 def fast(sim_seconds):
     with NodeProcess("--realtime-factor", 0, "--duration", sim_seconds) as node:
         return node.wait(timeout=600)
@@ -93,6 +121,7 @@ def main():
     # offset drifts through a whole control period every second, so the latency figures cover all phases.
     ap.add_argument("--rate", type=float, default=29.0, help="reference stream rate, Hz")
     ap.add_argument("--fast-sim-seconds", type=float, default=60.0)
+    ap.add_argument("--lockstep-frames", type=int, default=600, help="frames of the lockstep run")
     ap.add_argument("--rt-priority", type=int, default=10,
                     help="SCHED_FIFO priority of the node's control loop in the paced run (0: none)")
     ap.add_argument("--multi-threaded-probe", action="store_true",
@@ -112,6 +141,11 @@ def main():
         p50, p99 = np.percentile(hops[:, i], 50), np.percentile(hops[:, i], 99)
         print(f"  hop {name}: p50 {p50:.2f}  p99 {p99:.2f}  max {hops[:, i].max():.2f} ms")
         hop_figures[("in", "out")[i]] = (round(float(p50), 3), round(float(p99), 3))
+    print(f"node's own share (reader p99 {summary['reference_offer_p99_ms']:.3f} + step p99 "
+          f"{summary['step_p99_ms']:.3f}): node_latency_p99_ms {summary['node_latency_p99_ms']:.3f}")
+    ls_summary, ls_lat = lockstep(args.lockstep_frames, args.multi_threaded_probe)
+    print(f"lockstep run: {ls_summary['ticks']} steps for {args.lockstep_frames} frames; rclpy publish -> its state "
+          f"received ms: p50 {np.percentile(ls_lat, 50):.2f}  p99 {np.percentile(ls_lat, 99):.2f}  max {ls_lat.max():.2f}")
     fs = fast(args.fast_sim_seconds)
     print(f"fast run: {fs['sim_time_s']:.1f} sim s in {fs['wall_s']:.2f} wall s = {fs['realtime_factor']:.2f}x")
     rclpy.shutdown()
@@ -120,6 +154,10 @@ def main():
         "tick_jitter_p99_ms": round(summary["tick_jitter_p99_ms"], 3),
         "ref_to_state_p50_ms": round(float(np.percentile(lat, 50)), 3),
         "ref_to_state_p99_ms": round(float(np.percentile(lat, 99)), 3),
+        "node_latency_p99_ms": round(summary["node_latency_p99_ms"], 3),
+        "lockstep_ref_to_state_p50_ms": round(float(np.percentile(ls_lat, 50)), 3),
+        "lockstep_ref_to_state_p99_ms": round(float(np.percentile(ls_lat, 99)), 3),
+        "lockstep_steps_per_frame": round(ls_summary["ticks"] / args.lockstep_frames, 3),
         "fast_mode_realtime_factor": round(fs["realtime_factor"], 2),
         "rt_priority": args.rt_priority,
         "hop_in_p50_p99_ms": hop_figures["in"],
