@@ -144,6 +144,10 @@ fn bad_bags_are_refused_naming_the_file_and_what_is_missing() {
     assert_eq!((j["frames"].as_u64(), j["reference"]["ghost"].as_u64()), (Some(40), Some(40)), "{j}");
     assert!(j["mpjpe_mm"].as_f64().unwrap() < 5.0, "a pair standing on its own reference: {j}");
 
+    // Only the steps of one reference source: none of these is streamed.
+    let (ok, _, err) = train_cli(&["eval", "--bag", good.to_str().unwrap(), "--source", "stream"]);
+    assert!(!ok && err.contains(&good.display().to_string()) && err.contains("of reference source `stream`"), "{err}");
+
     // Cut off mid-write (a recorder killed before it closed the file): at two thirds, and just before the end.
     let bytes = std::fs::read(&good).unwrap();
     for (name, len) in [("cut.mcap", bytes.len() * 2 / 3), ("cut_end.mcap", bytes.len() - 10)] {

@@ -12,6 +12,9 @@
 //! it). States without both are not scored, and counted. The state's body positions come from its
 //! transforms by forward kinematics on the joint offsets, as the reference's do; the node's status MPJPE
 //! uses the simulated bodies, which sit up to the joint gaps (<= 1.45 mm, docs/physics.md) off those.
+//! A step whose status marks a character fallen is scored with the status's figures: the node resets both
+//! characters onto the reference before it publishes that step's state, so the state no longer shows the
+//! fall (evaluation counts the frame as failed, and so does this).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -65,6 +68,8 @@ pub struct BagReport {
     pub reference_from_ghost: usize,
     /// Scored frames per `reference_source` of their status (demo, stream, hold, limp).
     pub sources: BTreeMap<String, usize>,
+    /// Scored frames whose status marks a character fallen, scored with the status's figures.
+    pub fall_frames: usize,
     /// Simulated time from the first to the last scored frame, s.
     pub span_s: f64,
     pub characters: Vec<CharacterFigures>,
@@ -252,8 +257,9 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
     Ok(())
 }
 
-/// Reads the bag at `path` (an MCAP file or a rosbag2 directory) and scores it.
-pub fn evaluate_bag(path: &Path, namespace: &str, h: &Humanoid) -> Result<BagReport> {
+/// Reads the bag at `path` (an MCAP file or a rosbag2 directory) and scores it: every step, or with
+/// `source` only those whose status names that reference source (`stream`, `demo`, `hold`, `limp`).
+pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, h: &Humanoid) -> Result<BagReport> {
     let files = bag_files(path)?;
     let topics = Topics::new(namespace);
     let mut c = Collected {
@@ -294,13 +300,16 @@ pub fn evaluate_bag(path: &Path, namespace: &str, h: &Humanoid) -> Result<BagRep
 
     let mut figs: Vec<CharacterFigures> =
         Character::ALL.iter().map(|ch| CharacterFigures { name: ch.name().into(), success: true, ..Default::default() }).collect();
-    let (mut frames, mut from_stream, mut from_ghost) = (0usize, 0usize, 0usize);
+    let (mut frames, mut from_stream, mut from_ghost, mut fall_frames) = (0usize, 0usize, 0usize, 0usize);
     let mut sources: BTreeMap<String, usize> = BTreeMap::new();
     let (mut first, mut last) = (None, 0.0);
     let mut dist_sum = [0.0f64; 2];
     let mut status_sum = [0.0f64; 2];
     for (stamp, pos) in &c.states {
         let Some(status) = c.statuses.get(stamp) else { continue };
+        if source.is_some_and(|src| status.reference_source != src) {
+            continue;
+        }
         let streamed = (!status.reference_stamp.is_zero()).then(|| c.stream.get(&status.reference_stamp)).flatten();
         let ghost = c.ghosts.get(stamp);
         let mut used_stream = false;
@@ -323,17 +332,19 @@ pub fn evaluate_bag(path: &Path, namespace: &str, h: &Humanoid) -> Result<BagRep
                 msg: format!("no character `{}`", ch.name()) })?;
             per_char.push(s);
         }
+        let fell = per_char.iter().any(|s| s.fallen);
         frames += 1;
+        fall_frames += fell as usize;
         if used_stream { from_stream += 1 } else { from_ghost += 1 }
         *sources.entry(status.reference_source.clone()).or_insert(0) += 1;
         first.get_or_insert(stamp.as_secs());
         last = stamp.as_secs();
         for (i, r) in [ra, rb].iter().enumerate() {
-            let d = mean_position_distance(&pos[i], r);
-            let f = &mut figs[i];
             let s = per_char[i];
+            let d = if fell { s.mpjpe_mm / 1000.0 } else { mean_position_distance(&pos[i], r) };
+            let f = &mut figs[i];
             f.frames += 1;
-            f.success &= d < SUCCESS_DISTANCE;
+            f.success &= d < SUCCESS_DISTANCE && !s.fallen;
             dist_sum[i] += d;
             status_sum[i] += s.mpjpe_mm;
             f.worst_frame_mm = f.worst_frame_mm.max(1000.0 * d);
@@ -345,8 +356,9 @@ pub fn evaluate_bag(path: &Path, namespace: &str, h: &Humanoid) -> Result<BagRep
         }
     }
     if frames == 0 {
+        let of_source = source.map(|s| format!(" of reference source `{s}`")).unwrap_or_default();
         return Err(Error::Parse { file, msg: format!(
-            "none of its {} {} messages has a {} and a reference with the same stamp ({} statuses, {} ghosts, {} streamed frames)",
+            "none of its {} {} messages has a {}{of_source} and a reference with the same stamp ({} statuses, {} ghosts, {} streamed frames)",
             c.state_count, topics.state, topics.status, c.statuses.len(), c.ghosts.len(), c.stream.len()) });
     }
     for (i, f) in figs.iter_mut().enumerate() {
@@ -362,6 +374,7 @@ pub fn evaluate_bag(path: &Path, namespace: &str, h: &Humanoid) -> Result<BagRep
         reference_from_stream: from_stream,
         reference_from_ghost: from_ghost,
         sources,
+        fall_frames,
         span_s: last - first.unwrap_or(last),
         characters: figs,
         success,

@@ -70,6 +70,9 @@ pub struct EvalArgs {
     /// With --bag: the node's namespace in the bag.
     #[arg(long, default_value = "/duet", requires = "bag")]
     namespace: String,
+    /// With --bag: score only the steps whose status names this reference source (stream | demo | hold | limp).
+    #[arg(long, requires = "bag")]
+    source: Option<String>,
     /// Data-set manifest (default: the one the policy was trained on).
     #[arg(long)]
     data: Option<PathBuf>,
@@ -101,7 +104,7 @@ pub struct EvalArgs {
 impl EvalArgs {
     /// Clean evaluation of `policy` on its own data set and split.
     fn of(policy: &Path) -> EvalArgs {
-        EvalArgs { policy: Some(policy.to_path_buf()), bag: None, namespace: "/duet".into(), data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
+        EvalArgs { policy: Some(policy.to_path_buf()), bag: None, namespace: "/duet".into(), source: None, data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
     }
 }
 
@@ -356,7 +359,7 @@ fn plot_curves(csv: &Path, png: &Path, title: &str) -> Result<()> {
 
 pub fn eval(args: EvalArgs) -> Result<()> {
     if let Some(bag) = &args.bag {
-        return eval_bag(bag, &args.namespace);
+        return eval_bag(bag, &args.namespace, args.source.as_deref());
     }
     let (report, summary) = run_eval(&args)?;
     println!("| clip | kind | frames | success | MPJPE mm |");
@@ -370,23 +373,25 @@ pub fn eval(args: EvalArgs) -> Result<()> {
 }
 
 /// `eval --bag`: a table per character and, last, one JSON line with `success` and `mpjpe_mm` as `eval`'s.
-fn eval_bag(bag: &Path, namespace: &str) -> Result<()> {
-    let r = duet::ros::bag::evaluate_bag(bag, namespace, &Humanoid::default_description())?;
+fn eval_bag(bag: &Path, namespace: &str, source: Option<&str>) -> Result<()> {
+    let r = duet::ros::bag::evaluate_bag(bag, namespace, source, &Humanoid::default_description())?;
     println!("| character | frames | success | MPJPE mm | node's MPJPE mm | worst frame mm | falls | partner impulse N s (sum / max) | object impulse N s (sum / max) |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for c in &r.characters {
         println!("| {} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {:.2} / {:.2} | {:.2} / {:.2} |", c.name, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm, c.status_mpjpe_mm, c.worst_frame_mm, c.falls, c.partner_impulse_ns, c.partner_impulse_max_ns, c.object_impulse_ns, c.object_impulse_max_ns);
     }
     println!("| both | {} | {:.0}% | {:.1} | | | {} | | |", r.frames, 100.0 * r.success, r.mpjpe_mm, r.characters.iter().map(|c| c.falls).sum::<usize>());
-    eprintln!("{}: {} of {} states scored over {:.2} s; reference from the stream {}, from the markers' ghost {}", bag.display(), r.frames, r.states, r.span_s, r.reference_from_stream, r.reference_from_ghost);
+    eprintln!("{}: {} of {} states scored over {:.2} s; reference from the stream {}, from the markers' ghost {}; {} steps with a fall scored with the status's figures (the state shows the reset)", bag.display(), r.frames, r.states, r.span_s, r.reference_from_stream, r.reference_from_ghost, r.fall_frames);
     let summary = serde_json::json!({
         "bag": bag,
+        "source": source,
         "success": r.success,
         "mpjpe_mm": r.mpjpe_mm,
         "frames": r.frames,
         "states": r.states,
         "span_s": r.span_s,
         "falls": r.characters.iter().map(|c| c.falls).sum::<usize>(),
+        "fall_frames": r.fall_frames,
         "status_mpjpe_mm": r.characters.iter().map(|c| c.status_mpjpe_mm).sum::<f64>() / r.characters.len() as f64,
         "reference": {"stream": r.reference_from_stream, "ghost": r.reference_from_ghost},
         "sources": r.sources,
