@@ -3,10 +3,12 @@
 
     record_bag.py OUT_DIR [--storage mcap|sqlite3] [--duration S]
 
-Subscribes raw (CDR bytes are written as received) to every node topic whose message type rclpy has
-from PyPI. Not recorded here: /tf (tf2_msgs) and /duet/status (duet_msgs) have no PyPI wheels; the
-node's own `--record FILE.mcap` has them. Stops on SIGINT/SIGTERM or after --duration and prints a JSON
-line {"bag": ..., "counts": {topic: n}}.
+Subscribes raw (CDR bytes are written as received) to every topic the node publishes, and to
+/duet/reference (what clients stream to it), so that `duet-train eval --bag OUT_DIR` can score the
+streamed frames. /duet/status (duet_msgs) and /tf (tf2_msgs) need the interfaces built for rclpy:
+`bash scripts/setup_ros_interfaces.sh`, then `. .venv-ros/interfaces/env.sh` (docs/node.md, "Interfaces
+for rclpy"). Stops on SIGINT/SIGTERM or after --duration and prints a JSON line {"bag": ...,
+"counts": {topic: n}}.
 """
 
 import argparse
@@ -23,13 +25,20 @@ import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.signals import SignalHandlerOptions  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
-from rosbags.typesys import Stores, get_typestore  # noqa: E402
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState, MultiDOFJointState  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
+
+try:
+    from duet_msgs.msg import TrackingStatus  # noqa: E402
+    from tf2_msgs.msg import TFMessage  # noqa: E402
+except ImportError as e:
+    sys.exit(f"record_bag.py: {e}: build the interfaces (bash scripts/setup_ros_interfaces.sh) and source "
+             ".venv-ros/interfaces/env.sh first")
 
 from duet_ros import BEST_EFFORT, RELIABLE_1000, TRANSIENT_LOCAL  # noqa: E402
 
@@ -41,7 +50,19 @@ TOPICS = [
     ("/diagnostics", DiagnosticArray, "diagnostic_msgs/msg/DiagnosticArray", RELIABLE_1000),
     ("/duet/robot_description", String, "std_msgs/msg/String", TRANSIENT_LOCAL),
     ("/clock", Clock, "rosgraph_msgs/msg/Clock", BEST_EFFORT),
+    ("/duet/status", TrackingStatus, "duet_msgs/msg/TrackingStatus", RELIABLE_1000),
+    ("/tf", TFMessage, "tf2_msgs/msg/TFMessage", RELIABLE_1000),
+    ("/duet/reference", MultiDOFJointState, "sensor_msgs/msg/MultiDOFJointState", RELIABLE_1000),
 ]
+MSG_DIR = Path(__file__).resolve().parents[1] / "msg" / "msg"
+
+
+def typestore_with_duet_msgs():
+    """rosbags' Jazzy types plus duet_msgs from msg/ (the bag then carries their definitions)."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for name in ("CharacterStatus", "TrackingStatus"):
+        store.register(get_types_from_msg((MSG_DIR / f"{name}.msg").read_text(), f"duet_msgs/msg/{name}"))
+    return store
 
 
 def main():
@@ -51,7 +72,7 @@ def main():
     ap.add_argument("--duration", type=float, default=None)
     args = ap.parse_args()
 
-    typestore = get_typestore(Stores.ROS2_JAZZY)
+    typestore = typestore_with_duet_msgs()
     plugin = StoragePlugin.MCAP if args.storage == "mcap" else StoragePlugin.SQLITE3
     writer = Writer(args.out, version=9, storage_plugin=plugin)
     writer.open()

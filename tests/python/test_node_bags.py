@@ -15,7 +15,9 @@ NODE_TOPICS = {
     "/clock", "/duet/a/joint_states", "/duet/b/joint_states", "/duet/state", "/duet/status", "/diagnostics",
     "/duet/markers", "/tf", "/duet/robot_description",
 }
-RECORDER_TOPICS = NODE_TOPICS - {"/tf", "/duet/status"}  # no PyPI wheels for tf2_msgs / duet_msgs
+# The recorder also records the stream it sees on /duet/reference (what `duet-train eval --bag` scores
+# against); /tf and /duet/status with the interfaces scripts/setup_ros_interfaces.sh builds for rclpy.
+RECORDER_TOPICS = NODE_TOPICS | {"/duet/reference"}
 PER_STEP = {"/clock", "/duet/a/joint_states", "/duet/b/joint_states", "/duet/state", "/duet/status", "/tf",
             "/duet/markers"}
 
