@@ -33,7 +33,7 @@ NODE_PID=$!
 "$PY" "$ROOT/launch_scripts/record_bag.py" "$OUT/bag" >"$OUT/recorder.json" &
 REC_PID=$!
 trap 'kill -INT $NODE_PID $REC_PID 2>/dev/null || true' EXIT
-"$PY" "$ROOT/launch_scripts/stream_reference.py" --subscribers 2 --duration "$SECONDS_TO_RUN" "${CLIP_ARGS[@]}" >"$OUT/streamer.json"
+"$PY" "$ROOT/launch_scripts/stream_reference.py" --subscribers 2 --reset --duration "$SECONDS_TO_RUN" "${CLIP_ARGS[@]}" >"$OUT/streamer.json"
 sleep 1
 kill -INT "$REC_PID"; wait "$REC_PID" || true
 kill -INT "$NODE_PID"; wait "$NODE_PID" || true
