@@ -76,7 +76,7 @@ fn a_bag_of_the_demo_scores_as_eval_scores_the_clip() {
     // frame as eval starts it; what differs is the reference velocities the policy observes: the node
     // differences each frame backward from the previous one (a live stream has no next frame), eval's motion
     // library centrally over half a frame each side. Measured 2026-12-17: bag 52.93 mm, eval 53.97 mm
-    // (1.04 mm; per frame the two runs differ by -7.4..+6.4 mm); both loops of the bag repeat to 1e-9 mm,
+    // (1.04 mm; per frame the two runs differ by -7.8..+6.8 mm); both loops of the bag repeat to 1e-9 mm,
     // so the gap is this systematic one, not noise. The reference's bodies move 17.9 mm per frame on average
     // on this clip (4.7-34.9 mm), so a state paired with a neighbouring frame would move the figure by a
     // good part of that; 2 mm holds the measured gap with room.
