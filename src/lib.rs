@@ -7,6 +7,7 @@ pub mod bench;
 pub mod curves;
 pub mod distill;
 pub mod error;
+pub mod fuzz;
 pub mod export;
 pub mod humanoid;
 pub mod motion;
@@ -19,8 +20,3 @@ pub mod task;
 pub mod train_config;
 
 pub use error::{Error, Result};
-
-/// mimalloc: page faults were ~18% of candle's CPU training time; it gained 15-25% (docs/learning.md).
-#[cfg(feature = "mimalloc")]
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

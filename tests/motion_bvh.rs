@@ -173,3 +173,15 @@ fn a_pair_with_finger_jitter_in_one_file_imports_on_one_clock() {
     assert_eq!(clip.characters[0].frames(), clip.characters[1].frames());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Fuzzing found a channel count of 4294967295 sizing a 64 GB allocation before anything was checked
+/// (fuzz/corpus/bvh holds the input; docs/fuzzing.md).
+#[test]
+fn absurd_channel_count_is_refused_before_allocating() {
+    let text = read("16_11_first40.bvh").replace("\r\n", "\n");
+    let bad = text.replacen("CHANNELS 6", "CHANNELS 4294967295", 1);
+    expect_err(&bad, &["line", "`Hips`", "4294967295 channels"]);
+    // `Frames:` claims a billion rows over 40 real ones: the truncation error, not an allocation failure.
+    let claim = text.lines().map(|l| if l.starts_with("Frames:") { "Frames: 1000000000" } else { l }).collect::<Vec<_>>().join("\n");
+    expect_err(&claim, &["truncated", "Frames: 1000000000"]);
+}

@@ -132,3 +132,40 @@ fn missing_array_and_nan_name_file_and_field() {
     let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
     assert!(e.contains("ih_missing.npz") && e.contains("person1/root_orient"), "{e}");
 }
+
+/// Fuzzing findings (docs/fuzzing.md): a rate of 5e-6 Hz made 4 frames span 6.6 days and resampling run
+/// without end; a bone shorter than 0.05 mm or a 1e308 m root made the hand IK panic; a shape whose
+/// product overflows.
+#[test]
+fn fuzzing_findings_are_refused_with_the_field() {
+    let h = Humanoid::default_description();
+    let p = tmp("slow_rate.npz");
+    write_npz(&p, &amass_arrays(4, 5e-6, 0.0)).unwrap();
+    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("slow_rate.npz") && e.contains("frame times") && e.contains("10800 s"), "{e}");
+
+    for (rate, name) in [(0.0, "zero_rate.npz"), (-30.0, "negative_rate.npz")] {
+        let p = tmp(name);
+        let mut arrays = amass_arrays(4, 30.0, 0.0);
+        arrays.retain(|(n, _)| *n != "mocap_framerate");
+        arrays.push(("mocap_framerate", arr(&[], vec![rate])));
+        write_npz(&p, &arrays).unwrap();
+        let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
+        assert!(e.contains(name) && e.contains("mocap_framerate"), "{e}");
+    }
+
+    let p = tmp("far_root.npz");
+    let mut arrays = amass_arrays(4, 30.0, 0.0);
+    arrays[1].1.data[2 * 3] = 1e308;
+    write_npz(&p, &arrays).unwrap();
+    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("far_root.npz") && e.contains("frame 2"), "{e}");
+
+    let mut npy = duet::motion::npz::write_npy(&arr(&[2, 3], vec![0.0; 6]));
+    let header = String::from_utf8_lossy(&npy[10..]).to_string();
+    let forged = header.replacen("(2, 3)", "(4294967296, 4294967297)", 1);
+    npy.truncate(10);
+    npy.extend(forged.as_bytes());
+    let e = duet::motion::npz::parse_npy(&npy, "array `poses`").unwrap_err();
+    assert!(e.contains("`poses`") && e.contains("shape"), "{e}");
+}

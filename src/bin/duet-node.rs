@@ -13,6 +13,12 @@ use duet::ros::node::{domain_id_from_env, localhost_only_from_env};
 use duet::ros::{NodeParams, RunOptions};
 use duet::sim::SimConfig;
 
+/// mimalloc: page faults were ~18% of candle's CPU training time; it gained 15-25% (docs/learning.md).
+/// Chosen by each binary, not the library, so that duet-fuzz can count allocations with its own.
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "duet-node", version, about = "ROS 2 node: two simulated humanoids tracking a reference")]
 struct Cli {

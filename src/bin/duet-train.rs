@@ -10,6 +10,12 @@ use duet::sim::SimConfig;
 mod motion_cli;
 mod train_cli;
 
+/// mimalloc: page faults were ~18% of candle's CPU training time; it gained 15-25% (docs/learning.md).
+/// Chosen by each binary, not the library, so that duet-fuzz can count allocations with its own.
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "duet-train", version, about = "duet offline tools: import, train, eval, render, bench")]
 struct Cli {

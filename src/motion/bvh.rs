@@ -119,7 +119,8 @@ pub fn parse(text: &str, file: &str, unit_m: f64) -> Result<SourceMotion> {
         .filter(|v| *v > 0.0)
         .ok_or_else(|| perr(line_no(i), format!("expected `Frame Time: SECONDS` (positive), found `{}`", l.trim())))?;
     let n_channels: usize = joints.iter().map(|j| j.channels.len()).sum();
-    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(frames);
+    // `Frames:` is the file's claim, checked against the rows below: never size memory by it alone.
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(frames.min(1 << 16));
     let mut last_line = line_no(i);
     for (i, l) in it {
         let line = line_no(i);
@@ -174,6 +175,11 @@ fn parse_joint(toks: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>
     let chan_line = toks.expect("CHANNELS")?;
     let (n_text, _) = toks.next("channel count")?;
     let n: usize = n_text.parse().map_err(|_| toks.err(chan_line, format!("channel count `{n_text}` is not a number")))?;
+    let expected = if parent.is_none() { "6 (3 positions + 3 rotations)" } else { "3 rotations" };
+    // Checked before anything is sized by it (fuzzing found `CHANNELS 4294967295` allocating 64 GB).
+    if n > 6 {
+        return Err(toks.err(chan_line, format!("joint `{name}` declares {n} channels, expected {expected}")));
+    }
     let mut channels = Vec::with_capacity(n);
     for _ in 0..n {
         let (c, l) = toks.next("a channel name")?;
@@ -193,7 +199,6 @@ fn parse_joint(toks: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>
     }
     let rot_count = channels.iter().filter(|c| matches!(c, Channel::Rot(_))).count();
     let pos_count = channels.len() - rot_count;
-    let expected = if parent.is_none() { "6 (3 positions + 3 rotations)" } else { "3 rotations" };
     if rot_count != 3 || (parent.is_none() && pos_count != 3) {
         return Err(toks.err(chan_line, format!("joint `{name}` declares {n} channels ({pos_count} positions, {rot_count} rotations), expected {expected}")));
     }

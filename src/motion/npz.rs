@@ -59,13 +59,15 @@ pub fn parse_npy(bytes: &[u8], name: &str) -> std::result::Result<Array, String>
         .filter(|s| !s.is_empty())
         .map(|s| s.parse::<usize>().map_err(|_| format!("{name}: bad shape `{shape_text}`")))
         .collect::<std::result::Result<Vec<_>, _>>()?;
-    let count: usize = shape.iter().product();
     let body = &bytes[start + header_len..];
     let width = match descr {
         "<f8" | "<i8" => 8,
         "<f4" | "<i4" => 4,
         other => return Err(format!("{name}: unsupported dtype `{other}` (need little-endian f4, f8, i4 or i8)")),
     };
+    // The shape is the header's claim: its product may overflow, and is checked against the bytes there.
+    let count = shape.iter().try_fold(1usize, |n, &d| n.checked_mul(d)).filter(|n| n.checked_mul(width).is_some());
+    let count = count.ok_or_else(|| format!("{name}: shape `{shape_text}` holds more values than memory can"))?;
     if body.len() < count * width {
         return Err(format!("{name}: truncated data ({} bytes for {count} values of {width} bytes)", body.len()));
     }
@@ -103,7 +105,12 @@ pub fn write_npy(a: &Array) -> Vec<u8> {
 /// Write arrays as an `.npz` (a zip of `.npy` files, as `numpy.savez` does).
 pub fn write_npz(path: &Path, arrays: &[(&str, Array)]) -> Result<()> {
     let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    let mut zip = zip::ZipWriter::new(file);
+    write_npz_to(file, arrays, path)
+}
+
+/// [`write_npz`] to any seekable writer (a file, or a `Cursor<Vec<u8>>`).
+pub fn write_npz_to<W: Write + std::io::Seek>(writer: W, arrays: &[(&str, Array)], path: &Path) -> Result<()> {
+    let mut zip = zip::ZipWriter::new(writer);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, a) in arrays {
         zip.start_file(format!("{name}.npy"), opts).map_err(|e| Error::Other(format!("{}: {e}", path.display())))?;
@@ -115,21 +122,33 @@ pub fn write_npz(path: &Path, arrays: &[(&str, Array)]) -> Result<()> {
 
 /// Read every array of an `.npz` (stored or deflated members), keyed by name without `.npy`.
 pub fn read_npz(path: &Path) -> Result<HashMap<String, Array>> {
-    let file_name = path.display().to_string();
-    let parse = |msg: String| Error::Parse { file: file_name.clone(), msg };
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| parse(format!("not an .npz (zip) archive: {e}")))?;
+    read_npz_from(file, &path.display().to_string())
+}
+
+/// [`read_npz`] on any seekable reader (a file, or bytes in memory); `file` names it in errors.
+pub fn read_npz_from<R: Read + std::io::Seek>(reader: R, file: &str) -> Result<HashMap<String, Array>> {
+    let parse = |msg: String| Error::Parse { file: file.to_string(), msg };
+    let mut zip = zip::ZipArchive::new(reader).map_err(|e| parse(format!("not an .npz (zip) archive: {e}")))?;
     let mut out = HashMap::new();
     for i in 0..zip.len() {
-        let mut member = zip.by_index(i).map_err(|e| parse(format!("member {i}: {e}")))?;
+        let member = zip.by_index(i).map_err(|e| parse(format!("member {i}: {e}")))?;
         let name = member.name().trim_end_matches(".npy").to_string();
+        // A member's declared size is the archive's word, not a fact: read at most what an array of
+        // MAX_NPY_BYTES can need, so a forged header cannot make us allocate without bound.
         let mut bytes = Vec::new();
-        member.read_to_end(&mut bytes).map_err(|e| parse(format!("array `{name}`: {e}")))?;
+        member.take(MAX_NPY_BYTES + 1).read_to_end(&mut bytes).map_err(|e| parse(format!("array `{name}`: {e}")))?;
+        if bytes.len() as u64 > MAX_NPY_BYTES {
+            return Err(parse(format!("array `{name}`: larger than {} MB", MAX_NPY_BYTES >> 20)));
+        }
         let array = parse_npy(&bytes, &format!("array `{name}`")).map_err(parse)?;
         out.insert(name, array);
     }
     Ok(out)
 }
+
+/// Largest `.npy` member read, bytes (1 GiB: hours of SMPL-H poses at 120 Hz).
+const MAX_NPY_BYTES: u64 = 1 << 30;
 
 /// SMPL joint feeding each of our bodies (canonical order). SMPL: 0 pelvis, 1 L hip, 2 R hip, 3 spine1,
 /// 4 L knee, 5 R knee, 6 spine2, 7 L ankle, 8 R ankle, 9 spine3, 10 L foot, 11 R foot, 12 neck,
@@ -178,8 +197,12 @@ fn aa(v: &[f64]) -> Vector3<f64> {
 
 /// AMASS `.npz`.
 pub fn load_amass(path: &Path, skeleton: &Skeleton, up: UpAxis) -> Result<SourceMotion> {
-    let file = path.display().to_string();
-    let arrays = read_npz(path)?;
+    amass_motion(&read_npz(path)?, &path.display().to_string(), skeleton, up)
+}
+
+/// An AMASS record from its arrays; `file` names it in errors.
+pub fn amass_motion(arrays: &HashMap<String, Array>, file: &str, skeleton: &Skeleton, up: UpAxis) -> Result<SourceMotion> {
+    let file = file.to_string();
     const NEEDS: &str = "AMASS needs poses, trans, mocap_framerate";
     let poses = rows(get(&arrays, &["poses"], &file, NEEDS)?, "poses", 66, &file)?;
     let trans = rows(get(&arrays, &["trans"], &file, NEEDS)?, "trans", 3, &file)?;
@@ -202,9 +225,21 @@ pub fn load_amass(path: &Path, skeleton: &Skeleton, up: UpAxis) -> Result<Source
 
 /// InterHuman record as `.npz`: both persons.
 pub fn load_interhuman(path: &Path, skeleton: &Skeleton, up: UpAxis) -> Result<[SourceMotion; 2]> {
-    let file = path.display().to_string();
-    let arrays = read_npz(path)?;
-    let fps = arrays.get("mocap_framerate").and_then(|a| a.data.first().copied()).unwrap_or(30.0);
+    interhuman_motions(&read_npz(path)?, &path.display().to_string(), skeleton, up)
+}
+
+/// Both persons of an InterHuman record from its arrays; `file` names it in errors.
+pub fn interhuman_motions(arrays: &HashMap<String, Array>, file: &str, skeleton: &Skeleton, up: UpAxis)
+    -> Result<[SourceMotion; 2]> {
+    let file = file.to_string();
+    let fps = match arrays.get("mocap_framerate") {
+        None => 30.0,
+        Some(rate) => rate.data.first().copied().filter(|v| v.is_finite() && *v > 0.0).ok_or_else(|| Error::Invalid {
+            file: file.clone(),
+            field: "array `mocap_framerate`".into(),
+            msg: format!("expected one positive number, got {:?}", rate.data),
+        })?,
+    };
     let person = |p: &str| -> Result<SourceMotion> {
         let needs = format!("an InterHuman record needs {p}/trans, {p}/root_orient, {p}/pose_body");
         let arr = |k: &str| get(&arrays, &[&format!("{p}/{k}"), &format!("{p}_{k}")], &file, &needs);

@@ -633,7 +633,8 @@ pub fn two_bone_ik(
     bend_axis: Vector3<f64>,
 ) -> (UnitQuaternion<f64>, UnitQuaternion<f64>) {
     let (l1, l2) = ((e - s).norm(), (w - e).norm());
-    let d = (target - s).norm().clamp((l1 - l2).abs() + 1e-4, l1 + l2 - 1e-4);
+    // max/min, not clamp: clamp panics on a bone shorter than 0.05 mm (lower bound above the upper).
+    let d = (target - s).norm().max((l1 - l2).abs() + 1e-4).min(l1 + l2 - 1e-4);
     let (a, b) = (s - e, w - e);
     let current = a.angle(&b);
     let desired = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2)).clamp(-1.0, 1.0).acos();
@@ -644,8 +645,34 @@ pub fn two_bone_ik(
     (r_shoulder, r_elbow)
 }
 
+/// Longest source motion an import takes, s (3 h: longer than any AMASS or CMU take). A file's frame
+/// rate or frame times are its claim: fuzzing found an InterHuman rate of 5e-6 Hz (4 frames over 6.6 days) that made resampling
+/// run (and allocate) without end.
+pub const MAX_SOURCE_S: f64 = 3.0 * 3600.0;
+
+/// Farthest a source root may be from its origin, m.
+pub const MAX_ROOT_M: f64 = 1e5;
+
 /// Retarget one or two source motions into clip characters at 30 Hz, with the stats for the metadata.
 pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<CharacterMotion>, RetargetStats)> {
+    for m in sources {
+        let duration = m.times.last().copied().unwrap_or(0.0) - m.times.first().copied().unwrap_or(0.0);
+        if !(duration >= 0.0 && duration <= MAX_SOURCE_S) {
+            return Err(Error::Invalid { file: m.file.clone(), field: "frame times".into(), msg: format!(
+                "{} frames spanning {duration} s (from the file's frame rate or frame durations); an import takes 0 to {MAX_SOURCE_S} s",
+                m.frames()) });
+        }
+        // Finite numbers can still overflow into infinities on the way (1e308 m translations, 1e308 rad
+        // axis-angles: fuzzing found NaN reaching the hand IK's clamp).
+        let bad_frame = (0..m.frames()).find(|&f| {
+            !m.root_pos[f].iter().all(|v| v.abs() <= MAX_ROOT_M)
+                || m.local_rot[f].iter().any(|q| !q.coords.iter().all(|v| v.is_finite()))
+        });
+        if let Some(f) = bad_frame {
+            return Err(Error::Invalid { file: m.file.clone(), field: format!("frame {f}"), msg: format!(
+                "root position {:?} m (more than {MAX_ROOT_M} m out) or a non-finite rotation", m.root_pos[f].as_slice()) });
+        }
+    }
     let rigs = sources.iter().map(Rig::for_source).collect::<Result<Vec<_>>>()?;
     if sources.len() == 2 {
         let (ta, tb) = (sources[0].times.last().copied(), sources[1].times.last().copied());
