@@ -134,7 +134,7 @@ fn missing_array_and_nan_name_file_and_field() {
 }
 
 /// Fuzzing findings (docs/fuzzing.md): a rate of 5e-6 Hz made 4 frames span 6.6 days and resampling run
-/// without end; a bone shorter than 0.05 mm or a 1e308 m root made the hand IK panic; a shape whose
+/// without end; 0.0004 Hz made a 6 KB file 335 MB of frames; a bone shorter than 0.05 mm or a 1e308 m root made the hand IK panic; a shape whose
 /// product overflows.
 #[test]
 fn fuzzing_findings_are_refused_with_the_field() {
@@ -143,6 +143,12 @@ fn fuzzing_findings_are_refused_with_the_field() {
     write_npz(&p, &amass_arrays(4, 5e-6, 0.0)).unwrap();
     let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
     assert!(e.contains("slow_rate.npz") && e.contains("frame times") && e.contains("10800 s"), "{e}");
+
+    // Within 3 h, but frames seconds apart (a 6 KB record at 0.0004 Hz became 335 MB of frames).
+    let p = tmp("sparse_frames.npz");
+    write_npz(&p, &amass_arrays(4, 0.5, 0.0)).unwrap();
+    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("sparse_frames.npz") && e.contains("frame times") && e.contains("2 s apart"), "{e}");
 
     for (rate, name) in [(0.0, "zero_rate.npz"), (-30.0, "negative_rate.npz")] {
         let p = tmp(name);

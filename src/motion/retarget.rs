@@ -650,6 +650,11 @@ pub fn two_bone_ik(
 /// run (and allocate) without end.
 pub const MAX_SOURCE_S: f64 = 3.0 * 3600.0;
 
+/// Longest gap between two source frames, s. Motion capture samples at 24-480 Hz; a file whose frames
+/// lie seconds apart is not motion, and resampling it to 30 Hz would make a few bytes into hours of
+/// frames (fuzzing: a 6 KB InterHuman record at 0.0004 Hz became 335 MB and 1.4 s of work).
+pub const MAX_FRAME_GAP_S: f64 = 1.0;
+
 /// Farthest a source root may be from its origin, m.
 pub const MAX_ROOT_M: f64 = 1e5;
 
@@ -661,6 +666,11 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
             return Err(Error::Invalid { file: m.file.clone(), field: "frame times".into(), msg: format!(
                 "{} frames spanning {duration} s (from the file's frame rate or frame durations); an import takes 0 to {MAX_SOURCE_S} s",
                 m.frames()) });
+        }
+        if let Some(f) = m.times.windows(2).position(|w| !(w[1] - w[0] <= MAX_FRAME_GAP_S)) {
+            return Err(Error::Invalid { file: m.file.clone(), field: "frame times".into(), msg: format!(
+                "frames {f} and {} lie {} s apart (from the file's frame rate or frame durations); at most {MAX_FRAME_GAP_S} s",
+                f + 1, m.times[f + 1] - m.times[f]) });
         }
         // Finite numbers can still overflow into infinities on the way (1e308 m translations, 1e308 rad
         // axis-angles: fuzzing found NaN reaching the hand IK's clamp).
