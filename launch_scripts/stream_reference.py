@@ -154,12 +154,13 @@ def main():
 
     start = time.time()
     n = 0
-    last = None
+    first = last = None
     while not stop and time.time() - start < args.duration:
         joints = frame_at(n / rate)
         if joints is None:
             break
         last = publish(joints)
+        first = first or last
         n += 1
         target = start + n / rate
         while time.time() < target:
@@ -169,7 +170,10 @@ def main():
     pub.wait_for_all_acked(Duration(seconds=5))
     for _ in range(5):
         rclpy.spin_once(node, timeout_sec=0.1)
-    summary = {"published": n, "rate_hz": rate}
+    # The first frame of the clip, after any --reset phase: `duet-train eval --bag B --from-stamp S` scores
+    # the clip from there (a fall at the switch from the demo, before the reset, is not the clip's).
+    summary = {"published": n, "rate_hz": rate,
+               "first_stamp_s": first.sec + first.nanosec * 1e-9 if first is not None else None}
     if args.wait_tracked and last is not None:
         end = time.time() + 10
         while not names({key(last)}) and time.time() < end:

@@ -15,10 +15,11 @@ float64[] expert_predicted_reward
 # Index of the expert this character was routed through; -1 when the PD targets are the reference pose.
 int32 routed_expert
 
-# Contact impulse with the other character over the last control step, N s.
+# Contact impulse with the other character over the last control step, N s: the normal impulses of
+# the contact points summed (friction's tangential impulse not included).
 float64 partner_contact_impulse
 
-# Contact impulse with thrown objects over the last control step, N s.
+# Contact impulse with thrown objects over the last control step, N s: normal impulses, as above.
 float64 object_contact_impulse
 
 # True when the mean body distance to the reference exceeds 0.5 m (the episode termination test).

@@ -258,8 +258,11 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
 }
 
 /// Reads the bag at `path` (an MCAP file or a rosbag2 directory) and scores it: every step, or with
-/// `source` only those whose status names that reference source (`stream`, `demo`, `hold`, `limp`).
-pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, h: &Humanoid) -> Result<BagReport> {
+/// `source` only those whose status names that reference source (`stream`, `demo`, `hold`, `limp`), and
+/// with `from_stamp_s` only those tracking a reference frame stamped at or after it (a client's warm-up or
+/// reset phase before its clip is left out).
+pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_stamp_s: Option<f64>, h: &Humanoid)
+    -> Result<BagReport> {
     let files = bag_files(path)?;
     let topics = Topics::new(namespace);
     let mut c = Collected {
@@ -310,6 +313,9 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, h: &Huma
         if source.is_some_and(|src| status.reference_source != src) {
             continue;
         }
+        if from_stamp_s.is_some_and(|from| status.reference_stamp.is_zero() || status.reference_stamp.as_secs() < from) {
+            continue;
+        }
         let streamed = (!status.reference_stamp.is_zero()).then(|| c.stream.get(&status.reference_stamp)).flatten();
         let ghost = c.ghosts.get(stamp);
         let mut used_stream = false;
@@ -356,7 +362,8 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, h: &Huma
         }
     }
     if frames == 0 {
-        let of_source = source.map(|s| format!(" of reference source `{s}`")).unwrap_or_default();
+        let of_source = source.map(|s| format!(" of reference source `{s}`")).unwrap_or_default()
+            + &from_stamp_s.map(|t| format!(" tracking a frame stamped from {t} s")).unwrap_or_default();
         return Err(Error::Parse { file, msg: format!(
             "none of its {} {} messages has a {}{of_source} and a reference with the same stamp ({} statuses, {} ghosts, {} streamed frames)",
             c.state_count, topics.state, topics.status, c.statuses.len(), c.ghosts.len(), c.stream.len()) });

@@ -445,6 +445,7 @@ impl World {
                 self.nonfinite = true;
             }
             for pair in self.physics.narrow_phase.contact_pairs() {
+                // The normal impulses of the pair's contact points (friction's tangential part is not in it).
                 let impulse = pair.total_impulse_magnitude() as f64;
                 if impulse == 0.0 {
                     continue;

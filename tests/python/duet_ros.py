@@ -7,6 +7,7 @@ on RustDDS). Run inside a private network namespace with a per-run ROS_DOMAIN_ID
 import json
 import math
 import os
+import queue
 import signal
 import subprocess
 import threading
@@ -218,6 +219,7 @@ class Probe:
         self.executor = MultiThreadedExecutor(num_threads=2) if multi_threaded else SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self._stop = threading.Event()
+        self._between_spins = queue.SimpleQueue()  # (function, done event) run by the spin thread
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
@@ -227,6 +229,21 @@ class Probe:
         # guard condition that thread was about to trigger (rclpy InvalidHandle at every test's teardown).
         while not self._stop.is_set():
             self.executor.spin_once(timeout_sec=0.05)
+            while not self._between_spins.empty():
+                fn, done = self._between_spins.get()
+                try:
+                    fn()
+                finally:
+                    done.set()
+
+    def destroy_publisher(self, pub):
+        """Destroys a publisher of the probe's node on the spin thread, between two waits. Destroyed from the
+        test thread, it raced the executor: the wait set took the publisher's event handler while its
+        destruction was under way, rclpy raised InvalidHandle in the spin thread, the thread died and every
+        later wait of the module timed out (the full suite's service calls after a stream, 12-17)."""
+        done = threading.Event()
+        self._between_spins.put((lambda: self.node.destroy_publisher(pub), done))
+        assert done.wait(5.0), "the probe's spin thread did not destroy the publisher within 5 s"
 
     def subscribe(self, msg_type, topic, qos=RELIABLE_10):
         self.received.setdefault(topic, [])

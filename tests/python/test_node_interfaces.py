@@ -23,9 +23,12 @@ from duet_msgs.msg import TrackingStatus
 from duet_msgs.srv import Throw
 from tf2_msgs.msg import TFMessage
 
+from std_srvs.srv import Trigger
+
 from duet_ros import (BODY_NAMES, RELIABLE_10, RELIABLE_1000, TRANSIENT_LOCAL, NodeProcess, Probe, call_service,
                       compose, diag_values, latest_diagnostics, quat_angle, quat_axis_angle, quat_mul, quat_rotate,
-                      secs, set_parameter, stamp_of, subscribe_diagnostics, transform_tuple, world_poses)
+                      reference_msg, secs, set_parameter, stamp_of, subscribe_diagnostics, transform_tuple,
+                      waving_pair, world_poses)
 
 # What tf2_ros's TransformListener asks for on /tf (and what the node offers).
 TF_QOS = QoSProfile(reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.VOLATILE,
@@ -299,21 +302,24 @@ def test_throw_from_rclpy_hits_the_target_character_and_pushes_it(node, probe):
         r = call_service(probe, Throw, "/duet/throw", req)
         assert not r.success and r.message.startswith(field) and r.object_id == -1, (field, r)
 
-    # Hold one frame of the characters' own pose (on_reference_loss hold), so that they stand still and a
-    # push stands out of their motion; the status names that frame.
+    # Hold one frame of both characters standing face to face (on_reference_loss hold), reset onto it, so
+    # that they stand still on both feet and a push stands out of their motion; the status names that frame.
+    # (Holding whatever pose the demo was in left b on one foot or swaying: the ball then missed, or a's
+    # momentum moved 4.4 N s by itself over the contact step.)
     assert set_parameter(probe, "on_reference_loss", "hold").successful
     pub = probe.node.create_publisher(MultiDOFJointState, "/duet/reference", RELIABLE_10)
     try:
         probe.wait_for(lambda: pub.get_subscription_count() > 0, 10, "the node to match the reference publisher")
         time.sleep(0.5)
-        frame = probe.messages("/duet/state")[-1][1]
-        frame.twist = []
+        standing = waving_pair(0.0)
         sent = []
         for _ in range(5):
-            frame.header.stamp = stamp_of(time.time())
+            frame = reference_msg(time.time(), standing)
             sent.append((frame.header.stamp.sec, frame.header.stamp.nanosec))
             pub.publish(frame)
             time.sleep(0.05)
+        answer = call_service(probe, Trigger, "/duet/reset", Trigger.Request())
+        assert answer.success and ("stream frame" in answer.message or "hold frame" in answer.message), answer.message
         held = probe.wait_for(lambda: [m for _, m in probe.messages("/duet/status") if m.reference_source == "hold"],
                               5, "a status holding the streamed frame")[0]
         streamed = [m for _, m in probe.messages("/duet/status") if m.reference_source == "stream"]
@@ -345,7 +351,7 @@ def test_throw_from_rclpy_hits_the_target_character_and_pushes_it(node, probe):
         statuses = by_stamp(probe.messages("/duet/status"))
         states = by_stamp(probe.messages("/duet/state"))
     finally:
-        probe.node.destroy_publisher(pub)
+        probe.destroy_publisher(pub)
         assert set_parameter(probe, "on_reference_loss", "demo").successful
 
     steps = sorted(t for t in statuses if t > last_before)
@@ -358,9 +364,12 @@ def test_throw_from_rclpy_hits_the_target_character_and_pushes_it(node, probe):
     assert impulse > 1.0, statuses[hit].characters[1]
 
     # Pushed: over the contact step, b's linear momentum (bodies' masses from the URDF, velocities from
-    # /duet/state) grows along the ball's way by about the impulse the status reports (measured: 36.4 and
-    # 37.8 N s for 38.5 and 38.9 N s; the feet's friction takes a little, nothing can add to it), while
-    # a's momentum and b's the step before hardly change (measured: under 0.7 N s).
+    # /duet/state) grows along the ball's way by about the impulse the status reports, while a's momentum
+    # hardly changes (measured on the standing pair, 4 runs 12-17: 18.7 N s for a normal impulse of 15.7,
+    # a 0.01-0.02 N s). The status reports the normal contact impulse (rapier's per-point `impulse`); the
+    # ball's friction (params/sim.yaml friction 1.0) adds a tangential one of up to as much, so a glancing
+    # hit can push b by up to sqrt(2) times the reported figure (seen: 13.6 N s for 10.4, 12-17); the
+    # feet's friction only takes away.
     inertials = body_inertials(probe.messages("/duet/robot_description")[-1][1].data)
     parents = tf_tree(probe.messages("/tf")[-1][1])[0]
 
@@ -374,9 +383,10 @@ def test_throw_from_rclpy_hits_the_target_character_and_pushes_it(node, probe):
     assert hit in states, "the state of the contact step"
     gained = momentum_change(hit, "b")
     pushed = gained[0] * along[0] + gained[1] * along[1]
-    assert 0.5 * impulse <= pushed <= impulse + 1.0, \
+    assert 0.5 * impulse <= pushed <= math.sqrt(2.0) * impulse + 1.0, \
         f"b gained {pushed:+.1f} N s along the ball's way for an impulse of {impulse:.1f} N s"
     other = momentum_change(hit, "a")
+    print(f"throw: normal impulse {impulse:.1f} N s, b pushed {pushed:+.1f} N s along, a moved {math.hypot(*other):.2f} N s")
     assert math.hypot(*other) < 3.0, f"a's momentum changed by {other} N s at b's contact"
     quiet_step = momentum_change(max(t for t in states if t < hit - 1e-6), "b")
     assert math.hypot(*quiet_step) < 3.0, f"b's momentum changed by {quiet_step} N s the step before"

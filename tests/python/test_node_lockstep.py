@@ -100,7 +100,7 @@ def test_every_frame_gets_one_state_with_its_stamp_and_a_gap_stops_the_clock(nod
     states = probe.wait_for_count("/duet/state", 15, 10)
     stamps = [secs(m.header.stamp) for _, m in states]
     assert not step_gaps(stamps), f"realtime steps of 1/30 s: {step_gaps(stamps)[:5]}"
-    probe.node.destroy_publisher(pub)
+    probe.destroy_publisher(pub)
 
 
 def test_the_same_frames_give_bit_identical_states_after_a_reset_and_in_a_fresh_node(node, probe, tmp_path):
@@ -111,7 +111,7 @@ def test_the_same_frames_give_bit_identical_states_after_a_reset_and_in_a_fresh_
         answer = call_service(probe, Trigger, "/duet/reset", Trigger.Request())
         assert answer.success and "fresh world" in answer.message, answer.message
         runs.append(drive(probe, pub, "/duet"))
-    probe.node.destroy_publisher(pub)
+    probe.destroy_publisher(pub)
 
     # A second node, started in lockstep from its parameter file, in a namespace of its own.
     params = (REPO / "params" / "duet_node.yaml").read_text().replace("stepping: realtime", "stepping: lockstep")
@@ -121,7 +121,7 @@ def test_the_same_frames_give_bit_identical_states_after_a_reset_and_in_a_fresh_
         subscribe(probe, "/duet2")
         pub2 = publisher(probe, "/duet2")
         runs.append(drive(probe, pub2, "/duet2"))
-        probe.node.destroy_publisher(pub2)
+        probe.destroy_publisher(pub2)
         assert fresh.running(), fresh.stderr_text()[-3000:]
 
     for c in ("a", "b"):

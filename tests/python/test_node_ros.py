@@ -226,7 +226,7 @@ def test_streamed_reference_is_the_one_tracked(node, probe):
     assert abs(state_pelvis(streamed, "a")[1] - 3.0) < 1.0, state_pelvis(streamed, "a")
     assert abs(state_pelvis(streamed, "b")[1] - 3.0) < 1.0, state_pelvis(streamed, "b")
     # After the stream stops the node goes back to the demo (on_reference_loss: demo, after the timeout).
-    probe.node.destroy_publisher(pub)
+    probe.destroy_publisher(pub)
     assert _set(probe, "reference_timeout_s", 0.5).successful
     time.sleep(1.0)
     back = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
@@ -413,7 +413,7 @@ def test_bad_reference_input_is_counted_by_reason_and_good_frames_are_all_used(n
     assert abs(sim_pace - 1.0) < 0.05, f"simulated time ran at {sim_pace:.3f}x during the flood"
     time.sleep(0.5)
     after = diag_values(latest_diagnostics(probe, after=time.time()), "duet_node: reference")
-    probe.node.destroy_publisher(pub)
+    probe.destroy_publisher(pub)
     # The test's own precondition, not a property of the node: a flood is many reference frames per control
     # step. Ten per step (300 Hz against the 30 Hz control loop) is what the node must absorb without a
     # step lost; how fast this Python process manages to send is the machine's business.

@@ -73,6 +73,10 @@ pub struct EvalArgs {
     /// With --bag: score only the steps whose status names this reference source (stream | demo | hold | limp).
     #[arg(long, requires = "bag")]
     source: Option<String>,
+    /// With --bag: score only the steps tracking a reference frame stamped at or after this time, s (a
+    /// stream's first frame: what a client did before its clip is left out).
+    #[arg(long, requires = "bag")]
+    from_stamp: Option<f64>,
     /// Data-set manifest (default: the one the policy was trained on).
     #[arg(long)]
     data: Option<PathBuf>,
@@ -104,7 +108,7 @@ pub struct EvalArgs {
 impl EvalArgs {
     /// Clean evaluation of `policy` on its own data set and split.
     fn of(policy: &Path) -> EvalArgs {
-        EvalArgs { policy: Some(policy.to_path_buf()), bag: None, namespace: "/duet".into(), source: None, data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
+        EvalArgs { policy: Some(policy.to_path_buf()), bag: None, namespace: "/duet".into(), source: None, from_stamp: None, data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: None, throw_interval: 1.0, experts: None }
     }
 }
 
@@ -359,7 +363,7 @@ fn plot_curves(csv: &Path, png: &Path, title: &str) -> Result<()> {
 
 pub fn eval(args: EvalArgs) -> Result<()> {
     if let Some(bag) = &args.bag {
-        return eval_bag(bag, &args.namespace, args.source.as_deref());
+        return eval_bag(bag, &args.namespace, args.source.as_deref(), args.from_stamp);
     }
     let (report, summary) = run_eval(&args)?;
     println!("| clip | kind | frames | success | MPJPE mm |");
@@ -373,8 +377,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
 }
 
 /// `eval --bag`: a table per character and, last, one JSON line with `success` and `mpjpe_mm` as `eval`'s.
-fn eval_bag(bag: &Path, namespace: &str, source: Option<&str>) -> Result<()> {
-    let r = duet::ros::bag::evaluate_bag(bag, namespace, source, &Humanoid::default_description())?;
+fn eval_bag(bag: &Path, namespace: &str, source: Option<&str>, from_stamp: Option<f64>) -> Result<()> {
+    let r = duet::ros::bag::evaluate_bag(bag, namespace, source, from_stamp, &Humanoid::default_description())?;
     println!("| character | frames | success | MPJPE mm | node's MPJPE mm | worst frame mm | falls | partner impulse N s (sum / max) | object impulse N s (sum / max) |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for c in &r.characters {
@@ -385,6 +389,7 @@ fn eval_bag(bag: &Path, namespace: &str, source: Option<&str>) -> Result<()> {
     let summary = serde_json::json!({
         "bag": bag,
         "source": source,
+        "from_stamp": from_stamp,
         "success": r.success,
         "mpjpe_mm": r.mpjpe_mm,
         "frames": r.frames,
