@@ -40,6 +40,18 @@ fn a_student_learns_the_handshake_from_its_teacher_in_thousands_of_samples() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let json: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
     assert!((json["mpjpe_mm"].as_f64().unwrap() - mpjpe).abs() < 0.01, "{json} vs {mpjpe}");
+    // best_policy/ holds the student of the best evaluation on the curve (best.json names it), and is the
+    // policy eval scores so.
+    let rows: Vec<(f64, f64, u64)> = curve.lines().skip(1).map(|l| {
+        let f: Vec<&str> = l.split(',').collect();
+        (f[2].parse().unwrap(), f[3].parse().unwrap(), f[0].parse().unwrap())
+    }).collect();
+    let top = rows.iter().copied().reduce(|b, r| if r.0 > b.0 || (r.0 == b.0 && r.1 < b.1) { r } else { b }).unwrap();
+    let best: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
+    assert_eq!(best["round"].as_u64(), Some(top.2), "{best} against the curve {curve}");
+    let o = Command::new(env!("CARGO_BIN_EXE_duet-train")).current_dir(env!("CARGO_MANIFEST_DIR")).args(["eval", "--policy", out.join("best_policy").to_str().unwrap()]).output().unwrap();
+    let json: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    assert!((json["mpjpe_mm"].as_f64().unwrap() - top.1).abs() < 0.01, "{json} vs the best row's {}", top.1);
     std::fs::remove_dir_all(&out).ok();
 }
 

@@ -61,6 +61,12 @@ pub struct DistillArgs {
     eval_every: u64,
 }
 
+/// The evaluation a `best_policy/` snapshot is chosen by: more training clips tracked to the end, then the
+/// lower mean MPJPE (on the training clips: model selection, not a test figure).
+fn better(success: f64, mpjpe_mm: f64, than: Option<(f64, f64)>) -> bool {
+    than.is_none_or(|(s, m)| success > s || (success == s && mpjpe_mm < m))
+}
+
 /// A teacher must act on our observation and mean its action as the student's task maps it.
 fn check_teacher(dir: &Path, record: &Option<RunRecord>, task: &TaskConfig, sim: &SimConfig) -> Result<()> {
     let Some(r) = record else { bail!("{}: no run.yaml: the teacher's task settings are unknown", dir.display()) };
@@ -135,6 +141,10 @@ pub fn run(a: DistillArgs) -> Result<()> {
     let record = RunRecord { train: cfg.clone(), sim: sim.clone(), manifest: a.data.display().to_string(), split: "all".into(), clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()) };
     let record_yaml = serde_yaml::to_string(&record)?;
     let policy_dir = a.out.join("policy");
+    // The student's figures swing between evaluations (a clip tracked at one, lost at the next): the best
+    // evaluation's student is kept beside the last one, with its round in best.json.
+    let best_dir = a.out.join("best_policy");
+    let mut best: Option<(f64, f64)> = None;
     let mut rounds = std::fs::File::create(a.out.join("distill.csv")).context("creating distill.csv")?;
     writeln!(rounds, "round,samples,loss,teacher_share,mean_track_reward,wall_s")?;
     let mut curve = std::fs::File::create(a.out.join("eval_curve.csv")).context("creating eval_curve.csv")?;
@@ -151,6 +161,13 @@ pub fn run(a: DistillArgs) -> Result<()> {
             let r = eval::evaluate(&lib, &h, &sim, &clean, &mut act)?;
             let per_clip: Vec<String> = r.clips.iter().map(|c| format!("{:.2}", c.mpjpe_mm)).collect();
             writeln!(curve, "{},{},{:.4},{:.2},{}", s.round, s.samples, r.success, r.mpjpe_mm, per_clip.join(",")).map_err(io)?;
+            if better(r.success, r.mpjpe_mm, best) {
+                best = Some((r.success, r.mpjpe_mm));
+                student.save_dir(&best_dir)?;
+                std::fs::write(best_dir.join("run.yaml"), &record_yaml).map_err(io)?;
+                let json = serde_json::json!({"round": s.round, "samples": s.samples, "success": r.success, "mpjpe_mm": r.mpjpe_mm});
+                std::fs::write(a.out.join("best.json"), json.to_string()).map_err(io)?;
+            }
             eprintln!("round {} samples {}: loss {:.5}, teacher share {:.2}, eval success {:.0} % MPJPE {:.1} mm", s.round, s.samples, s.loss, s.teacher_share, 100.0 * r.success, r.mpjpe_mm);
         }
         Ok(())
