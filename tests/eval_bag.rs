@@ -30,31 +30,18 @@ fn last_json(stdout: &str) -> serde_json::Value {
     serde_json::from_str(stdout.lines().last().expect("output")).expect("last line is JSON")
 }
 
-/// The policy the node runs here: the gap between the node and eval is systematic (reference velocities,
-/// below) and its size depends on the policy's use of them: measured 12-17 on this one 1.04 mm, on the
-/// five-pair student that became the default the same day 2.20 mm (bag 53.71, eval 55.91).
-const POLICY: &str = "policies/progressive-three-pairs";
-
 #[test]
 fn a_bag_of_the_demo_scores_as_eval_scores_the_clip() {
     let dir = tmp("demo");
     let bag = dir.join("demo.mcap");
-    // The node with the shipped parameters but a pinned policy (the bound below is measured on it), on its
-    // embedded hand-shake demo, as fast as it can, for two loops of the 75-step clip; its own MCAP
-    // recording. DDS stays on 127.0.0.1.
-    let shipped = std::fs::read_to_string(Path::new(REPO).join("params/duet_node.yaml")).unwrap();
-    let params = dir.join("duet_node.yaml");
-    let pinned = shipped.replace("policy: \"policies/progressive\"", &format!("policy: \"{POLICY}\""));
-    assert!(pinned.contains(POLICY), "params/duet_node.yaml names its policy as `policy: \"policies/progressive\"`");
-    std::fs::write(&params, pinned).unwrap();
+    // The node as shipped (params/duet_node.yaml: policies/progressive) on its embedded hand-shake demo, as
+    // fast as it can, for two loops of the 75-step clip; its own MCAP recording. DDS stays on 127.0.0.1.
     let domain = 150 + (std::process::id() % 80) as u16 + 1;
     let node = Command::new(env!("CARGO_BIN_EXE_duet-node"))
         .current_dir(REPO)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         .env("RUST_LOG", "warn")
-        .arg("--params-file")
-        .arg(&params)
         .args(["--realtime-factor", "0", "--duration", "5", "--record"])
         .arg(&bag)
         .output()
@@ -68,7 +55,7 @@ fn a_bag_of_the_demo_scores_as_eval_scores_the_clip() {
     let (ok, out, err) = train_cli(&["eval", "--bag", bag.to_str().unwrap()]);
     assert!(ok, "{err}");
     let b = last_json(&out);
-    let (ok, out, err) = train_cli(&["eval", "--policy", POLICY, "--split", "all", "--clips", "cmu_18_01_19_01_handshake"]);
+    let (ok, out, err) = train_cli(&["eval", "--policy", "policies/progressive", "--split", "all", "--clips", "cmu_18_01_19_01_handshake"]);
     assert!(ok, "{err}");
     let e = last_json(&out);
 

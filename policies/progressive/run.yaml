@@ -112,7 +112,5 @@ manifest: data/manifest.yaml
 split: all
 clips:
 - cmu_18_01_19_01_handshake
-- cmu_18_07_19_07_lead
 - cmu_20_02_21_02_link_arms
 - cmu_20_11_21_11_high_five
-- cmu_22_12_23_12_stumble
