@@ -103,7 +103,6 @@ pub enum Verdict {
 
 /// Everything the targets need that is the same for every input.
 pub struct Context {
-    humanoid: Humanoid,
     skeleton: Skeleton,
     initial_pose: [crate::sim::Pose3d; 2],
 }
@@ -116,10 +115,9 @@ impl Default for Context {
 
 impl Context {
     pub fn new() -> Context {
-        let humanoid = Humanoid::default_description();
-        let skeleton = Skeleton::new(&humanoid);
+        let skeleton = Skeleton::new(&Humanoid::default_description());
         let initial_pose = crate::ros::demo::DemoClip::embedded().frame_at(0.0).clone();
-        Context { humanoid, skeleton, initial_pose }
+        Context { skeleton, initial_pose }
     }
 
     /// Runs one input through a target.
@@ -175,10 +173,6 @@ impl Context {
             Some(r) if !r.detail.is_empty() => Verdict::Rejected(format!("{}: {}", r.reason.key(), r.detail)),
             Some(r) => Verdict::Unclear(format!("{}: (no detail)", r.reason.key())),
         }
-    }
-
-    pub fn humanoid(&self) -> &Humanoid {
-        &self.humanoid
     }
 }
 

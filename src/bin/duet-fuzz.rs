@@ -153,6 +153,7 @@ fn main() -> Result<()> {
         "targets": all.len(),
         "inputs": total(|f| f.inputs),
         "panics": total(|f| f.panics),
+        // A hang never reaches this line: the watchdog saves the input and exits with code 3.
         "hangs": 0,
         "large_allocations": total(|f| f.large_allocations),
         "unclear_errors": total(|f| f.unclear_errors),
