@@ -11,3 +11,7 @@ cargo test --release --workspace --all-targets
 # progressive policy as the node's default, 2026-12-16: the streamed-reference and limp-reset checks were
 # made independent of tracking quality and of delivery order (test_node_ros.py says how).
 bash scripts/test_node.sh
+# Data-parallel training over MPI (docs/cluster.md): Open MPI from Debian, the `mpi` feature built and
+# its 2-rank equivalence tests run. Last, because building the feature relinks the binaries above.
+bash scripts/setup_mpi.sh
+cargo test --release --features mpi --test mpi_equivalence -- --test-threads 1

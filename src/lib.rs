@@ -4,6 +4,7 @@
 //! -> read-outs used by the task, the trainer and the node. `export` writes the same body as MJCF/URDF.
 
 pub mod bench;
+pub mod collective;
 pub mod curves;
 pub mod distill;
 pub mod error;

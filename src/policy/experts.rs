@@ -194,10 +194,15 @@ impl Gating {
     /// expert chain each sample used, so r_k is the observed tracking reward of the samples expert k
     /// served. Experts with no sample this batch contribute nothing.
     pub fn loss(pred: &Tensor, reward: &Tensor, chain: &Tensor) -> candle_core::Result<Tensor> {
+        Gating::squared_loss(pred, reward, chain, &chain.sum(0)?)?.sqrt()
+    }
+
+    /// The loss before its square root, with the samples per expert given: a data-parallel run sums
+    /// each rank's share over the ranks' own samples with the counts of all of them.
+    pub fn squared_loss(pred: &Tensor, reward: &Tensor, chain: &Tensor, counts: &Tensor) -> candle_core::Result<Tensor> {
         let err = pred.broadcast_sub(&reward.unsqueeze(1)?)?.sqr()?.mul(chain)?;
-        let counts = chain.sum(0)?;
         let per_expert = (err.sum(0)? / counts.maximum(1.0)?)?;
-        per_expert.sum_all()?.sqrt()
+        per_expert.sum_all()
     }
 }
 

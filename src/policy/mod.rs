@@ -204,6 +204,13 @@ impl Policy {
         Ok(())
     }
 
+    /// Merges moments combined across the ranks of a data-parallel run (src/ppo/shard.rs).
+    pub fn merge_normalizer(&mut self, batch: &normalizer::BatchMoments) -> Result<()> {
+        self.normalizer.merge(batch);
+        self.norm_tensors = self.normalizer.tensors(&self.device)?;
+        Ok(())
+    }
+
     /// Raw observations [N, obs_dim] -> normalised and clipped.
     pub fn normalize(&self, obs: &Tensor) -> Result<Tensor> {
         let (mean, inv_std) = &self.norm_tensors;
@@ -267,19 +274,33 @@ impl Policy {
     /// Chooses the rows the active expert serves (docs/design.md section 6, progressive sampling).
     pub fn route(&self, obs_n: &Tensor) -> Result<Route> {
         let n = obs_n.dim(0)?;
-        let (Some(g), Arch::Progressive) = (&self.gating, self.spec.arch) else {
-            return Ok(Route { mask: vec![1.0; n], beta: 1.0, predicted_active: None });
-        };
+        match self.gating_predictions(obs_n)? {
+            Some(pred) => Ok(self.route_predicted(&pred)),
+            None => Ok(Route { mask: vec![1.0; n], beta: 1.0, predicted_active: None }),
+        }
+    }
+
+    /// The gating network's predicted rewards per row and expert slot, for a progressive policy.
+    pub fn gating_predictions(&self, obs_n: &Tensor) -> Result<Option<Vec<Vec<f32>>>> {
+        match (&self.gating, self.spec.arch) {
+            (Some(g), Arch::Progressive) => Ok(Some(g.predict(obs_n, Grad::Frozen)?.to_vec2()?)),
+            _ => Ok(None),
+        }
+    }
+
+    /// The routing of a batch from its predicted rewards ([`Policy::gating_predictions`]): the rows of
+    /// every rank of a data-parallel run together, so each routes as one process would.
+    pub fn route_predicted(&self, pred: &[Vec<f32>]) -> Route {
+        let n = pred.len();
         let k = self.active();
-        let pred: Vec<Vec<f32>> = g.predict(obs_n, Grad::Frozen)?.to_vec2()?;
         let column_mean = |c: usize| pred.iter().map(|r| r[c] as f64).sum::<f64>() / n.max(1) as f64;
         let predicted_active = Some(column_mean(k));
         if k == 0 || !self.spec.progressive.progressive_sampling {
-            return Ok(Route { mask: vec![1.0; n], beta: 1.0, predicted_active });
+            return Route { mask: vec![1.0; n], beta: 1.0, predicted_active };
         }
         let beta = routed_fraction(column_mean(k), column_mean(k - 1), self.spec.progressive.ratio_rule);
         let prev: Vec<f32> = pred.iter().map(|r| r[k - 1]).collect();
-        Ok(Route { mask: route_lowest(&prev, beta), beta, predicted_active })
+        Route { mask: route_lowest(&prev, beta), beta, predicted_active }
     }
 
     /// Deterministic action (the mean) for raw observations, `rows x obs_dim`.

@@ -2,11 +2,33 @@
 //! a parameter keeps its moments when the set of trained parameters changes (a new expert).
 //! Gradient-norm clipping is done here too: both need the gradients of exactly the trained set.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
-use candle_core::{backprop::GradStore, Tensor, Var};
+use candle_core::{backprop::GradStore, Tensor, TensorId, Var};
 
 use crate::Result;
+
+/// Where a step reads each parameter's gradient: candle's store from `backward`, or the gradients
+/// summed over the ranks of a data-parallel run ([`SummedGrads`]).
+pub trait Gradients {
+    fn grad(&self, param: &Tensor) -> Option<&Tensor>;
+}
+
+impl Gradients for GradStore {
+    fn grad(&self, param: &Tensor) -> Option<&Tensor> {
+        self.get(param)
+    }
+}
+
+/// Gradients by parameter, built from a flat buffer that was summed across ranks.
+#[derive(Default)]
+pub struct SummedGrads(pub HashMap<TensorId, Tensor>);
+
+impl Gradients for SummedGrads {
+    fn grad(&self, param: &Tensor) -> Option<&Tensor> {
+        self.0.get(&param.id())
+    }
+}
 
 /// Per-parameter moments and step count.
 #[derive(Clone, Debug)]
@@ -31,9 +53,9 @@ impl Adam {
 
     /// One step on `params` with step size `lr`, gradients multiplied by `scale` first (the clip factor).
     /// Parameters without a gradient in `grads` are left alone.
-    pub fn step(&mut self, params: &[(String, Var)], grads: &GradStore, lr: f64, scale: f64) -> Result<()> {
+    pub fn step<G: Gradients + ?Sized>(&mut self, params: &[(String, Var)], grads: &G, lr: f64, scale: f64) -> Result<()> {
         for (name, var) in params {
-            let Some(g) = grads.get(var.as_tensor()) else { continue };
+            let Some(g) = grads.grad(var.as_tensor()) else { continue };
             // Detached: candle's gradients can carry their graph, and a moment built from them would then
             // chain every earlier step's tensors (this leaked ~13 MB per step at [256, 256]).
             let g = (g * scale)?.detach();
@@ -57,10 +79,10 @@ impl Adam {
 }
 
 /// The global L2 norm of the gradients of `params` and the factor min(1, max_norm / norm) that clips it.
-pub fn clip_factor(params: &[(String, Var)], grads: &GradStore, max_norm: f64) -> Result<(f64, f64)> {
+pub fn clip_factor<G: Gradients + ?Sized>(params: &[(String, Var)], grads: &G, max_norm: f64) -> Result<(f64, f64)> {
     let mut sq = 0.0f64;
     for (_, var) in params {
-        if let Some(g) = grads.get(var.as_tensor()) {
+        if let Some(g) = grads.grad(var.as_tensor()) {
             sq += g.sqr()?.sum_all()?.to_dtype(candle_core::DType::F64)?.to_scalar::<f64>()?;
         }
     }

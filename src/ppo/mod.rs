@@ -9,6 +9,7 @@ pub mod adam;
 pub mod bench;
 pub mod checkpoint;
 pub mod gae;
+pub mod shard;
 pub mod trainer;
 
 pub use bench::bench_update;
@@ -128,23 +129,56 @@ pub fn gaussian_log_prob(actions: &Tensor, mean: &Tensor, log_std: &Tensor) -> R
     Ok((quad.broadcast_sub(&log_std.sum_all()?)? - 0.5 * d * (2.0 * std::f64::consts::PI).ln())?)
 }
 
+/// How a minibatch's terms are reduced over its samples.
+#[derive(Clone, Copy, Debug)]
+pub enum Reduce {
+    /// Means over this minibatch, advantages normalised by its own moments: one process.
+    Mean,
+    /// This rank's share of a minibatch spread over the ranks of a data-parallel run: sums divided
+    /// by the whole minibatch's size `n`, advantages normalised by the whole minibatch's moments, and
+    /// the parameter-only terms (entropy, adapter loss) weighted by this rank's share of the samples,
+    /// so the ranks' shares add up to the one-process loss (src/ppo/shard.rs).
+    Shard { adv_mean: f64, adv_std: f64, n: usize },
+}
+
 /// The PPO loss on a minibatch: clipped surrogate on per-minibatch normalised advantages, squared
 /// value error, entropy bonus, and the progressive adapter-usage loss.
 pub fn loss(policy: &Policy, mb: &Minibatch, w: LossWeights) -> Result<Losses> {
+    loss_reduced(policy, mb, w, Reduce::Mean)
+}
+
+/// [`loss`] with the reduction given.
+pub fn loss_reduced(policy: &Policy, mb: &Minibatch, w: LossWeights, reduce: Reduce) -> Result<Losses> {
     let mean = policy.mean(&mb.obs, &mb.route, Grad::Track)?;
     let log_std = policy.log_std(Grad::Track);
     let d = mean.dim(1)? as f64;
     let logp = gaussian_log_prob(&mb.actions, &mean, &log_std)?;
     let log_ratio = (&logp - &mb.old_logp)?;
     let ratio = log_ratio.exp()?;
+    let local_n = mb.advantages.dim(0)?;
+    let (over_samples, share) = match reduce {
+        Reduce::Mean => (None, 1.0),
+        Reduce::Shard { n, .. } => (Some(n as f64), local_n as f64 / n as f64),
+    };
+    let average = |t: &Tensor| -> candle_core::Result<Tensor> {
+        match over_samples {
+            None => t.mean_all(),
+            Some(n) => t.sum_all()? / n,
+        }
+    };
 
     let adv = &mb.advantages;
-    let adv_mean = adv.mean_all()?;
-    let adv_std = adv.broadcast_sub(&adv_mean)?.sqr()?.mean_all()?.sqrt()?;
-    let adv = adv.broadcast_sub(&adv_mean)?.broadcast_div(&(adv_std + 1e-8)?)?;
+    let adv = match reduce {
+        Reduce::Mean => {
+            let adv_mean = adv.mean_all()?;
+            let adv_std = adv.broadcast_sub(&adv_mean)?.sqr()?.mean_all()?.sqrt()?;
+            adv.broadcast_sub(&adv_mean)?.broadcast_div(&(adv_std + 1e-8)?)?
+        }
+        Reduce::Shard { adv_mean, adv_std, .. } => adv.affine(1.0 / (adv_std + 1e-8), -adv_mean / (adv_std + 1e-8))?,
+    };
     let unclipped = (&ratio * &adv)?;
     let clipped = (ratio.clamp(1.0 - w.clip, 1.0 + w.clip)? * &adv)?;
-    let policy_loss = unclipped.minimum(&clipped)?.mean_all()?.neg()?;
+    let policy_loss = average(&unclipped.minimum(&clipped)?)?.neg()?;
 
     let value = policy.value(&mb.obs, Grad::Track)?;
     let unclipped_sq = value.sub(&mb.returns)?.sqr()?;
@@ -155,22 +189,28 @@ pub fn loss(policy: &Policy, mb: &Minibatch, w: LossWeights) -> Result<Losses> {
         (Some(old), true) => {
             let moved = value.sub(old)?.clamp(-w.value_clip, w.value_clip)?;
             let clipped_sq = old.add(&moved)?.sub(&mb.returns)?.sqr()?;
-            unclipped_sq.maximum(&clipped_sq)?.mean_all()?
+            average(&unclipped_sq.maximum(&clipped_sq)?)?
         }
-        _ => unclipped_sq.mean_all()?,
+        _ => average(&unclipped_sq)?,
     };
-    let entropy = (log_std.sum_all()? + 0.5 * d * (1.0 + (2.0 * std::f64::consts::PI).ln()))?;
+    let mut entropy = (log_std.sum_all()? + 0.5 * d * (1.0 + (2.0 * std::f64::consts::PI).ln()))?;
+    if over_samples.is_some() {
+        entropy = (entropy * share)?;
+    }
 
     let mut total = ((&policy_loss + (&value_loss * w.value)?)? - (&entropy * w.entropy)?)?;
     let mut adapter = 0.0;
-    if let Some(la) = policy.adapter_loss()? {
+    if let Some(mut la) = policy.adapter_loss()? {
+        if over_samples.is_some() {
+            la = (la * share)?;
+        }
         adapter = la.to_scalar::<f32>()? as f64;
         total = (total + (la * w.adapter)?)?;
     }
 
     // Diagnostics (no gradient): KL estimate (ratio - 1) - log ratio, and the clipped share.
-    let kl = ((ratio.detach() - 1.0)? - log_ratio.detach())?.mean_all()?.to_scalar::<f32>()? as f64;
-    let outside = ratio.detach().affine(1.0, -1.0)?.abs()?.gt(w.clip)?.to_dtype(candle_core::DType::F32)?.mean_all()?;
+    let kl = average(&((ratio.detach() - 1.0)? - log_ratio.detach())?)?.to_scalar::<f32>()? as f64;
+    let outside = average(&ratio.detach().affine(1.0, -1.0)?.abs()?.gt(w.clip)?.to_dtype(candle_core::DType::F32)?)?;
     Ok(Losses {
         total,
         policy: policy_loss.to_scalar::<f32>()? as f64,

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use candle_core::{DType, Device, Tensor};
@@ -13,8 +14,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::Serialize;
 
-use super::adam::{clip_factor, Adam};
-use super::{gae, gaussian_log_prob, loss, LossWeights, Minibatch, RolloutEnv, StepOutput};
+use super::adam::{clip_factor, Adam, Gradients};
+use super::shard::{self, Layout};
+use super::{gae, gaussian_log_prob, loss_reduced, LossWeights, Minibatch, Reduce, RolloutEnv, StepOutput};
+use crate::collective::{Collective, Single};
+use crate::policy::normalizer::BatchMoments;
 use crate::policy::experts::{stagnated, Gating};
 use crate::policy::{layers::Grad, Policy, PolicySpec};
 use crate::train_config::{Arch, TrainConfig};
@@ -73,6 +77,10 @@ pub struct Progress {
     /// Current step size under the KL-adaptive schedule; 0 until the first step (then `ppo.learning_rate`).
     #[serde(default)]
     pub learning_rate: f64,
+    /// Processes the run trains on (data-parallel ranks); 0 in checkpoints from before there were any,
+    /// which were single-process runs. A run resumes with as many as it had.
+    #[serde(default)]
+    pub ranks: usize,
 }
 
 /// The rollout of one update, time-major (`t * rows + row`).
@@ -99,6 +107,8 @@ pub struct Trainer {
     pub(crate) rng: ChaCha8Rng,
     step_out: StepOutput,
     obs_buf: Vec<f32>,
+    /// The ranks this trainer trains with ([`Single`] unless [`Trainer::with_collective`]).
+    comm: Arc<dyn Collective>,
 }
 
 impl Trainer {
@@ -113,7 +123,24 @@ impl Trainer {
         let p = &cfg.ppo;
         let adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
         let gating_adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
-        Trainer { cfg, policy, progress, adam, gating_adam, rng, step_out: StepOutput::default(), obs_buf: Vec::new() }
+        Trainer { cfg, policy, progress, adam, gating_adam, rng, step_out: StepOutput::default(), obs_buf: Vec::new(), comm: Arc::new(Single) }
+    }
+
+    /// Trains as one rank of a data-parallel run (src/ppo/shard.rs). Every rank must be built with the
+    /// same config and seed, or resumed from the same checkpoint, which must have as many ranks.
+    pub fn with_collective(mut self, comm: Arc<dyn Collective>) -> Result<Trainer> {
+        let had = self.progress.ranks.max(1);
+        if self.progress.updates > 0 && had != comm.size() {
+            return Err(Error::Other(format!("the run was trained on {had} rank(s); resume it with as many, not {}", comm.size())));
+        }
+        self.progress.ranks = comm.size();
+        self.comm = comm;
+        Ok(self)
+    }
+
+    /// This trainer's rank (0 for one process): only rank 0 writes files.
+    pub fn rank(&self) -> usize {
+        self.comm.rank()
     }
 
     /// Starts fresh episodes on every row with a seed drawn from the run's stream.
@@ -142,7 +169,7 @@ impl Trainer {
         while self.progress.samples < self.cfg.ppo.total_samples {
             let stats = self.update(env)?;
             on_update(&stats, &self.policy);
-            let stopping = stop.load(Ordering::SeqCst);
+            let stopping = self.comm.any(stop.load(Ordering::SeqCst));
             if let Some(dir) = ckpt_dir {
                 if stopping || self.progress.updates % self.cfg.checkpoint.every_updates == 0 {
                     self.checkpoint(env, dir)?;
@@ -157,10 +184,31 @@ impl Trainer {
 
     /// Writes a checkpoint and then starts fresh episodes from a newly drawn seed (saved in it), so a
     /// run resumed from this checkpoint sees exactly the environment the uninterrupted run sees.
+    /// With several ranks, rank 0 writes it and every rank first checks that it holds rank 0's weights.
     pub fn checkpoint(&mut self, env: &mut dyn RolloutEnv, dir: &Path) -> Result<()> {
         self.progress.env_seed = self.rng.next_u64();
-        self.write_checkpoint(dir, &env.save_state())?;
+        if self.comm.size() > 1 {
+            self.check_ranks_agree()?;
+        }
+        if self.comm.rank() == 0 {
+            self.write_checkpoint(dir, &env.save_state())?;
+        }
         self.apply_env_seed(env)
+    }
+
+    /// Every rank's weights hash against rank 0's: an error on every rank, naming those that differ.
+    fn check_ranks_agree(&self) -> Result<()> {
+        let hashes = self.comm.gather_u64(&[shard::weights_hash(&self.policy.named_tensors()?)?]);
+        let differ: Vec<String> = hashes.iter().enumerate().filter(|(_, h)| **h != hashes[0]).map(|(r, _)| r.to_string()).collect();
+        if differ.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Other(format!(
+                "at update {}: the weights of rank(s) {} differ from rank 0's; the ranks no longer train one policy (stopping before the checkpoint)",
+                self.progress.updates,
+                differ.join(", ")
+            )))
+        }
     }
 
     /// One PPO update: rollout, advantages, epochs, gating, expert schedule.
@@ -182,7 +230,12 @@ impl Trainer {
         let last = self.observe_normalized(env, rows)?;
         let last_values: Vec<f32> = self.policy.value(&last, Grad::Frozen)?.to_vec1()?;
         let (adv, ret) = gae(&ro.rewards, &ro.values, &ro.dones, &last_values, self.cfg.ppo.gamma, self.cfg.ppo.gae_lambda);
-        self.policy.update_normalizer(&ro.raw_obs)?;
+        if self.comm.size() == 1 {
+            self.policy.update_normalizer(&ro.raw_obs)?;
+        } else {
+            let flat = self.comm.gather_f64(&BatchMoments::of(&ro.raw_obs, obs_dim).to_flat());
+            self.policy.merge_normalizer(&BatchMoments::combine_flat(&flat, obs_dim))?;
+        }
         stats.rollout_s = t0.elapsed().as_secs_f64();
 
         let t1 = Instant::now();
@@ -198,16 +251,17 @@ impl Trainer {
             track: Tensor::from_vec(ro.track, m, &dev)?,
             chain: one_hot(&ro.chain, self.policy.spec.expert_slots, &dev)?,
         };
-        self.ppo_epochs(&all, m, &mut stats)?;
+        let layout = Layout::of(self.comm.as_ref(), rows);
+        self.ppo_epochs(&all, layout, m * layout.size, &mut stats)?;
         if self.policy.gating().is_some() {
-            stats.gating_loss = self.gating_epochs(&all, m)?;
+            stats.gating_loss = self.gating_epochs(&all, layout, m * layout.size)?;
         }
         stats.update_s = t1.elapsed().as_secs_f64();
         stats.learning_rate = self.step_size();
         stats.action_std = self.policy.log_std(Grad::Frozen).exp()?.mean_all()?.to_scalar::<f32>()? as f64;
 
         self.progress.updates += 1;
-        self.progress.samples += m as u64;
+        self.progress.samples += (m * layout.size) as u64;
         stats.activated = self.schedule_experts(env, stats.predicted_active)?;
         stats.update = self.progress.updates;
         stats.samples = self.progress.samples;
@@ -232,6 +286,10 @@ impl Trainer {
         let std: Vec<f32> = log_std.exp()?.to_vec1()?;
         let active = self.policy.active();
         let mut actions = vec![0.0f32; rows * act_dim];
+        // Every rank draws the noise of all ranks' rows and keeps its own, so the random stream (and
+        // with it the minibatch shuffles) stays the same on every rank and equal to one process's.
+        let (size, rank) = (self.comm.size(), self.comm.rank());
+        let own = rank * rows * act_dim..(rank + 1) * rows * act_dim;
         let mut beta_sum = 0.0;
         let mut pred_sum = 0.0;
         stats.bootstrap_max = f64::NAN; // stays NaN when no episode timed out
@@ -239,14 +297,18 @@ impl Trainer {
         for _ in 0..horizon {
             let x = self.observe_normalized(env, rows)?;
             ro.raw_obs.extend_from_slice(&self.obs_buf);
-            let route = self.policy.route(&x)?;
+            let route = if size == 1 { self.policy.route(&x)? } else { self.route_all_ranks(&x, rows)? };
             beta_sum += route.beta;
             pred_sum += route.predicted_active.unwrap_or(0.0);
             let route_t = Tensor::from_slice(&route.mask, (rows, 1), &dev)?;
             let mean = self.policy.mean(&x, &route_t, Grad::Frozen)?;
             let mean_v: Vec<f32> = mean.flatten_all()?.to_vec1()?;
-            for (i, a) in actions.iter_mut().enumerate() {
-                *a = mean_v[i] + std[i % act_dim] * self.rng.sample::<f32, _>(StandardNormal);
+            for j in 0..size * rows * act_dim {
+                let z: f32 = self.rng.sample(StandardNormal);
+                if own.contains(&j) {
+                    let i = j - own.start;
+                    actions[i] = mean_v[i] + std[i % act_dim] * z;
+                }
             }
             let a_t = Tensor::from_slice(&actions, (rows, act_dim), &dev)?;
             ro.logp.extend(gaussian_log_prob(&a_t, &mean, &log_std)?.to_vec1::<f32>()?);
@@ -282,7 +344,14 @@ impl Trainer {
             ro.track.extend_from_slice(&out.track_reward);
             ro.route.extend_from_slice(&route.mask);
         }
-        let n = (rows * horizon) as f64;
+        if size > 1 {
+            let mut sums = [stats.mean_reward, stats.mean_track_reward, stats.episodes_ended as f64, stats.terminated as f64];
+            self.comm.sum_f64(&mut sums);
+            [stats.mean_reward, stats.mean_track_reward] = [sums[0], sums[1]];
+            [stats.episodes_ended, stats.terminated] = [sums[2] as usize, sums[3] as usize];
+            stats.bootstrap_max = self.comm.gather_f64(&[stats.bootstrap_max]).into_iter().fold(f64::NAN, f64::max);
+        }
+        let n = (size * rows * horizon) as f64;
         stats.mean_reward /= n;
         stats.mean_track_reward /= n;
         stats.beta = beta_sum / horizon as f64;
@@ -290,20 +359,58 @@ impl Trainer {
         Ok(ro)
     }
 
-    /// `ppo.epochs` passes over the rollout in shuffled minibatches.
-    fn ppo_epochs(&mut self, all: &Batch, m: usize, stats: &mut UpdateStats) -> Result<()> {
+    /// The routing of this rank's rows decided over all ranks' rows, as one process would route them.
+    fn route_all_ranks(&self, x: &Tensor, rows: usize) -> Result<crate::policy::Route> {
+        let Some(pred) = self.policy.gating_predictions(x)? else {
+            return self.policy.route(x);
+        };
+        let slots = pred.first().map_or(0, Vec::len);
+        let flat: Vec<f32> = pred.into_iter().flatten().collect();
+        let everyone: Vec<Vec<f32>> = self.comm.gather_f32(&flat).chunks(slots).map(<[f32]>::to_vec).collect();
+        let mut route = self.policy.route_predicted(&everyone);
+        let start = self.comm.rank() * rows;
+        route.mask = route.mask[start..start + rows].to_vec();
+        Ok(route)
+    }
+
+    /// The loss of one minibatch of global sample indices and its gradients: on one process as always;
+    /// over several ranks, each rank's share summed (src/ppo/shard.rs). `None`: no minibatch.
+    fn minibatch_gradients(&self, all: &Batch, layout: Layout, chunk: &[u32], weights: LossWeights, params: &[(String, candle_core::Var)]) -> Result<(Box<dyn Gradients>, [f64; 6])> {
+        let dev = self.policy.device();
+        let terms = |l: &super::Losses| [l.policy, l.value, l.entropy, l.adapter, l.approx_kl, l.clip_fraction];
+        if layout.size == 1 {
+            let l = loss_reduced(&self.policy, &all.select(chunk, dev)?, weights, Reduce::Mean)?;
+            return Ok((Box::new(l.total.backward()?), terms(&l)));
+        }
+        let local = layout.local_indices(chunk);
+        let mb = if local.is_empty() { None } else { Some(all.select(&local, dev)?) };
+        let (adv_mean, adv_std) = shard::advantage_moments(mb.as_ref().map(|m| &m.advantages), chunk.len(), self.comm.as_ref())?;
+        let reduce = Reduce::Shard { adv_mean, adv_std, n: chunk.len() };
+        let (grads, mut sums) = match mb {
+            Some(mb) => {
+                let l = loss_reduced(&self.policy, &mb, weights, reduce)?;
+                (Some(l.total.backward()?), terms(&l))
+            }
+            None => (None, [0.0; 6]),
+        };
+        let summed = shard::sum_gradients(params, grads.as_ref(), &mut sums, self.comm.as_ref())?;
+        Ok((Box::new(summed), sums))
+    }
+
+    /// `ppo.epochs` passes over the rollout in shuffled minibatches (`m` samples over all ranks).
+    fn ppo_epochs(&mut self, all: &Batch, layout: Layout, m: usize, stats: &mut UpdateStats) -> Result<()> {
         let p = self.cfg.ppo.clone();
         let weights = LossWeights { clip: p.clip, value_clip: p.value_clip, value: p.value_coef, entropy: p.entropy_coef, adapter: self.cfg.progressive.adapter_loss_weight };
         let groups = self.policy.trainable_groups();
+        let params: Vec<(String, candle_core::Var)> = groups.iter().flatten().cloned().collect();
         let mut n = 0.0;
         let mut order: Vec<u32> = (0..m as u32).collect();
         for _ in 0..p.epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(p.minibatch_size.min(m)) {
-                let mb = all.select(chunk, self.policy.device())?;
-                let l = loss(&self.policy, &mb, weights)?;
-                let grads = l.total.backward()?;
-                let clips = [clip_factor(&groups[0], &grads, p.max_grad_norm)?, clip_factor(&groups[1], &grads, p.max_grad_norm)?];
+                let (grads, [policy, value, entropy, adapter, approx_kl, clip_fraction]) = self.minibatch_gradients(all, layout, chunk, weights, &params)?;
+                let grads = grads.as_ref();
+                let clips = [clip_factor(&groups[0], grads, p.max_grad_norm)?, clip_factor(&groups[1], grads, p.max_grad_norm)?];
                 if clips.iter().any(|(norm, _)| !norm.is_finite()) {
                     stats.skipped_minibatches += 1;
                     continue;
@@ -311,15 +418,15 @@ impl Trainer {
                 let actor_lr = self.step_size();
                 let critic_lr = if p.critic_learning_rate > 0.0 { p.critic_learning_rate } else { actor_lr };
                 for ((group, (_, factor)), lr) in groups.iter().zip(clips).zip([actor_lr, critic_lr]) {
-                    self.adam.step(group, &grads, lr, factor)?;
+                    self.adam.step(group, grads, lr, factor)?;
                 }
                 n += 1.0;
-                stats.policy_loss += l.policy;
-                stats.value_loss += l.value;
-                stats.entropy += l.entropy;
-                stats.adapter_loss += l.adapter;
-                stats.approx_kl += l.approx_kl;
-                stats.clip_fraction += l.clip_fraction;
+                stats.policy_loss += policy;
+                stats.value_loss += value;
+                stats.entropy += entropy;
+                stats.adapter_loss += adapter;
+                stats.approx_kl += approx_kl;
+                stats.clip_fraction += clip_fraction;
                 stats.grad_norm += clips[0].0;
             }
         }
@@ -366,7 +473,7 @@ impl Trainer {
     }
 
     /// Trains the gating network on its own loss against the observed tracking rewards.
-    fn gating_epochs(&mut self, all: &Batch, m: usize) -> Result<f64> {
+    fn gating_epochs(&mut self, all: &Batch, layout: Layout, m: usize) -> Result<f64> {
         let p = self.cfg.ppo.clone();
         let vars = self.policy.gating_vars();
         let lr = self.cfg.progressive.gating_learning_rate;
@@ -375,21 +482,59 @@ impl Trainer {
         for _ in 0..p.epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(p.minibatch_size.min(m)) {
-                let idx = Tensor::from_slice(chunk, chunk.len(), self.policy.device())?;
-                let gating = self.policy.gating().expect("progressive policy has a gating network");
-                let pred = gating.predict(&all.obs.index_select(&idx, 0)?, Grad::Track)?;
-                let l = Gating::loss(&pred, &all.track.index_select(&idx, 0)?, &all.chain.index_select(&idx, 0)?)?;
-                let grads = l.backward()?;
-                let (norm, factor) = clip_factor(&vars, &grads, p.max_grad_norm)?;
+                let (grads, l) = self.gating_gradients(all, layout, chunk, &vars)?;
+                let (norm, factor) = clip_factor(&vars, grads.as_ref(), p.max_grad_norm)?;
                 if !norm.is_finite() {
                     continue;
                 }
-                self.gating_adam.step(&vars, &grads, lr, factor)?;
-                sum += l.to_scalar::<f32>()? as f64;
+                self.gating_adam.step(&vars, grads.as_ref(), lr, factor)?;
+                sum += l;
                 n += 1.0;
             }
         }
         Ok(if n > 0.0 { sum / n } else { 0.0 })
+    }
+
+    /// The gating loss of one minibatch and its gradients, over all ranks as in [`Trainer::minibatch_gradients`].
+    /// The loss is the root of a sum, so each rank's share of the sum is differentiated, the shares'
+    /// gradients summed, and the chain rule's 1 / (2 L) applied to the sum.
+    fn gating_gradients(&self, all: &Batch, layout: Layout, chunk: &[u32], vars: &[(String, candle_core::Var)]) -> Result<(Box<dyn Gradients>, f64)> {
+        let dev = self.policy.device();
+        let gating = self.policy.gating().expect("progressive policy has a gating network");
+        let select = |idx: &[u32]| -> Result<(Tensor, Tensor, Tensor)> {
+            let idx = Tensor::from_slice(idx, idx.len(), dev)?;
+            let pred = gating.predict(&all.obs.index_select(&idx, 0)?, Grad::Track)?;
+            Ok((pred, all.track.index_select(&idx, 0)?, all.chain.index_select(&idx, 0)?))
+        };
+        if layout.size == 1 {
+            let (pred, track, chain) = select(chunk)?;
+            let l = Gating::loss(&pred, &track, &chain)?;
+            return Ok((Box::new(l.backward()?), l.to_scalar::<f32>()? as f64));
+        }
+        let local = layout.local_indices(chunk);
+        let slots = self.policy.spec.expert_slots;
+        let picked = if local.is_empty() { None } else { Some(select(&local)?) };
+        let mut counts = match &picked {
+            Some((_, _, chain)) => chain.sum(0)?.to_vec1::<f32>()?,
+            None => vec![0.0; slots],
+        };
+        self.comm.sum_f32(&mut counts);
+        let counts = Tensor::from_vec(counts, slots, dev)?;
+        let (grads, mut sq) = match picked {
+            Some((pred, track, chain)) => {
+                let part = Gating::squared_loss(&pred, &track, &chain, &counts)?;
+                let value = part.to_scalar::<f32>()? as f64;
+                (Some(part.backward()?), [value])
+            }
+            None => (None, [0.0]),
+        };
+        let mut summed = shard::sum_gradients(vars, grads.as_ref(), &mut sq, self.comm.as_ref())?;
+        let l = sq[0].sqrt();
+        let chain_rule = 0.5 / l.max(1e-12);
+        for g in summed.0.values_mut() {
+            *g = (&*g * chain_rule)?;
+        }
+        Ok((Box::new(summed), l))
     }
 
     /// Progressive: activate the next expert when the active one's predicted reward stagnates.

@@ -18,6 +18,7 @@ use rayon::prelude::*;
 use super::{action_to_targets, observe, reward, training_terminated, TaskConfig, OBS_DIM};
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
+use crate::collective::Collective;
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{BodyVelocities, Character, Pose3d, SimConfig, World};
 use crate::Result;
@@ -149,7 +150,21 @@ pub struct TrackingEnv {
     /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now (one
     /// past the last: anywhere, as the sampling strategy says, for the composer).
     pnn: Option<(Vec<Vec<super::schedule::Window>>, usize)>,
+    /// Data-parallel training: the other ranks' worlds, whose ended episodes every rank's motion-sampling
+    /// statistics count too ([`TrackingEnv::with_collective`]).
+    ranks: Option<Ranks>,
 }
+
+/// This environment's place among the ranks of a data-parallel run.
+struct Ranks {
+    comm: Arc<dyn Collective>,
+    /// Global index of this rank's first world (its worlds' seeds are those of the single process).
+    first_world: usize,
+}
+
+/// Figures per world exchanged after every step: ended (0/1), clip, mean tracking reward, failed (0/1),
+/// control steps, time in the clip when it ended.
+const ENDED_FIELDS: usize = 6;
 
 impl TrackingEnv {
     pub fn new(lib: Arc<MotionLibrary>, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, strategy: SamplingStrategy, worlds: usize) -> TrackingEnv {
@@ -184,7 +199,18 @@ impl TrackingEnv {
             failures,
             episodes,
             pnn: None,
+            ranks: None,
         }
+    }
+
+    /// One rank of a data-parallel run of `comm.size()` ranks with this many worlds each: its worlds
+    /// take the seeds of worlds `rank * worlds ..` of one process with all of them, and after every step
+    /// the episodes that ended on any rank enter the sampling statistics of every rank in world order,
+    /// so all ranks start episodes as that one process would.
+    pub fn with_collective(mut self, comm: Arc<dyn Collective>) -> TrackingEnv {
+        let first_world = comm.rank() * self.episodes.len();
+        self.ranks = (comm.size() > 1).then_some(Ranks { comm, first_world });
+        self
     }
 
     /// The PNN baseline's manual schedule: the data cut into `columns` subsets; episodes start in the
@@ -369,7 +395,9 @@ impl RolloutEnv for TrackingEnv {
             Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
             _ => Starts::Library(self.strategy, &self.stats, FailureStarts { failures: &self.failures, share: self.task.failure_start_share, lead_s: self.task.failure_start_lead_s, fps: self.sim.control_hz }),
         };
+        let first_world = self.ranks.as_ref().map_or(0, |r| r.first_world);
         for (i, ep) in self.episodes.iter_mut().enumerate() {
+            let i = first_world + i;
             // A fresh world, not the old one posed anew: rapier keeps solver and contact caches across
             // `set_pose`, so a reset world would step differently from the new one a resumed run
             // builds, and a run resumed from a checkpoint would drift from the uninterrupted run.
@@ -416,7 +444,8 @@ impl RolloutEnv for TrackingEnv {
             .par_iter_mut()
             .zip(actions.par_chunks(2 * NUM_DOFS))
             .try_for_each(|(ep, a)| step_episode(ep, a, lib, task, dt, starts))?;
-        let mut metrics = self.metrics.lock().expect("metrics lock");
+        // Distance sum and count of this step's scored rows, then ENDED_FIELDS per world.
+        let mut figures = vec![0.0f64; 2 + ENDED_FIELDS * self.episodes.len()];
         for (i, ep) in self.episodes.iter().enumerate() {
             // A single-character clip scores `a` only (b tracks a shifted copy of the same motion).
             let scored = if self.lib.clips[ep.scored_clip].clip.is_pair() { 2 } else { 1 };
@@ -424,8 +453,8 @@ impl RolloutEnv for TrackingEnv {
                 let row = 2 * i + c;
                 let r = ep.result[c];
                 if c < scored && r.distance.is_finite() {
-                    metrics.distance_sum += r.distance;
-                    metrics.distance_n += 1;
+                    figures[0] += r.distance;
+                    figures[1] += 1.0;
                 }
                 out.reward[row] = r.reward;
                 out.track_reward[row] = r.track;
@@ -437,13 +466,26 @@ impl RolloutEnv for TrackingEnv {
                 }
             }
             if let Some((clip, mean_track, failed, steps, t_end)) = ep.finished {
+                let at = 2 + ENDED_FIELDS * i;
+                figures[at..at + ENDED_FIELDS].copy_from_slice(&[1.0, clip as f64, mean_track, failed as u8 as f64, steps as f64, t_end]);
+            }
+        }
+        if let Some(r) = &self.ranks {
+            figures = r.comm.gather_f64(&figures);
+        }
+        let mut metrics = self.metrics.lock().expect("metrics lock");
+        for rank in figures.chunks_exact(2 + ENDED_FIELDS * self.episodes.len()) {
+            metrics.distance_sum += rank[0];
+            metrics.distance_n += rank[1] as u64;
+            for e in rank[2..].chunks_exact(ENDED_FIELDS).filter(|e| e[0] > 0.0) {
+                let (clip, mean_track, failed, steps, t_end) = (e[1] as usize, e[2], e[3] > 0.0, e[4], e[5]);
                 if failed {
                     let frames = &mut self.failures[clip];
                     let f = ((t_end * self.sim.control_hz).round() as usize).min(frames.len() - 1);
                     frames[f] += 1.0;
                 }
                 metrics.episodes += 1;
-                metrics.episode_s_sum += steps as f64 * dt;
+                metrics.episode_s_sum += steps * dt;
                 metrics.failures += failed as u64;
                 let n = &mut self.counts[clip];
                 n.0 += 1.0;

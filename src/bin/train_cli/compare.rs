@@ -424,7 +424,7 @@ pub fn compare(args: CompareArgs) -> Result<()> {
             worlds: None,
             sim: None,
         };
-        let outcome = run_training(&t, &stop)?;
+        let outcome = run_training(&t, &stop, std::sync::Arc::new(duet::collective::Single))?;
         if outcome.stopped {
             eprintln!("compare: stopped during `{}`; run the same command again to resume", run.name);
             break;

@@ -13,6 +13,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use candle_core::Device;
 use clap::Args;
+use duet::collective::Collective;
 use duet::curves::{self, CurvePoint};
 use duet::humanoid::{Humanoid, NUM_DOFS};
 use duet::motion::dataset::Split;
@@ -190,7 +191,12 @@ pub fn ctrl_c_flag() -> Result<Arc<AtomicBool>> {
 
 pub fn train(args: TrainArgs) -> Result<()> {
     let stop = ctrl_c_flag()?;
-    let o = run_training(&args, &stop)?;
+    // Under `mpirun -n K` (the `mpi` feature) the K processes are the ranks of one run (docs/cluster.md).
+    let comm = duet::collective::from_environment()?;
+    let o = run_training(&args, &stop, comm.clone())?;
+    if comm.rank() != 0 {
+        return Ok(());
+    }
     println!(
         "{}",
         serde_json::json!({"samples": o.samples, "updates": o.updates, "wall_s": o.wall_s, "samples_per_s": o.samples_per_s, "policy": o.policy_dir, "stopped": o.stopped})
@@ -198,8 +204,10 @@ pub fn train(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// Trains (or resumes) the run of `args` until its budget or until `stop` is set.
-pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOutcome> {
+/// Trains (or resumes) the run of `args` until its budget or until `stop` is set, as one rank of
+/// `comm` (each rank steps `task.worlds` worlds; rank 0 alone writes the run directory's files).
+pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Collective>) -> Result<TrainOutcome> {
+    let writer = comm.rank() == 0;
     let mut cfg = TrainConfig::from_file(&args.config)?;
     if let Some(n) = args.samples {
         cfg.ppo.total_samples = n;
@@ -219,7 +227,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOut
     let clips = split_names(&args.clips);
     let lib = Arc::new(load_library(&args.data, &h, &args.split, clips.as_deref())?);
     eprintln!("data: {} clips from {} ({}), {:.1} s", lib.clips.len(), args.data.display(), args.split, lib.durations().iter().sum::<f64>());
-    let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
+    let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds).with_collective(comm.clone());
     if cfg.network.arch == Arch::Pnn {
         env = env.with_pnn_schedule(cfg.pnn.columns)?;
         let total = cfg.ppo.total_samples;
@@ -242,19 +250,38 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>) -> Result<TrainOut
         for e in &r.refused {
             eprintln!("refused newer checkpoint: {e}");
         }
-        eprintln!("resumed from {} at {} samples", r.path.display(), r.trainer.progress.samples);
-        r.trainer
+        if writer {
+            eprintln!("resumed from {} at {} samples", r.path.display(), r.trainer.progress.samples);
+        }
+        r.trainer.with_collective(comm.clone())?
     } else {
         if duet::ppo::checkpoint::list(&ckpt_dir)?.first().is_some() {
             bail!("{} already holds checkpoints: pass --resume to continue, or choose another --out", ckpt_dir.display());
         }
         let mut spec = PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         spec.dataset = Some(args.data.display().to_string());
-        let mut t = Trainer::new(cfg.clone(), spec, &device)?;
+        let mut t = Trainer::new(cfg.clone(), spec, &device)?.with_collective(comm.clone())?;
         t.reset_env(&mut env)?;
-        std::fs::write(&csv_path, format!("{CSV_HEADER}\n")).with_context(|| format!("writing {}", csv_path.display()))?;
+        if writer {
+            std::fs::write(&csv_path, format!("{CSV_HEADER}\n")).with_context(|| format!("writing {}", csv_path.display()))?;
+        }
         t
     };
+    if comm.size() > 1 && writer {
+        eprintln!("data-parallel: {} ranks x {} worlds", comm.size(), cfg.task.worlds);
+    }
+    if std::env::var("DUET_FAULT_DRIFT_RANK").ok().and_then(|v| v.parse::<usize>().ok()) == Some(comm.rank()) {
+        // Failure injection (tests/mpi_equivalence.rs): this rank's weights move off the others'.
+        if let Some((name, var)) = trainer.policy.trainable_groups()[0].first() {
+            eprintln!("rank {}: DUET_FAULT_DRIFT_RANK moves {name} by 1e-3", comm.rank());
+            var.set(&(var.as_tensor() + 1e-3)?)?;
+        }
+    }
+    // Every file below is rank 0's; the other ranks train and stay silent.
+    if !writer {
+        trainer.run(&mut env, Some(&ckpt_dir), stop, &mut |_, _| {})?;
+        return Ok(TrainOutcome { samples: trainer.progress.samples, updates: trainer.progress.updates, wall_s: 0.0, samples_per_s: 0.0, policy_dir: args.out.join("policy"), stopped: stop.load(Ordering::SeqCst) });
+    }
     // Keep the metrics rows the checkpoint covers (a resumed run repeats the updates after it).
     truncate_csv(&csv_path, trainer.progress.updates)?;
 
