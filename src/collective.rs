@@ -5,6 +5,16 @@
 
 use std::sync::Arc;
 
+/// What this rank has sent through the collective so far (for the throughput figures of
+/// docs/cluster.md): calls, bytes of its own buffers, and wall time inside the calls (waiting for the
+/// slowest rank included).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Traffic {
+    pub calls: u64,
+    pub bytes: u64,
+    pub seconds: f64,
+}
+
 /// The ranks of one training run.
 pub trait Collective: Send + Sync {
     /// This process's index, 0 .. size.
@@ -18,6 +28,10 @@ pub trait Collective: Send + Sync {
     fn gather_f64(&self, local: &[f64]) -> Vec<f64>;
     fn gather_f32(&self, local: &[f32]) -> Vec<f32>;
     fn gather_u64(&self, local: &[u64]) -> Vec<u64>;
+    /// Totals since the start ([`Traffic`]); nothing for one process.
+    fn traffic(&self) -> Traffic {
+        Traffic::default()
+    }
 
     /// True on every rank when it is true on any (a Ctrl-C seen by one rank stops all at one update).
     fn any(&self, flag: bool) -> bool {
@@ -66,6 +80,7 @@ pub use mpi_impl::Mpi;
 #[cfg(feature = "mpi")]
 mod mpi_impl {
     use std::sync::Mutex;
+    use std::time::Instant;
 
     use mpi::collective::SystemOperation;
     use mpi::environment::Universe;
@@ -73,7 +88,7 @@ mod mpi_impl {
     use mpi::traits::*;
     use mpi::Threading;
 
-    use super::Collective;
+    use super::{Collective, Traffic};
 
     /// Variables MPI launchers set (Open MPI, MPICH/Hydra, PMIx, Slurm with PMI).
     const LAUNCHER_VARS: [&str; 4] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"];
@@ -86,7 +101,8 @@ mod mpi_impl {
     /// goes through `lock`, so the handle may be shared between threads (rayon's workers never call it).
     pub struct Mpi {
         world: SimpleCommunicator,
-        lock: Mutex<()>,
+        /// Serialises the calls and counts them.
+        lock: Mutex<Traffic>,
         _universe: Universe,
     }
 
@@ -102,14 +118,29 @@ mod mpi_impl {
             if !matches!(level, Threading::Serialized | Threading::Multiple) {
                 return Err(crate::Error::Other(format!("this MPI library offers threading level {level:?}, training needs Serialized")));
             }
-            Ok(Mpi { world: universe.world(), lock: Mutex::new(()), _universe: universe })
+            Ok(Mpi { world: universe.world(), lock: Mutex::new(Traffic::default()), _universe: universe })
+        }
+
+        /// Runs one call under the lock, counting it.
+        fn counted<R>(&self, bytes: usize, call: impl FnOnce() -> R) -> R {
+            let mut traffic = self.lock.lock().expect("mpi lock");
+            let t0 = Instant::now();
+            let r = call();
+            traffic.calls += 1;
+            traffic.bytes += bytes as u64;
+            traffic.seconds += t0.elapsed().as_secs_f64();
+            r
         }
 
         fn gather<T: Clone + Default + mpi::datatype::Equivalence>(&self, local: &[T]) -> Vec<T> {
-            let _g = self.lock.lock().expect("mpi lock");
             let mut out = vec![T::default(); local.len() * self.world.size() as usize];
-            self.world.all_gather_into(local, &mut out[..]);
+            self.counted(std::mem::size_of_val(local), || self.world.all_gather_into(local, &mut out[..]));
             out
+        }
+
+        fn sum<T: Clone + mpi::datatype::Equivalence>(&self, buf: &mut [T]) {
+            let send = buf.to_vec();
+            self.counted(std::mem::size_of_val(buf), || self.world.all_reduce_into(&send[..], buf, SystemOperation::sum()));
         }
     }
 
@@ -121,14 +152,10 @@ mod mpi_impl {
             self.world.size() as usize
         }
         fn sum_f64(&self, buf: &mut [f64]) {
-            let _g = self.lock.lock().expect("mpi lock");
-            let send = buf.to_vec();
-            self.world.all_reduce_into(&send[..], buf, SystemOperation::sum());
+            self.sum(buf)
         }
         fn sum_f32(&self, buf: &mut [f32]) {
-            let _g = self.lock.lock().expect("mpi lock");
-            let send = buf.to_vec();
-            self.world.all_reduce_into(&send[..], buf, SystemOperation::sum());
+            self.sum(buf)
         }
         fn gather_f64(&self, local: &[f64]) -> Vec<f64> {
             self.gather(local)
@@ -138,6 +165,9 @@ mod mpi_impl {
         }
         fn gather_u64(&self, local: &[u64]) -> Vec<u64> {
             self.gather(local)
+        }
+        fn traffic(&self) -> Traffic {
+            *self.lock.lock().expect("mpi lock")
         }
     }
 }

@@ -178,3 +178,32 @@ fn a_rank_whose_weights_drift_is_caught() {
     let ckpts = std::fs::read_dir(out.join("checkpoints")).map(|d| d.count()).unwrap_or(0);
     assert_eq!(ckpts, 0, "no checkpoint of diverged ranks is written");
 }
+
+/// `train-each` on 2 ranks: three independent runs, the second on rank 1, each the same as the run
+/// `train --clips` makes of its clip alone.
+#[test]
+fn train_each_hands_one_run_per_clip_to_the_ranks() {
+    let tmp = tmp("each");
+    let root = tmp.join("teachers");
+    let clips = ["cmu_18_01_19_01_handshake", "cmu_20_11_21_11_high_five", "cmu_20_02_21_02_link_arms"];
+    let mut cmd = Command::new("mpirun");
+    cmd.args(["--oversubscribe", "-n", "2", TRAIN, "train-each", "--worlds", "2", "--samples", "256", "--out"])
+        .arg(&root)
+        .args(["--clips", &clips.join(",")])
+        .current_dir(repo())
+        .env("RAYON_NUM_THREADS", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+    let out = ok(cmd.output().unwrap(), "train-each");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for (i, clip) in clips.iter().enumerate() {
+        assert!(stdout.contains(&format!("\"clip\":\"{clip}\"")) && stdout.contains(&format!("\"rank\":{}", i % 2)), "{clip} reported: {stdout}");
+        assert_eq!(metrics(&root.join(clip)).len(), 2, "{clip}: two updates of 128 samples");
+    }
+    let alone = tmp.join("alone");
+    let mut cmd = Command::new(TRAIN);
+    cmd.args(["train", "--clips", clips[1], "--worlds", "2", "--samples", "256", "--out"]).arg(&alone).current_dir(repo()).env("RAYON_NUM_THREADS", "1");
+    ok(cmd.output().unwrap(), "the high five alone");
+    assert_eq!(metrics(&root.join(clips[1])), metrics(&alone));
+    assert_eq!(weights(&root.join(clips[1])), weights(&alone));
+}

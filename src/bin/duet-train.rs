@@ -34,6 +34,9 @@ enum Command {
     Export(ExportArgs),
     /// Train a policy with PPO on the tracking task (progress bar, metrics.csv, curves.png, checkpoints).
     Train(train_cli::TrainArgs),
+    /// One independent training run per clip of --clips into OUT/<clip>, spread over the ranks of
+    /// `mpirun -n K` (the `mpi` feature; else all in turn): a data set's teachers in parallel.
+    TrainEach(train_cli::TrainArgs),
     /// Success rate and MPJPE of a policy on a data set (table; last line: JSON).
     Eval(train_cli::EvalArgs),
     /// The paper's experiments at one equal budget from a plan (params/compare.yaml): runs, evaluations,
@@ -298,6 +301,7 @@ fn main() -> Result<()> {
             eprintln!("wrote {}", args.out.display());
         }
         Command::Train(args) => train_cli::train(args)?,
+        Command::TrainEach(args) => train_cli::train_each(args)?,
         Command::Eval(args) => train_cli::eval(args)?,
         Command::Compare(args) => train_cli::compare::compare(args)?,
         Command::Distill(args) => train_cli::distill::run(args)?,

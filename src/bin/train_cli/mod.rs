@@ -26,7 +26,7 @@ use duet::task::{eval, perturb, ObsLayout, TaskConfig, OBS_DIM};
 use duet::train_config::{Arch, RunRecord, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 pub struct TrainArgs {
     #[arg(long, default_value = "params/train.yaml")]
     config: PathBuf,
@@ -177,6 +177,8 @@ pub struct TrainOutcome {
     pub updates: u64,
     pub wall_s: f64,
     pub samples_per_s: f64,
+    /// Updates this call made (a resumed run's earlier ones not counted).
+    pub session_updates: u64,
     pub policy_dir: PathBuf,
     pub stopped: bool,
 }
@@ -197,10 +199,38 @@ pub fn train(args: TrainArgs) -> Result<()> {
     if comm.rank() != 0 {
         return Ok(());
     }
-    println!(
-        "{}",
-        serde_json::json!({"samples": o.samples, "updates": o.updates, "wall_s": o.wall_s, "samples_per_s": o.samples_per_s, "policy": o.policy_dir, "stopped": o.stopped})
-    );
+    let mut summary = serde_json::json!({"samples": o.samples, "updates": o.updates, "wall_s": o.wall_s, "samples_per_s": o.samples_per_s, "policy": o.policy_dir, "stopped": o.stopped});
+    if comm.size() > 1 {
+        // Rank 0's collective traffic per update of this session (docs/cluster.md's scaling model).
+        let (t, n) = (comm.traffic(), o.session_updates.max(1) as f64);
+        summary["ranks"] = comm.size().into();
+        summary["collective_per_update"] = serde_json::json!({"calls": t.calls as f64 / n, "bytes": t.bytes as f64 / n, "seconds": t.seconds / n});
+    }
+    println!("{summary}");
+    Ok(())
+}
+
+/// `duet-train train-each`: one independent run per clip of `--clips` into `OUT/<clip>` (a data set's
+/// teachers, docs/learning.md), spread over the ranks of `mpirun -n K` (clip i on rank i mod K; one
+/// process trains them all in turn). With `--resume`, runs that have checkpoints continue and the
+/// others start.
+pub fn train_each(args: TrainArgs) -> Result<()> {
+    let stop = ctrl_c_flag()?;
+    let comm = duet::collective::from_environment()?;
+    let clips = split_names(&args.clips).context("train-each: --clips names the runs (one per clip)")?;
+    for clip in clips.iter().skip(comm.rank()).step_by(comm.size()) {
+        let out = args.out.join(clip);
+        let has_checkpoints = duet::ppo::checkpoint::list(&out.join("checkpoints")).map(|c| !c.is_empty()).unwrap_or(false);
+        let run = TrainArgs { clips: Some(clip.clone()), out, resume: args.resume && has_checkpoints, ..args.clone() };
+        let o = run_training(&run, &stop, Arc::new(duet::collective::Single))?;
+        println!(
+            "{}",
+            serde_json::json!({"rank": comm.rank(), "clip": clip, "samples": o.samples, "updates": o.updates, "wall_s": o.wall_s, "samples_per_s": o.samples_per_s, "policy": o.policy_dir, "stopped": o.stopped})
+        );
+        if o.stopped {
+            break;
+        }
+    }
     Ok(())
 }
 
@@ -280,7 +310,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
     // Every file below is rank 0's; the other ranks train and stay silent.
     if !writer {
         trainer.run(&mut env, Some(&ckpt_dir), stop, &mut |_, _| {})?;
-        return Ok(TrainOutcome { samples: trainer.progress.samples, updates: trainer.progress.updates, wall_s: 0.0, samples_per_s: 0.0, policy_dir: args.out.join("policy"), stopped: stop.load(Ordering::SeqCst) });
+        return Ok(TrainOutcome { samples: trainer.progress.samples, updates: trainer.progress.updates, wall_s: 0.0, samples_per_s: 0.0, session_updates: 0, policy_dir: args.out.join("policy"), stopped: stop.load(Ordering::SeqCst) });
     }
     // Keep the metrics rows the checkpoint covers (a resumed run repeats the updates after it).
     truncate_csv(&csv_path, trainer.progress.updates)?;
@@ -291,6 +321,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
     let mut csv = std::fs::OpenOptions::new().append(true).open(&csv_path).with_context(|| format!("opening {}", csv_path.display()))?;
     let started = Instant::now();
     let start_samples = trainer.progress.samples;
+    let start_updates = trainer.progress.updates;
     let title = format!("{} on {} clip(s)", cfg.network.arch.name(), lib.clips.len());
     let curves_path = args.out.join("curves.png");
     let policy_dir = args.out.join("policy");
@@ -355,6 +386,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
         updates: trainer.progress.updates,
         wall_s,
         samples_per_s: (trainer.progress.samples - start_samples) as f64 / wall_s,
+        session_updates: trainer.progress.updates - start_updates,
         policy_dir,
         stopped: stop.load(Ordering::SeqCst),
     })
