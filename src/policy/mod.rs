@@ -87,6 +87,20 @@ pub enum Actor {
     Stack(ExpertStack),
 }
 
+/// The device a network runs on, by name: `cpu`, `cuda` (GPU 0) or `cuda:N`. CUDA needs the `cuda`
+/// cargo feature (candle's error says so otherwise).
+pub fn device_named(name: &str) -> Result<Device> {
+    let bad = || crate::Error::Other(format!("device `{name}`: expected cpu, cuda or cuda:N"));
+    match name {
+        "cpu" => Ok(Device::Cpu),
+        "cuda" => Ok(Device::new_cuda(0)?),
+        other => match other.strip_prefix("cuda:").map(str::parse::<usize>) {
+            Some(Ok(n)) => Ok(Device::new_cuda(n)?),
+            _ => Err(bad()),
+        },
+    }
+}
+
 /// Which samples the active expert serves this step (progressive mixture; all rows otherwise).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Route {

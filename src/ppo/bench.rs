@@ -6,7 +6,6 @@
 //! The levers: `fast-gemm` (AVX-512 GEMM) and `mimalloc` are cargo features (compare a default build
 //! with `--no-default-features`); the fused LeakyReLU is switched at run time (`--stock-activation`).
 
-use candle_core::Device;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -40,6 +39,10 @@ pub struct BenchArgs {
     /// candle_nn's LeakyReLU instead of the fused one.
     #[arg(long)]
     pub stock_activation: bool,
+    /// Where the networks run: cpu, cuda or cuda:N (`--features cuda`; the fused LeakyReLU is CPU-only,
+    /// so a GPU runs candle's).
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -56,6 +59,7 @@ pub struct BenchResult {
     pub fast_gemm: bool,
     pub mimalloc: bool,
     pub fused_leaky_relu: bool,
+    pub device: String,
     /// Rollout samples per second of PPO update time (all epochs): the figure the update sets.
     pub update_samples_per_s: f64,
     /// Minibatch rows through forward + backward + Adam per second (= update_samples_per_s x epochs).
@@ -150,7 +154,8 @@ pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
     cfg.validate("bench-update arguments")?;
     let act_dim = crate::humanoid::NUM_DOFS;
     let spec = PolicySpec::from_train_config(&cfg, args.obs_dim, act_dim, "bench", "bench");
-    let mut trainer = Trainer::new(cfg.clone(), spec, &Device::Cpu)?;
+    let device = crate::policy::device_named(&args.device)?;
+    let mut trainer = Trainer::new(cfg.clone(), spec, &device)?;
     trainer.policy.set_fused_activation(!args.stock_activation);
     let mut env = NoiseEnv { rows: args.rows, obs_dim: args.obs_dim, act_dim, t: vec![0; args.rows], pool: Vec::new(), offset: 0 };
     trainer.reset_env(&mut env)?;
@@ -176,7 +181,8 @@ pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
         threads: candle_core::utils::get_num_threads(),
         fast_gemm: cfg!(feature = "fast-gemm"),
         mimalloc: cfg!(feature = "mimalloc"),
-        fused_leaky_relu: !args.stock_activation,
+        fused_leaky_relu: !args.stock_activation && device.is_cpu(),
+        device: args.device.clone(),
         update_samples_per_s: samples / update_s,
         gradient_samples_per_s: samples * args.epochs as f64 / update_s,
         rollout_forward_us_per_sample: rollout_s / samples * 1e6,

@@ -423,6 +423,7 @@ pub fn compare(args: CompareArgs) -> Result<()> {
             arch: None,
             worlds: None,
             sim: None,
+            device: "cpu".into(),
         };
         let outcome = run_training(&t, &stop, std::sync::Arc::new(duet::collective::Single))?;
         if outcome.stopped {

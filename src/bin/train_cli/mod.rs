@@ -57,6 +57,9 @@ pub struct TrainArgs {
     /// Simulation settings (default: the measured defaults).
     #[arg(long)]
     sim: Option<PathBuf>,
+    /// Where the networks run: cpu, cuda or cuda:N (`--features cuda`); the physics is on the CPU.
+    #[arg(long, default_value = "cpu")]
+    device: String,
 }
 
 #[derive(Args)]
@@ -270,7 +273,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
         }
     }
     let metrics = env.metrics.clone();
-    let device = Device::Cpu;
+    let device = duet::policy::device_named(&args.device)?;
     let ckpt_dir = args.out.join("checkpoints");
     std::fs::create_dir_all(&ckpt_dir).with_context(|| format!("creating {}", ckpt_dir.display()))?;
     let csv_path = args.out.join("metrics.csv");
