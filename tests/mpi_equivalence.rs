@@ -124,7 +124,7 @@ fn first_update_equals_one_process_with_all_the_worlds() {
 /// contact-rich physics amplifies that into other trajectories within a few updates (measured: 4e-5
 /// relative in update 2's mean reward, 1 % by update 4), so from then on each update's figures are
 /// draws from the same distribution. Checked: update 2 within 1e-3; the 20 updates' means within 3 %
-/// (measured 0.02-0.4 % for MLP and progressive).
+/// (measured 0.01-0.12 % for MLP and progressive).
 #[test]
 fn twenty_updates_follow_one_process() {
     let tmp = tmp("twenty");
