@@ -3,9 +3,10 @@
 
 use candle_core::{DType, Device, Tensor};
 use duet::policy::experts::{route_lowest, routed_fraction, stagnated, Gating};
-use duet::policy::{layers::Grad, Policy, PolicySpec};
+use duet::policy::{layers::Grad, Policy};
 use duet::ppo::{gaussian_log_prob, loss, LossWeights, Minibatch};
-use duet::train_config::{Arch, RatioRule, TrainConfig};
+use duet::policy::config::{Arch, RatioRule};
+use duet::train_config::TrainConfig;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -19,7 +20,7 @@ fn policy(arch: Arch, seed: u64) -> Policy {
     cfg.network.critic_hidden = [8, 8];
     cfg.progressive.gating_hidden = [8, 8];
     cfg.moe.gate_hidden = [8, 8];
-    Policy::new(PolicySpec::from_train_config(&cfg, OBS, ACT, "humanoid-h", "layout-h"), seed, &Device::Cpu).unwrap()
+    Policy::new(cfg.policy_spec(OBS, ACT, "humanoid-h", "layout-h"), seed, &Device::Cpu).unwrap()
 }
 
 fn random(shape: (usize, usize), rng: &mut ChaCha8Rng) -> Tensor {
@@ -173,7 +174,7 @@ fn adapter_loss_matches_hand_computed_value() {
     cfg.network.hidden = [2, 2];
     cfg.network.critic_hidden = [2, 2];
     cfg.progressive.gating_hidden = [2, 2];
-    let mut p = Policy::new(PolicySpec::from_train_config(&cfg, 2, 1, "h", "o"), 1, &Device::Cpu).unwrap();
+    let mut p = Policy::new(cfg.policy_spec(2, 1, "h", "o"), 1, &Device::Cpu).unwrap();
     assert!(p.adapter_loss().unwrap().is_none(), "expert 0 has no adapters");
     p.activate_next_expert().unwrap();
     let set = |name: &str, v: &[f32], shape: (usize, usize)| {
@@ -284,7 +285,7 @@ fn composed_pnn(seed: u64, rng: &mut ChaCha8Rng) -> Policy {
     cfg.network.critic_hidden = [8, 8];
     cfg.pnn.composer = true;
     cfg.pnn.composer_hidden = [8, 8];
-    let mut p = Policy::new(PolicySpec::from_train_config(&cfg, OBS, ACT, "humanoid-h", "layout-h"), seed, &Device::Cpu).unwrap();
+    let mut p = Policy::new(cfg.policy_spec(OBS, ACT, "humanoid-h", "layout-h"), seed, &Device::Cpu).unwrap();
     for k in 0..4 {
         perturb_expert(&p, k, rng);
         if k < 3 {

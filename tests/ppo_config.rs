@@ -1,6 +1,7 @@
 //! The training config refuses unknown keys and out-of-range values, naming the field and the file.
 
-use duet::train_config::{Arch, RatioRule, TrainConfig};
+use duet::policy::config::{Arch, RatioRule};
+use duet::train_config::TrainConfig;
 
 fn err(yaml: &str) -> String {
     TrainConfig::from_yaml_str(yaml, "cfg.yaml").expect_err("must be refused").to_string()

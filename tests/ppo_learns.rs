@@ -5,9 +5,9 @@
 use std::sync::atomic::AtomicBool;
 
 use candle_core::Device;
-use duet::policy::PolicySpec;
 use duet::ppo::{Trainer, UpdateStats};
-use duet::train_config::{Arch, TrainConfig};
+use duet::policy::config::Arch;
+use duet::train_config::TrainConfig;
 
 mod common;
 use common::PointMass;
@@ -28,7 +28,7 @@ fn train(arch: Arch) -> Vec<UpdateStats> {
     cfg.ppo.learning_rate = 1e-3;
     cfg.ppo.desired_kl = 0.0; // a fixed step size: the budget below was sized for it
     cfg.ppo.total_samples = (rows * 32 * 60) as u64;
-    let mut trainer = Trainer::new(cfg.clone(), PolicySpec::from_train_config(&cfg, 6, 2, "pm", "pm"), &Device::Cpu).unwrap();
+    let mut trainer = Trainer::new(cfg.trainer(), cfg.policy_spec(6, 2, "pm", "pm"), &Device::Cpu).unwrap();
     let mut env = PointMass::new(rows);
     trainer.reset_env(&mut env).unwrap();
     let mut log = Vec::new();
@@ -72,7 +72,7 @@ fn adaptive_step_size_follows_the_kl_target() {
     cfg.ppo.total_samples = (rows * 32 * 40) as u64;
     assert!(cfg.ppo.desired_kl > 0.0, "adaptive is the default");
     cfg.ppo.desired_kl = 0.002;
-    let mut trainer = Trainer::new(cfg.clone(), PolicySpec::from_train_config(&cfg, 6, 2, "pm", "pm"), &Device::Cpu).unwrap();
+    let mut trainer = Trainer::new(cfg.trainer(), cfg.policy_spec(6, 2, "pm", "pm"), &Device::Cpu).unwrap();
     let mut env = PointMass::new(rows);
     trainer.reset_env(&mut env).unwrap();
     let mut log: Vec<UpdateStats> = Vec::new();

@@ -1,10 +1,11 @@
 //! The PPO loss decreases when the update is applied repeatedly to one fixed batch.
 
 use candle_core::{Device, Tensor};
-use duet::policy::{layers::Grad, Policy, PolicySpec};
+use duet::policy::{layers::Grad, Policy};
 use duet::ppo::adam::{clip_factor, Adam};
 use duet::ppo::{gaussian_log_prob, loss, LossWeights, Minibatch};
-use duet::train_config::{Arch, TrainConfig};
+use duet::policy::config::Arch;
+use duet::train_config::TrainConfig;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -30,7 +31,7 @@ fn ppo_loss_decreases_on_a_fixed_batch() {
         cfg.network.critic_hidden = [32, 32];
         cfg.moe.gate_hidden = [16, 16];
         cfg.progressive.gating_hidden = [16, 16];
-        let mut policy = Policy::new(PolicySpec::from_train_config(&cfg, 8, 3, "h", "o"), 7, &Device::Cpu).unwrap();
+        let mut policy = Policy::new(cfg.policy_spec(8, 3, "h", "o"), 7, &Device::Cpu).unwrap();
         if arch == Arch::Progressive {
             assert!(policy.activate_next_expert().unwrap(), "train a residual expert with its adapter loss");
         }
@@ -61,8 +62,8 @@ fn ppo_loss_decreases_on_a_fixed_batch() {
 /// values; the larger error of the clipped prediction once it has moved further than the clip.
 #[test]
 fn value_loss_is_clipped_around_the_rollout_values() {
-    let cfg = TrainConfig { network: duet::train_config::NetworkConfig { hidden: [16, 16], critic_hidden: [16, 16], ..Default::default() }, ..Default::default() };
-    let policy = Policy::new(PolicySpec::from_train_config(&cfg, 8, 3, "h", "o"), 3, &Device::Cpu).unwrap();
+    let cfg = TrainConfig { network: duet::policy::config::NetworkConfig { hidden: [16, 16], critic_hidden: [16, 16], ..Default::default() }, ..Default::default() };
+    let policy = Policy::new(cfg.policy_spec(8, 3, "h", "o"), 3, &Device::Cpu).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let mut mb = fixed_batch(&policy, 64, &mut rng);
     let w = LossWeights { clip: 0.2, value_clip: 1.0, value: 1.0, entropy: 0.0, adapter: 0.0 };

@@ -10,7 +10,8 @@ use std::sync::atomic::AtomicBool;
 use candle_core::Device;
 use duet::policy::PolicySpec;
 use duet::ppo::Trainer;
-use duet::train_config::{Arch, TrainConfig};
+use duet::policy::config::Arch;
+use duet::train_config::TrainConfig;
 
 mod common;
 use common::PointMass;
@@ -43,13 +44,13 @@ fn config(arch: Arch, updates: u64) -> TrainConfig {
 }
 
 fn spec(cfg: &TrainConfig) -> PolicySpec {
-    PolicySpec::from_train_config(cfg, 6, 2, "point-mass", "point-mass-v1")
+    cfg.policy_spec(6, 2, "point-mass", "point-mass-v1")
 }
 
 /// Trains from scratch for `updates` updates, checkpointing into `dir`.
 fn fresh_run(arch: Arch, updates: u64, dir: &Path) -> (Trainer, PointMass) {
     let cfg = config(arch, updates);
-    let mut trainer = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
+    let mut trainer = Trainer::new(cfg.trainer(), spec(&cfg), &Device::Cpu).unwrap();
     let mut env = PointMass::new(ROWS);
     trainer.reset_env(&mut env).unwrap();
     trainer.run(&mut env, Some(dir), &AtomicBool::new(false), &mut |_, _| {}).unwrap();
@@ -60,7 +61,7 @@ fn fresh_run(arch: Arch, updates: u64, dir: &Path) -> (Trainer, PointMass) {
 /// abrupt as a killed process: no final checkpoint).
 fn killed_run(arch: Arch, updates: u64, die_after: u64, dir: &Path) {
     let cfg = config(arch, updates);
-    let mut trainer = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
+    let mut trainer = Trainer::new(cfg.trainer(), spec(&cfg), &Device::Cpu).unwrap();
     let mut env = PointMass::new(ROWS);
     trainer.reset_env(&mut env).unwrap();
     let died = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -97,7 +98,7 @@ fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
         killed_run(arch, 6, 3, &cut_dir);
         let cfg = config(arch, 6);
         let mut env = PointMass::new(ROWS);
-        let resumed = Trainer::resume(&cut_dir, &cfg, &Device::Cpu, &mut env).unwrap();
+        let resumed = Trainer::resume(&cut_dir, &cfg.trainer(), &Device::Cpu, &mut env).unwrap();
         assert!(resumed.refused.is_empty());
         assert!(resumed.path.ends_with("ckpt-00000002.safetensors"), "{}", resumed.path.display());
         let mut trainer = resumed.trainer;
@@ -113,7 +114,7 @@ fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
             assert!(va == vb, "{arch:?}: parameter {na} differs after resume");
         }
         // The comparison is not vacuous: training moved the parameters away from their initial values.
-        let init = Trainer::new(cfg.clone(), spec(&cfg), &Device::Cpu).unwrap();
+        let init = Trainer::new(cfg.trainer(), spec(&cfg), &Device::Cpu).unwrap();
         assert!(params(&init) != a, "{arch:?}: training changed nothing");
         if arch != Arch::Mlp {
             assert!(full.policy.spec.experts_in_use > 1, "{arch:?}: the run activated experts");
@@ -137,11 +138,11 @@ fn truncated_checkpoint_is_refused_and_the_previous_one_is_used() {
     let len = std::fs::metadata(&newest).unwrap().len();
     std::fs::OpenOptions::new().write(true).open(&newest).unwrap().set_len(len / 2).unwrap();
 
-    let err = Trainer::load_checkpoint(&newest, &config(Arch::Progressive, 6), &Device::Cpu).err().expect("cut-off file refused");
+    let err = Trainer::load_checkpoint(&newest, &config(Arch::Progressive, 6).trainer(), &Device::Cpu).err().expect("cut-off file refused");
     assert!(err.to_string().contains("ckpt-00000006.safetensors"), "{err}");
 
     let mut env = PointMass::new(ROWS);
-    let resumed = Trainer::resume(&dir, &config(Arch::Progressive, 8), &Device::Cpu, &mut env).unwrap();
+    let resumed = Trainer::resume(&dir, &config(Arch::Progressive, 8).trainer(), &Device::Cpu, &mut env).unwrap();
     assert_eq!(resumed.path, previous);
     assert_eq!(resumed.trainer.progress.updates, 4);
     assert_eq!(resumed.refused.len(), 1);
@@ -149,7 +150,7 @@ fn truncated_checkpoint_is_refused_and_the_previous_one_is_used() {
 
     // With every checkpoint damaged, resuming fails and names them.
     std::fs::OpenOptions::new().write(true).open(&previous).unwrap().set_len(100).unwrap();
-    let err = Trainer::resume(&dir, &config(Arch::Progressive, 8), &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("nothing usable");
+    let err = Trainer::resume(&dir, &config(Arch::Progressive, 8).trainer(), &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("nothing usable");
     assert!(err.to_string().contains("ckpt-00000004.safetensors") && err.to_string().contains("ckpt-00000006.safetensors"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -161,7 +162,7 @@ fn checkpoint_with_a_different_network_is_refused_naming_the_section() {
     fresh_run(Arch::Mlp, 2, &dir);
     let mut cfg = config(Arch::Mlp, 4);
     cfg.network.hidden = [32, 16];
-    let err = Trainer::resume(&dir, &cfg, &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("refused");
+    let err = Trainer::resume(&dir, &cfg.trainer(), &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("refused");
     assert!(err.to_string().contains("network"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -91,9 +91,9 @@ fn other_humanoid(d: &std::path::Path) -> (Humanoid, PathBuf) {
 
 /// A freshly initialised policy for `humanoid`, saved as a policy directory.
 fn save_policy(dir: &std::path::Path, humanoid: &Humanoid) {
-    use duet::policy::{Policy, PolicySpec};
+    use duet::policy::Policy;
     use duet::task::{ObsLayout, OBS_DIM};
-    let spec = PolicySpec::from_train_config(&duet::train_config::TrainConfig::default(), OBS_DIM, duet::humanoid::NUM_DOFS, &humanoid.hash(), &ObsLayout::hash());
+    let spec = duet::train_config::TrainConfig::default().policy_spec(OBS_DIM, duet::humanoid::NUM_DOFS, &humanoid.hash(), &ObsLayout::hash());
     Policy::new(spec, 1, &candle_core::Device::Cpu).unwrap().save_dir(dir).unwrap();
 }
 

@@ -72,15 +72,16 @@ fn cli_renders_a_clip_and_refuses_a_broken_one() {
 
 #[test]
 fn a_policy_tracks_the_clip_with_the_clip_as_ghost() {
-    use duet::policy::{Policy, PolicySpec};
+    use duet::policy::Policy;
     use duet::render::rollout::tracked_frames;
     use duet::render::tracking::PolicyController;
     use duet::task::{ObsLayout, OBS_DIM};
-    use duet::train_config::{Arch, TrainConfig};
+    use duet::policy::config::Arch;
+    use duet::train_config::TrainConfig;
     let h = Humanoid::default_description();
     let dir = out_dir().join("untrained_policy");
     let cfg = TrainConfig::default();
-    let spec = PolicySpec::from_train_config(&cfg, OBS_DIM, duet::humanoid::NUM_DOFS, &h.hash(), &ObsLayout::hash());
+    let spec = cfg.policy_spec(OBS_DIM, duet::humanoid::NUM_DOFS, &h.hash(), &ObsLayout::hash());
     Policy::new(spec, 7, &candle_core::Device::Cpu).unwrap().save_dir(&dir).unwrap();
 
     let (clip, reference) = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();

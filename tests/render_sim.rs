@@ -175,7 +175,7 @@ fn policy_rollout_matches_what_eval_scores() {
     use duet::humanoid::NUM_DOFS;
     use duet::motion::library::MotionLibrary;
     use duet::motion::dataset::Split;
-    use duet::policy::{Policy, PolicySpec};
+    use duet::policy::Policy;
     use duet::render::command::load_reference;
     use duet::render::tracking::PolicyController;
     use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
@@ -184,7 +184,7 @@ fn policy_rollout_matches_what_eval_scores() {
     let h = Humanoid::default_description();
     let sim = SimConfig::default();
     let dir = std::env::temp_dir().join(format!("duet-render-policy-{}", std::process::id()));
-    let spec = PolicySpec::from_train_config(&TrainConfig::default(), OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+    let spec = TrainConfig::default().policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
     let policy = Policy::new(spec, 5, &Device::Cpu).unwrap();
     policy.save_dir(&dir).unwrap();
 

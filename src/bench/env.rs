@@ -10,7 +10,7 @@ use serde_json::json;
 
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::library::{MotionLibrary, SamplingStrategy};
-use crate::policy::{Policy, PolicySpec};
+use crate::policy::Policy;
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{Character, SimConfig, World};
 use crate::task::env::{pose_of, references, TrackingEnv};
@@ -72,7 +72,7 @@ fn task_steps(lib: &Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &E
         let task = TaskConfig::default();
         let mut env = TrackingEnv::new(lib.clone(), h, sim, &task, SamplingStrategy::Uniform, bench.worlds);
         let cfg = TrainConfig::default();
-        let spec = PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+        let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         let policy = Policy::new(spec, 1, &Device::Cpu)?;
         env.reset(7)?;
         let rows = env.rows();

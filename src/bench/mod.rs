@@ -3,3 +3,4 @@
 pub mod env;
 pub mod physics;
 pub mod train;
+pub mod update;

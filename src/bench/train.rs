@@ -10,7 +10,6 @@ use serde_json::json;
 
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::library::MotionLibrary;
-use crate::policy::PolicySpec;
 use crate::ppo::Trainer;
 use crate::sim::SimConfig;
 use crate::task::env::TrackingEnv;
@@ -20,8 +19,8 @@ use crate::train_config::TrainConfig;
 /// Runs one warm-up update, then `updates` timed ones, and reports samples/s and where the time went.
 pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, cfg: &TrainConfig, updates: usize) -> Result<serde_json::Value> {
     let mut env = TrackingEnv::new(lib.clone(), h, sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
-    let spec = PolicySpec::from_train_config(cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
-    let mut trainer = Trainer::new(cfg.clone(), spec, &Device::Cpu)?;
+    let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+    let mut trainer = Trainer::new(cfg.trainer(), spec, &Device::Cpu)?;
     trainer.reset_env(&mut env)?;
     trainer.update(&mut env)?;
     let (mut samples, mut rollout_s, mut update_s) = (0u64, 0.0, 0.0);
@@ -58,6 +57,6 @@ pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, cfg: &TrainCo
         "epochs": cfg.ppo.epochs,
         "worlds": cfg.task.worlds,
         "clips": lib.clips.len(),
-        "load_average": crate::ppo::bench::load_average(),
+        "load_average": super::update::load_average(),
     }))
 }

@@ -62,7 +62,7 @@ enum BenchCommand {
     /// Rapier world vs MuJoCo on the exported MJCF: speed, PD tracking, joint gaps, swing and fall.
     Physics(PhysicsArgs),
     /// PPO update throughput of a network on this machine (one JSON line; docs/learning.md).
-    Update(duet::ppo::bench::BenchArgs),
+    Update(duet::bench::update::BenchArgs),
     /// Control steps/s of one two-character world: physics alone, and the full task on 1 and 2 threads.
     Env(EnvArgs),
     /// Rendering time of a 300-frame two-character clip against its 10 s duration (docs/render.md).
@@ -258,7 +258,7 @@ fn main() -> Result<()> {
             println!("{summary}");
         }
         Command::Bench { which: BenchCommand::Update(args) } => {
-            let r = duet::ppo::bench_update(&args)?;
+            let r = duet::bench::update::bench_update(&args)?;
             println!("{}", serde_json::to_string(&r)?);
         }
         Command::Bench { which: BenchCommand::Render(args) } => {

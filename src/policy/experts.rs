@@ -207,8 +207,8 @@ impl Gating {
 }
 
 /// The routed fraction beta_k from the batch means of the predicted rewards of experts k and k-1.
-pub fn routed_fraction(mean_new: f64, mean_prev: f64, rule: crate::train_config::RatioRule) -> f64 {
-    use crate::train_config::RatioRule;
+pub fn routed_fraction(mean_new: f64, mean_prev: f64, rule: crate::policy::config::RatioRule) -> f64 {
+    use crate::policy::config::RatioRule;
     let ratio = if mean_prev > 0.0 { mean_new / mean_prev } else { 1.0 };
     match rule {
         RatioRule::Min => ratio.min(1.0).max(0.0),

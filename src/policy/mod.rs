@@ -7,6 +7,7 @@
 //! `actor.log_std.{i}`, `actor.gate.*` (MoE), `actor.composer.*` (PNN), `critic.*`, `gating.*`,
 //! `obs_norm.{mean,var,count}` (f64).
 
+pub mod config;
 pub mod experts;
 pub mod layers;
 pub mod normalizer;
@@ -19,7 +20,7 @@ use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::VarMap;
 use serde::{Deserialize, Serialize};
 
-use crate::train_config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig, TrainConfig};
+use config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig};
 use crate::{Error, Result};
 use experts::{route_lowest, routed_fraction, Combine, Composer, ExpertStack, Gating, SoftMoe};
 use layers::{seeded_builder, Grad, Mlp};
@@ -56,26 +57,6 @@ pub struct PolicySpec {
     /// PNN: the composer acts (and trains) instead of the newest column, once every column is trained.
     #[serde(default)]
     pub composing: bool,
-}
-
-impl PolicySpec {
-    pub fn from_train_config(cfg: &TrainConfig, obs_dim: usize, act_dim: usize, humanoid_hash: &str, obs_layout_hash: &str) -> PolicySpec {
-        PolicySpec {
-            arch: cfg.network.arch,
-            obs_dim,
-            act_dim,
-            network: cfg.network.clone(),
-            moe: cfg.moe.clone(),
-            pnn: cfg.pnn.clone(),
-            progressive: cfg.progressive.clone(),
-            expert_slots: cfg.expert_slots(),
-            experts_in_use: 1,
-            humanoid_hash: humanoid_hash.to_string(),
-            obs_layout_hash: obs_layout_hash.to_string(),
-            dataset: None,
-            composing: false,
-        }
-    }
 }
 
 /// The actor network of each architecture.

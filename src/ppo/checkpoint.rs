@@ -15,7 +15,7 @@ use super::adam::{Adam, Moments};
 use super::trainer::{Progress, Trainer};
 use super::RolloutEnv;
 use crate::policy::{store, Policy, PolicySpec};
-use crate::train_config::TrainConfig;
+use super::config::TrainerConfig;
 use crate::{Error, Result};
 
 const FORMAT: &str = "duet-checkpoint-1";
@@ -33,7 +33,7 @@ struct Header {
     gating_adam_steps: BTreeMap<String, u64>,
     /// `RolloutEnv::save_state`, hex.
     env_state: String,
-    config: TrainConfig,
+    config: TrainerConfig,
     spec: PolicySpec,
 }
 
@@ -120,7 +120,7 @@ impl Trainer {
 
     /// Loads one checkpoint file. `cfg` is the config of the resumed run: its network sections must be
     /// the checkpoint's (the weights would not fit otherwise); PPO settings may differ on purpose.
-    pub fn load_checkpoint(path: &Path, cfg: &TrainConfig, device: &Device) -> Result<(Trainer, Vec<u8>)> {
+    pub fn load_checkpoint(path: &Path, cfg: &TrainerConfig, device: &Device) -> Result<(Trainer, Vec<u8>)> {
         let (mut tensors, meta) = store::read(path, &Device::Cpu)?;
         let bad = |field: &str, msg: String| Error::Invalid { file: path.display().to_string(), field: field.into(), msg };
         if meta.get("format").map(String::as_str) != Some(FORMAT) {
@@ -162,7 +162,7 @@ impl Trainer {
     /// `--resume`: continues from the newest checkpoint in `dir` that loads, restoring the environment's
     /// saved state and episodes. Refused (e.g. cut-off) newer files are returned with their errors so the
     /// caller can report them; an error if none loads.
-    pub fn resume(dir: &Path, cfg: &TrainConfig, device: &Device, env: &mut dyn RolloutEnv) -> Result<Resumed> {
+    pub fn resume(dir: &Path, cfg: &TrainerConfig, device: &Device, env: &mut dyn RolloutEnv) -> Result<Resumed> {
         let mut refused = Vec::new();
         for path in list(dir)? {
             match Trainer::load_checkpoint(&path, cfg, device) {

@@ -6,13 +6,12 @@
 //! sample -> `RolloutEnv::step` -> [`Rollout`] -> [`gae`] -> epochs of minibatch [`loss`] steps.
 
 pub mod adam;
-pub mod bench;
 pub mod checkpoint;
+pub mod config;
 pub mod gae;
 pub mod shard;
 pub mod trainer;
 
-pub use bench::bench_update;
 pub use gae::gae;
 pub use trainer::{Trainer, UpdateStats};
 

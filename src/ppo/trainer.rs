@@ -21,7 +21,8 @@ use crate::collective::{Collective, Single};
 use crate::policy::normalizer::BatchMoments;
 use crate::policy::experts::{stagnated, Gating};
 use crate::policy::{layers::Grad, Policy, PolicySpec};
-use crate::train_config::{Arch, TrainConfig};
+use crate::policy::config::Arch;
+use super::config::TrainerConfig;
 use crate::{Error, Result};
 
 /// Figures of one update, for the progress display, the metrics CSV and the curves.
@@ -99,7 +100,7 @@ struct Rollout {
 }
 
 pub struct Trainer {
-    pub cfg: TrainConfig,
+    pub cfg: TrainerConfig,
     pub policy: Policy,
     pub progress: Progress,
     pub(crate) adam: Adam,
@@ -113,13 +114,13 @@ pub struct Trainer {
 
 impl Trainer {
     /// A fresh run: parameters from `cfg.seed`.
-    pub fn new(cfg: TrainConfig, spec: PolicySpec, device: &Device) -> Result<Trainer> {
+    pub fn new(cfg: TrainerConfig, spec: PolicySpec, device: &Device) -> Result<Trainer> {
         let policy = Policy::new(spec, cfg.seed, device)?;
         let rng = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(0x5eed));
         Ok(Trainer::assemble(cfg, policy, Progress::default(), rng))
     }
 
-    pub(crate) fn assemble(cfg: TrainConfig, policy: Policy, progress: Progress, rng: ChaCha8Rng) -> Trainer {
+    pub(crate) fn assemble(cfg: TrainerConfig, policy: Policy, progress: Progress, rng: ChaCha8Rng) -> Trainer {
         let p = &cfg.ppo;
         let adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
         let gating_adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);

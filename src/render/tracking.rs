@@ -13,8 +13,9 @@ use crate::motion::Clip;
 use crate::policy::Policy;
 use crate::sim::{Character, World};
 use crate::task::env::{pose_of, references};
-use crate::task::{action_to_targets, load_policy, observe, TaskConfig, OBS_DIM};
-use crate::train_config::Arch;
+use crate::task::{action_to_targets, observe, TaskConfig, OBS_DIM};
+use crate::train_config::load_policy;
+use crate::policy::config::Arch;
 
 pub struct PolicyController {
     policy: Policy,

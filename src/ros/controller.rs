@@ -11,7 +11,8 @@ use crate::motion::library::{RefFrame, RootAndLocal};
 use crate::policy::Policy;
 use crate::sim::{Character, Pose3d, World};
 use crate::task::env::SOLO_OFFSET;
-use crate::task::{action_to_targets, load_policy, observe, RewardConfig, TaskConfig, OBS_DIM};
+use crate::task::{action_to_targets, observe, RewardConfig, TaskConfig, OBS_DIM};
+use crate::train_config::load_policy;
 
 /// What a controller says about one character besides its targets (mirrored in `/duet/status`).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -186,7 +187,7 @@ mod tests {
         let h = Humanoid::default_description();
         let dir = std::env::temp_dir().join(format!("duet-policy-controller-{}", std::process::id()));
         let cfg = TrainConfig::default();
-        let spec = crate::policy::PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+        let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         Policy::new(spec.clone(), 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
         let mut ctl = PolicyController::load(&dir, &h).unwrap();
         let mut frames = ReferenceFrames::new(&h, 30.0);

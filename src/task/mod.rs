@@ -20,24 +20,6 @@ use crate::humanoid::NUM_BODIES;
 use crate::motion::library::RefFrame;
 use crate::sim::CharacterState;
 
-/// Loads a policy directory for this task: refused, naming the directory, when it was trained for
-/// another humanoid, observation layout, or observation/action width. Its task settings (run.yaml)
-/// are the default ones if it has no run record.
-pub fn load_policy(dir: &std::path::Path, humanoid: &crate::humanoid::Humanoid) -> crate::Result<(crate::policy::Policy, TaskConfig)> {
-    use crate::humanoid::NUM_DOFS;
-    let policy = crate::policy::Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &candle_core::Device::Cpu)?;
-    if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
-        return Err(crate::Error::Other(format!(
-            "{}: the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}",
-            dir.display(),
-            policy.spec.obs_dim,
-            policy.spec.act_dim
-        )));
-    }
-    let task = crate::train_config::RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
-    Ok((policy, task))
-}
-
 /// Mean distance between simulated and reference body positions, m (termination and success use it).
 pub fn mean_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
     mean_position_distance(&sim.body_pos, &reference.body_pos)

@@ -17,7 +17,8 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use duet::curves::{self, RunCurve};
 use duet::task::config::Sampling;
-use duet::train_config::{Arch, TrainConfig};
+use duet::policy::config::Arch;
+use duet::train_config::TrainConfig;
 use serde::{Deserialize, Serialize};
 
 use super::{ctrl_c_flag, run_eval, run_training, EvalArgs, TrainArgs};

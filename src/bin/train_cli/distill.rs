@@ -12,12 +12,13 @@ use candle_core::Device;
 use clap::Args;
 use duet::distill::{distill, DistillConfig, Teachers};
 use duet::humanoid::{Humanoid, NUM_DOFS};
-use duet::policy::{Policy, PolicySpec};
+use duet::policy::Policy;
 use duet::ppo::RolloutEnv;
 use duet::sim::SimConfig;
 use duet::task::env::TrackingEnv;
 use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
-use duet::train_config::{Arch, RunRecord, TrainConfig};
+use duet::policy::config::Arch;
+use duet::train_config::{RunRecord, TrainConfig};
 
 use super::{load_library, split_names};
 
@@ -133,7 +134,7 @@ pub fn run(a: DistillArgs) -> Result<()> {
     };
     let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
     env.reset(cfg.seed)?;
-    let mut spec = PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+    let mut spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
     spec.dataset = Some(a.data.display().to_string());
     let mut student = Policy::new(spec, cfg.seed, &Device::Cpu)?;
 

@@ -18,12 +18,13 @@ use duet::curves::{self, CurvePoint};
 use duet::humanoid::{Humanoid, NUM_DOFS};
 use duet::motion::dataset::Split;
 use duet::motion::library::MotionLibrary;
-use duet::policy::{Policy, PolicySpec};
+use duet::policy::Policy;
 use duet::ppo::{Trainer, UpdateStats};
 use duet::sim::SimConfig;
 use duet::task::env::{TakenMetrics, TrackingEnv};
 use duet::task::{eval, perturb, ObsLayout, TaskConfig, OBS_DIM};
-use duet::train_config::{Arch, RunRecord, TrainConfig};
+use duet::policy::config::Arch;
+use duet::train_config::{RunRecord, TrainConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(Args, Clone)]
@@ -279,7 +280,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
     let csv_path = args.out.join("metrics.csv");
 
     let mut trainer = if args.resume {
-        let r = Trainer::resume(&ckpt_dir, &cfg, &device, &mut env)?;
+        let r = Trainer::resume(&ckpt_dir, &cfg.trainer(), &device, &mut env)?;
         for e in &r.refused {
             eprintln!("refused newer checkpoint: {e}");
         }
@@ -291,9 +292,9 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
         if duet::ppo::checkpoint::list(&ckpt_dir)?.first().is_some() {
             bail!("{} already holds checkpoints: pass --resume to continue, or choose another --out", ckpt_dir.display());
         }
-        let mut spec = PolicySpec::from_train_config(&cfg, OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
+        let mut spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         spec.dataset = Some(args.data.display().to_string());
-        let mut t = Trainer::new(cfg.clone(), spec, &device)?.with_collective(comm.clone())?;
+        let mut t = Trainer::new(cfg.trainer(), spec, &device)?.with_collective(comm.clone())?;
         t.reset_env(&mut env)?;
         if writer {
             std::fs::write(&csv_path, format!("{CSV_HEADER}\n")).with_context(|| format!("writing {}", csv_path.display()))?;

@@ -1,4 +1,4 @@
-//! `duet-train bench-update`: PPO update throughput of a network on this machine, for sizing the
+//! `duet-train bench update`: PPO update throughput of a network on this machine, for sizing the
 //! default network (docs/learning.md). It runs the real [`Trainer::update`] on a load generator
 //! environment whose observations are Gaussian noise (its cost is in the rollout time, not the update
 //! time), and prints one JSON line.
@@ -11,9 +11,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::Serialize;
 
-use super::{RolloutEnv, StepOutput, Trainer};
-use crate::policy::PolicySpec;
-use crate::train_config::{Arch, TrainConfig};
+use crate::ppo::{RolloutEnv, StepOutput, Trainer};
+use crate::policy::config::Arch;
+use crate::train_config::TrainConfig;
 use crate::Result;
 
 #[derive(Clone, Debug, clap::Args)]
@@ -153,9 +153,9 @@ pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
     cfg.ppo.epochs = args.epochs;
     cfg.validate("bench-update arguments")?;
     let act_dim = crate::humanoid::NUM_DOFS;
-    let spec = PolicySpec::from_train_config(&cfg, args.obs_dim, act_dim, "bench", "bench");
+    let spec = cfg.policy_spec(args.obs_dim, act_dim, "bench", "bench");
     let device = crate::policy::device_named(&args.device)?;
-    let mut trainer = Trainer::new(cfg.clone(), spec, &device)?;
+    let mut trainer = Trainer::new(cfg.trainer(), spec, &device)?;
     trainer.policy.set_fused_activation(!args.stock_activation);
     let mut env = NoiseEnv { rows: args.rows, obs_dim: args.obs_dim, act_dim, t: vec![0; args.rows], pool: Vec::new(), offset: 0 };
     trainer.reset_env(&mut env)?;
