@@ -294,15 +294,63 @@ impl Sink {
 struct SharedParams {
     current: Mutex<NodeParams>,
     changed: AtomicBool,
+    /// What the validator loaded to accept a change of `policy` or `demo_motion`, for the loop to use
+    /// instead of reading the same files again.
+    validated: Mutex<Validated>,
 }
 
-/// Everything a parameter change must satisfy beyond its own range: the simulation must accept the
-/// control rate, and the policy and demo must load (a refused change leaves the running ones alone).
-fn check_change(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(), String> {
+/// The newest controller and demo a parameter change was validated with, by the value that named them.
+#[derive(Default)]
+struct Validated {
+    controller: Option<(String, Box<dyn Controller>)>,
+    demo: Option<(String, DemoClip)>,
+}
+
+impl SharedParams {
+    /// The validator's check of a change to `p` from the current parameters: only what changed is
+    /// loaded (an unrelated parameter reads nothing from disk), and what loaded is kept for the loop.
+    fn validate(&self, p: &NodeParams, sim: &SimConfig) -> std::result::Result<(), String> {
+        let current = self.current.lock().unwrap().clone();
+        if p.control_rate_hz != current.control_rate_hz {
+            let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
+            cfg.validate("control_rate_hz").map_err(|e| format!("control_rate_hz {}: {e}", p.control_rate_hz))?;
+        }
+        if p.policy != current.policy {
+            let c = controller(p).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
+            self.validated.lock().unwrap().controller = Some((p.policy.clone(), c));
+        }
+        if p.demo_motion != current.demo_motion {
+            let d = demo_clip(p).map_err(|e| format!("demo_motion: {e}"))?;
+            self.validated.lock().unwrap().demo = Some((p.demo_motion.clone(), d));
+        }
+        Ok(())
+    }
+
+    /// The controller the validator loaded for `policy`, else loaded now.
+    fn take_controller(&self, p: &NodeParams) -> Result<Box<dyn Controller>> {
+        match self.validated.lock().unwrap().controller.take() {
+            Some((name, c)) if name == p.policy => Ok(c),
+            _ => controller(p),
+        }
+    }
+
+    /// The demo the validator loaded for `demo_motion`, else loaded now.
+    fn take_demo(&self, p: &NodeParams) -> Result<DemoClip> {
+        match self.validated.lock().unwrap().demo.take() {
+            Some((name, d)) if name == p.demo_motion => Ok(d),
+            _ => demo_clip(p),
+        }
+    }
+}
+
+/// What the start-up parameters name, loaded: the simulation must accept the control rate, and the
+/// policy and demo must load. Else the parameter at fault and why.
+fn load_named(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(Box<dyn Controller>, DemoClip), (&'static str, String)> {
     let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
-    cfg.validate("control_rate_hz").map_err(|e| format!("control_rate_hz {}: {e}", p.control_rate_hz))?;
-    controller(p).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
-    demo_clip(p).map(|_| ()).map_err(|e| format!("demo_motion: {e}"))
+    cfg.validate("control_rate_hz").map_err(|e| ("control_rate_hz", format!("control_rate_hz {}: {e}", p.control_rate_hz)))?;
+    let c = controller(p).map_err(|e| ("policy", format!("policy `{}`: {e}", p.policy)))?;
+    let d = demo_clip(p).map_err(|e| ("demo_motion", format!("demo_motion: {e}")))?;
+    Ok((c, d))
 }
 
 /// The controller the parameters name: the policy directory, or the reference pose when it is empty.
@@ -329,8 +377,8 @@ fn demo_clip(p: &NodeParams) -> Result<DemoClip> {
 /// services, the frame to track) -> one step -> its publications -> the pacer (realtime) or the wait for
 /// the next frame (lockstep).
 pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
-    check_change(&opts.params, &opts.sim).map_err(|msg| Error::Invalid {
-        file: "parameters".into(), field: msg.split(' ').next().unwrap_or("").into(), msg })?;
+    let (start_controller, demo) = load_named(&opts.params, &opts.sim)
+        .map_err(|(field, msg)| Error::Invalid { file: "parameters".into(), field: field.into(), msg })?;
     // Real-time priority first, so the DDS, tokio and reader threads created below inherit it: the
     // latency from a reference frame to the state that used it runs through them. The control loop
     // itself drops back to SCHED_OTHER whenever realtime_factor is 0.
@@ -356,7 +404,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let participant = dpb.build().map_err(|e| ros_err("DDS participant", e))?;
     let context = Context::from_domain_participant(participant).map_err(|e| ros_err("context", e))?;
 
-    let shared = Arc::new(SharedParams { current: Mutex::new(opts.params.clone()), changed: AtomicBool::new(false) });
+    let shared = Arc::new(SharedParams { current: Mutex::new(opts.params.clone()), changed: AtomicBool::new(false), validated: Mutex::default() });
     let mut node_options = NodeOptions::new().enable_rosout(true).start_parameter_services(true);
     for (name, value) in opts.params.to_ros() {
         node_options = node_options.declare_parameter(name, value);
@@ -366,7 +414,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     node_options = node_options
         .parameter_validator(Box::new(move |name: &str, value: &ParameterValue| {
             let p = vshared.current.lock().unwrap().with_change(name, value)?;
-            check_change(&p, &vsim)
+            vshared.validate(&p, &vsim)
         }))
         .parameter_set_action(Box::new(move |name: &str, value: &ParameterValue| {
             let mut cur = ashared.current.lock().unwrap();
@@ -407,8 +455,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
 
     let humanoid = Humanoid::default_description();
     let sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
-    let tracker = Tracker::new(&humanoid, &sim_cfg, controller(&opts.params)?);
-    let demo = demo_clip(&opts.params)?;
+    let tracker = Tracker::new(&humanoid, &sim_cfg, start_controller);
     let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
     let (frames_tx, mut frames_rx) = tokio::sync::mpsc::channel(REFERENCE_HISTORY);
     let queue = LockstepQueue { on: Arc::new(AtomicBool::new(false)), frames: frames_tx };
@@ -470,7 +517,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         // Parameter changes take effect at the next step.
         if shared.changed.swap(false, Ordering::AcqRel) {
             let new = shared.current.lock().unwrap().clone();
-            cl.apply_parameters(new, &buffer, &queue, &mut frames_rx);
+            cl.apply_parameters(new, &shared, &buffer, &queue, &mut frames_rx);
         }
         match cl.params.stepping {
             Stepping::Realtime => {
@@ -674,7 +721,7 @@ impl ControlLoop {
         self.placed = true;
     }
 
-    fn apply_parameters(&mut self, new: NodeParams, buffer: &Mutex<ReferenceBuffer>, queue: &LockstepQueue,
+    fn apply_parameters(&mut self, new: NodeParams, shared: &SharedParams, buffer: &Mutex<ReferenceBuffer>, queue: &LockstepQueue,
         frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
         if new.control_rate_hz != self.params.control_rate_hz {
             self.sim_cfg.control_hz = new.control_rate_hz;
@@ -682,7 +729,7 @@ impl ControlLoop {
             self.tracker.reset(&buffer.lock().unwrap().pose);
         }
         if new.policy != self.params.policy {
-            match controller(&new) {
+            match shared.take_controller(&new) {
                 Ok(c) => {
                     self.tracker.set_controller(c);
                     log::info!("controller now {}", self.tracker.controller_name());
@@ -692,7 +739,7 @@ impl ControlLoop {
             }
         }
         if new.demo_motion != self.params.demo_motion {
-            match demo_clip(&new) {
+            match shared.take_demo(&new) {
                 Ok(d) => {
                     log::info!("demo now {} ({:.1} s)", d.label, d.duration_s());
                     self.demo = d;
@@ -1036,18 +1083,52 @@ mod tests {
         assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, "demo");
     }
 
+    fn shared(p: &NodeParams) -> SharedParams {
+        SharedParams { current: Mutex::new(p.clone()), changed: AtomicBool::new(false), validated: Mutex::default() }
+    }
+
     #[test]
     fn missing_policies_and_demos_and_bad_rates_are_refused() {
         let sim = SimConfig::default();
-        assert!(check_change(&NodeParams::default(), &sim).is_ok());
+        assert!(load_named(&NodeParams::default(), &sim).is_ok());
         let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
-        assert!(check_change(&p, &sim).unwrap_err().contains("control_rate_hz"));
+        assert_eq!(load_named(&p, &sim).err().unwrap().0, "control_rate_hz");
         let p = NodeParams { control_rate_hz: 60.0, ..Default::default() };
-        assert!(check_change(&p, &sim).is_ok());
+        assert!(load_named(&p, &sim).is_ok());
         let p = NodeParams { demo_motion: "no/such.safetensors".into(), ..Default::default() };
-        assert!(check_change(&p, &sim).unwrap_err().contains("no/such.safetensors"));
+        let (field, msg) = load_named(&p, &sim).err().unwrap();
+        assert!(field == "demo_motion" && msg.contains("no/such.safetensors"), "{field}: {msg}");
         let p = NodeParams { policy: "policies/no-such-policy".into(), ..Default::default() };
-        let e = check_change(&p, &sim).unwrap_err();
+        let (field, msg) = load_named(&p, &sim).err().unwrap();
+        assert!(field == "policy" && msg.contains("policies/no-such-policy"), "{field}: {msg}");
+        // A change is checked by the validator the same way.
+        let running = shared(&NodeParams::default());
+        let e = running.validate(&p, &sim).unwrap_err();
         assert!(e.contains("policy") && e.contains("policies/no-such-policy"), "{e}");
+        let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
+        assert!(running.validate(&p, &sim).unwrap_err().contains("control_rate_hz"));
+    }
+
+    /// A change of an unrelated parameter loads nothing (a policy directory that has gone since the
+    /// start does not make it fail); a change of `policy` is loaded once, by the validator, and the loop
+    /// takes that controller.
+    #[test]
+    fn the_validator_loads_only_what_changed_and_hands_it_to_the_loop() {
+        let sim = SimConfig::default();
+        let gone = NodeParams { policy: "policies/removed-since-start".into(), ..Default::default() };
+        let running = shared(&gone);
+        let p = NodeParams { realtime_factor: 2.0, ..gone.clone() };
+        assert!(running.validate(&p, &sim).is_ok(), "an unrelated change must not reload the policy");
+        assert!(running.validated.lock().unwrap().controller.is_none());
+
+        let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let policy = repo.join("policies/mlp-handshake").display().to_string();
+        let p = NodeParams { policy: policy.clone(), ..gone };
+        running.validate(&p, &sim).unwrap();
+        let held = running.validated.lock().unwrap().controller.as_ref().map(|(name, c)| (name.clone(), c.name().to_string()));
+        assert_eq!(held.as_ref().map(|h| h.0.as_str()), Some(policy.as_str()));
+        let taken = running.take_controller(&p).unwrap();
+        assert_eq!(Some(taken.name().to_string()), held.map(|h| h.1));
+        assert!(running.validated.lock().unwrap().controller.is_none(), "taken, not copied");
     }
 }
