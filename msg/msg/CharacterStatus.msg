@@ -22,5 +22,6 @@ float64 partner_contact_impulse
 # Contact impulse with thrown objects over the last control step, N s: normal impulses, as above.
 float64 object_contact_impulse
 
-# True when the mean body distance to the reference exceeds 0.5 m (the episode termination test).
+# True when the mean body distance to the reference exceeds the policy's termination distance
+# (task.termination_distance of its run.yaml, 0.5 m by default: the episode termination test).
 bool fallen

@@ -34,6 +34,11 @@ pub trait Controller: Send {
     fn reward_config(&self) -> RewardConfig {
         RewardConfig::default()
     }
+    /// Mean body distance above which a character counts as fallen and is reset: a policy's own
+    /// `task.termination_distance` (what ended its training episodes), the task's default otherwise.
+    fn fall_distance(&self) -> f64 {
+        TaskConfig::default().termination_distance
+    }
 }
 
 /// PD targets = the reference pose's hinge angles (no learned correction; the characters will not keep
@@ -102,6 +107,10 @@ impl Controller for PolicyController {
 
     fn reward_config(&self) -> RewardConfig {
         self.task.reward.clone()
+    }
+
+    fn fall_distance(&self) -> f64 {
+        self.task.termination_distance
     }
 }
 

@@ -8,9 +8,6 @@ use crate::task::{mean_body_distance, reward};
 
 use super::controller::{Controller, ReferenceFrames, Routing};
 
-/// Mean body distance above which a character counts as fallen (the termination test of docs/design.md section 5).
-pub const FALLEN_DISTANCE_M: f64 = 0.5;
-
 /// Figures of one character after one control step.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CharacterReport {
@@ -40,7 +37,8 @@ pub struct Tracker {
     frames: ReferenceFrames,
     limp: bool,
     targets: [f64; NUM_DOFS],
-    /// Resets after a character fell (mean body distance > 0.5 m) while tracking.
+    /// Resets after a character fell (mean body distance above the controller's `fall_distance`, the
+    /// termination test of docs/design.md section 5) while tracking.
     pub fall_resets: u64,
     /// Resets after the simulation went non-finite.
     pub nonfinite_resets: u64,
@@ -150,6 +148,7 @@ impl Tracker {
         self.world.step_control();
         let nonfinite = self.world.nonfinite();
         let reward_cfg = self.controller.reward_config();
+        let fall_distance = self.controller.fall_distance();
         let reports = Character::ALL.map(|c| {
             let s = self.world.state(c);
             let goal = &goals[c.index()];
@@ -157,7 +156,7 @@ impl Tracker {
             CharacterReport {
                 mpjpe_mm: mean_dist * 1000.0,
                 tracking_reward: reward(s, goal, &reward_cfg).track,
-                fallen: !(mean_dist <= FALLEN_DISTANCE_M),
+                fallen: !(mean_dist <= fall_distance),
                 routing: std::mem::take(&mut routing[c.index()]),
                 partner_contact_impulse: s.partner_contact_impulse,
                 object_contact_impulse: s.object_contact_impulse,
@@ -255,6 +254,41 @@ mod tests {
         let (a, b) = (t.world().state(Character::A), t.world().state(Character::B));
         assert!(a.body_linvel[0].norm() < 1e-6, "a jump gives no velocity: {:?}", a.body_linvel[0]);
         assert!((b.body_linvel[0].x - 1.0).abs() < 1e-3, "b restarts at the reference's 1 m/s: {:?}", b.body_linvel[0]);
+    }
+
+    /// A policy's own termination distance is the node's fall test: the same 0.4 m error is a fall for a
+    /// policy trained to end episodes at 0.3 m, and not for the default 0.5 m.
+    #[test]
+    fn the_fall_test_is_the_policys_termination_distance() {
+        use super::super::controller::PolicyController;
+        let h = Humanoid::default_description();
+        let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake");
+        let strict = std::env::temp_dir().join(format!("duet-fall-distance-{}", std::process::id()));
+        std::fs::create_dir_all(&strict).unwrap();
+        for f in ["policy.safetensors", "policy.yaml"] {
+            std::fs::copy(shipped.join(f), strict.join(f)).unwrap();
+        }
+        let run_yaml = std::fs::read_to_string(shipped.join("run.yaml")).unwrap();
+        assert_eq!(run_yaml.matches("termination_distance: 0.5").count(), 1);
+        std::fs::write(strict.join("run.yaml"), run_yaml.replace("termination_distance: 0.5", "termination_distance: 0.3")).unwrap();
+
+        let falls = |controller: Box<dyn Controller>| {
+            let mut t = Tracker::new(&h, &SimConfig::default(), controller);
+            let mut reference = start_poses(t.world());
+            t.reset(&reference);
+            // Every body of `a`'s reference 0.4 m to the side of where `a` stands.
+            reference[0].root_pos.y += 0.4;
+            let r = t.step(&reference, Drive::Track);
+            assert!((r[0].mpjpe_mm - 400.0).abs() < 30.0, "a is {:.0} mm off", r[0].mpjpe_mm);
+            (r[0].fallen, t.fall_resets)
+        };
+        let strict_policy = PolicyController::load(&strict, &h).unwrap();
+        assert_eq!(strict_policy.fall_distance(), 0.3);
+        assert_eq!(falls(Box::new(strict_policy)), (true, 1));
+        let shipped_policy = PolicyController::load(&shipped, &h).unwrap();
+        assert_eq!(shipped_policy.fall_distance(), 0.5);
+        assert_eq!(falls(Box::new(shipped_policy)), (false, 0));
+        std::fs::remove_dir_all(&strict).unwrap();
     }
 
     /// The shipped hand-shake policy on the embedded demo: started moving with the clip (as evaluation
