@@ -39,6 +39,10 @@ pub trait Controller: Send {
     fn fall_distance(&self) -> f64 {
         TaskConfig::default().termination_distance
     }
+    /// The control rate the controller was made for (a policy's training rate); `None`: any.
+    fn control_hz(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// PD targets = the reference pose's hinge angles (no learned correction; the characters will not keep
@@ -62,9 +66,16 @@ impl Controller for ReferencePose {
 pub struct PolicyController {
     policy: Policy,
     task: TaskConfig,
+    /// The control rate it was trained at (its run.yaml), if recorded.
+    control_hz: Option<f64>,
     label: String,
     obs: Vec<f32>,
     targets: Vec<f64>,
+}
+
+/// The control rate a policy directory was trained at (its run.yaml's `sim.control_hz`), if it says.
+pub fn policy_control_hz(dir: &Path) -> Result<Option<f64>> {
+    Ok(crate::train_config::RunRecord::load(dir)?.map(|r| r.sim.control_hz))
 }
 
 impl PolicyController {
@@ -72,8 +83,9 @@ impl PolicyController {
     /// refused, naming the directory, when it was trained for another humanoid or observation layout.
     pub fn load(dir: &Path, humanoid: &Humanoid) -> Result<PolicyController> {
         let (policy, task) = load_policy(dir, humanoid)?;
+        let control_hz = policy_control_hz(dir)?;
         let label = format!("policy {} ({})", dir.display(), policy.spec.arch.name());
-        Ok(PolicyController { policy, task, label, obs: vec![0.0; OBS_DIM], targets: vec![0.0; NUM_DOFS] })
+        Ok(PolicyController { policy, task, control_hz, label, obs: vec![0.0; OBS_DIM], targets: vec![0.0; NUM_DOFS] })
     }
 }
 
@@ -111,6 +123,10 @@ impl Controller for PolicyController {
 
     fn fall_distance(&self) -> f64 {
         self.task.termination_distance
+    }
+
+    fn control_hz(&self) -> Option<f64> {
+        self.control_hz
     }
 }
 

@@ -317,7 +317,12 @@ impl SharedParams {
         }
         if p.policy != current.policy {
             let c = controller(p).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
+            rate_matches(p, c.control_hz())?;
             self.validated.lock().unwrap().controller = Some((p.policy.clone(), c));
+        } else if p.control_rate_hz != current.control_rate_hz && !p.policy.is_empty() {
+            // The running policy's rate, from its run.yaml (the weights are not read again).
+            let trained = crate::ros::controller::policy_control_hz(std::path::Path::new(&p.policy)).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
+            rate_matches(p, trained)?;
         }
         if p.demo_motion != current.demo_motion {
             let d = demo_clip(p).map_err(|e| format!("demo_motion: {e}"))?;
@@ -349,8 +354,21 @@ fn load_named(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(Box<dyn C
     let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
     cfg.validate("control_rate_hz").map_err(|e| ("control_rate_hz", format!("control_rate_hz {}: {e}", p.control_rate_hz)))?;
     let c = controller(p).map_err(|e| ("policy", format!("policy `{}`: {e}", p.policy)))?;
+    rate_matches(p, c.control_hz()).map_err(|msg| ("control_rate_hz", msg))?;
     let d = demo_clip(p).map_err(|e| ("demo_motion", format!("demo_motion: {e}")))?;
     Ok((c, d))
+}
+
+/// A policy runs at the control rate it was trained at: each observation and action spans one
+/// control step, and at another rate it acts on states it never saw.
+fn rate_matches(p: &NodeParams, trained_hz: Option<f64>) -> std::result::Result<(), String> {
+    match trained_hz {
+        Some(hz) if hz != p.control_rate_hz => Err(format!(
+            "control_rate_hz {}: policy `{}` was trained at {hz} Hz (its run.yaml); set control_rate_hz to {hz} or name a policy trained at {}",
+            p.control_rate_hz, p.policy, p.control_rate_hz
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The controller the parameters name: the policy directory, or the reference pose when it is empty.
@@ -1107,6 +1125,24 @@ mod tests {
         assert!(e.contains("policy") && e.contains("policies/no-such-policy"), "{e}");
         let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
         assert!(running.validate(&p, &sim).unwrap_err().contains("control_rate_hz"));
+    }
+
+    /// A policy trained at 30 Hz does not run at 60 Hz: refused at start-up and as a change, naming
+    /// both rates; the reference pose runs at any valid rate.
+    #[test]
+    fn a_policy_runs_at_the_rate_it_was_trained_at() {
+        let sim = SimConfig::default();
+        let policy = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake").display().to_string();
+        let at_30 = NodeParams { policy: policy.clone(), control_rate_hz: 30.0, ..Default::default() };
+        assert!(load_named(&at_30, &sim).is_ok());
+        let at_60 = NodeParams { control_rate_hz: 60.0, ..at_30.clone() };
+        let (field, msg) = load_named(&at_60, &sim).err().unwrap();
+        assert!(field == "control_rate_hz" && msg.contains("trained at 30 Hz") && msg.contains("60"), "{field}: {msg}");
+        let running = shared(&at_30);
+        let e = running.validate(&at_60, &sim).unwrap_err();
+        assert!(e.contains("trained at 30 Hz"), "{e}");
+        let reference_pose = shared(&NodeParams { control_rate_hz: 30.0, ..Default::default() });
+        assert!(reference_pose.validate(&NodeParams { control_rate_hz: 60.0, ..Default::default() }, &sim).is_ok());
     }
 
     /// A change of an unrelated parameter loads nothing (a policy directory that has gone since the
