@@ -25,6 +25,7 @@ use serde::de::DeserializeOwned;
 
 use super::msgs::{MarkerArray, MultiDOFJointState, Time, TrackingStatus, MARKER_SPHERE_LIST};
 use super::reference::{joint_name, parse_joint_name, ReferenceBuffer};
+use super::topics::Topics;
 use crate::humanoid::{BodyId, Humanoid, NUM_BODIES};
 use crate::sim::{Character, Pose3d};
 use crate::task::eval::SUCCESS_DISTANCE;
@@ -108,35 +109,16 @@ pub fn bag_files(path: &Path) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// The node's topics under `namespace`, and the schema each must have.
-struct Topics {
-    state: String,
-    status: String,
-    markers: String,
-    reference: String,
-}
-
-impl Topics {
-    fn new(namespace: &str) -> Topics {
-        let ns = namespace.trim_end_matches('/');
-        Topics {
-            state: format!("{ns}/state"),
-            status: format!("{ns}/status"),
-            markers: format!("{ns}/markers"),
-            reference: format!("{ns}/reference"),
-        }
-    }
-
-    fn schema(&self, topic: &str) -> Option<&'static str> {
-        if topic == self.state || topic == self.reference {
-            Some("sensor_msgs/msg/MultiDOFJointState")
-        } else if topic == self.status {
-            Some("duet_msgs/msg/TrackingStatus")
-        } else if topic == self.markers {
-            Some("visualization_msgs/msg/MarkerArray")
-        } else {
-            None
-        }
+/// The schema a recording's topic must have, for the node's topics a score reads.
+fn expected_schema(topics: &Topics, topic: &str) -> Option<&'static str> {
+    if topic == topics.state || topic == topics.reference {
+        Some("sensor_msgs/msg/MultiDOFJointState")
+    } else if topic == topics.status {
+        Some("duet_msgs/msg/TrackingStatus")
+    } else if topic == topics.markers {
+        Some("visualization_msgs/msg/MarkerArray")
+    } else {
+        None
     }
 }
 
@@ -226,7 +208,7 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
         let topic = m.channel.topic.as_str();
         let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
         into.topics.entry(topic.to_string()).or_insert_with(|| schema.to_string());
-        let Some(expected) = topics.schema(topic) else { continue };
+        let Some(expected) = expected_schema(topics, topic) else { continue };
         if schema != expected {
             return Err(Error::Invalid { file, field: topic.into(), msg: format!("type `{schema}`, expected `{expected}`") });
         }

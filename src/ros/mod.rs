@@ -2,7 +2,8 @@
 //! `/duet/reference` -> [`reference`] (validation, buffer) -> [`tracker`] (world + [`controller`])
 //! -> [`outputs`] (wire messages) -> publishers and [`record`] (MCAP); [`diagnostics`] and
 //! [`params`] (ROS 2 parameter file and services) around it; [`node`] is the run loop.
-//! Wire types live in [`msgs`], apart from the domain types. [`bag`] scores a recording offline.
+//! Wire types live in [`msgs`], apart from the domain types, topic names in [`topics`]. [`bag`] scores a
+//! recording offline.
 
 pub mod bag;
 pub mod controller;
@@ -14,6 +15,7 @@ pub mod outputs;
 pub mod params;
 pub mod record;
 pub mod reference;
+pub mod topics;
 pub mod tracker;
 
 pub use node::{run, RunOptions, RunSummary};

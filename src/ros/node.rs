@@ -32,6 +32,7 @@ use super::params::{NodeParams, OnReferenceLoss, Stepping, NODE_NAME};
 use super::record::Recorder;
 use super::reference::ReferenceBuffer;
 use super::tracker::{CharacterReport, Drive, Tracker};
+use super::topics::Topics;
 use crate::humanoid::{BodyId, Humanoid};
 use crate::sim::{Character, Pose3d, SimConfig};
 use crate::{Error, Result};
@@ -194,28 +195,6 @@ impl Pubs {
             tf: publisher(node, "/", "tf", "tf2_msgs", "TFMessage", reliable(100))?,
             robot_description: publisher(node, ns, "robot_description", "std_msgs", "String", transient_local())?,
         })
-    }
-}
-
-/// Topic names, for the recorder and the start-up banner.
-struct Topics {
-    joint_states: [String; 2],
-    state: String,
-    status: String,
-    markers: String,
-    robot_description: String,
-}
-
-impl Topics {
-    fn new(ns: &str) -> Topics {
-        let ns = ns.trim_end_matches('/');
-        Topics {
-            joint_states: [format!("{ns}/a/joint_states"), format!("{ns}/b/joint_states")],
-            state: format!("{ns}/state"),
-            status: format!("{ns}/status"),
-            markers: format!("{ns}/markers"),
-            robot_description: format!("{ns}/robot_description"),
-        }
     }
 }
 
