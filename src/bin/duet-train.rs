@@ -44,6 +44,8 @@ enum Command {
     Compare(train_cli::compare::CompareArgs),
     /// One student from per-clip teachers by online distillation (DAgger); see docs/learning.md.
     Distill(train_cli::distill::DistillArgs),
+    /// The newest checkpoint of a training run (running or stopped) as a policy directory, the run untouched.
+    ExportPolicy(train_cli::ExportPolicyArgs),
     /// Learning curves of several runs side by side from their eval_curve.csv (two PNGs and a table).
     Curves(train_cli::learning_curves::CurvesArgs),
     /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
@@ -305,6 +307,7 @@ fn main() -> Result<()> {
         Command::Eval(args) => train_cli::eval(args)?,
         Command::Compare(args) => train_cli::compare::compare(args)?,
         Command::Distill(args) => train_cli::distill::run(args)?,
+        Command::ExportPolicy(args) => train_cli::export_policy(args)?,
         Command::Curves(args) => train_cli::learning_curves::curves(args)?,
         Command::Render(args) => {
             let (h, cfg) = args.model.load()?;

@@ -89,6 +89,31 @@ fn restore_adam(prefix: &str, adam: &mut Adam, steps: &BTreeMap<String, u64>, te
     Ok(())
 }
 
+/// A checkpoint file's tensors and header, refused (naming the file and field) when it is not one.
+fn read_file(path: &Path) -> Result<(HashMap<String, Tensor>, Header)> {
+    let (tensors, meta) = store::read(path, &Device::Cpu)?;
+    let bad = |field: &str, msg: String| Error::Invalid { file: path.display().to_string(), field: field.into(), msg };
+    if meta.get("format").map(String::as_str) != Some(FORMAT) {
+        return Err(bad("format", format!("not a {FORMAT} file")));
+    }
+    let header: Header = serde_json::from_str(meta.get("header").ok_or_else(|| bad("header", "missing".into()))?)
+        .map_err(|e| bad("header", e.to_string()))?;
+    Ok((tensors, header))
+}
+
+/// The checkpoint's policy, its `policy.*` tensors taken out of `tensors`.
+fn take_policy(header: &Header, seed: u64, tensors: &mut HashMap<String, Tensor>, path: &Path, device: &Device) -> Result<Policy> {
+    let mut policy = Policy::new(header.spec.clone(), seed, device)?;
+    let mut policy_tensors: HashMap<String, Tensor> = HashMap::new();
+    let names: Vec<String> = tensors.keys().filter(|k| k.starts_with("policy.")).cloned().collect();
+    for k in names {
+        let t = tensors.remove(&k).expect("listed");
+        policy_tensors.insert(k["policy.".len()..].to_string(), t);
+    }
+    policy.load_tensors(&mut policy_tensors, path)?;
+    Ok(policy)
+}
+
 impl Trainer {
     /// Writes `dir/ckpt-<update>.safetensors` atomically and deletes all but the newest `keep`.
     pub(crate) fn write_checkpoint(&self, dir: &Path, env_state: &[u8]) -> Result<PathBuf> {
@@ -118,16 +143,30 @@ impl Trainer {
         Ok(path)
     }
 
+    /// The policy of the newest checkpoint in `dir` that reads back whole (with its update and path),
+    /// without the run's config: what a running training has learned so far, for `export-policy`.
+    pub fn newest_policy(dir: &Path, device: &Device) -> Result<(Policy, u64, PathBuf)> {
+        let mut refused = Vec::new();
+        for path in list(dir)? {
+            match Trainer::policy_of(&path, device) {
+                Ok((policy, updates)) => return Ok((policy, updates, path)),
+                Err(e) => refused.push(e.to_string()),
+            }
+        }
+        Err(Error::Other(format!("{}: no readable checkpoint{}", dir.display(), if refused.is_empty() { String::new() } else { format!(" ({})", refused.join("; ")) })))
+    }
+
+    fn policy_of(path: &Path, device: &Device) -> Result<(Policy, u64)> {
+        let (mut tensors, header) = read_file(path)?;
+        let policy = take_policy(&header, header.config.seed, &mut tensors, path, device)?;
+        Ok((policy, header.progress.updates))
+    }
+
     /// Loads one checkpoint file. `cfg` is the config of the resumed run: its network sections must be
     /// the checkpoint's (the weights would not fit otherwise); PPO settings may differ on purpose.
     pub fn load_checkpoint(path: &Path, cfg: &TrainerConfig, device: &Device) -> Result<(Trainer, Vec<u8>)> {
-        let (mut tensors, meta) = store::read(path, &Device::Cpu)?;
+        let (mut tensors, header) = read_file(path)?;
         let bad = |field: &str, msg: String| Error::Invalid { file: path.display().to_string(), field: field.into(), msg };
-        if meta.get("format").map(String::as_str) != Some(FORMAT) {
-            return Err(bad("format", format!("not a {FORMAT} file")));
-        }
-        let header: Header = serde_json::from_str(meta.get("header").ok_or_else(|| bad("header", "missing".into()))?)
-            .map_err(|e| bad("header", e.to_string()))?;
         let saved = &header.config;
         for (field, same) in [
             ("network", saved.network == cfg.network),
@@ -139,14 +178,7 @@ impl Trainer {
                 return Err(bad(field, format!("section `{field}` of the config differs from the one this checkpoint was trained with")));
             }
         }
-        let mut policy = Policy::new(header.spec.clone(), cfg.seed, device)?;
-        let mut policy_tensors: HashMap<String, Tensor> = HashMap::new();
-        let names: Vec<String> = tensors.keys().filter(|k| k.starts_with("policy.")).cloned().collect();
-        for k in names {
-            let t = tensors.remove(&k).expect("listed");
-            policy_tensors.insert(k["policy.".len()..].to_string(), t);
-        }
-        policy.load_tensors(&mut policy_tensors, path)?;
+        let policy = take_policy(&header, cfg.seed, &mut tensors, path, device)?;
 
         let seed: [u8; 32] = unhex(&header.rng_seed, path, "rng_seed")?.try_into().map_err(|_| bad("rng_seed", "must be 32 bytes".into()))?;
         let mut rng = ChaCha8Rng::from_seed(seed);

@@ -214,6 +214,29 @@ pub fn train(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
+#[derive(Args)]
+pub struct ExportPolicyArgs {
+    /// The training run directory (its `checkpoints/`, and `policy/run.yaml` for the run's settings).
+    pub run: PathBuf,
+    /// The policy directory to write (`policy.safetensors`, `policy.yaml`, `run.yaml`).
+    pub out: PathBuf,
+}
+
+/// `duet-train export-policy RUN OUT`: the policy of RUN's newest readable checkpoint, with the run's
+/// record, as a directory `eval`, `render` and the node read. Reads the run's files, writes none of them.
+pub fn export_policy(args: ExportPolicyArgs) -> Result<()> {
+    let (policy, updates, path) = Trainer::newest_policy(&args.run.join("checkpoints"), &Device::Cpu)?;
+    policy.save_dir(&args.out)?;
+    let record = args.run.join("policy/run.yaml");
+    if record.exists() {
+        std::fs::copy(&record, args.out.join("run.yaml")).with_context(|| format!("copying {}", record.display()))?;
+    } else {
+        eprintln!("{} is missing: the policy keeps the default task settings", record.display());
+    }
+    println!("{}", serde_json::json!({"policy": args.out, "checkpoint": path, "update": updates}));
+    Ok(())
+}
+
 /// `duet-train train-each`: one independent run per clip of `--clips` into `OUT/<clip>` (a data set's
 /// teachers, docs/learning.md), spread over the ranks of `mpirun -n K` (clip i on rank i mod K; one
 /// process trains them all in turn). With `--resume`, runs that have checkpoints continue and the
