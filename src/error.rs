@@ -17,6 +17,9 @@ pub enum Error {
         1000.0 * depth_m, 1000.0 * max_m
     )]
     Implausible { clip: String, frame: usize, body_a: String, body_b: String, depth_m: f64, max_m: f64 },
+    /// A failure inside candle (tensor shapes, devices, a back end not built in).
+    #[error("tensor computation: {0}")]
+    Tensor(#[from] candle_core::Error),
     #[error("{0}")]
     Other(String),
 }

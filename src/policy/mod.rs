@@ -26,12 +26,6 @@ use experts::{route_lowest, routed_fraction, Combine, Composer, ExpertStack, Gat
 use layers::{seeded_builder, Grad, Mlp};
 use normalizer::ObsNormalizer;
 
-impl From<candle_core::Error> for Error {
-    fn from(e: candle_core::Error) -> Error {
-        Error::Other(format!("tensor computation: {e}"))
-    }
-}
-
 /// The resolved configuration saved as `policy.yaml` beside the weights.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
