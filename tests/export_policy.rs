@@ -63,3 +63,39 @@ fn the_newest_checkpoint_exports_as_the_policy_the_run_wrote() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("no readable checkpoint"), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// `duet-train ship RUN NAME`: the policy directory, metrics and curves copied, `eval.json` the JSON line
+/// `eval` prints for it (with the held-out evaluation beside it), and eval.md naming the command.
+#[test]
+fn ship_writes_the_policy_its_evaluations_and_eval_md() {
+    let dir = tmp("ship");
+    let run = dir.join("run");
+    let out = Command::new(TRAIN)
+        .current_dir(repo())
+        .args(["train", "--clips", "cmu_18_01_19_01_handshake", "--worlds", "2", "--samples", "256", "--out"])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let into = dir.join("policies");
+    let out = Command::new(TRAIN)
+        .current_dir(repo())
+        .arg("ship")
+        .arg(&run)
+        .args(["tiny", "--command", "duet-train train --samples 256", "--test-split", "test", "--test-clips", "cmu_18_02_19_02_handshake", "--into"])
+        .arg(&into)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dest = into.join("tiny");
+    for f in ["policy.safetensors", "policy.yaml", "run.yaml", "metrics.csv", "curves.png", "eval.txt", "eval_test.txt", "eval_frames.csv", "eval.md"] {
+        assert!(dest.join(f).is_file(), "{f} shipped");
+    }
+    let shipped: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dest.join("eval.json")).unwrap()).unwrap();
+    let eval = Command::new(TRAIN).current_dir(repo()).args(["eval", "--policy"]).arg(&dest).output().unwrap();
+    let line = String::from_utf8_lossy(&eval.stdout).lines().last().unwrap().to_string();
+    assert_eq!(shipped["train"], serde_json::from_str::<serde_json::Value>(&line).unwrap());
+    assert_eq!(shipped["test"]["per_clip"][0]["name"], "cmu_18_02_19_02_handshake");
+    let md = std::fs::read_to_string(dest.join("eval.md")).unwrap();
+    assert!(md.contains("duet-train train --samples 256") && md.contains("256 samples (character-steps) in 2 PPO updates"), "{md}");
+}

@@ -46,6 +46,8 @@ enum Command {
     Distill(train_cli::distill::DistillArgs),
     /// The newest checkpoint of a training run (running or stopped) as a policy directory, the run untouched.
     ExportPolicy(train_cli::ExportPolicyArgs),
+    /// Ship a trained run as policies/NAME: the policy, its curves and metrics, its evaluations and eval.md.
+    Ship(train_cli::ship::ShipArgs),
     /// Learning curves of several runs side by side from their eval_curve.csv (two PNGs and a table).
     Curves(train_cli::learning_curves::CurvesArgs),
     /// Render a clip or scene headless: FILE.gif (animation), FILE.png (one frame, or --filmstrip N),
@@ -308,6 +310,7 @@ fn main() -> Result<()> {
         Command::Compare(args) => train_cli::compare::compare(args)?,
         Command::Distill(args) => train_cli::distill::run(args)?,
         Command::ExportPolicy(args) => train_cli::export_policy(args)?,
+        Command::Ship(args) => train_cli::ship::ship(args)?,
         Command::Curves(args) => train_cli::learning_curves::curves(args)?,
         Command::Render(args) => {
             let (h, cfg) = args.model.load()?;

@@ -3,6 +3,7 @@
 pub mod compare;
 pub mod distill;
 pub mod learning_curves;
+pub mod ship;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -452,14 +453,19 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         return eval_bag(bag, &args.namespace, args.source.as_deref(), args.from_stamp);
     }
     let (report, summary) = run_eval(&args)?;
-    println!("| clip | kind | frames | success | MPJPE mm |");
-    println!("|---|---|---|---|---|");
-    for c in &report.clips {
-        println!("| {} | {} | {} | {} | {:.1} |", c.name, if c.synthetic { "composed" } else { "real" }, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm);
-    }
-    println!("| all ({}) | | {} | {:.0}% | {:.1} |", summary["split"].as_str().unwrap_or(""), report.frames, 100.0 * report.success, report.mpjpe_mm);
+    print!("{}", eval_table(&report, &summary));
     println!("{summary}");
     Ok(())
+}
+
+/// The per-clip table `eval` prints (markdown), ending with the line over all clips.
+fn eval_table(report: &eval::EvalReport, summary: &serde_json::Value) -> String {
+    let mut t = String::from("| clip | kind | frames | success | MPJPE mm |\n|---|---|---|---|---|\n");
+    for c in &report.clips {
+        t += &format!("| {} | {} | {} | {} | {:.1} |\n", c.name, if c.synthetic { "composed" } else { "real" }, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm);
+    }
+    t += &format!("| all ({}) | | {} | {:.0}% | {:.1} |\n", summary["split"].as_str().unwrap_or(""), report.frames, 100.0 * report.success, report.mpjpe_mm);
+    t
 }
 
 /// `eval --bag`: a table per character and, last, one JSON line with `success` and `mpjpe_mm` as `eval`'s.
