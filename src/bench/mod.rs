@@ -2,5 +2,6 @@
 
 pub mod env;
 pub mod physics;
+pub mod render;
 pub mod train;
 pub mod update;

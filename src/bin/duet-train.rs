@@ -269,7 +269,7 @@ fn main() -> Result<()> {
             let (h, cfg) = args.model.load()?;
             let camera: duet::render::CameraKind = args.camera.parse()?;
             let opts = duet::render::RenderOptions::default();
-            let rows = duet::render::bench::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
+            let rows = duet::bench::render::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
             println!("render benchmark: {}x{} px, {}x supersampling, camera {}, GIF output", opts.width, opts.height, opts.supersample, camera.name());
             println!(
                 "{:<18} {:>6} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",

@@ -7,7 +7,6 @@
 //! an animated GIF or a directory of PNGs (`output`). [`render_clip`] runs the whole chain.
 //! See `docs/render.md`.
 
-pub mod bench;
 pub mod camera;
 pub mod command;
 pub mod contact;

@@ -9,8 +9,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::rollout::{reaching_reference, scene_frames, tracked_frames, ReferencePd};
-use super::{render_clip, CameraKind, Frame, Output, RenderOptions};
+use crate::render::rollout::{reaching_reference, scene_frames, tracked_frames, ReferencePd};
+use crate::render::{render_clip, CameraKind, Frame, Output, RenderOptions};
 use crate::error::Result;
 use crate::humanoid::Humanoid;
 use crate::sim::{scenes, SimConfig};
