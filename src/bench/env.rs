@@ -13,7 +13,7 @@ use crate::motion::library::{MotionLibrary, SamplingStrategy};
 use crate::policy::Policy;
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{Character, SimConfig, World};
-use crate::task::env::{pose_of, references, TrackingEnv};
+use crate::task::env::{references, TrackingEnv};
 use crate::task::{ObsLayout, TaskConfig, OBS_DIM};
 use crate::train_config::TrainConfig;
 
@@ -45,7 +45,7 @@ fn physics_only(lib: &MotionLibrary, h: &Humanoid, sim: &SimConfig, steps: usize
     let duration = lib.clips[0].clip.duration();
     let start_refs = references(lib, 0, 0.0);
     for c in Character::ALL {
-        world.set_pose(c, &pose_of(&start_refs[c.index()]));
+        world.set_pose(c, &start_refs[c.index()].sim_pose());
     }
     // The reference targets are precomputed so the timing is the simulation's alone.
     let n = ((duration / dt) as usize).max(1);
@@ -54,7 +54,7 @@ fn physics_only(lib: &MotionLibrary, h: &Humanoid, sim: &SimConfig, steps: usize
     for k in 0..steps {
         if k % n == 0 {
             for c in Character::ALL {
-                world.set_pose(c, &pose_of(&start_refs[c.index()]));
+                world.set_pose(c, &start_refs[c.index()].sim_pose());
             }
         }
         for c in Character::ALL {

@@ -12,7 +12,7 @@ use crate::motion::library::MotionLibrary;
 use crate::motion::Clip;
 use crate::policy::Policy;
 use crate::sim::{Character, World};
-use crate::task::env::{pose_of, references};
+use crate::task::env::references;
 use crate::task::{action_to_targets, observe, TaskConfig, OBS_DIM};
 use crate::train_config::load_policy;
 use crate::policy::config::Arch;
@@ -43,7 +43,7 @@ impl PolicyController {
 
 impl Controller for PolicyController {
     fn start_poses(&self) -> Option<Vec<crate::sim::Pose3d>> {
-        Some(references(&self.library, 0, 0.0).iter().map(pose_of).collect())
+        Some(references(&self.library, 0, 0.0).iter().map(crate::motion::RefFrame::sim_pose).collect())
     }
 
     fn act(&mut self, world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {

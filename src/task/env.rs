@@ -20,7 +20,7 @@ use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
 use crate::collective::Collective;
 use crate::ppo::{RolloutEnv, StepOutput};
-use crate::sim::{BodyVelocities, Character, Pose3d, SimConfig, World};
+use crate::sim::{Character, SimConfig, World};
 use crate::Result;
 
 /// What a checkpoint keeps of the environment: per clip (episodes, failures, sum of mean tracking
@@ -42,16 +42,6 @@ pub fn shifted(frame: &RefFrame, offset: Vector3<f64>) -> RefFrame {
         *p += offset;
     }
     f
-}
-
-/// The simulator pose (with velocities) of a reference frame.
-pub fn pose_of(frame: &RefFrame) -> Pose3d {
-    Pose3d {
-        root_pos: frame.root_pos,
-        root_rot: frame.local_rot[0],
-        local_rot: frame.local_rot,
-        velocities: Some(BodyVelocities { linear: frame.body_linvel, angular: frame.body_angvel }),
-    }
 }
 
 /// The references of both characters of clip `clip` at time `t`.
@@ -280,7 +270,7 @@ pub fn failure_start(failures: &[f64], lead_s: f64, fps: f64, u: f64) -> Option<
     Some((last as f64 / fps - lead_s).max(0.0))
 }
 
-fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts) -> Result<()> {
+fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts, dt: f64) -> Result<()> {
     let (clip, t) = match starts {
         Starts::Library(strategy, stats, fs) => {
             let (clip, t) = lib.sample(strategy, stats, &mut ep.rng)?;
@@ -297,14 +287,14 @@ fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts) -> Resul
         Starts::Subset(windows) => super::schedule::sample_start(windows, &mut ep.rng),
     };
     // Leave at least one control step before the clip's end.
-    let end = (lib.clips[clip].clip.duration() - 1.0 / 30.0).max(0.0);
+    let end = (lib.clips[clip].clip.duration() - dt).max(0.0);
     ep.clip = clip;
     ep.t = t.min(end);
     ep.steps = 0;
     ep.track_sum = 0.0;
     ep.world.clear_objects();
     for (c, r) in Character::ALL.iter().zip(references(lib, clip, ep.t)) {
-        ep.world.set_pose(*c, &pose_of(&r));
+        ep.world.set_pose(*c, &r.sim_pose());
     }
     Ok(())
 }
@@ -364,7 +354,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         let [a, b] = &ep.obs;
         ep.final_obs[0].copy_from_slice(a);
         ep.final_obs[1].copy_from_slice(b);
-        start_episode(ep, lib, starts)?;
+        start_episode(ep, lib, starts, dt)?;
         write_obs(ep, lib, task, dt);
     }
     Ok(())
@@ -403,7 +393,7 @@ impl RolloutEnv for TrackingEnv {
             // builds, and a run resumed from a checkpoint would drift from the uninterrupted run.
             ep.world = World::new(&self.humanoid, &self.sim);
             ep.rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64));
-            start_episode(ep, &self.lib, starts)?;
+            start_episode(ep, &self.lib, starts, dt)?;
             write_obs(ep, &self.lib, &self.task, dt);
         }
         Ok(())

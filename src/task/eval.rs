@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::env::{pose_of, references};
+use super::env::references;
 use super::perturb;
 use super::{action_to_targets, mean_body_distance, observe, TaskConfig, OBS_DIM};
 use crate::humanoid::{Humanoid, NUM_BODIES, NUM_DOFS};
@@ -64,7 +64,7 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
         // five other pairs, 62.3 mm after two).
         world = World::new(humanoid, sim);
         for (c, r) in Character::ALL.iter().zip(references(lib, ci, 0.0)) {
-            world.set_pose(*c, &pose_of(&r));
+            world.set_pose(*c, &r.sim_pose());
         }
         let steps = ((entry.clip.duration() / dt) + 1e-9).floor() as usize;
         let (mut err_sum, mut n, mut success) = (0.0, 0usize, true);
