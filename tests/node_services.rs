@@ -10,7 +10,7 @@ use std::net::{IpAddr, Ipv4Addr};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use duet::ros::msgs::{ThrowRequest, ThrowResponse, TrackingStatus, TriggerRequest, TriggerResponse};
+use duet::ros::msgs::{MultiDOFJointState, ThrowRequest, ThrowResponse, Time, TrackingStatus, TriggerRequest, TriggerResponse};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile, ServiceMapping, ServiceTypeName};
@@ -64,6 +64,11 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         .create_topic(&Name::new("/duet", "status").unwrap(), MessageTypeName::new("duet_msgs", "TrackingStatus"), &qos())
         .unwrap();
     let status = node.create_subscription::<TrackingStatus>(&topic, Some(qos())).unwrap();
+    let joint_state_type = || MessageTypeName::new("sensor_msgs", "MultiDOFJointState");
+    let state_topic = node.create_topic(&Name::new("/duet", "state").unwrap(), joint_state_type(), &qos()).unwrap();
+    let state = node.create_subscription::<MultiDOFJointState>(&state_topic, Some(qos())).unwrap();
+    let reference_topic = node.create_topic(&Name::new("/duet", "reference").unwrap(), joint_state_type(), &qos()).unwrap();
+    let reference = node.create_publisher::<MultiDOFJointState>(&reference_topic, Some(qos())).unwrap();
     let throw = node
         .create_client::<ThrowRequest, ThrowResponse>(ServiceMapping::Enhanced, &Name::new("/duet", "throw").unwrap(),
             &ServiceTypeName::new("duet_msgs", "Throw"), qos(), qos())
@@ -89,20 +94,40 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(bad)).await.unwrap().unwrap();
         assert!(!r.success && r.message.starts_with("character"), "{r:?}");
 
+        // The characters hold still for the throw: the node's own state, streamed back as the reference
+        // (the demo walks them; a ball aimed at a moving chest can miss, or land as a loop restart
+        // teleports them, which made the outcome depend on when the throw arrived).
+        let mut pose = tokio::time::timeout(Duration::from_secs(10), state.async_take()).await.unwrap().unwrap().0;
+        let mut k = 0u32;
+        let mut stream = |pose: &mut MultiDOFJointState| {
+            k += 1;
+            pose.header.stamp = Time::from_secs(1000.0 + k as f64 / 30.0);
+            reference.publish(pose.clone()).unwrap();
+        };
+        let held_from = Instant::now();
+        while held_from.elapsed() < Duration::from_secs(1) {
+            stream(&mut pose);
+            tokio::time::sleep(Duration::from_millis(33)).await;
+        }
+
         let req = ThrowRequest { mass: 5.0, speed: 8.0, character: "b".into(), body: "Chest".into() };
         let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(req)).await.unwrap().unwrap();
         assert!(r.success && r.object_id == 0, "{r:?}");
-        // The ball starts 2 m in front of b's chest and flies at 8 m/s. The characters face each other 1 m
-        // apart, so it meets a's back on the way: whichever it hits must report an object contact impulse.
+        // The ball starts 2 m in front of b's chest and flies at 8 m/s: whichever character it hits on the
+        // way must report an object contact impulse.
         let end = Instant::now() + Duration::from_secs(5);
         let mut hit = [0.0f64; 2];
+        let mut sources = std::collections::BTreeSet::new();
         while Instant::now() < end && hit.iter().all(|h| *h <= 0.0) {
-            if let Ok(Ok((s, _))) = tokio::time::timeout(Duration::from_secs(1), status.async_take()).await {
+            stream(&mut pose);
+            if let Ok(Ok((s, _))) = tokio::time::timeout(Duration::from_millis(33), status.async_take()).await {
+                sources.insert(s.reference_source.clone());
                 for (h, c) in hit.iter_mut().zip(&s.characters) {
                     *h = h.max(c.object_contact_impulse);
                 }
             }
         }
+        assert!(sources.contains("stream"), "the held pose is tracked: sources {sources:?}");
         assert!(hit.iter().any(|h| *h > 0.1), "object contact impulse on a, b: {hit:?}");
 
         let r = tokio::time::timeout(Duration::from_secs(10), reset.async_call_service(TriggerRequest::default()))
