@@ -13,6 +13,7 @@ use crate::policy::config::{Arch, MoeConfig, NetworkConfig, PnnConfig, Progressi
 use crate::policy::PolicySpec;
 use crate::ppo::config::{CheckpointConfig, PpoConfig, TrainerConfig};
 use crate::task::config::TaskConfig;
+use crate::task::Agent;
 use crate::{Error, Result};
 
 /// The whole file.
@@ -204,6 +205,20 @@ pub fn load_policy(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<(
     }
     let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
     Ok((policy, task))
+}
+
+/// The control rate a policy directory was trained at (its run.yaml's `sim.control_hz`), if it says.
+pub fn policy_control_hz(dir: &Path) -> Result<Option<f64>> {
+    Ok(RunRecord::load(dir)?.map(|r| r.sim.control_hz))
+}
+
+/// A policy directory as an [`Agent`]: its policy, the task settings and control rate of its run record,
+/// named `policy DIR (ARCH)`.
+pub fn load_agent(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<Agent> {
+    let (policy, task) = load_policy(dir, humanoid)?;
+    let control_hz = policy_control_hz(dir)?;
+    let name = format!("policy {} ({})", dir.display(), policy.spec.arch.name());
+    Ok(Agent::policy(policy, task, control_hz, name))
 }
 
 #[cfg(test)]

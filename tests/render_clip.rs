@@ -16,7 +16,7 @@ const HANDSHAKE_CLIP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cmu_18_0
 #[test]
 fn a_shipped_pair_clip_renders_both_characters_where_they_are() {
     let h = Humanoid::default_description();
-    let (_, reference) = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
+    let reference = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
     let clip = duet::motion::Clip::load(Path::new(HANDSHAKE_CLIP)).unwrap();
     assert_eq!(reference.poses.len(), clip.frames());
     assert_eq!(reference.characters(), 2);
@@ -74,7 +74,6 @@ fn cli_renders_a_clip_and_refuses_a_broken_one() {
 fn a_policy_tracks_the_clip_with_the_clip_as_ghost() {
     use duet::policy::Policy;
     use duet::render::rollout::tracked_frames;
-    use duet::render::tracking::PolicyController;
     use duet::task::{ObsLayout, OBS_DIM};
     use duet::policy::config::Arch;
     use duet::train_config::TrainConfig;
@@ -84,9 +83,9 @@ fn a_policy_tracks_the_clip_with_the_clip_as_ghost() {
     let spec = cfg.policy_spec(OBS_DIM, duet::humanoid::NUM_DOFS, &h.hash(), &ObsLayout::hash());
     Policy::new(spec, 7, &candle_core::Device::Cpu).unwrap().save_dir(&dir).unwrap();
 
-    let (clip, reference) = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
-    let mut controller = PolicyController::load(&dir, &h, clip, &reference.clip).unwrap();
-    let frames = tracked_frames(&h, &duet::sim::SimConfig::default(), &reference, &mut controller, &[]).unwrap();
+    let reference = load_reference(Path::new(HANDSHAKE_CLIP)).unwrap();
+    let mut agent = duet::train_config::load_agent(&dir, &h).unwrap();
+    let frames = tracked_frames(&h, &duet::sim::SimConfig::default(), &reference, &mut agent, &[]).unwrap();
     assert_eq!(frames.len(), reference.poses.len());
     assert_eq!((frames[0].characters.len(), frames[0].ghosts.len()), (2, 2));
     for f in &frames[1..] {

@@ -6,7 +6,7 @@ mod render_support;
 
 use duet::humanoid::Humanoid;
 use duet::render::rollout::{reference_frames, scene_frames, tracked_frames};
-use duet::render::{output, BodyPoses, CameraKind, CameraRig, Frame, Reference, ReferencePd, RenderOptions, Renderer};
+use duet::render::{output, BodyPoses, CameraKind, CameraRig, Frame, Reference, RenderOptions, Renderer};
 use duet::sim::{Character, SimConfig, World};
 use nalgebra::Vector3;
 use render_support::*;
@@ -88,8 +88,8 @@ fn tracked_rollout_puts_the_reference_as_ghost_and_measures_mpjpe() {
             vec![kinematic(Vector3::new(-0.6, 0.0, z), 0.0, arm), kinematic(Vector3::new(0.6, 0.0, z), std::f64::consts::PI, arm)]
         })
         .collect();
-    let reference = Reference { clip: "raise_arm".into(), fps: 30.0, poses };
-    let frames = tracked_frames(&h, &cfg, &reference, &mut ReferencePd::new(&reference), &[]).unwrap();
+    let reference = Reference::from_poses("raise_arm", 30.0, poses);
+    let frames = tracked_frames(&h, &cfg, &reference, &mut duet::task::Agent::reference_pose(), &[]).unwrap();
     assert_eq!(frames.len(), 30);
     let first = &frames[0];
     assert_eq!((first.characters.len(), first.ghosts.len()), (2, 2));
@@ -177,7 +177,6 @@ fn policy_rollout_matches_what_eval_scores() {
     use duet::motion::dataset::Split;
     use duet::policy::Policy;
     use duet::render::command::load_reference;
-    use duet::render::tracking::PolicyController;
     use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
     use duet::train_config::TrainConfig;
 
@@ -189,13 +188,14 @@ fn policy_rollout_matches_what_eval_scores() {
     policy.save_dir(&dir).unwrap();
 
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cmu_16_11_walk.safetensors");
-    let (clip, reference) = load_reference(&path).unwrap();
+    let reference = load_reference(&path).unwrap();
+    let clip = duet::motion::Clip::load(&path).unwrap();
     let mut lib = MotionLibrary::new(&h);
     lib.add("walk", clip.clone(), Split::Train, Vec::new());
     let report = eval::evaluate(&lib, &h, &sim, &TaskConfig::default(), &mut |obs: &[f32]| policy.act(obs)).unwrap();
 
-    let mut controller = PolicyController::load(&dir, &h, clip, "walk").unwrap();
-    let frames = tracked_frames(&h, &sim, &reference, &mut controller, &[]).unwrap();
+    let mut agent = duet::train_config::load_agent(&dir, &h).unwrap();
+    let frames = tracked_frames(&h, &sim, &reference, &mut agent, &[]).unwrap();
     let eval_errors = &report.clips[0].frame_error_mm;
     // Eval's k-th error is after step k + 1, the renderer's frame k + 1.
     let compared = eval_errors.len().min(frames.len() - 1).min(60);

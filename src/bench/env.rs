@@ -13,7 +13,8 @@ use crate::motion::library::{MotionLibrary, SamplingStrategy};
 use crate::policy::Policy;
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{Character, SimConfig, World};
-use crate::task::env::{references, TrackingEnv};
+use crate::task::env::TrackingEnv;
+use crate::task::Goals;
 use crate::task::{ObsLayout, TaskConfig, OBS_DIM};
 use crate::train_config::TrainConfig;
 
@@ -43,13 +44,13 @@ fn physics_only(lib: &MotionLibrary, h: &Humanoid, sim: &SimConfig, steps: usize
     let mut world = World::new(h, sim);
     let dt = 1.0 / sim.control_hz;
     let duration = lib.clips[0].clip.duration();
-    let start_refs = references(lib, 0, 0.0);
+    let start_refs = Goals::of_clip(lib, 0, 0.0).frames;
     for c in Character::ALL {
         world.set_pose(c, &start_refs[c.index()].sim_pose());
     }
     // The reference targets are precomputed so the timing is the simulation's alone.
     let n = ((duration / dt) as usize).max(1);
-    let targets: Vec<[Vec<f64>; 2]> = (0..n).map(|k| references(lib, 0, (k + 1) as f64 * dt).map(|r| r.hinge_angle.to_vec())).collect();
+    let targets: Vec<[Vec<f64>; 2]> = (0..n).map(|k| Goals::of_clip(lib, 0, (k + 1) as f64 * dt).frames.map(|r| r.hinge_angle.to_vec())).collect();
     let t0 = Instant::now();
     for k in 0..steps {
         if k % n == 0 {

@@ -9,7 +9,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use crate::render::rollout::{reaching_reference, scene_frames, tracked_frames, ReferencePd};
+use crate::render::rollout::{reaching_reference, scene_frames, tracked_frames};
 use crate::render::{render_clip, CameraKind, Frame, Output, RenderOptions};
 use crate::error::Result;
 use crate::humanoid::Humanoid;
@@ -53,7 +53,7 @@ pub fn run(h: &Humanoid, cfg: &SimConfig, seconds: f64, camera: CameraKind, opts
     rows.push(row("push scene", &push, produce, h, cfg.control_hz, camera, opts, &dir.join("bench_push.gif"))?);
     let t = Instant::now();
     let reference = reaching_reference(h, seconds, cfg.control_hz);
-    let tracked = tracked_frames(h, cfg, &reference, &mut ReferencePd::new(&reference), &[])?;
+    let tracked = tracked_frames(h, cfg, &reference, &mut crate::task::Agent::reference_pose(), &[])?;
     let produce = t.elapsed().as_secs_f64();
     rows.push(row("tracked + ghosts", &tracked, produce, h, reference.fps, camera, opts, &dir.join("bench_tracked.gif"))?);
     Ok(rows)

@@ -41,6 +41,16 @@ impl RefFrame {
             velocities: Some(crate::sim::BodyVelocities { linear: self.body_linvel, angular: self.body_angvel }),
         }
     }
+
+    /// This frame moved by `offset` (the solo copy a single-character clip gives character `b`).
+    pub fn shifted(&self, offset: Vector3<f64>) -> RefFrame {
+        let mut f = self.clone();
+        f.root_pos += offset;
+        for p in f.body_pos.iter_mut() {
+            *p += offset;
+        }
+        f
+    }
 }
 
 /// A clip in the library with its data-set entry.
@@ -125,6 +135,7 @@ pub fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
     probs.len() - 1
 }
 
+#[derive(Clone, Debug)]
 pub struct MotionLibrary {
     pub skeleton: Skeleton,
     pub clips: Vec<LibraryClip>,
@@ -153,6 +164,12 @@ impl MotionLibrary {
 
     pub fn durations(&self) -> Vec<f64> {
         self.clips.iter().map(|c| c.clip.duration()).collect()
+    }
+
+    /// Root position and local rotations of character `ch` of clip `clip` at frame `frame` exactly.
+    pub fn frame_pose(&self, clip: usize, ch: usize, frame: usize) -> (Vector3<f64>, [UnitQuaternion<f64>; NUM_BODIES]) {
+        let m = &self.clips[clip].clip.characters[ch];
+        (m.root(frame), m.rots(frame))
     }
 
     /// Root position and local rotations of character `ch` of clip `clip` at time `t` s (clamped to the

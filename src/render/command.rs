@@ -4,13 +4,13 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, ReferencePd, Throw};
-use super::tracking::PolicyController;
+use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, Throw};
+use crate::task::Agent;
 use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
 use crate::motion::Clip;
-use crate::sim::{scenes, Pose3d, SimConfig};
+use crate::sim::{scenes, SimConfig};
 
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,15 +80,15 @@ impl RenderCommand {
                 (scene_frames(humanoid, sim, &plan, &self.throws)?, sim.control_hz)
             }
             Source::Motion(path) => {
-                let (clip, reference) = load_reference(path)?;
+                let reference = load_reference(path)?;
                 if let Some(dir) = &self.policy {
                     if self.pd {
                         return Err(Error::Other("give either --policy or --pd, not both".into()));
                     }
                     // The policy is refused here, before any simulation, when its humanoid is not the
                     // one the clip is rendered and simulated with.
-                    let mut controller = PolicyController::load(dir, humanoid, clip, &reference.clip)?;
-                    (tracked_frames(humanoid, sim, &reference, &mut controller, &self.throws)?, reference.fps)
+                    let mut agent = crate::train_config::load_agent(dir, humanoid)?;
+                    (tracked_frames(humanoid, sim, &reference, &mut agent, &self.throws)?, reference.fps)
                 } else {
                     (self.frames_of(humanoid, sim, &reference)?, reference.fps)
                 }
@@ -106,7 +106,7 @@ impl RenderCommand {
             return Err(Error::Other(format!("{}: --policy needs a clip (--motion)", reference.clip)));
         }
         match self.pd {
-            true => tracked_frames(humanoid, sim, reference, &mut ReferencePd::new(reference), &self.throws),
+            true => tracked_frames(humanoid, sim, reference, &mut Agent::reference_pose(), &self.throws),
             false if !self.throws.is_empty() => {
                 Err(Error::Other(format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
             }
@@ -115,23 +115,11 @@ impl RenderCommand {
     }
 }
 
-/// A motion clip file, and it as a [`Reference`] named after the file: each frame's root position,
-/// root rotation (local rotation 0 of a clip frame) and local rotations.
-pub fn load_reference(path: &std::path::Path) -> Result<(Clip, Reference)> {
+/// A motion clip file as a [`Reference`] named after the file: each frame's root position, root
+/// rotation (local rotation 0 of a clip frame) and local rotations.
+pub fn load_reference(path: &std::path::Path) -> Result<Reference> {
     let clip = Clip::load(path)?;
     clip.validate(&path.display().to_string())?;
-    let poses = (0..clip.frames())
-        .map(|t| {
-            clip.characters
-                .iter()
-                .map(|c| {
-                    let local_rot = c.rots(t);
-                    Pose3d { root_pos: c.root(t), root_rot: local_rot[0], local_rot, velocities: None }
-                })
-                .collect()
-        })
-        .collect();
     let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().to_string());
-    let fps = clip.meta.fps;
-    Ok((clip, Reference { clip: name, fps, poses }))
+    Ok(Reference::from_clip(&name, clip))
 }

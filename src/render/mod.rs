@@ -2,7 +2,7 @@
 //! z-buffer, pure Rust, no display needed.
 //!
 //! Data flow: a producer fills plain [`Frame`]s (`scene`; `rollout` makes them from a reference, from
-//! the simulation tracking it under a [`Controller`], or from a physics scene; `contact` marks touches) -> a [`CameraRig`] is fitted to the clip (`camera`) -> the [`Renderer`] draws each
+//! the simulation tracking it driven by a `task::Agent`, or from a physics scene; `contact` marks touches) -> a [`CameraRig`] is fitted to the clip (`camera`) -> the [`Renderer`] draws each
 //! frame from the humanoid's shapes (`mesh`, `raster`, `font`) -> [`Output`] writes a PNG, a filmstrip,
 //! an animated GIF or a directory of PNGs (`output`). [`render_clip`] runs the whole chain.
 //! See `docs/render.md`.
@@ -17,7 +17,6 @@ pub mod raster;
 pub mod renderer;
 pub mod rollout;
 pub mod scene;
-pub mod tracking;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -26,7 +25,7 @@ pub use camera::{Camera, CameraKind, CameraRig};
 pub use output::Output;
 pub use raster::Image;
 pub use renderer::{character_colour, RenderOptions, Renderer};
-pub use rollout::{Controller, Reference, ReferencePd};
+pub use rollout::Reference;
 pub use scene::{BodyPoses, Caption, CaptionCharacter, Contact, Frame};
 
 use crate::error::{Error, Result};

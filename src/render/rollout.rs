@@ -1,24 +1,61 @@
 //! Producers of [`Frame`]s from motion: the reference alone (kinematic), the simulation tracking the
-//! reference under a [`Controller`] with the reference drawn as a ghost, or one of the physics core's
+//! reference driven by an [`Agent`] with the reference drawn as a ghost, or one of the physics core's
 //! scene plans. Contacts come from the characters' shapes ([`ContactFinder`]); with a simulation, the
 //! partner contact impulse gives the arrows their force.
 
 use super::contact::ContactFinder;
 use super::scene::{Ball, BodyPoses, Caption, CaptionCharacter, Frame};
 use crate::error::{Error, Result};
-use crate::humanoid::{hinge_angles, hinge_rotation, BodyId, Humanoid, NUM_DOFS};
+use crate::humanoid::{hinge_rotation, BodyId, Humanoid};
+use crate::motion::clip::{CharacterMotion, Clip, ClipMeta};
+use crate::motion::dataset::Split;
+use crate::motion::library::MotionLibrary;
 use crate::sim::scenes::ScenePlan;
 use crate::sim::{Character, Pose3d, SimConfig, World};
+use crate::task::{Agent, Goals};
 
-/// Reference motion to show or track: per frame, one kinematic pose per character (`a`, then `b`).
+/// Reference motion to show or track: per frame, one kinematic pose per character (`a`, then `b`),
+/// and the clip they came from, which the simulation tracks through the task's clip player.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reference {
     pub clip: String,
     pub fps: f64,
     pub poses: Vec<Vec<Pose3d>>,
+    source: Clip,
 }
 
 impl Reference {
+    /// A clip's frames: each frame's root position, root rotation (local rotation 0) and local rotations.
+    pub fn from_clip(name: &str, clip: Clip) -> Reference {
+        let poses = (0..clip.frames())
+            .map(|t| {
+                clip.characters
+                    .iter()
+                    .map(|c| {
+                        let local_rot = c.rots(t);
+                        Pose3d { root_pos: c.root(t), root_rot: local_rot[0], local_rot, velocities: None }
+                    })
+                    .collect()
+            })
+            .collect();
+        Reference { clip: name.to_string(), fps: clip.meta.fps, poses, source: clip }
+    }
+
+    /// Made-up motion (a scene, a test) from poses at `fps`; stored as a clip (single precision) to
+    /// be tracked like any clip.
+    pub fn from_poses(name: &str, fps: f64, poses: Vec<Vec<Pose3d>>) -> Reference {
+        let mut characters = vec![CharacterMotion::default(); poses.first().map_or(0, |f| f.len())];
+        for frame in &poses {
+            for (m, p) in characters.iter_mut().zip(frame) {
+                let mut rots = p.local_rot;
+                rots[0] = p.root_rot;
+                m.push(p.root_pos, &rots);
+            }
+        }
+        let meta = ClipMeta { fps, source: name.to_string(), licence: String::new(), synthetic: true, description: String::new(), retarget: None };
+        Reference { clip: name.to_string(), fps, poses, source: Clip { meta, characters } }
+    }
+
     /// Frame count > 0, 1 or 2 characters in every frame, positive fps, finite poses.
     pub fn validate(&self) -> Result<()> {
         let err = |msg: String| Error::Other(format!("{}: {msg}", self.clip));
@@ -47,6 +84,14 @@ impl Reference {
 
     pub fn characters(&self) -> usize {
         self.poses.first().map_or(0, |f| f.len())
+    }
+
+    /// The reference as a one-clip motion library, so the simulation tracks it through the task's own
+    /// clip player (interpolated frames with velocities) and goals, as evaluation does.
+    pub fn library(&self, h: &Humanoid) -> MotionLibrary {
+        let mut lib = MotionLibrary::new(h);
+        lib.add(&self.clip, self.source.clone(), Split::Test, Vec::new());
+        lib
     }
 }
 
@@ -105,53 +150,6 @@ fn balls(world: &World) -> Vec<Ball> {
         .collect()
 }
 
-/// Chooses PD targets each control step. [`ReferencePd`] is the no-policy baseline;
-/// [`super::tracking::PolicyController`] runs a trained policy.
-pub trait Controller {
-    /// Targets (69 hinge angles per simulated character) for the step that should reach reference
-    /// frame `frame`, and the expert routed per character (`None` where the controller has no experts).
-    fn act(&mut self, world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()>;
-    /// Where the characters start, with velocities, when the controller knows better than the
-    /// reference's first pose (which has none): a policy starts as in training and evaluation.
-    fn start_poses(&self) -> Option<Vec<Pose3d>> {
-        None
-    }
-}
-
-/// No policy: every hinge's PD target is the reference's own angle, i.e. what the servos do unaided.
-pub struct ReferencePd {
-    hinges: Vec<Vec<[f64; NUM_DOFS]>>,
-}
-
-impl ReferencePd {
-    pub fn new(reference: &Reference) -> ReferencePd {
-        ReferencePd { hinges: reference.poses.iter().map(|f| f.iter().map(pose_hinges).collect()).collect() }
-    }
-}
-
-impl Controller for ReferencePd {
-    fn act(&mut self, _world: &World, frame: usize, targets: &mut [[f64; NUM_DOFS]], experts: &mut [Option<usize>]) -> Result<()> {
-        let goal = self.hinges.get(frame).ok_or_else(|| Error::Other(format!("no reference frame {frame}")))?;
-        for (c, h) in goal.iter().enumerate() {
-            targets[c] = *h;
-            experts[c] = None;
-        }
-        Ok(())
-    }
-}
-
-/// The 69 hinge angles of a pose's local rotations.
-pub fn pose_hinges(pose: &Pose3d) -> [f64; NUM_DOFS] {
-    let mut out = [0.0; NUM_DOFS];
-    for b in BodyId::all().skip(1) {
-        let a = hinge_angles(&pose.local_rot[b.0]);
-        for (k, d) in b.dofs().expect("non-root bodies have joints").iter().enumerate() {
-            out[d.0] = a[k];
-        }
-    }
-    out
-}
-
 /// A reaching exchange: both characters 0.9 m apart swing the right arm forward and back (period 2 s)
 /// and bend the knees a little; kinematic, at `fps`.
 pub fn reaching_reference(h: &Humanoid, seconds: f64, fps: f64) -> Reference {
@@ -179,7 +177,7 @@ pub fn reaching_reference(h: &Humanoid, seconds: f64, fps: f64) -> Reference {
             vec![pose(-0.45, 0.0, t), pose(0.45, std::f64::consts::PI, t)]
         })
         .collect();
-    Reference { clip: "reaching (synthetic)".into(), fps, poses }
+    Reference::from_poses("reaching (synthetic)", fps, poses)
 }
 
 /// The reference alone, drawn solid, with contacts where its characters touch.
@@ -203,34 +201,29 @@ pub fn reference_frames(h: &Humanoid, reference: &Reference) -> Result<Vec<Frame
         .collect())
 }
 
-/// The simulation tracking `reference` under `controller`, starting from the reference's first frame;
-/// the reference is the ghost, the caption carries per-character MPJPE (simulation vs reference) and the
-/// routed expert. A single-character clip leaves `b` pinned far away, out of the picture. `throws` are
-/// thrown at their times.
-pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, controller: &mut dyn Controller, throws: &[Throw]) -> Result<Vec<Frame>> {
+/// The simulation tracking `reference` driven by `agent` (a policy, or the reference pose: PD servos
+/// unaided) through the task's tracking step, starting on the reference's first frame with its
+/// velocities as evaluation starts; the reference is the ghost, the caption carries per-character MPJPE
+/// (simulation vs reference) and the routed expert. A single-character clip leaves `b` pinned far away,
+/// out of the picture. `throws` are thrown at their times.
+pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, agent: &mut Agent, throws: &[Throw]) -> Result<Vec<Frame>> {
     reference.validate()?;
     let n = reference.characters();
+    let library = reference.library(h);
     let mut world = World::new(h, cfg);
-    let start = controller.start_poses().unwrap_or_else(|| reference.poses[0].clone());
-    for (c, pose) in start.iter().take(n).enumerate() {
-        world.set_pose(Character::ALL[c], pose);
+    for (c, frame) in Goals::of_clip(&library, 0, 0.0).frames.iter().take(n).enumerate() {
+        world.set_pose(Character::ALL[c], &frame.sim_pose());
     }
     if n == 1 {
         world.set_pose(Character::B, &Pose3d::rest(nalgebra::Vector3::new(0.0, 100.0, h.rest_positions()[0].z), 0.0));
         world.set_root_fixed(Character::B, true);
     }
     let finder = ContactFinder::new(h);
-    let mut targets = vec![[0.0; NUM_DOFS]; n];
-    let mut experts = vec![None; n];
     let mut frames = Vec::with_capacity(reference.poses.len());
     for t in 0..reference.poses.len() {
         if t > 0 {
-            controller.act(&world, t, &mut targets, &mut experts)?;
-            for (ch, angles) in Character::ALL.iter().zip(&targets) {
-                world.set_pd_targets(*ch, angles);
-            }
             throw_due(&mut world, throws, t, reference.fps);
-            world.step_control();
+            agent.step(&mut world, &Goals::of_clip(&library, 0, t as f64 / reference.fps))?;
             if world.nonfinite() {
                 return Err(Error::Other(format!(
                     "{}: the simulation went non-finite at frame {t} ({:.2} s); nothing was written",
@@ -247,9 +240,9 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, cont
             [a, b] => finder.find(a, b, world.state(Character::A).partner_contact_impulse * cfg.control_hz),
             _ => Vec::new(),
         };
-        let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |c| {
-            (Some(characters[c].mpjpe_mm(&ghosts[c])), experts[c])
-        });
+        // Routing is shown for progressive experts only (the other architectures have one network).
+        let expert = |c: usize| if agent.has_experts() && t > 0 { agent.routing(Character::ALL[c]).routed_expert } else { None };
+        let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |c| (Some(characters[c].mpjpe_mm(&ghosts[c])), expert(c)));
         frames.push(Frame { characters, ghosts, contacts, objects: balls(&world), caption });
     }
     Ok(frames)

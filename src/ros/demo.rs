@@ -1,9 +1,14 @@
 //! The embedded demo: the two-character reference the node tracks while nothing streams
-//! `/duet/reference`, played in a loop on simulation time.
+//! `/duet/reference`, played in a loop on simulation time by the task's clip player
+//! (`MotionLibrary::pose_at`, interpolated between frames), so a policy made for another control rate
+//! than the clip's sees the motion between frames.
 
 use std::path::Path;
 
+use crate::humanoid::Humanoid;
 use crate::motion::clip::Clip;
+use crate::motion::dataset::Split;
+use crate::motion::library::MotionLibrary;
 use crate::sim::{Character, Pose3d};
 use crate::{Error, Result};
 
@@ -18,63 +23,71 @@ pub struct DemoClip {
     /// Shown in `/duet/status` and the start-up banner.
     pub label: String,
     pub fps: f64,
-    frames: Vec<[Pose3d; 2]>,
+    /// The clip alone, played by its pose interpolation.
+    player: MotionLibrary,
+    frames: usize,
 }
 
 impl DemoClip {
-    /// From frames at `fps` (at least one frame).
-    pub fn new(label: impl Into<String>, fps: f64, frames: Vec<[Pose3d; 2]>) -> DemoClip {
-        assert!(!frames.is_empty() && fps > 0.0, "a demo clip needs a frame and a positive fps");
-        DemoClip { label: label.into(), fps, frames }
-    }
-
     /// The embedded hand-shake pair.
     pub fn embedded() -> DemoClip {
         let clip = Clip::from_bytes(HANDSHAKE, HANDSHAKE_NAME).expect("the embedded hand-shake clip is valid");
-        DemoClip::from_clip(&clip, HANDSHAKE_NAME).expect("the embedded hand-shake clip is a pair")
+        DemoClip::from_clip(clip, HANDSHAKE_NAME).expect("the embedded hand-shake clip is a pair")
     }
 
     /// A two-character clip file (docs/design.md section 7); a single-character clip is refused.
     pub fn load(path: &Path) -> Result<DemoClip> {
         let clip = Clip::load(path)?;
-        DemoClip::from_clip(&clip, &path.display().to_string())
+        DemoClip::from_clip(clip, &path.display().to_string())
     }
 
-    pub fn from_clip(clip: &Clip, label: &str) -> Result<DemoClip> {
+    pub fn from_clip(clip: Clip, label: &str) -> Result<DemoClip> {
         if !clip.is_pair() {
             return Err(Error::Invalid { file: label.into(), field: "b.root_pos".into(),
                 msg: "the demo needs a two-character clip (a.* and b.*)".into() });
         }
-        let frames = (0..clip.frames())
-            .map(|t| {
-                Character::ALL.map(|c| {
-                    let m = &clip.characters[c.index()];
-                    let rots = m.rots(t);
-                    Pose3d { root_pos: m.root(t), root_rot: rots[0], local_rot: rots, velocities: None }
-                })
-            })
-            .collect();
-        Ok(DemoClip::new(label, clip.meta.fps, frames))
+        let (fps, frames) = (clip.meta.fps, clip.frames());
+        // Poses only: the clip player's skeleton is the default humanoid's, which poses do not use.
+        let mut player = MotionLibrary::new(&Humanoid::default_description());
+        player.add(label, clip, Split::Test, Vec::new());
+        Ok(DemoClip { label: label.into(), fps, player, frames })
     }
 
-    /// The frame shown `t` seconds into the loop.
-    pub fn frame_at(&self, t: f64) -> &[Pose3d; 2] {
-        &self.frames[self.index_at(t)]
+    /// Both characters' poses `t` seconds into the loop. The loop lasts one period per frame: the last
+    /// frame shows for one period, then frame 0 again.
+    pub fn frame_at(&self, t: f64) -> [Pose3d; 2] {
+        let x = self.loop_position(t);
+        // A time within a millionth of a period of a frame is that frame exactly (k control periods
+        // summed in floating point land a hair before frame k).
+        let on_frame = (x - x.round()).abs() < 1e-6;
+        Character::ALL.map(|c| {
+            let (root_pos, local_rot) = match on_frame {
+                true => self.player.frame_pose(0, c.index(), (x.round() as usize).min(self.frames - 1)),
+                false => self.player.pose_at(0, c.index(), x / self.fps),
+            };
+            Pose3d { root_pos, root_rot: local_rot[0], local_rot, velocities: None }
+        })
+    }
+
+    /// Position in the loop at `t`, in frames, in [0, frames).
+    fn loop_position(&self, t: f64) -> f64 {
+        let x = (t.max(0.0) * self.fps + 1e-6).rem_euclid(self.frames as f64) - 1e-6;
+        x.max(0.0)
     }
 
     /// Index of the frame shown at `t`: it drops back towards 0 when the loop starts over.
     pub fn index_at(&self, t: f64) -> usize {
         // (+1e-6: k periods of 1/30 s summed in floating point must land on frame k, not k - 1.)
-        (t.max(0.0) * self.fps + 1e-6).floor() as usize % self.frames.len()
+        (t.max(0.0) * self.fps + 1e-6).floor() as usize % self.frames
     }
 
     /// Frames in one loop.
     pub fn frames(&self) -> usize {
-        self.frames.len()
+        self.frames
     }
 
     pub fn duration_s(&self) -> f64 {
-        self.frames.len() as f64 / self.fps
+        self.frames as f64 / self.fps
     }
 }
 
@@ -91,11 +104,28 @@ mod tests {
         assert_ne!(d.frame_at(0.0), d.frame_at(1.0), "moves");
     }
 
+    /// On a frame time (as the node sums control periods) the demo shows that frame exactly; between
+    /// frames (a policy at another control rate) the clip player interpolates; the last frame shows
+    /// for one period before the loop starts over.
+    #[test]
+    fn on_frames_the_demo_is_exact_and_between_them_interpolated() {
+        let d = DemoClip::embedded();
+        let clip = Clip::from_bytes(HANDSHAKE, "x").unwrap();
+        let m = &clip.characters[1];
+        let t10 = (0..10).fold(0.0, |t, _| t + 1.0 / 30.0);
+        assert_eq!((d.frame_at(t10)[1].root_pos, d.frame_at(t10)[1].local_rot), (m.root(10), m.rots(10)));
+        let mid = d.frame_at(10.5 / 30.0)[1].root_pos;
+        assert!((mid - (m.root(10) + m.root(11)) / 2.0).norm() < 1e-9, "{mid:?}");
+        assert!(m.root(10) != m.root(11));
+        assert_eq!(d.frame_at(75.5 / 30.0)[1].root_pos, m.root(75));
+        assert_eq!(d.frame_at(76.0 / 30.0)[1].root_pos, m.root(0));
+    }
+
     #[test]
     fn single_character_clip_is_refused_with_the_file_named() {
         let mut clip = Clip::from_bytes(HANDSHAKE, "x").unwrap();
         clip.characters.pop();
-        let e = DemoClip::from_clip(&clip, "one.safetensors").unwrap_err().to_string();
+        let e = DemoClip::from_clip(clip, "one.safetensors").unwrap_err().to_string();
         assert!(e.contains("one.safetensors") && e.contains("two-character"), "{e}");
     }
 }

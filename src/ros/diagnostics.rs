@@ -127,7 +127,7 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
         let mut values = vec![
             kv("mpjpe_mm", format!("{:.2}", c.mpjpe_mm)),
             kv("fallen", c.fallen),
-            kv("routed_expert", c.routing.routed_expert),
+            kv("routed_expert", c.routing.expert_or_minus_one()),
             kv("partner_contact_impulse", format!("{:.4}", c.partner_contact_impulse)),
             kv("object_contact_impulse", format!("{:.4}", c.object_contact_impulse)),
         ];

@@ -23,7 +23,7 @@ use ros2_client::{
     ServiceMapping, ServiceTypeName,
 };
 
-use super::controller::{Controller, PolicyController, ReferencePose};
+use crate::task::Agent;
 use super::demo::DemoClip;
 use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures, PublishFigures};
 use super::msgs::*;
@@ -281,7 +281,7 @@ struct SharedParams {
 /// The newest controller and demo a parameter change was validated with, by the value that named them.
 #[derive(Default)]
 struct Validated {
-    controller: Option<(String, Box<dyn Controller>)>,
+    controller: Option<(String, Agent)>,
     demo: Option<(String, DemoClip)>,
 }
 
@@ -300,7 +300,7 @@ impl SharedParams {
             self.validated.lock().unwrap().controller = Some((p.policy.clone(), c));
         } else if p.control_rate_hz != current.control_rate_hz && !p.policy.is_empty() {
             // The running policy's rate, from its run.yaml (the weights are not read again).
-            let trained = crate::ros::controller::policy_control_hz(std::path::Path::new(&p.policy)).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
+            let trained = crate::train_config::policy_control_hz(std::path::Path::new(&p.policy)).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
             rate_matches(p, trained)?;
         }
         if p.demo_motion != current.demo_motion {
@@ -311,7 +311,7 @@ impl SharedParams {
     }
 
     /// The controller the validator loaded for `policy`, else loaded now.
-    fn take_controller(&self, p: &NodeParams) -> Result<Box<dyn Controller>> {
+    fn take_controller(&self, p: &NodeParams) -> Result<Agent> {
         match self.validated.lock().unwrap().controller.take() {
             Some((name, c)) if name == p.policy => Ok(c),
             _ => controller(p),
@@ -329,7 +329,7 @@ impl SharedParams {
 
 /// What the start-up parameters name, loaded: the simulation must accept the control rate, and the
 /// policy and demo must load. Else the parameter at fault and why.
-fn load_named(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(Box<dyn Controller>, DemoClip), (&'static str, String)> {
+fn load_named(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(Agent, DemoClip), (&'static str, String)> {
     let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
     cfg.validate("control_rate_hz").map_err(|e| ("control_rate_hz", format!("control_rate_hz {}: {e}", p.control_rate_hz)))?;
     let c = controller(p).map_err(|e| ("policy", format!("policy `{}`: {e}", p.policy)))?;
@@ -351,12 +351,12 @@ fn rate_matches(p: &NodeParams, trained_hz: Option<f64>) -> std::result::Result<
 }
 
 /// The controller the parameters name: the policy directory, or the reference pose when it is empty.
-fn controller(p: &NodeParams) -> Result<Box<dyn Controller>> {
+fn controller(p: &NodeParams) -> Result<Agent> {
     if p.policy.is_empty() {
-        return Ok(Box::new(ReferencePose));
+        return Ok(Agent::reference_pose());
     }
     let h = Humanoid::default_description();
-    Ok(Box::new(PolicyController::load(std::path::Path::new(&p.policy), &h)?))
+    crate::train_config::load_agent(std::path::Path::new(&p.policy), &h)
 }
 
 /// The demo the parameters name: the embedded hand-shake when `demo_motion` is empty.
@@ -453,7 +453,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let humanoid = Humanoid::default_description();
     let sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
     let tracker = Tracker::new(&humanoid, &sim_cfg, start_controller);
-    let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0).clone())));
+    let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0))));
     let (frames_tx, mut frames_rx) = tokio::sync::mpsc::channel(REFERENCE_HISTORY);
     let queue = LockstepQueue { on: Arc::new(AtomicBool::new(false)), frames: frames_tx };
     let offer_ms = Arc::new(Mutex::new(DurationHistogram::default()));
@@ -679,7 +679,7 @@ impl ControlLoop {
     fn new(params: NodeParams, sim_cfg: SimConfig, mut tracker: Tracker, demo: DemoClip, sink: Sink, pubs: Pubs,
         topics: Topics, out: std::io::Stdout, status_line: bool) -> ControlLoop {
         // The node starts on the demo (nothing streamed yet), moving as it does.
-        tracker.start_moving(demo.frame_at(0.0), demo.frame_at(1.0 / params.control_rate_hz));
+        tracker.start_moving(&demo.frame_at(0.0), &demo.frame_at(1.0 / params.control_rate_hz));
         let figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
         let now = Instant::now();
         ControlLoop {
@@ -728,7 +728,7 @@ impl ControlLoop {
         if new.policy != self.params.policy {
             match shared.take_controller(&new) {
                 Ok(c) => {
-                    self.tracker.set_controller(c);
+                    self.tracker.set_agent(c);
                     log::info!("controller now {}", self.tracker.controller_name());
                     self.figures.controller = self.tracker.controller_name().to_string();
                 }
@@ -843,8 +843,8 @@ impl ControlLoop {
         if let (Some(now), Some(before)) = (demo_index, self.last_demo_index) {
             if now < before {
                 self.demo_time = 0.0;
-                self.tracker.start_moving(self.demo.frame_at(0.0), self.demo.frame_at(period));
-                input.target = self.demo.frame_at(period).clone();
+                self.tracker.start_moving(&self.demo.frame_at(0.0), &self.demo.frame_at(period));
+                input.target = self.demo.frame_at(period);
                 demo_index = Some(self.demo.index_at(period));
                 self.figures.loop_restarts += 1;
             }
@@ -892,7 +892,7 @@ impl ControlLoop {
                     mpjpe_mm: r.mpjpe_mm,
                     tracking_reward: r.tracking_reward,
                     expert_predicted_reward: r.routing.expert_predicted_reward.clone(),
-                    routed_expert: r.routing.routed_expert,
+                    routed_expert: r.routing.expert_or_minus_one(),
                     partner_contact_impulse: r.partner_contact_impulse,
                     object_contact_impulse: r.object_contact_impulse,
                     fallen: r.fallen,
@@ -943,7 +943,7 @@ impl ControlLoop {
                 "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
                 sim_time, self.figures.realtime_factor, self.figures.rate_hz, r[0].mpjpe_mm,
                 r[0].partner_contact_impulse, r[1].mpjpe_mm, r[1].partner_contact_impulse,
-                r[0].routing.routed_expert, r[1].routing.routed_expert, reference.rejected_total()
+                r[0].routing.expert_or_minus_one(), r[1].routing.expert_or_minus_one(), reference.rejected_total()
             );
         }
     }
@@ -977,7 +977,7 @@ fn choose_reference(b: &ReferenceBuffer, params: &NodeParams, demo: &DemoClip, d
         OnReferenceLoss::Hold if b.accepted > 0 => ("hold", b.pose.clone(), b.last_stamp_raw, age),
         OnReferenceLoss::Limp => ("limp", b.pose.clone(), Time::default(), age),
         // The step aims at the frame one period ahead, as in training (a live stream has no look-ahead).
-        _ => ("demo", demo.frame_at(demo_time + 1.0 / params.control_rate_hz).clone(), Time::default(), age),
+        _ => ("demo", demo.frame_at(demo_time + 1.0 / params.control_rate_hz), Time::default(), age),
     }
 }
 
@@ -1052,13 +1052,13 @@ mod tests {
     fn reference_source_follows_the_stream_and_on_reference_loss() {
         use super::super::msgs::{Header, Transform};
         let demo = DemoClip::embedded();
-        let mut b = ReferenceBuffer::new(demo.frame_at(0.0).clone());
+        let mut b = ReferenceBuffer::new(demo.frame_at(0.0));
         let t0 = Instant::now();
         let mut p = NodeParams::default();
         assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).0, "demo");
         // The demo step aims one control period ahead, as training does.
-        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, *demo.frame_at(1.0 + 1.0 / p.control_rate_hz));
-        assert_ne!(*demo.frame_at(1.0 + 1.0 / p.control_rate_hz), *demo.frame_at(1.0));
+        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, demo.frame_at(1.0 + 1.0 / p.control_rate_hz));
+        assert_ne!(demo.frame_at(1.0 + 1.0 / p.control_rate_hz), demo.frame_at(1.0));
         p.on_reference_loss = OnReferenceLoss::Hold;
         assert_eq!(choose_reference(&b, &p, &demo, 0.0, t0).0, "demo", "hold with nothing ever streamed");
         let msg = MultiDOFJointState {

@@ -218,8 +218,8 @@ mod tests {
         assert_eq!(shipped.policy, "policies/progressive");
         assert_eq!(NodeParams { policy: String::new(), ..shipped.clone() }, NodeParams::default());
         let h = crate::humanoid::Humanoid::default_description();
-        let controller = super::super::controller::PolicyController::load(&root.join(&shipped.policy), &h).unwrap();
-        assert!(super::super::controller::Controller::name(&controller).contains("(progressive)"));
+        let agent = crate::train_config::load_agent(&root.join(&shipped.policy), &h).unwrap();
+        assert!(agent.name().contains("(progressive)"), "{}", agent.name());
     }
 
     #[test]

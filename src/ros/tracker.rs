@@ -1,12 +1,14 @@
-//! The node's simulation side: the two-character world, the controller that turns reference frames into
-//! PD targets, and the per-step figures of `/duet/status` (MPJPE, fallen, contact impulses).
-//! Nothing here knows about ROS; the run loop in `node` feeds it poses and publishes what it returns.
+//! The node's simulation side: the two-character world, the agent that drives it (a policy or the
+//! reference pose) through the task's one tracking step, and the per-step figures of `/duet/status`
+//! (MPJPE, fallen, contact impulses). Nothing here knows about ROS; the run loop in `node` feeds it
+//! poses and publishes what it returns.
 
-use crate::humanoid::{BodyId, Humanoid, NUM_DOFS};
+use crate::humanoid::{BodyId, Humanoid};
 use crate::sim::{Character, Pose3d, SimConfig, World};
-use crate::task::{mean_body_distance, reward};
+use crate::task::step::{score, Goals, Score};
+use crate::task::{Agent, Routing};
 
-use super::controller::{Controller, ReferenceFrames, Routing};
+use super::pose_stream::ReferenceFrames;
 
 /// Figures of one character after one control step.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -16,6 +18,7 @@ pub struct CharacterReport {
     /// The task's tracking reward (weighted terms, in [0, 1]) against the reference frame.
     pub tracking_reward: f64,
     pub fallen: bool,
+    /// How the agent chose the character's targets (no expert while limp or on the reference pose).
     pub routing: Routing,
     pub partner_contact_impulse: f64,
     pub object_contact_impulse: f64,
@@ -33,11 +36,10 @@ pub enum Drive {
 pub struct Tracker {
     humanoid: Humanoid,
     world: World,
-    controller: Box<dyn Controller>,
+    agent: Agent,
     frames: ReferenceFrames,
     limp: bool,
-    targets: [f64; NUM_DOFS],
-    /// Resets after a character fell (mean body distance above the controller's `fall_distance`, the
+    /// Resets after a character fell (mean body distance above the agent's `fall_distance`, the
     /// termination test of docs/design.md section 5) while tracking.
     pub fall_resets: u64,
     /// Resets after the simulation went non-finite.
@@ -45,14 +47,13 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    pub fn new(humanoid: &Humanoid, sim: &SimConfig, controller: Box<dyn Controller>) -> Tracker {
+    pub fn new(humanoid: &Humanoid, sim: &SimConfig, agent: Agent) -> Tracker {
         Tracker {
             humanoid: humanoid.clone(),
             world: World::new(humanoid, sim),
-            controller,
+            agent,
             frames: ReferenceFrames::new(humanoid, sim.control_hz),
             limp: false,
-            targets: [0.0; NUM_DOFS],
             fall_resets: 0,
             nonfinite_resets: 0,
         }
@@ -67,7 +68,7 @@ impl Tracker {
     }
 
     pub fn controller_name(&self) -> &str {
-        self.controller.name()
+        self.agent.name()
     }
 
     /// Replaces the world (e.g. a new control rate) keeping simulated time monotonic for `/clock`
@@ -78,9 +79,9 @@ impl Tracker {
         self.limp = false;
     }
 
-    /// Swaps the controller (a new `policy` parameter); the characters carry on from where they are.
-    pub fn set_controller(&mut self, controller: Box<dyn Controller>) {
-        self.controller = controller;
+    /// Swaps the agent (a new `policy` parameter); the characters carry on from where they are.
+    pub fn set_agent(&mut self, agent: Agent) {
+        self.agent = agent;
     }
 
     /// Teleports both characters to the reference frame (reference-state initialisation).
@@ -137,27 +138,30 @@ impl Tracker {
     /// that fell, or a world that went non-finite, is reset to the reference after the figures are taken.
     pub fn step(&mut self, reference: &[Pose3d; 2], drive: Drive) -> [CharacterReport; 2] {
         self.set_limp(drive == Drive::Limp);
-        let goals = Character::ALL.map(|c| self.frames.next(c, &reference[c.index()]));
-        let mut routing = [Routing::default(), Routing::default()];
-        if drive == Drive::Track {
-            for c in Character::ALL {
-                routing[c.index()] = self.controller.targets(&self.world, c, &goals[c.index()], &mut self.targets);
-                self.world.set_pd_targets(c, &self.targets);
+        // The node's two streamed characters are always a pair (a solo clip has no stream).
+        let goals = Goals { frames: Character::ALL.map(|c| self.frames.next(c, &reference[c.index()])), pair: true };
+        let scores = match drive {
+            Drive::Track => self.agent.step(&mut self.world, &goals).unwrap_or_else(|e| {
+                // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
+                // reference pose and say so.
+                log::error!("{}: {e}; PD targets = reference pose this step", self.agent.name());
+                self.agent.step_reference_pose(&mut self.world, &goals)
+            }),
+            Drive::Limp => {
+                self.world.step_control();
+                score(&self.world, &goals, self.agent.task())
             }
-        }
-        self.world.step_control();
+        };
         let nonfinite = self.world.nonfinite();
-        let reward_cfg = self.controller.reward_config();
-        let fall_distance = self.controller.fall_distance();
+        let fall_distance = self.agent.fall_distance();
         let reports = Character::ALL.map(|c| {
             let s = self.world.state(c);
-            let goal = &goals[c.index()];
-            let mean_dist = mean_body_distance(s, goal);
+            let Score { distance, reward } = scores[c.index()];
             CharacterReport {
-                mpjpe_mm: mean_dist * 1000.0,
-                tracking_reward: reward(s, goal, &reward_cfg).track,
-                fallen: !(mean_dist <= fall_distance),
-                routing: std::mem::take(&mut routing[c.index()]),
+                mpjpe_mm: distance * 1000.0,
+                tracking_reward: reward.track,
+                fallen: !(distance <= fall_distance),
+                routing: if drive == Drive::Track { self.agent.routing(c).clone() } else { Routing::default() },
                 partner_contact_impulse: s.partner_contact_impulse,
                 object_contact_impulse: s.object_contact_impulse,
             }
@@ -166,10 +170,10 @@ impl Tracker {
         // policy started from rest on a walking reference falls again at once).
         if nonfinite {
             self.nonfinite_resets += 1;
-            self.reset_onto(&goals);
+            self.reset_onto(&goals.frames);
         } else if drive == Drive::Track && reports.iter().any(|r| r.fallen) {
             self.fall_resets += 1;
-            self.reset_onto(&goals);
+            self.reset_onto(&goals.frames);
         }
         reports
     }
@@ -177,7 +181,7 @@ impl Tracker {
 
 #[cfg(test)]
 mod tests {
-    use super::super::controller::ReferencePose;
+    use crate::task::Agent;
     use super::*;
     use nalgebra::Vector3;
 
@@ -191,7 +195,7 @@ mod tests {
     #[test]
     fn tracking_the_start_pose_keeps_a_small_error_and_applies_torque() {
         let h = Humanoid::default_description();
-        let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut t = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         let reference = start_poses(t.world());
         let r = t.step(&reference, Drive::Track);
         assert!(r[0].mpjpe_mm < 50.0, "{:?}", r[0]);
@@ -202,7 +206,7 @@ mod tests {
     #[test]
     fn a_far_reference_counts_as_fallen_and_resets_onto_it() {
         let h = Humanoid::default_description();
-        let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut t = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         let mut reference = start_poses(t.world());
         reference[0].root_pos += Vector3::new(0.0, 3.0, 0.0);
         let r = t.step(&reference, Drive::Track);
@@ -215,8 +219,8 @@ mod tests {
     #[test]
     fn limp_lets_the_characters_collapse_where_tracking_holds_them_up() {
         let h = Humanoid::default_description();
-        let mut held = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
-        let mut limp = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut held = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
+        let mut limp = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         // Knees bent: a straight limp T-pose balances by symmetry, a crouch cannot.
         let mut reference = start_poses(held.world());
         for r in reference.iter_mut() {
@@ -241,7 +245,7 @@ mod tests {
     #[test]
     fn a_fall_reset_keeps_the_reference_velocity_and_ignores_jumps() {
         let h = Humanoid::default_description();
-        let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(ReferencePose));
+        let mut t = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         let mut reference = start_poses(t.world());
         t.step(&reference, Drive::Track);
         // Both references move 1 m/s along x while `a`'s also jumps 3 m away: `a` falls, both reset.
@@ -260,7 +264,7 @@ mod tests {
     /// policy trained to end episodes at 0.3 m, and not for the default 0.5 m.
     #[test]
     fn the_fall_test_is_the_policys_termination_distance() {
-        use super::super::controller::PolicyController;
+        use crate::train_config::load_agent;
         let h = Humanoid::default_description();
         let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake");
         let strict = std::env::temp_dir().join(format!("duet-fall-distance-{}", std::process::id()));
@@ -272,8 +276,8 @@ mod tests {
         assert_eq!(run_yaml.matches("termination_distance: 0.5").count(), 1);
         std::fs::write(strict.join("run.yaml"), run_yaml.replace("termination_distance: 0.5", "termination_distance: 0.3")).unwrap();
 
-        let falls = |controller: Box<dyn Controller>| {
-            let mut t = Tracker::new(&h, &SimConfig::default(), controller);
+        let falls = |agent: Agent| {
+            let mut t = Tracker::new(&h, &SimConfig::default(), agent);
             let mut reference = start_poses(t.world());
             t.reset(&reference);
             // Every body of `a`'s reference 0.4 m to the side of where `a` stands.
@@ -282,12 +286,12 @@ mod tests {
             assert!((r[0].mpjpe_mm - 400.0).abs() < 30.0, "a is {:.0} mm off", r[0].mpjpe_mm);
             (r[0].fallen, t.fall_resets)
         };
-        let strict_policy = PolicyController::load(&strict, &h).unwrap();
+        let strict_policy = load_agent(&strict, &h).unwrap();
         assert_eq!(strict_policy.fall_distance(), 0.3);
-        assert_eq!(falls(Box::new(strict_policy)), (true, 1));
-        let shipped_policy = PolicyController::load(&shipped, &h).unwrap();
+        assert_eq!(falls(strict_policy), (true, 1));
+        let shipped_policy = load_agent(&shipped, &h).unwrap();
         assert_eq!(shipped_policy.fall_distance(), 0.5);
-        assert_eq!(falls(Box::new(shipped_policy)), (false, 0));
+        assert_eq!(falls(shipped_policy), (false, 0));
         std::fs::remove_dir_all(&strict).unwrap();
     }
 
@@ -296,21 +300,21 @@ mod tests {
     /// and falls (measured: at frame ~34, 460 mm before the reset).
     #[test]
     fn a_playback_started_moving_tracks_the_demo_as_evaluation_does() {
-        use super::super::controller::PolicyController;
         use super::super::demo::DemoClip;
+        use crate::train_config::load_agent;
         let h = Humanoid::default_description();
         let demo = DemoClip::embedded();
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake");
         let run = |moving: bool| {
-            let mut t = Tracker::new(&h, &SimConfig::default(), Box::new(PolicyController::load(&dir, &h).unwrap()));
+            let mut t = Tracker::new(&h, &SimConfig::default(), load_agent(&dir, &h).unwrap());
             if moving {
-                t.start_moving(demo.frame_at(0.0), demo.frame_at(1.0 / 30.0));
+                t.start_moving(&demo.frame_at(0.0), &demo.frame_at(1.0 / 30.0));
             } else {
-                t.reset(demo.frame_at(0.0));
+                t.reset(&demo.frame_at(0.0));
             }
             let mut worst: f64 = 0.0;
             for k in 1..demo.frames() {
-                let r = t.step(demo.frame_at(k as f64 / 30.0), Drive::Track);
+                let r = t.step(&demo.frame_at(k as f64 / 30.0), Drive::Track);
                 worst = worst.max(r[0].mpjpe_mm).max(r[1].mpjpe_mm);
             }
             (t.fall_resets, worst)

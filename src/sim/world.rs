@@ -286,6 +286,11 @@ impl World {
         &self.cfg
     }
 
+    /// The control period, s (`1 / control_hz`).
+    pub fn control_dt(&self) -> f64 {
+        1.0 / self.cfg.control_hz
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.time

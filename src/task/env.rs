@@ -10,14 +10,14 @@
 
 use std::sync::Arc;
 
-use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{action_to_targets, observe, reward, training_terminated, TaskConfig, OBS_DIM};
+use super::step::{advance, observe_pair, targets_of, Goals};
+use super::{training_terminated, TaskConfig, OBS_DIM};
 use crate::humanoid::{Humanoid, NUM_DOFS};
-use crate::motion::library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
+use crate::motion::library::{ClipStats, MotionLibrary, SamplingStrategy};
 use crate::collective::Collective;
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{Character, SimConfig, World};
@@ -31,26 +31,6 @@ struct SavedEnv {
     failures: Vec<Vec<f64>>,
 }
 
-/// Lateral offset of `b` when both characters track the same single-character clip, m.
-pub const SOLO_OFFSET: f64 = 5.0;
-
-/// A reference frame moved by `offset` (the solo copy for character `b`).
-pub fn shifted(frame: &RefFrame, offset: Vector3<f64>) -> RefFrame {
-    let mut f = frame.clone();
-    f.root_pos += offset;
-    for p in f.body_pos.iter_mut() {
-        *p += offset;
-    }
-    f
-}
-
-/// The references of both characters of clip `clip` at time `t`.
-pub fn references(lib: &MotionLibrary, clip: usize, t: f64) -> [RefFrame; 2] {
-    let a = lib.frame_at(clip, 0, t);
-    let b = if lib.clips[clip].clip.is_pair() { lib.frame_at(clip, 1, t) } else { shifted(&a, Vector3::new(0.0, SOLO_OFFSET, 0.0)) };
-    [a, b]
-}
-
 struct Episode {
     world: World,
     rng: ChaCha8Rng,
@@ -59,13 +39,13 @@ struct Episode {
     steps: usize,
     /// Sum of both characters' tracking rewards and the step count, for the clip statistics.
     track_sum: f64,
-    /// The reference frame the next step aims at (time `t + dt`), used by the observation, the action
-    /// mapping and the reward: computed once per step.
-    goal: [RefFrame; 2],
-    obs: [Vec<f32>; 2],
+    /// What the next step aims at (time `t + dt`), used by the observation, the action mapping and the
+    /// reward: computed once per step.
+    goals: Goals,
+    /// Both rows' observations (`a`, then `b`).
+    obs: Vec<f32>,
     /// The observation reached when the episode ended, before the restart overwrote `obs`.
-    final_obs: [Vec<f32>; 2],
-    targets: Vec<f64>,
+    final_obs: Vec<f32>,
     result: [StepResult; 2],
     /// Set when the episode ended this step: (clip, mean tracking reward, failed, control steps, time in
     /// the clip when it ended, s).
@@ -162,16 +142,15 @@ impl TrackingEnv {
         let failures = lib.clips.iter().map(|c| vec![0.0; (c.clip.duration() * sim.control_hz).round() as usize + 1]).collect();
         let episodes = (0..worlds)
             .map(|_| Episode {
-                goal: references(&lib, 0, 0.0),
+                goals: Goals::of_clip(&lib, 0, 0.0),
                 world: World::new(humanoid, sim),
                 rng: ChaCha8Rng::seed_from_u64(0),
                 clip: 0,
                 t: 0.0,
                 steps: 0,
                 track_sum: 0.0,
-                obs: [vec![0.0; OBS_DIM], vec![0.0; OBS_DIM]],
-                final_obs: [vec![0.0; OBS_DIM], vec![0.0; OBS_DIM]],
-                targets: vec![0.0; NUM_DOFS],
+                obs: vec![0.0; 2 * OBS_DIM],
+                final_obs: vec![0.0; 2 * OBS_DIM],
                 result: [StepResult::default(); 2],
                 finished: None,
                 scored_clip: 0,
@@ -293,32 +272,20 @@ fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts, dt: f64)
     ep.steps = 0;
     ep.track_sum = 0.0;
     ep.world.clear_objects();
-    for (c, r) in Character::ALL.iter().zip(references(lib, clip, ep.t)) {
+    for (c, r) in Character::ALL.iter().zip(Goals::of_clip(lib, clip, ep.t).frames) {
         ep.world.set_pose(*c, &r.sim_pose());
     }
     Ok(())
 }
 
 fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) {
-    ep.goal = references(lib, ep.clip, ep.t + dt);
-    let goal = &ep.goal;
-    let pair = lib.clips[ep.clip].clip.is_pair() && task.partner_obs;
-    for c in Character::ALL {
-        let partner = pair.then(|| ep.world.state(c.partner()));
-        observe(ep.world.state(c), &goal[c.index()], partner, &mut ep.obs[c.index()]);
-        super::perturb::add_obs_noise(&mut ep.obs[c.index()], task, &mut ep.rng);
-    }
+    ep.goals = Goals::of_clip(lib, ep.clip, ep.t + dt);
+    observe_pair(&ep.world, &ep.goals, task, Some(&mut ep.rng), &mut ep.obs);
 }
 
 fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &TaskConfig, dt: f64, starts: Starts) -> Result<()> {
-    let goal = &ep.goal;
-    for c in Character::ALL {
-        let a = &actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS];
-        action_to_targets(a, &goal[c.index()], task, &mut ep.targets);
-        ep.world.set_pd_targets(c, &ep.targets);
-    }
-    super::perturb::maybe_throw(&mut ep.world, task, lib.clips[ep.clip].clip.is_pair(), dt, &mut ep.rng);
-    ep.world.step_control();
+    let targets = targets_of(actions, &ep.goals, task);
+    let scores = advance(&mut ep.world, &ep.goals, &targets, task, Some(&mut ep.rng));
     ep.scored_clip = ep.clip;
     ep.t += dt;
     ep.steps += 1;
@@ -329,12 +296,11 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
     let nonfinite = ep.world.nonfinite();
     let mut failed = [false; 2];
     for c in Character::ALL {
-        let s = ep.world.state(c);
-        let r = reward(s, &goal[c.index()], &task.reward);
-        failed[c.index()] = nonfinite || training_terminated(s, &goal[c.index()], task);
+        let (goal, score) = (ep.goals.of(c), scores[c.index()]);
+        failed[c.index()] = nonfinite || training_terminated(ep.world.state(c), goal, task);
         let finite = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
-        let distance = super::mean_body_distance(s, &goal[c.index()]);
-        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance, terminated: false, truncated: false, ended: false };
+        let r = score.reward;
+        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance: score.distance, terminated: false, truncated: false, ended: false };
         ep.track_sum += r.track / 2.0;
     }
     let done = time_up || failed.iter().any(|f| *f);
@@ -351,9 +317,7 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
     // Observation of the state reached (the final one if the episode ended).
     write_obs(ep, lib, task, dt);
     if done {
-        let [a, b] = &ep.obs;
-        ep.final_obs[0].copy_from_slice(a);
-        ep.final_obs[1].copy_from_slice(b);
+        ep.final_obs.copy_from_slice(&ep.obs);
         start_episode(ep, lib, starts, dt)?;
         write_obs(ep, lib, task, dt);
     }
@@ -415,7 +379,7 @@ impl RolloutEnv for TrackingEnv {
         for (i, ep) in self.episodes.iter().enumerate() {
             for c in 0..2 {
                 let row = 2 * i + c;
-                obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.obs[c]);
+                obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.obs[c * OBS_DIM..(c + 1) * OBS_DIM]);
             }
         }
         Ok(())
@@ -452,7 +416,7 @@ impl RolloutEnv for TrackingEnv {
                 out.truncated[row] = r.truncated;
                 out.ended[row] = r.ended;
                 if ep.finished.is_some() {
-                    out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c]);
+                    out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c * OBS_DIM..(c + 1) * OBS_DIM]);
                 }
             }
             if let Some((clip, mean_track, failed, steps, t_end)) = ep.finished {

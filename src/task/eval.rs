@@ -9,10 +9,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::env::references;
-use super::perturb;
-use super::{action_to_targets, mean_body_distance, observe, TaskConfig, OBS_DIM};
-use crate::humanoid::{Humanoid, NUM_BODIES, NUM_DOFS};
+use super::step::{track_step, Goals};
+use super::{TaskConfig, OBS_DIM};
+use crate::humanoid::{Humanoid, NUM_BODIES};
 use crate::motion::library::MotionLibrary;
 use crate::sim::{Character, SimConfig, World};
 use crate::Result;
@@ -53,7 +52,6 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
     let dt = 1.0 / sim.control_hz;
     let mut world;
     let mut obs = vec![0.0f32; 2 * OBS_DIM];
-    let mut targets = vec![0.0; NUM_DOFS];
     let mut clips = Vec::new();
     for (ci, entry) in lib.clips.iter().enumerate() {
         let pair = entry.clip.is_pair();
@@ -63,7 +61,7 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
         // world made a clip's figures depend on the clips evaluated before it (link arms: 60.9 mm after
         // five other pairs, 62.3 mm after two).
         world = World::new(humanoid, sim);
-        for (c, r) in Character::ALL.iter().zip(references(lib, ci, 0.0)) {
+        for (c, r) in Character::ALL.iter().zip(Goals::of_clip(lib, ci, 0.0).frames) {
             world.set_pose(*c, &r.sim_pose());
         }
         let steps = ((entry.clip.duration() / dt) + 1e-9).floor() as usize;
@@ -71,24 +69,11 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
         let mut frame_error_mm = Vec::with_capacity(steps);
         for k in 0..steps {
             let t = k as f64 * dt;
-            let goal = references(lib, ci, t + dt);
-            for c in Character::ALL {
-                let partner = (pair && task.partner_obs).then(|| world.state(c.partner()));
-                let row = &mut obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM];
-                observe(world.state(c), &goal[c.index()], partner, row);
-                perturb::add_obs_noise(row, task, &mut rng);
-            }
-            let actions = act(&obs)?;
-            for c in Character::ALL {
-                action_to_targets(&actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS], &goal[c.index()], task, &mut targets);
-                world.set_pd_targets(c, &targets);
-            }
-            perturb::maybe_throw(&mut world, task, pair, dt, &mut rng);
-            world.step_control();
+            let goals = Goals::of_clip(lib, ci, t + dt);
+            let scores = track_step(&mut world, &goals, task, act, Some(&mut rng), &mut obs)?;
             let mut frame_sum = 0.0;
             for c in &Character::ALL[..scored] {
-                let s = world.state(*c);
-                let d = mean_body_distance(s, &goal[c.index()]);
+                let d = scores[c.index()].distance;
                 if world.nonfinite() || !(d < SUCCESS_DISTANCE) {
                     success = false;
                 }

@@ -1,7 +1,9 @@
 //! The tracking task (docs/design.md section 5, paper section 3.1) as pure functions over plain data, used
 //! unchanged by the trainer's environments and by the node: observation, action mapping, reward terms,
-//! termination. `env` steps N worlds with them for PPO; `eval` measures success and MPJPE.
+//! termination. `step` is the one tracking step built from them; `agent` drives it with a policy or the
+//! reference pose (render, node); `env` steps N worlds with it for PPO; `eval` measures success and MPJPE.
 
+pub mod agent;
 pub mod config;
 pub mod env;
 pub mod eval;
@@ -9,10 +11,13 @@ pub mod obs;
 pub mod perturb;
 pub mod schedule;
 pub mod reward;
+pub mod step;
 
 pub use config::{RewardConfig, TaskConfig};
 pub use obs::{observe, ObsLayout, OBS_DIM};
+pub use agent::{Agent, Routing};
 pub use reward::{reward, RewardTerms};
+pub use step::{Goals, Score, SOLO_OFFSET};
 
 use nalgebra::Point3;
 
