@@ -114,9 +114,9 @@ mod mpi_impl {
     impl Mpi {
         pub fn init() -> crate::Result<Mpi> {
             let (universe, level) = mpi::initialize_with_threading(Threading::Serialized)
-                .ok_or_else(|| crate::Error::Other("MPI was already initialised in this process".into()))?;
+                .ok_or_else(|| crate::Error::Mpi("MPI was already initialised in this process".into()))?;
             if !matches!(level, Threading::Serialized | Threading::Multiple) {
-                return Err(crate::Error::Other(format!("this MPI library offers threading level {level:?}, training needs Serialized")));
+                return Err(crate::Error::Mpi(format!("this MPI library offers threading level {level:?}, training needs Serialized")));
             }
             Ok(Mpi { world: universe.world(), lock: Mutex::new(Traffic::default()), _universe: universe })
         }

@@ -45,7 +45,7 @@ fn font_ready() -> bool {
 /// Returns a warning when no font was available.
 pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]) -> Result<Option<String>> {
     let labelled = font_ready();
-    let err = |e: String| Error::Other(format!("{}: {e}", path.display()));
+    let err = |e: String| Error::encode(path, "PNG", e);
     let root = BitMapBackend::new(path, (900, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let panels = root.split_evenly((3, 1));
@@ -102,7 +102,7 @@ pub struct RunCurve {
 pub fn plot_runs(path: &Path, title: &str, y_desc: &str, runs: &[RunCurve], window: usize) -> Result<Option<String>> {
     let window = window.max(1);
     let labelled = font_ready();
-    let err = |e: String| Error::Other(format!("{}: {e}", path.display()));
+    let err = |e: String| Error::encode(path, "PNG", e);
     let smooth = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
         let finite: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1.is_finite()).collect();
         (0..finite.len())

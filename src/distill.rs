@@ -159,7 +159,7 @@ pub struct RoundStats {
 pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers, cfg: &DistillConfig, on_round: &mut dyn FnMut(&RoundStats, &Policy) -> Result<()>) -> Result<()> {
     cfg.validate()?;
     if student.spec.obs_dim != OBS_DIM || student.spec.act_dim != NUM_DOFS {
-        return Err(Error::Other(format!("student has {} observations and {} actions, the task {OBS_DIM} and {NUM_DOFS}", student.spec.obs_dim, student.spec.act_dim)));
+        return Err(Error::setup("student", format!("{} observations and {} actions, the task {OBS_DIM} and {NUM_DOFS}", student.spec.obs_dim, student.spec.act_dim)));
     }
     let rows = env.rows();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);

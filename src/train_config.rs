@@ -196,12 +196,11 @@ pub fn load_policy(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<(
     use crate::task::{ObsLayout, OBS_DIM};
     let policy = crate::policy::Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &candle_core::Device::Cpu)?;
     if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
-        return Err(Error::Other(format!(
-            "{}: the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}",
-            dir.display(),
-            policy.spec.obs_dim,
-            policy.spec.act_dim
-        )));
+        return Err(Error::Invalid {
+            file: dir.join("policy.yaml").display().to_string(),
+            field: "obs_dim/act_dim".into(),
+            msg: format!("the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}", policy.spec.obs_dim, policy.spec.act_dim),
+        });
     }
     let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
     Ok((policy, task))

@@ -152,5 +152,18 @@ fn other_bad_flags_are_named() {
     assert!(run_err(&cmd, &h).contains("--policy and --pd need --motion"));
     let mut cmd = scene_cmd(d.join("x.png"));
     cmd.at = f64::NAN;
-    assert!(run_err(&cmd, &h).contains("--at must be a time"));
+    assert!(run_err(&cmd, &h).contains("--at: must be a time"));
+}
+
+/// Errors are typed by what went wrong (src/error.rs): a bad option names the option as the user wrote
+/// it, a failed encoding names the file and the format.
+#[test]
+fn errors_are_typed_by_what_went_wrong() {
+    let e = "1,2".parse::<duet::render::rollout::Throw>().unwrap_err();
+    assert!(matches!(&e, duet::Error::Usage { option, .. } if option == "--throw 1,2"), "{e:?}");
+    let e = duet::policy::device_named("tpu").unwrap_err();
+    assert!(matches!(&e, duet::Error::Usage { option, msg } if option == "--device" && msg.contains("`tpu`")), "{e:?}");
+    let gif = std::env::temp_dir().join(format!("duet-typed-error-{}.gif", std::process::id()));
+    let e = duet::render::output::GifWriter::create(&gif, 0.0).err().expect("a frame rate of 0 is refused");
+    assert!(matches!(&e, duet::Error::Encode { format: "GIF", path, .. } if path.ends_with(".gif")), "{e:?}");
 }

@@ -177,7 +177,7 @@ impl Clip {
             })
             .collect();
         let bytes = safetensors::serialize(views, Some(self.meta.to_map()))
-            .map_err(|e| Error::Other(format!("{file}: cannot serialise clip: {e}")))?;
+            .map_err(|e| Error::Encode { path: file.to_string(), format: "safetensors", msg: format!("cannot serialise clip: {e}") })?;
         Ok(canonical_header(bytes))
     }
 

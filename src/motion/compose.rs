@@ -105,16 +105,16 @@ fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) ->
         }
     }
     if a.meta.fps != b.meta.fps {
-        return Err(Error::Other(format!("composition needs one frame rate, got {} and {}", a.meta.fps, b.meta.fps)));
+        return Err(Error::motion("composition", format!("needs one frame rate, got {} and {}", a.meta.fps, b.meta.fps)));
     }
     if !(opts.distance.is_finite() && opts.distance > 0.0 && opts.offset.is_finite()) {
-        return Err(Error::Other(format!("--distance must be positive and --offset finite, got {} and {}", opts.distance, opts.offset)));
+        return Err(Error::usage("--distance", format!("must be positive and --offset finite, got {} and {}", opts.distance, opts.offset)));
     }
     let fps = a.meta.fps;
     let frame = |t: f64, c: &Clip, name: &str| -> Result<usize> {
         let f = (t * fps).round();
         if !(t >= 0.0) || f as usize >= c.frames() {
-            return Err(Error::Other(format!("--{name}-start {t} s is outside the clip ({:.2} s)", c.duration())));
+            return Err(Error::usage(format!("--{name}-start"), format!("{t} s is outside the clip ({:.2} s)", c.duration())));
         }
         Ok(f as usize)
     };
@@ -126,7 +126,7 @@ fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) ->
         Some(d) => {
             let n = (d * fps).round() as usize + 1;
             if !(d > 0.0) || n > avail {
-                return Err(Error::Other(format!("--duration {d} s: the inputs last {:.2} s from the start times", (avail - 1) as f64 / fps)));
+                return Err(Error::usage("--duration", format!("{d} s: the inputs last {:.2} s from the start times", (avail - 1) as f64 / fps)));
             }
             n
         }
@@ -195,13 +195,13 @@ pub fn compose_at_gap(a: &Clip, b: &Clip, opts: &ComposeOptions, gap: f64, human
     const FAR: f64 = 4.0;
     const STEP: f64 = 0.02;
     if at(FAR)?.1.closest_m < gap {
-        return Err(Error::Other(format!("composition: even {FAR} m apart the characters come closer than {gap} m")));
+        return Err(Error::motion("composition", format!("even {FAR} m apart the characters come closer than {gap} m")));
     }
     let mut hi = FAR;
     while at(hi - STEP)?.1.closest_m >= gap {
         hi -= STEP;
         if hi - STEP <= 0.0 {
-            return Err(Error::Other(format!("composition: a's hands and feet never come within {gap} m of b's trunk or head")));
+            return Err(Error::motion("composition", format!("a's hands and feet never come within {gap} m of b's trunk or head")));
         }
     }
     // Contact at hi - STEP, none at hi: bisect between them.

@@ -123,7 +123,7 @@ pub fn import(inputs: &[&Path], humanoid: &Humanoid, opts: &ImportOptions) -> Re
         sources.extend(s);
     }
     if sources.is_empty() || sources.len() > 2 {
-        return Err(Error::Other(format!("import takes one or two characters, got {} from {} file(s)", sources.len(), inputs.len())));
+        return Err(Error::usage("import", format!("takes one or two characters, got {} from {} file(s)", sources.len(), inputs.len())));
     }
     let (characters, stats) = retarget_all(&sources, &skeleton)?;
     let mut notes: Vec<String> = sources.iter().flat_map(|s| s.notes.clone()).collect();

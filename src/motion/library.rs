@@ -90,10 +90,10 @@ pub const SUCCESS_FLOOR: f64 = 0.01;
 pub fn probabilities(strategy: SamplingStrategy, durations: &[f64], stats: &[ClipStats]) -> Result<Vec<f64>> {
     let n = durations.len();
     if n == 0 {
-        return Err(Error::Other("cannot sample from an empty motion library".into()));
+        return Err(Error::motion("motion library", "cannot sample from an empty motion library"));
     }
     if stats.len() != n {
-        return Err(Error::Other(format!("{} clip statistics for {n} clips", stats.len())));
+        return Err(Error::motion("motion library", format!("{} clip statistics for {n} clips", stats.len())));
     }
     let weights: Vec<f64> = match strategy {
         SamplingStrategy::Uniform => vec![1.0; n],
@@ -117,7 +117,7 @@ pub fn probabilities(strategy: SamplingStrategy, durations: &[f64], stats: &[Cli
     };
     let total: f64 = weights.iter().sum();
     if !(total.is_finite() && total > 0.0) {
-        return Err(Error::Other(format!("sampling weights sum to {total}; every clip has zero weight")));
+        return Err(Error::motion("motion library", format!("sampling weights sum to {total}; every clip has zero weight")));
     }
     Ok(weights.iter().map(|w| w / total).collect())
 }

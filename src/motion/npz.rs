@@ -113,10 +113,10 @@ pub fn write_npz_to<W: Write + std::io::Seek>(writer: W, arrays: &[(&str, Array)
     let mut zip = zip::ZipWriter::new(writer);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, a) in arrays {
-        zip.start_file(format!("{name}.npy"), opts).map_err(|e| Error::Other(format!("{}: {e}", path.display())))?;
+        zip.start_file(format!("{name}.npy"), opts).map_err(|e| Error::encode(path, "npz", e))?;
         zip.write_all(&write_npy(a)).map_err(|e| Error::io(path, e))?;
     }
-    zip.finish().map_err(|e| Error::Other(format!("{}: {e}", path.display())))?;
+    zip.finish().map_err(|e| Error::encode(path, "npz", e))?;
     Ok(())
 }
 

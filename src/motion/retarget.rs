@@ -687,10 +687,10 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
     if sources.len() == 2 {
         let (ta, tb) = (sources[0].times.last().copied(), sources[1].times.last().copied());
         if ta != tb {
-            return Err(Error::Other(format!(
-                "{} and {}: a pair needs one clock, but the durations differ ({:?} s and {:?} s)",
-                sources[0].file, sources[1].file, ta, tb
-            )));
+            return Err(Error::motion(
+                format!("{} and {}", sources[0].file, sources[1].file),
+                format!("a pair needs one clock, but the durations differ ({ta:?} s and {tb:?} s)"),
+            ));
         }
     }
     let pairs: Vec<_> = sources.iter().zip(&rigs).collect();

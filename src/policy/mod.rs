@@ -65,7 +65,7 @@ pub enum Actor {
 /// The device a network runs on, by name: `cpu`, `cuda` (GPU 0) or `cuda:N`. CUDA needs the `cuda`
 /// cargo feature (candle's error says so otherwise).
 pub fn device_named(name: &str) -> Result<Device> {
-    let bad = || crate::Error::Other(format!("device `{name}`: expected cpu, cuda or cuda:N"));
+    let bad = || crate::Error::usage("--device", format!("`{name}`: expected cpu, cuda or cuda:N"));
     match name {
         "cpu" => Ok(Device::Cpu),
         "cuda" => Ok(Device::new_cuda(0)?),
@@ -408,10 +408,10 @@ impl Policy {
     /// have trained since). The expert-contribution table evaluates each `k` this way.
     pub fn limit_experts(&mut self, k: usize) -> Result<()> {
         if !matches!(self.actor, Actor::Stack(_)) {
-            return Err(Error::Other(format!("a {} policy has no experts to leave out", self.spec.arch.name())));
+            return Err(Error::usage("--experts", format!("a {} policy has no experts to leave out", self.spec.arch.name())));
         }
         if k == 0 || k > self.spec.experts_in_use {
-            return Err(Error::Other(format!("--experts {k}: the policy has {} expert(s) in use", self.spec.experts_in_use)));
+            return Err(Error::usage(format!("--experts {k}"), format!("the policy has {} expert(s) in use", self.spec.experts_in_use)));
         }
         self.spec.experts_in_use = k;
         // As the policy was before the next stage began: for the PNN, before its composer took over
@@ -467,7 +467,7 @@ impl Policy {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let meta = HashMap::from([("format".to_string(), "duet-policy-1".to_string())]);
         store::write_atomic(&dir.join("policy.safetensors"), &self.named_tensors()?, meta)?;
-        let yaml = serde_yaml::to_string(&self.spec).map_err(|e| Error::Other(format!("policy.yaml: {e}")))?;
+        let yaml = serde_yaml::to_string(&self.spec)?;
         store::write_bytes_atomic(&dir.join("policy.yaml"), yaml.as_bytes())
     }
 

@@ -13,7 +13,7 @@ use crate::{Error, Result};
 /// new one: the bytes go to `path.tmp`, are synced, then renamed over `path`.
 pub fn write_atomic(path: &Path, tensors: &[(String, Tensor)], metadata: HashMap<String, String>) -> Result<()> {
     let bytes = safetensors::tensor::serialize(tensors.iter().map(|(k, t)| (k.as_str(), t)), Some(metadata))
-        .map_err(|e| Error::Other(format!("{}: serialising: {e}", path.display())))?;
+        .map_err(|e| Error::encode(path, "safetensors", e))?;
     write_bytes_atomic(path, &bytes)
 }
 

@@ -133,7 +133,7 @@ impl Trainer {
             config: self.cfg.clone(),
             spec: self.policy.spec.clone(),
         };
-        let json = serde_json::to_string(&header).map_err(|e| Error::Other(format!("checkpoint header: {e}")))?;
+        let json = serde_json::to_string(&header)?;
         let meta = HashMap::from([("format".to_string(), FORMAT.to_string()), ("header".to_string(), json)]);
         let path = dir.join(format!("ckpt-{:08}.safetensors", self.progress.updates));
         store::write_atomic(&path, &tensors, meta)?;
@@ -153,7 +153,7 @@ impl Trainer {
                 Err(e) => refused.push(e.to_string()),
             }
         }
-        Err(Error::Other(format!("{}: no readable checkpoint{}", dir.display(), if refused.is_empty() { String::new() } else { format!(" ({})", refused.join("; ")) })))
+        Err(Error::resume(dir.display().to_string(), format!("no readable checkpoint{}", if refused.is_empty() { String::new() } else { format!(" ({})", refused.join("; ")) })))
     }
 
     fn policy_of(path: &Path, device: &Device) -> Result<(Policy, u64)> {
@@ -207,6 +207,6 @@ impl Trainer {
             }
         }
         let why: Vec<String> = refused.iter().map(|e| e.to_string()).collect();
-        Err(Error::Other(format!("{}: no usable checkpoint to resume from{}", dir.display(), if why.is_empty() { String::new() } else { format!(" ({})", why.join("; ")) })))
+        Err(Error::resume(dir.display().to_string(), format!("no usable checkpoint to resume from{}", if why.is_empty() { String::new() } else { format!(" ({})", why.join("; ")) })))
     }
 }

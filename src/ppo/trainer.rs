@@ -132,7 +132,7 @@ impl Trainer {
     pub fn with_collective(mut self, comm: Arc<dyn Collective>) -> Result<Trainer> {
         let had = self.progress.ranks.max(1);
         if self.progress.updates > 0 && had != comm.size() {
-            return Err(Error::Other(format!("the run was trained on {had} rank(s); resume it with as many, not {}", comm.size())));
+            return Err(Error::resume("--resume", format!("the run was trained on {had} rank(s); resume it with as many, not {}", comm.size())));
         }
         self.progress.ranks = comm.size();
         self.comm = comm;
@@ -204,7 +204,7 @@ impl Trainer {
         if differ.is_empty() {
             Ok(())
         } else {
-            Err(Error::Other(format!(
+            Err(Error::Mpi(format!(
                 "at update {}: the weights of rank(s) {} differ from rank 0's; the ranks no longer train one policy (stopping before the checkpoint)",
                 self.progress.updates,
                 differ.join(", ")
@@ -218,10 +218,10 @@ impl Trainer {
         let (rows, obs_dim, act_dim) = (env.rows(), env.obs_dim(), env.act_dim());
         let spec = &self.policy.spec;
         if obs_dim != spec.obs_dim || act_dim != spec.act_dim {
-            return Err(Error::Other(format!(
-                "environment has {obs_dim} observations and {act_dim} actions, the policy {} and {}",
-                spec.obs_dim, spec.act_dim
-            )));
+            return Err(Error::setup(
+                "environment",
+                format!("{obs_dim} observations and {act_dim} actions, the policy {} and {}", spec.obs_dim, spec.act_dim),
+            ));
         }
         let horizon = self.cfg.ppo.horizon;
         let mut stats = UpdateStats::default();

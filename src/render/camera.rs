@@ -53,7 +53,7 @@ impl FromStr for CameraKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<CameraKind> {
         CameraKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            Error::Other(format!("unknown camera `{s}`; expected one of: side, front, follow"))
+            Error::usage("--camera", format!("unknown camera `{s}`; expected one of: side, front, follow"))
         })
     }
 }
@@ -116,7 +116,7 @@ impl CameraRig {
     /// caption (the characters are framed in the rest).
     pub fn fit(kind: CameraKind, frames: &[Frame], width: usize, height: usize, top_band: usize) -> Result<CameraRig> {
         if frames.is_empty() {
-            return Err(Error::Other("cannot fit a camera to a clip with no frames".into()));
+            return Err(Error::motion("camera", "cannot fit a camera to a clip with no frames"));
         }
         let forward = kind.forward();
         let right = forward.cross(&Vector3::z()).normalize();

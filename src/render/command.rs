@@ -58,7 +58,7 @@ impl RenderCommand {
         output.check_writable()?;
         self.options.validate()?;
         if !(self.at.is_finite() && self.at >= 0.0) {
-            return Err(Error::Other(format!("--at must be a time >= 0 s, got {}", self.at)));
+            return Err(Error::usage("--at", format!("must be a time >= 0 s, got {}", self.at)));
         }
         let t = Instant::now();
         let (frames, fps) = match &self.source {
@@ -68,14 +68,14 @@ impl RenderCommand {
             }
             Source::Scene { name, seconds } => {
                 if self.policy.is_some() || self.pd {
-                    return Err(Error::Other(format!("scene `{name}` has no reference to track; --policy and --pd need --motion")));
+                    return Err(Error::usage("--scene", format!("`{name}` has no reference to track; --policy and --pd need --motion")));
                 }
                 let plan = match name.as_str() {
                     "stand" => scenes::stand(humanoid, *seconds),
                     "push" => scenes::push(humanoid, *seconds),
                     "fall" => scenes::fall(humanoid),
                     "swing" => scenes::swing(humanoid),
-                    other => return Err(Error::Other(format!("unknown scene `{other}`; expected one of: {}", SCENES.join(", ")))),
+                    other => return Err(Error::usage("--scene", format!("unknown scene `{other}`; expected one of: {}", SCENES.join(", ")))),
                 };
                 (scene_frames(humanoid, sim, &plan, &self.throws)?, sim.control_hz)
             }
@@ -83,7 +83,7 @@ impl RenderCommand {
                 let reference = load_reference(path)?;
                 if let Some(dir) = &self.policy {
                     if self.pd {
-                        return Err(Error::Other("give either --policy or --pd, not both".into()));
+                        return Err(Error::usage("--policy", "give either --policy or --pd, not both"));
                     }
                     // The policy is refused here, before any simulation, when its humanoid is not the
                     // one the clip is rendered and simulated with.
@@ -103,12 +103,12 @@ impl RenderCommand {
     /// A reference shown kinematic or tracked by PD servos.
     fn frames_of(&self, humanoid: &Humanoid, sim: &SimConfig, reference: &Reference) -> Result<Vec<super::Frame>> {
         if self.policy.is_some() {
-            return Err(Error::Other(format!("{}: --policy needs a clip (--motion)", reference.clip)));
+            return Err(Error::usage("--policy", format!("needs a clip (--motion), not {}", reference.clip)));
         }
         match self.pd {
             true => tracked_frames(humanoid, sim, reference, &mut Agent::reference_pose(), &self.throws),
             false if !self.throws.is_empty() => {
-                Err(Error::Other(format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
+                Err(Error::usage("--throw", format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
             }
             false => reference_frames(humanoid, reference),
         }

@@ -56,10 +56,10 @@ pub fn render_clip(
     single: usize,
 ) -> Result<RenderReport> {
     if frames.is_empty() {
-        return Err(Error::Other("nothing to render: the clip has no frames".into()));
+        return Err(Error::motion("render", "nothing to render: the clip has no frames"));
     }
     if !(fps.is_finite() && fps > 0.0) {
-        return Err(Error::Other(format!("frame rate must be positive, got {fps}")));
+        return Err(Error::motion("render", format!("frame rate must be positive, got {fps}")));
     }
     for f in frames {
         for c in f.characters.iter().chain(&f.ghosts) {

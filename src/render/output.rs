@@ -29,21 +29,22 @@ impl Output {
         // `x.png` names a file even where a directory of that name is in the way (refused later).
         let is_dir = text.ends_with('/') || (path.is_dir() && !matches!(ext.as_deref(), Some("png" | "gif")));
         let out = match (is_dir, ext.as_deref(), filmstrip) {
-            (_, _, Some(0)) => return Err(Error::Other("--filmstrip needs at least 1 frame".into())),
+            (_, _, Some(0)) => return Err(Error::usage("--filmstrip", "needs at least 1 frame")),
             (true, _, Some(_)) => {
-                return Err(Error::Other(format!("{text}: a filmstrip is one PNG file; give --out FILE.png")))
+                return Err(Error::usage(format!("--out {text}"), "a filmstrip is one PNG file; give --out FILE.png"))
             }
             (true, _, None) => Output::Dir(path.to_path_buf()),
             (false, Some("png"), Some(n)) => Output::Filmstrip { path: path.to_path_buf(), frames: n },
             (false, Some("png"), None) => Output::Png(path.to_path_buf()),
             (false, Some("gif"), None) => Output::Gif(path.to_path_buf()),
             (false, Some("gif"), Some(_)) => {
-                return Err(Error::Other(format!("{text}: a filmstrip is a PNG; give --out FILE.png")))
+                return Err(Error::usage(format!("--out {text}"), "a filmstrip is a PNG; give --out FILE.png"))
             }
             _ => {
-                return Err(Error::Other(format!(
-                    "{text}: unknown output kind; expected FILE.gif (animation), FILE.png (frame or filmstrip) or DIR/ (one PNG per frame)"
-                )))
+                return Err(Error::usage(
+                    format!("--out {text}"),
+                    "unknown output kind; expected FILE.gif (animation), FILE.png (frame or filmstrip) or DIR/ (one PNG per frame)",
+                ))
             }
         };
         Ok(out)
@@ -55,7 +56,7 @@ impl Output {
         let probe = match self {
             Output::Png(p) | Output::Filmstrip { path: p, .. } | Output::Gif(p) => {
                 if p.is_dir() {
-                    return Err(Error::Other(format!("{}: is a directory; expected a file to write", p.display())));
+                    return Err(Error::usage(format!("--out {}", p.display()), "is a directory; expected a file to write"));
                 }
                 partial_path(p)
             }
@@ -92,7 +93,7 @@ pub fn write_png(path: &Path, img: &Image) -> Result<()> {
         let mut enc = png::Encoder::new(w, img.width as u32, img.height as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let err = |e: png::EncodingError| Error::Other(format!("{}: PNG encoding: {e}", path.display()));
+        let err = |e: png::EncodingError| Error::encode(path, "PNG", e);
         let mut writer = enc.write_header().map_err(err)?;
         writer.write_image_data(&img.rgb).map_err(err)?;
         writer.finish().map_err(err)
@@ -142,7 +143,7 @@ const LUT_EMPTY: u16 = u16::MAX;
 impl GifWriter {
     pub fn create(path: &Path, fps: f64) -> Result<GifWriter> {
         if !(fps.is_finite() && fps > 0.0) {
-            return Err(Error::Other(format!("{}: frame rate must be positive, got {fps}", path.display())));
+            return Err(Error::encode(path, "GIF", format!("frame rate must be positive, got {fps}")));
         }
         let tmp = partial_path(path);
         File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
@@ -161,7 +162,7 @@ impl GifWriter {
     }
 
     pub fn push(&mut self, img: &Image, fixed_colours: &[[u8; 3]]) -> Result<()> {
-        let err = |e: gif::EncodingError| Error::Other(format!("{}: GIF encoding: {e}", self.path.display()));
+        let err = |e: gif::EncodingError| Error::encode(&self.path, "GIF", e);
         if self.encoder.is_none() {
             self.size = (img.width as u16, img.height as u16);
             self.palette = learn_palette(img, fixed_colours);
@@ -172,7 +173,7 @@ impl GifWriter {
             self.encoder = Some(enc);
         }
         if (img.width as u16, img.height as u16) != self.size {
-            return Err(Error::Other(format!("{}: frames of one GIF must share one size", self.path.display())));
+            return Err(Error::encode(&self.path, "GIF", "frames of one GIF must share one size"));
         }
         self.indices.clear();
         for px in img.rgb.chunks_exact(3) {
@@ -194,10 +195,10 @@ impl GifWriter {
 
     /// Finish the file and move it into place; returns the number of frames written.
     pub fn finish(mut self) -> Result<usize> {
-        let enc = self.encoder.take().ok_or_else(|| Error::Other(format!("{}: no frames to write", self.path.display())))?;
+        let enc = self.encoder.take().ok_or_else(|| Error::encode(&self.path, "GIF", "no frames to write"))?;
         let mut w = enc
             .into_inner()
-            .map_err(|e| Error::Other(format!("{}: GIF encoding: {e}", self.path.display())))?;
+            .map_err(|e| Error::encode(&self.path, "GIF", e))?;
         std::io::Write::flush(&mut w).map_err(|e| Error::io(&self.tmp, e))?;
         drop(w);
         std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, e))?;

@@ -147,10 +147,10 @@ impl Renderer {
     /// Draw `frame` as seen by `camera` (made for the output size) and return the picture.
     pub fn render(&mut self, frame: &Frame, camera: &Camera) -> Result<&Image> {
         if (camera.width, camera.height) != (self.opts.width, self.opts.height) {
-            return Err(Error::Other(format!(
-                "camera made for {}x{} but the renderer draws {}x{}",
-                camera.width, camera.height, self.opts.width, self.opts.height
-            )));
+            return Err(Error::setup(
+                "camera",
+                format!("made for {}x{} but the renderer draws {}x{}", camera.width, camera.height, self.opts.width, self.opts.height),
+            ));
         }
         for c in frame.characters.iter().chain(&frame.ghosts) {
             c.validate(&frame.caption.clip)?;

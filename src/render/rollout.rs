@@ -58,7 +58,7 @@ impl Reference {
 
     /// Frame count > 0, 1 or 2 characters in every frame, positive fps, finite poses.
     pub fn validate(&self) -> Result<()> {
-        let err = |msg: String| Error::Other(format!("{}: {msg}", self.clip));
+        let err = |msg: String| Error::motion(&self.clip, msg);
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return Err(err(format!("frame rate must be positive, got {}", self.fps)));
         }
@@ -110,7 +110,7 @@ pub struct Throw {
 impl std::str::FromStr for Throw {
     type Err = Error;
     fn from_str(s: &str) -> Result<Throw> {
-        let err = |msg: String| Error::Other(format!("throw `{s}`: {msg} (expected TIME,MASS,SPEED,CHARACTER,BODY, e.g. 1.5,3,6,a,Chest)"));
+        let err = |msg: String| Error::usage(format!("--throw {s}"), format!("{msg} (expected TIME,MASS,SPEED,CHARACTER,BODY, e.g. 1.5,3,6,a,Chest)"));
         let parts: Vec<&str> = s.split(',').map(str::trim).collect();
         let [time, mass, speed, character, body] = parts.as_slice() else {
             return Err(err(format!("{} fields", parts.len())));
@@ -225,11 +225,10 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, agen
             throw_due(&mut world, throws, t, reference.fps);
             agent.step(&mut world, &Goals::of_clip(&library, 0, t as f64 / reference.fps))?;
             if world.nonfinite() {
-                return Err(Error::Other(format!(
-                    "{}: the simulation went non-finite at frame {t} ({:.2} s); nothing was written",
-                    reference.clip,
-                    t as f64 / reference.fps
-                )));
+                return Err(Error::NonFinite {
+                    what: reference.clip.clone(),
+                    msg: format!("at frame {t} ({:.2} s); nothing was written", t as f64 / reference.fps),
+                });
             }
         }
         let characters: Vec<BodyPoses> =
@@ -257,8 +256,8 @@ pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan, throws: &[T
         world.set_root_fixed(c, plan.pinned);
     }
     for (c, body, kp, kd) in &plan.gains {
-        let ch = Character::from_name(c).ok_or_else(|| Error::Other(format!("scene `{}`: unknown character `{c}`", plan.name)))?;
-        let b = BodyId::from_name(body).ok_or_else(|| Error::Other(format!("scene `{}`: unknown body `{body}`", plan.name)))?;
+        let ch = Character::from_name(c).ok_or_else(|| Error::motion(format!("scene `{}`", plan.name), format!("unknown character `{c}`")))?;
+        let b = BodyId::from_name(body).ok_or_else(|| Error::motion(format!("scene `{}`", plan.name), format!("unknown body `{body}`")))?;
         world.set_joint_gains(ch, b, *kp, *kd);
     }
     let finder = ContactFinder::new(h);
@@ -271,7 +270,7 @@ pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan, throws: &[T
             throw_due(&mut world, throws, t, cfg.control_hz);
             world.step_control();
             if world.nonfinite() {
-                return Err(Error::Other(format!("scene `{}`: the simulation went non-finite at step {t}", plan.name)));
+                return Err(Error::NonFinite { what: format!("scene `{}`", plan.name), msg: format!("at step {t}") });
             }
         }
         let characters: Vec<BodyPoses> = Character::ALL.iter().map(|c| BodyPoses::from_state(c.name(), world.state(*c))).collect();

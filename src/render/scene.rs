@@ -43,11 +43,10 @@ impl BodyPoses {
             let finite = self.pos[b].iter().all(|v| v.is_finite())
                 && self.rot[b].coords.iter().all(|v| v.is_finite());
             if !finite {
-                return Err(Error::Other(format!(
-                    "{what}: character `{}` body {} has a non-finite pose",
-                    self.name,
-                    crate::humanoid::BODY_NAMES[b]
-                )));
+                return Err(Error::motion(
+                    what,
+                    format!("character `{}` body {} has a non-finite pose", self.name, crate::humanoid::BODY_NAMES[b]),
+                ));
             }
         }
         Ok(())

@@ -115,7 +115,7 @@ pub fn localhost_only_from_env() -> bool {
 }
 
 fn ros_err(what: &str, e: impl std::fmt::Debug) -> Error {
-    Error::Other(format!("ROS 2: {what}: {e:?}"))
+    Error::Ros(format!("{what}: {e:?}"))
 }
 
 /// Reader history of `/duet/reference`, frames.
@@ -391,7 +391,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         .enable_all()
         .thread_name("duet-ros")
         .build()
-        .map_err(|e| Error::Other(format!("tokio runtime: {e}")))?;
+        .map_err(|e| Error::Ros(format!("tokio runtime: {e}")))?;
 
     // DDS participant on the requested domain (ros2-client's Context::new would always use 0).
     let mut dpb = DomainParticipantBuilder::new(opts.domain_id);

@@ -17,7 +17,7 @@ pub fn to_cdr<T: serde::Serialize>(msg: &T, out: &mut Vec<u8>) -> Result<()> {
     out.clear();
     out.extend_from_slice(&CDR_LE_HEADER);
     cdr_encoding::to_writer::<T, byteorder::LittleEndian, _>(&mut *out, msg)
-        .map_err(|e| Error::Other(format!("CDR serialisation: {e}")))
+        .map_err(|e| Error::Ros(format!("CDR serialisation: {e}")))
 }
 
 /// What the control loop hands the writer thread: a channel's first message carries its schema.
@@ -49,13 +49,13 @@ impl Recorder {
             .profile("ros2")
             .library("duet-node")
             .create(BufWriter::new(file))
-            .map_err(|e| Error::Other(format!("{}: {e}", path.display())))?;
+            .map_err(|e| Error::encode(path, "MCAP", e))?;
         let (queue, records) = std::sync::mpsc::sync_channel(QUEUE);
         let thread_path = path.to_path_buf();
         let writer = std::thread::Builder::new()
             .name("duet-record".into())
             .spawn(move || write_records(writer, records, &thread_path))
-            .map_err(|e| Error::Other(format!("{}: recorder thread: {e}", path.display())))?;
+            .map_err(|e| Error::encode(path, "MCAP", format!("recorder thread: {e}")))?;
         Ok(Recorder { path: path.to_path_buf(), queue: Some(queue), writer: Some(writer), counts: BTreeMap::new() })
     }
 
@@ -73,7 +73,7 @@ impl Recorder {
         let schema = (*count == 0).then(|| (T::TYPE_NAME, T::definition()));
         let record = Record { topic: topic.to_string(), schema, cdr, log_time_ns, publish_time_ns };
         let queue = self.queue.as_ref().expect("queue open until finish");
-        queue.send(record).map_err(|_| Error::Other(format!("{}: the recorder thread stopped", self.path.display())))?;
+        queue.send(record).map_err(|_| Error::encode(&self.path, "MCAP", "the recorder thread stopped"))?;
         *count += 1;
         Ok(())
     }
@@ -87,7 +87,7 @@ impl Recorder {
     fn close(&mut self) -> Result<BTreeMap<String, u64>> {
         drop(self.queue.take());
         match self.writer.take() {
-            Some(w) => w.join().map_err(|_| Error::Other(format!("{}: the recorder thread panicked", self.path.display())))?,
+            Some(w) => w.join().map_err(|_| Error::encode(&self.path, "MCAP", "the recorder thread panicked"))?,
             None => Ok(BTreeMap::new()),
         }
     }
@@ -106,7 +106,7 @@ fn write_records(
     records: std::sync::mpsc::Receiver<Record>,
     path: &Path,
 ) -> Result<BTreeMap<String, u64>> {
-    let err = |e: mcap::McapError| Error::Other(format!("{}: {e}", path.display()));
+    let err = |e: mcap::McapError| Error::encode(path, "MCAP", e);
     let mut channels: BTreeMap<String, u16> = BTreeMap::new();
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut sequence: u32 = 0;

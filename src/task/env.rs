@@ -370,8 +370,8 @@ impl RolloutEnv for TrackingEnv {
                 *current = stage;
                 Ok(())
             }
-            Some((subsets, _)) => Err(crate::Error::Other(format!("PNN stage {stage}: the schedule has {} subsets (and the composer's stage {})", subsets.len(), subsets.len()))),
-            None => Err(crate::Error::Other("PNN stage set on an environment without a PNN schedule (TrackingEnv::with_pnn_schedule)".into())),
+            Some((subsets, _)) => Err(crate::Error::setup(format!("PNN stage {stage}"), format!("the schedule has {} subsets (and the composer's stage {})", subsets.len(), subsets.len()))),
+            None => Err(crate::Error::setup("PNN stage", "set on an environment without a PNN schedule (TrackingEnv::with_pnn_schedule)")),
         }
     }
 
@@ -462,16 +462,16 @@ impl RolloutEnv for TrackingEnv {
         // Checkpoints before the failure counts hold the clip counts alone.
         let saved = serde_json::from_slice::<SavedEnv>(bytes)
             .or_else(|_| serde_json::from_slice::<Vec<(f64, f64, f64)>>(bytes).map(|counts| SavedEnv { failures: Vec::new(), counts }))
-            .map_err(|e| crate::Error::Other(format!("environment state: {e}")))?;
+            .map_err(|e| crate::Error::resume("environment state", e.to_string()))?;
         let counts = saved.counts;
         if !saved.failures.is_empty() {
             if saved.failures.len() != self.failures.len() || saved.failures.iter().zip(&self.failures).any(|(a, b)| a.len() != b.len()) {
-                return Err(crate::Error::Other("environment state: its failure counts are for other clips".into()));
+                return Err(crate::Error::resume("environment state", "its failure counts are for other clips"));
             }
             self.failures = saved.failures;
         }
         if counts.len() != self.counts.len() {
-            return Err(crate::Error::Other(format!("environment state has {} clips, the library {}", counts.len(), self.counts.len())));
+            return Err(crate::Error::resume("environment state", format!("{} clips, the library {}", counts.len(), self.counts.len())));
         }
         for (i, n) in counts.iter().enumerate() {
             if n.0 > 0.0 {

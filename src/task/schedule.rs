@@ -63,10 +63,10 @@ pub fn pnn_subsets(lib: &MotionLibrary, columns: usize) -> Result<Vec<Vec<Window
         }
     }
     if windows.len() < columns {
-        return Err(Error::Other(format!(
-            "pnn.columns {columns}: the training data has only {} windows of {WINDOW_S} s to split between the columns",
-            windows.len()
-        )));
+        return Err(Error::setup(
+            format!("pnn.columns {columns}"),
+            format!("the training data has only {} windows of {WINDOW_S} s to split between the columns", windows.len()),
+        ));
     }
     // Singles (rising speed), then pairs (falling distance).
     windows.sort_by(|a, b| a.pair.cmp(&b.pair).then(if a.pair { b.score.total_cmp(&a.score) } else { a.score.total_cmp(&b.score) }));

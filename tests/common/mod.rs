@@ -97,7 +97,7 @@ impl RolloutEnv for PointMass {
         self.episodes.to_le_bytes().to_vec()
     }
     fn load_state(&mut self, bytes: &[u8]) -> duet::Result<()> {
-        self.episodes = u64::from_le_bytes(bytes.try_into().map_err(|_| duet::Error::Other("point-mass state: 8 bytes".into()))?);
+        self.episodes = u64::from_le_bytes(bytes.try_into().map_err(|_| duet::Error::resume("point-mass state", "8 bytes"))?);
         Ok(())
     }
 }
