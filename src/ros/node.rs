@@ -522,7 +522,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 cl.serve_requests(&reset_srv, &throw_srv, Some(&input), &buffer);
                 let input = cl.demo_loop(input);
                 cl.step_and_publish(&input);
-                cl.publish_window(&buffer, &input.source);
+                cl.publish_window(&buffer, input.source);
                 cl.pace();
             }
             Stepping::Lockstep => {
@@ -535,7 +535,7 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                     let input = cl.lockstep_input(frame);
                     cl.step_and_publish(&input);
                 }
-                cl.publish_window(&buffer, "lockstep");
+                cl.publish_window(&buffer, Source::Lockstep);
             }
         }
     }
@@ -573,9 +573,35 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
 }
 
 /// What one control step tracks and how it is stamped.
+/// Where a step's reference frame comes from (`/duet/status` `reference_source`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Source {
+    /// The live `/duet/reference` stream.
+    Stream,
+    /// The last streamed frame, held after the stream went quiet (`on_reference_loss: hold`).
+    Hold,
+    /// The looping demo clip (`on_reference_loss: demo`, or `hold` before anything was streamed).
+    Demo,
+    /// No tracking: zero gains (`on_reference_loss: limp`).
+    Limp,
+    /// One step per streamed frame (`stepping: lockstep`).
+    Lockstep,
+}
+
+impl Source {
+    fn name(self) -> &'static str {
+        match self {
+            Source::Stream => "stream",
+            Source::Hold => "hold",
+            Source::Demo => "demo",
+            Source::Limp => "limp",
+            Source::Lockstep => "lockstep",
+        }
+    }
+}
+
 struct StepInput {
-    /// stream | hold | demo | limp | lockstep.
-    source: &'static str,
+    source: Source,
     target: [Pose3d; 2],
     /// header.stamp of the frame tracked (zero for the demo and limp).
     ref_stamp: Time,
@@ -655,7 +681,7 @@ struct ControlLoop {
     demo_time: f64,
     /// The demo frame the last step aimed at: a smaller one next means the loop started over.
     last_demo_index: Option<usize>,
-    last_source: String,
+    last_source: Option<Source>,
     /// Lockstep: false until a frame has placed both characters in a fresh world.
     placed: bool,
     /// The last step's figures and publication stamp (what `/diagnostics` reports between steps).
@@ -684,7 +710,7 @@ impl ControlLoop {
         let now = Instant::now();
         ControlLoop {
             params, sim_cfg, tracker, demo, sink, pubs, topics, outputs: Outputs::new(), out, status_line, figures,
-            sim_offset: 0.0, demo_time: 0.0, last_demo_index: None, last_source: String::new(), placed: true,
+            sim_offset: 0.0, demo_time: 0.0, last_demo_index: None, last_source: None, placed: true,
             reports: Default::default(), stamp: Time::default(), ticks: 0, overruns: 0,
             run_jitter_ms: DurationHistogram::default(), step_ms: DurationHistogram::default(),
             publish_tick_ms: DurationHistogram::default(), pacer: Pacer { start: now, ticks: 0 },
@@ -770,12 +796,12 @@ impl ControlLoop {
         let picked_at = Instant::now();
         let (source, target, ref_stamp, age) =
             choose_reference(buffer, &self.params, &self.demo, self.demo_time, picked_at);
-        if source != self.last_source {
-            log::info!("reference source: {source}");
-            if source == "demo" {
+        if self.last_source != Some(source) {
+            log::info!("reference source: {}", source.name());
+            if source == Source::Demo {
                 self.demo_time = 0.0;
             }
-            self.last_source = source.to_string();
+            self.last_source = Some(source);
         }
         StepInput { source, target, ref_stamp, age, publish_stamp: None, picked_at }
     }
@@ -787,11 +813,11 @@ impl ControlLoop {
             self.tracker.reset(&frame.pose);
             self.placed = true;
         }
-        if self.last_source != "lockstep" {
+        if self.last_source != Some(Source::Lockstep) {
             log::info!("reference source: lockstep");
-            self.last_source = "lockstep".into();
+            self.last_source = Some(Source::Lockstep);
         }
-        StepInput { source: "lockstep", target: frame.pose, ref_stamp: frame.stamp, age: 0.0,
+        StepInput { source: Source::Lockstep, target: frame.pose, ref_stamp: frame.stamp, age: 0.0,
             publish_stamp: Some(frame.stamp), picked_at }
     }
 
@@ -805,7 +831,7 @@ impl ControlLoop {
                     self.tracker.reset(&input.target);
                     buffer.lock().unwrap().forget_stamp();
                     // The simulated time says which /duet/state is the first after the reset (stamped later).
-                    format!("reset both characters to the {} frame at simulated time {:.6} s", input.source,
+                    format!("reset both characters to the {} frame at simulated time {:.6} s", input.source.name(),
                         self.sim_time())
                 }
                 None => {
@@ -839,7 +865,7 @@ impl ControlLoop {
     /// evaluation starts a clip; the jump would otherwise read as a fall).
     fn demo_loop(&mut self, mut input: StepInput) -> StepInput {
         let period = 1.0 / self.params.control_rate_hz;
-        let mut demo_index = (input.source == "demo").then(|| self.demo.index_at(self.demo_time + period));
+        let mut demo_index = (input.source == Source::Demo).then(|| self.demo.index_at(self.demo_time + period));
         if let (Some(now), Some(before)) = (demo_index, self.last_demo_index) {
             if now < before {
                 self.demo_time = 0.0;
@@ -855,17 +881,17 @@ impl ControlLoop {
 
     /// One control step towards `input.target` and its publications.
     fn step_and_publish(&mut self, input: &StepInput) {
-        let drive = if input.source == "limp" { Drive::Limp } else { Drive::Track };
+        let drive = if input.source == Source::Limp { Drive::Limp } else { Drive::Track };
         self.reports = self.tracker.step(&input.target, drive);
         self.ticks += 1;
-        if input.source == "demo" {
+        if input.source == Source::Demo {
             self.demo_time += 1.0 / self.params.control_rate_hz;
         }
         let stamp = input.publish_stamp.unwrap_or_else(|| Time::from_secs(self.sim_time()));
         self.stamp = stamp;
         self.figures.fall_resets = self.tracker.fall_resets;
         self.figures.nonfinite_resets = self.tracker.nonfinite_resets;
-        self.figures.reference_source = input.source.to_string();
+        self.figures.reference_source = input.source.name().to_string();
 
         let (sink, pubs, topics, outputs) = (&mut self.sink, &self.pubs, &self.topics, &self.outputs);
         let world = self.tracker.world();
@@ -879,7 +905,7 @@ impl ControlLoop {
         }
         let status = TrackingStatus {
             header: Header { stamp, frame_id: "world".into() },
-            reference_source: input.source.into(),
+            reference_source: input.source.name().into(),
             reference_stamp: input.ref_stamp,
             reference_age_s: input.age,
             controller: self.tracker.controller_name().into(),
@@ -908,7 +934,7 @@ impl ControlLoop {
     }
 
     /// Once a wall second: figures, /diagnostics and the status line.
-    fn publish_window(&mut self, buffer: &Mutex<ReferenceBuffer>, source: &str) {
+    fn publish_window(&mut self, buffer: &Mutex<ReferenceBuffer>, source: Source) {
         let wall = self.window_start.elapsed().as_secs_f64();
         if wall < 1.0 {
             return;
@@ -940,8 +966,8 @@ impl ControlLoop {
             let r = &self.reports;
             let _ = writeln!(
                 self.out,
-                "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{source}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
-                sim_time, self.figures.realtime_factor, self.figures.rate_hz, r[0].mpjpe_mm,
+                "t {:8.2} s  rtf {:5.2}  {:5.1} Hz  [{}]  a: {:7.1} mm imp {:6.2}  b: {:7.1} mm imp {:6.2}  expert {}/{}  rejected {}",
+                sim_time, self.figures.realtime_factor, self.figures.rate_hz, source.name(), r[0].mpjpe_mm,
                 r[0].partner_contact_impulse, r[1].mpjpe_mm, r[1].partner_contact_impulse,
                 r[0].routing.expert_or_minus_one(), r[1].routing.expert_or_minus_one(), reference.rejected_total()
             );
@@ -968,16 +994,16 @@ impl ControlLoop {
 /// Which frame a step tracks: the stream while it is live, else what `on_reference_loss` says (`hold`
 /// falls back to the demo when nothing was ever streamed). Returns (source, frame, reference stamp, age).
 fn choose_reference(b: &ReferenceBuffer, params: &NodeParams, demo: &DemoClip, demo_time: f64, now: Instant)
-    -> (&'static str, [crate::sim::Pose3d; 2], Time, f64) {
+    -> (Source, [crate::sim::Pose3d; 2], Time, f64) {
     let age = b.age_s(now);
     if b.is_live(now, params.reference_timeout_s) {
-        return ("stream", b.pose.clone(), b.last_stamp_raw, age);
+        return (Source::Stream, b.pose.clone(), b.last_stamp_raw, age);
     }
     match params.on_reference_loss {
-        OnReferenceLoss::Hold if b.accepted > 0 => ("hold", b.pose.clone(), b.last_stamp_raw, age),
-        OnReferenceLoss::Limp => ("limp", b.pose.clone(), Time::default(), age),
+        OnReferenceLoss::Hold if b.accepted > 0 => (Source::Hold, b.pose.clone(), b.last_stamp_raw, age),
+        OnReferenceLoss::Limp => (Source::Limp, b.pose.clone(), Time::default(), age),
         // The step aims at the frame one period ahead, as in training (a live stream has no look-ahead).
-        _ => ("demo", demo.frame_at(demo_time + 1.0 / params.control_rate_hz), Time::default(), age),
+        _ => (Source::Demo, demo.frame_at(demo_time + 1.0 / params.control_rate_hz), Time::default(), age),
     }
 }
 
@@ -1055,12 +1081,12 @@ mod tests {
         let mut b = ReferenceBuffer::new(demo.frame_at(0.0));
         let t0 = Instant::now();
         let mut p = NodeParams::default();
-        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).0, "demo");
+        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).0, Source::Demo);
         // The demo step aims one control period ahead, as training does.
         assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, demo.frame_at(1.0 + 1.0 / p.control_rate_hz));
         assert_ne!(demo.frame_at(1.0 + 1.0 / p.control_rate_hz), demo.frame_at(1.0));
         p.on_reference_loss = OnReferenceLoss::Hold;
-        assert_eq!(choose_reference(&b, &p, &demo, 0.0, t0).0, "demo", "hold with nothing ever streamed");
+        assert_eq!(choose_reference(&b, &p, &demo, 0.0, t0).0, Source::Demo, "hold with nothing ever streamed");
         let msg = MultiDOFJointState {
             header: Header { stamp: Time { sec: 5, nanosec: 0 }, frame_id: String::new() },
             joint_names: vec!["a/Pelvis".into()],
@@ -1069,15 +1095,15 @@ mod tests {
         };
         assert!(b.offer(&msg, t0).is_none());
         let live = choose_reference(&b, &p, &demo, 0.0, t0 + Duration::from_millis(100));
-        assert_eq!((live.0, live.2), ("stream", Time { sec: 5, nanosec: 0 }));
+        assert_eq!((live.0, live.2), (Source::Stream, Time { sec: 5, nanosec: 0 }));
         let later = t0 + Duration::from_secs(1);
         let held = choose_reference(&b, &p, &demo, 0.0, later);
-        assert_eq!(held.0, "hold");
+        assert_eq!(held.0, Source::Hold);
         assert_eq!(held.1[0].root_pos.y, 2.0);
         p.on_reference_loss = OnReferenceLoss::Limp;
-        assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, "limp");
+        assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, Source::Limp);
         p.on_reference_loss = OnReferenceLoss::Demo;
-        assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, "demo");
+        assert_eq!(choose_reference(&b, &p, &demo, 0.0, later).0, Source::Demo);
     }
 
     fn shared(p: &NodeParams) -> SharedParams {
