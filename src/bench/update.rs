@@ -16,32 +16,24 @@ use crate::policy::config::Arch;
 use crate::train_config::TrainConfig;
 use crate::Result;
 
-#[derive(Clone, Debug, clap::Args)]
+/// What to time: the network, the update's shape, and where it runs.
+#[derive(Clone, Debug)]
 pub struct BenchArgs {
-    /// Hidden widths of actor and critic, e.g. 256,256.
-    #[arg(long, value_delimiter = ',', default_values_t = [256usize, 256])]
+    /// Hidden widths of actor and critic.
     pub hidden: Vec<usize>,
-    #[arg(long, default_value_t = 4096)]
     pub minibatch: usize,
-    #[arg(long, default_value_t = 5)]
     pub epochs: usize,
     /// Environment rows per rollout step (samples per update = rows x horizon 32).
-    #[arg(long, default_value_t = 512)]
     pub rows: usize,
-    /// Observation width; default: the tracking task's (`task::OBS_DIM`).
-    #[arg(long, default_value_t = crate::task::OBS_DIM)]
+    /// Observation width (the tracking task's is `task::OBS_DIM`).
     pub obs_dim: usize,
     /// Timed updates (after one warm-up update).
-    #[arg(long, default_value_t = 3)]
     pub updates: usize,
-    #[arg(long, default_value = "mlp")]
     pub arch: Arch,
     /// candle_nn's LeakyReLU instead of the fused one.
-    #[arg(long)]
     pub stock_activation: bool,
     /// Where the networks run: cpu, cuda or cuda:N (`--features cuda`; the fused LeakyReLU is CPU-only,
     /// so a GPU runs candle's).
-    #[arg(long, default_value = "cpu")]
     pub device: String,
 }
 

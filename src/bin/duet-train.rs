@@ -66,13 +66,59 @@ enum BenchCommand {
     /// Rapier world vs MuJoCo on the exported MJCF: speed, PD tracking, joint gaps, swing and fall.
     Physics(PhysicsArgs),
     /// PPO update throughput of a network on this machine (one JSON line; docs/learning.md).
-    Update(duet::bench::update::BenchArgs),
+    Update(UpdateBenchArgs),
     /// Control steps/s of one two-character world: physics alone, and the full task on 1 and 2 threads.
     Env(EnvArgs),
     /// Rendering time of a 300-frame two-character clip against its 10 s duration (docs/render.md).
     Render(RenderBenchArgs),
     /// End-to-end training throughput of a config (rollouts and PPO updates, all cores).
     Train(TrainBenchArgs),
+}
+
+/// `bench update`'s options (the library's `bench::update::BenchArgs`).
+#[derive(Args)]
+struct UpdateBenchArgs {
+    /// Hidden widths of actor and critic, e.g. 256,256.
+    #[arg(long, value_delimiter = ',', default_values_t = [256usize, 256])]
+    hidden: Vec<usize>,
+    #[arg(long, default_value_t = 4096)]
+    minibatch: usize,
+    #[arg(long, default_value_t = 5)]
+    epochs: usize,
+    /// Environment rows per rollout step (samples per update = rows x horizon 32).
+    #[arg(long, default_value_t = 512)]
+    rows: usize,
+    /// Observation width; default: the tracking task's (`task::OBS_DIM`).
+    #[arg(long, default_value_t = duet::task::OBS_DIM)]
+    obs_dim: usize,
+    /// Timed updates (after one warm-up update).
+    #[arg(long, default_value_t = 3)]
+    updates: usize,
+    #[arg(long, default_value = "mlp")]
+    arch: duet::policy::config::Arch,
+    /// candle_nn's LeakyReLU instead of the fused one.
+    #[arg(long)]
+    stock_activation: bool,
+    /// Where the networks run: cpu, cuda or cuda:N (`--features cuda`; the fused LeakyReLU is CPU-only,
+    /// so a GPU runs candle's).
+    #[arg(long, default_value = "cpu")]
+    device: String,
+}
+
+impl From<UpdateBenchArgs> for duet::bench::update::BenchArgs {
+    fn from(a: UpdateBenchArgs) -> Self {
+        duet::bench::update::BenchArgs {
+            hidden: a.hidden,
+            minibatch: a.minibatch,
+            epochs: a.epochs,
+            rows: a.rows,
+            obs_dim: a.obs_dim,
+            updates: a.updates,
+            arch: a.arch,
+            stock_activation: a.stock_activation,
+            device: a.device,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -262,7 +308,7 @@ fn main() -> Result<()> {
             println!("{summary}");
         }
         Command::Bench { which: BenchCommand::Update(args) } => {
-            let r = duet::bench::update::bench_update(&args)?;
+            let r = duet::bench::update::bench_update(&args.into())?;
             println!("{}", serde_json::to_string(&r)?);
         }
         Command::Bench { which: BenchCommand::Render(args) } => {
