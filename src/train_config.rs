@@ -144,7 +144,6 @@ impl TrainConfig {
     /// humanoid and observation layout of these hashes.
     pub fn policy_spec(&self, obs_dim: usize, act_dim: usize, humanoid_hash: &str, obs_layout_hash: &str) -> PolicySpec {
         PolicySpec {
-            arch: self.network.arch,
             obs_dim,
             act_dim,
             network: self.network.clone(),
@@ -155,7 +154,6 @@ impl TrainConfig {
             experts_in_use: 1,
             humanoid_hash: humanoid_hash.to_string(),
             obs_layout_hash: obs_layout_hash.to_string(),
-            dataset: None,
             composing: false,
         }
     }
@@ -216,7 +214,7 @@ pub fn policy_control_hz(dir: &Path) -> Result<Option<f64>> {
 pub fn load_agent(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<Agent> {
     let (policy, task) = load_policy(dir, humanoid)?;
     let control_hz = policy_control_hz(dir)?;
-    let name = format!("policy {} ({})", dir.display(), policy.spec.arch.name());
+    let name = format!("policy {} ({})", dir.display(), policy.spec.arch().name());
     Ok(Agent::policy(policy, task, control_hz, name))
 }
 
@@ -259,7 +257,7 @@ mod tests {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunRecord {
-    pub train: TrainConfig,
+    pub train: RunSettings,
     pub sim: crate::sim::SimConfig,
     /// Data-set manifest, relative to the repository root.
     pub manifest: String,
@@ -268,6 +266,41 @@ pub struct RunRecord {
     /// Clip names the run was restricted to (all of the split if absent).
     #[serde(default)]
     pub clips: Option<Vec<String>>,
+}
+
+/// The training config as run.yaml records it: the run's own sections. The networks' sections
+/// (`network`, `moe`, `pnn`, `progressive`) belong to the policy and are stated once, in its
+/// policy.yaml; run.yaml files written before 2026-12-17 repeat them, and they are read and ignored.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSettings {
+    pub seed: u64,
+    pub ppo: PpoConfig,
+    pub checkpoint: CheckpointConfig,
+    pub task: TaskConfig,
+    #[serde(default, skip_serializing, rename = "network")]
+    _network: Option<serde::de::IgnoredAny>,
+    #[serde(default, skip_serializing, rename = "moe")]
+    _moe: Option<serde::de::IgnoredAny>,
+    #[serde(default, skip_serializing, rename = "pnn")]
+    _pnn: Option<serde::de::IgnoredAny>,
+    #[serde(default, skip_serializing, rename = "progressive")]
+    _progressive: Option<serde::de::IgnoredAny>,
+}
+
+impl RunSettings {
+    pub fn of(cfg: &TrainConfig) -> RunSettings {
+        RunSettings {
+            seed: cfg.seed,
+            ppo: cfg.ppo.clone(),
+            checkpoint: cfg.checkpoint.clone(),
+            task: cfg.task.clone(),
+            _network: None,
+            _moe: None,
+            _pnn: None,
+            _progressive: None,
+        }
+    }
 }
 
 impl RunRecord {

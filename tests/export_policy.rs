@@ -1,6 +1,6 @@
 //! `duet-train export-policy`: a run's newest checkpoint as a policy directory, without touching the run.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const TRAIN: &str = env!("CARGO_BIN_EXE_duet-train");
@@ -98,4 +98,40 @@ fn ship_writes_the_policy_its_evaluations_and_eval_md() {
     assert_eq!(shipped["test"]["per_clip"][0]["name"], "cmu_18_02_19_02_handshake");
     let md = std::fs::read_to_string(dest.join("eval.md")).unwrap();
     assert!(md.contains("duet-train train --samples 256") && md.contains("256 samples (character-steps) in 2 PPO updates"), "{md}");
+}
+
+/// A policy directory states each setting once: policy.yaml the networks (the architecture as
+/// `network.arch` alone), run.yaml the run (no network sections). Files written before that, which
+/// repeat them, still load, and a policy.yaml whose two architectures disagree is refused.
+#[test]
+fn a_policy_directory_states_each_setting_once_and_old_directories_still_load() {
+    use duet::humanoid::{Humanoid, NUM_DOFS};
+    use duet::policy::Policy;
+    use duet::task::{ObsLayout, OBS_DIM};
+    use duet::train_config::{RunRecord, RunSettings, TrainConfig};
+    let h = Humanoid::default_description();
+    let dir = std::env::temp_dir().join(format!("duet-once-{}", std::process::id()));
+    let cfg = TrainConfig::default();
+    Policy::new(cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash()), 1, &candle_core::Device::Cpu).unwrap().save_dir(&dir).unwrap();
+    let record = RunRecord { train: RunSettings::of(&cfg), sim: duet::sim::SimConfig::default(), manifest: "data/manifest.yaml".into(), split: "train".into(), clips: None };
+    std::fs::write(dir.join("run.yaml"), serde_yaml::to_string(&record).unwrap()).unwrap();
+    let spec = std::fs::read_to_string(dir.join("policy.yaml")).unwrap();
+    let run = std::fs::read_to_string(dir.join("run.yaml")).unwrap();
+    assert_eq!(spec.matches("arch:").count(), 1, "{spec}");
+    assert!(!spec.contains("dataset:"), "{spec}");
+    for section in ["network:", "moe:", "pnn:", "progressive:"] {
+        assert!(spec.contains(section) && !run.contains(section), "{section} stated once: in policy.yaml");
+    }
+    assert!(run.contains("ppo:") && run.contains("task:") && !spec.contains("ppo:"));
+    duet::train_config::load_agent(&dir, &h).unwrap();
+
+    // The format before: both files repeat the network; the architecture twice in policy.yaml.
+    let old_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/teachers/cmu_18_04_19_04_pull/policy");
+    let old_spec = std::fs::read_to_string(old_dir.join("policy.yaml")).unwrap();
+    assert!(old_spec.starts_with("arch: mlp\n") && std::fs::read_to_string(old_dir.join("run.yaml")).unwrap().contains("  network:"));
+    duet::train_config::load_agent(&old_dir, &h).unwrap();
+    std::fs::write(dir.join("policy.yaml"), format!("arch: moe\n{spec}")).unwrap();
+    let e = duet::train_config::load_agent(&dir, &h).err().expect("two architectures").to_string();
+    assert!(e.contains("policy.yaml") && e.contains("differs from network.arch"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -18,37 +18,6 @@ train:
     adam_beta2: 0.999
     adam_eps: 1e-8
     total_samples: 40000000
-  network:
-    arch: mlp
-    hidden:
-    - 256
-    - 256
-    critic_hidden:
-    - 256
-    - 256
-    leaky_slope: 0.01
-    init_log_std: -2.3
-    obs_clip: 5.0
-    actor_out_scale: 0.01
-  moe:
-    experts: 4
-    gate_hidden:
-    - 128
-    - 128
-  pnn:
-    columns: 4
-  progressive:
-    max_experts: 4
-    ratio_rule: min
-    progressive_sampling: true
-    adapters: true
-    adapter_loss_weight: 0.03
-    gating_hidden:
-    - 128
-    - 128
-    gating_learning_rate: 0.0003
-    stagnation_window: 25
-    stagnation_threshold: 0.005
   checkpoint:
     every_updates: 25
     keep: 2

@@ -1,4 +1,3 @@
-arch: mlp
 obs_dim: 784
 act_dim: 69
 network:
@@ -36,4 +35,3 @@ expert_slots: 1
 experts_in_use: 1
 humanoid_hash: e3085632d1c83e47
 obs_layout_hash: 850323178b5e5abb
-dataset: data/manifest.yaml

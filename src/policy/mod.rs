@@ -26,11 +26,11 @@ use experts::{route_lowest, routed_fraction, Combine, Composer, ExpertStack, Gat
 use layers::{seeded_builder, Grad, Mlp};
 use normalizer::ObsNormalizer;
 
-/// The resolved configuration saved as `policy.yaml` beside the weights.
+/// The resolved configuration saved as `policy.yaml` beside the weights: everything about the networks,
+/// each setting once (the architecture is `network.arch`; the run's own settings are in run.yaml).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, try_from = "SpecFile")]
 pub struct PolicySpec {
-    pub arch: Arch,
     pub obs_dim: usize,
     pub act_dim: usize,
     pub network: NetworkConfig,
@@ -45,12 +45,61 @@ pub struct PolicySpec {
     pub humanoid_hash: String,
     /// Hash of the observation layout (term order and sizes) the task produced in training.
     pub obs_layout_hash: String,
-    /// Data-set manifest it was trained on (eval's default), relative to the repository root.
-    #[serde(default)]
-    pub dataset: Option<String>,
     /// PNN: the composer acts (and trains) instead of the newest column, once every column is trained.
     #[serde(default)]
     pub composing: bool,
+}
+
+impl PolicySpec {
+    pub fn arch(&self) -> Arch {
+        self.network.arch
+    }
+}
+
+/// `policy.yaml` as read: the spec, and the keys files written before 2026-12-17 repeated (a top-level
+/// `arch`, which must equal `network.arch`, and `dataset`, which run.yaml's `manifest` holds).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    #[serde(default)]
+    arch: Option<Arch>,
+    obs_dim: usize,
+    act_dim: usize,
+    network: NetworkConfig,
+    moe: MoeConfig,
+    pnn: PnnConfig,
+    progressive: ProgressiveConfig,
+    expert_slots: usize,
+    experts_in_use: usize,
+    humanoid_hash: String,
+    obs_layout_hash: String,
+    #[serde(default)]
+    #[allow(dead_code)]
+    dataset: Option<String>,
+    #[serde(default)]
+    composing: bool,
+}
+
+impl TryFrom<SpecFile> for PolicySpec {
+    type Error = String;
+    fn try_from(f: SpecFile) -> std::result::Result<PolicySpec, String> {
+        if let Some(arch) = f.arch.filter(|a| *a != f.network.arch) {
+            return Err(format!("arch `{}` differs from network.arch `{}`", arch.name(), f.network.arch.name()));
+        }
+        Ok(PolicySpec {
+            obs_dim: f.obs_dim,
+            act_dim: f.act_dim,
+            network: f.network,
+            moe: f.moe,
+            pnn: f.pnn,
+            progressive: f.progressive,
+            expert_slots: f.expert_slots,
+            experts_in_use: f.experts_in_use,
+            humanoid_hash: f.humanoid_hash,
+            obs_layout_hash: f.obs_layout_hash,
+            composing: f.composing,
+        })
+    }
 }
 
 /// The actor network of each architecture.
@@ -117,7 +166,7 @@ impl Policy {
         let n = &spec.network;
         let (obs, act, slope) = (spec.obs_dim, spec.act_dim, n.leaky_slope);
         let actor_vb = vb.pp("actor");
-        let actor = match spec.arch {
+        let actor = match spec.arch() {
             Arch::Mlp => Actor::Mlp(Mlp::new(obs, n.hidden, act, slope, n.actor_out_scale, actor_vb.pp("experts").pp(0))?),
             Arch::Moe => Actor::Moe(SoftMoe::new(spec.expert_slots, obs, n.hidden, spec.moe.gate_hidden, act, slope, n.actor_out_scale, actor_vb.clone())?),
             Arch::Pnn => Actor::Stack(ExpertStack::new(spec.expert_slots, obs, n.hidden, act, slope, n.actor_out_scale, Combine::Last, true, actor_vb.clone())?),
@@ -133,12 +182,12 @@ impl Policy {
                 actor_vb.clone(),
             )?),
         };
-        let composer = match spec.arch {
+        let composer = match spec.arch() {
             Arch::Pnn if spec.pnn.composer => Some(Composer::new(obs, spec.pnn.composer_hidden, spec.expert_slots, slope, actor_vb.pp("composer"))?),
             _ => None,
         };
         // One log sigma per expert (column), and the composer's own after them.
-        let sigma_slots = match spec.arch {
+        let sigma_slots = match spec.arch() {
             Arch::Pnn | Arch::Progressive => spec.expert_slots + composer.is_some() as usize,
             Arch::Mlp | Arch::Moe => 1,
         };
@@ -146,7 +195,7 @@ impl Policy {
             .map(|i| layers::var_of(actor_vb.pp("log_std").get_with_hints(act, &i.to_string(), candle_nn::Init::Const(n.init_log_std))?))
             .collect::<candle_core::Result<Vec<_>>>()?;
         let critic = Mlp::new(obs, n.critic_hidden, 1, slope, 1.0, vb.pp("critic"))?;
-        let gating = match spec.arch {
+        let gating = match spec.arch() {
             Arch::Progressive => Some(Gating::new(obs, spec.progressive.gating_hidden, spec.expert_slots, slope, vb.pp("gating"))?),
             _ => None,
         };
@@ -271,7 +320,7 @@ impl Policy {
 
     /// The gating network's predicted rewards per row and expert slot, for a progressive policy.
     pub fn gating_predictions(&self, obs_n: &Tensor) -> Result<Option<Vec<Vec<f32>>>> {
-        match (&self.gating, self.spec.arch) {
+        match (&self.gating, self.spec.arch()) {
             (Some(g), Arch::Progressive) => Ok(Some(g.predict(obs_n, Grad::Frozen)?.to_vec2()?)),
             _ => Ok(None),
         }
@@ -303,7 +352,7 @@ impl Policy {
         let x = self.normalize(&Tensor::from_slice(obs, (rows, self.spec.obs_dim), &self.device)?)?;
         let route = self.route(&x)?;
         let k = self.active();
-        let predicted: Vec<Vec<f64>> = match (&self.gating, self.spec.arch) {
+        let predicted: Vec<Vec<f64>> = match (&self.gating, self.spec.arch()) {
             (Some(g), Arch::Progressive) => g
                 .predict(&x, Grad::Frozen)?
                 .to_vec2::<f32>()?
@@ -367,7 +416,7 @@ impl Policy {
 
     /// The adapter-usage loss of the active expert, if the architecture and config use it.
     pub fn adapter_loss(&self) -> Result<Option<Tensor>> {
-        match (&self.actor, self.spec.arch) {
+        match (&self.actor, self.spec.arch()) {
             (Actor::Stack(s), Arch::Progressive) if self.spec.progressive.adapter_loss_weight > 0.0 => Ok(s.adapter_loss(self.active())?),
             _ => Ok(None),
         }
@@ -382,7 +431,7 @@ impl Policy {
         if k >= self.spec.expert_slots {
             return Ok(false);
         }
-        if self.spec.arch == Arch::Progressive {
+        if self.spec.arch() == Arch::Progressive {
             stack.activate_progressive(k)?;
         }
         self.log_std[k].set(&self.log_std[k - 1].as_tensor().copy()?)?;
@@ -408,7 +457,7 @@ impl Policy {
     /// have trained since). The expert-contribution table evaluates each `k` this way.
     pub fn limit_experts(&mut self, k: usize) -> Result<()> {
         if !matches!(self.actor, Actor::Stack(_)) {
-            return Err(Error::usage("--experts", format!("a {} policy has no experts to leave out", self.spec.arch.name())));
+            return Err(Error::usage("--experts", format!("a {} policy has no experts to leave out", self.spec.arch().name())));
         }
         if k == 0 || k > self.spec.experts_in_use {
             return Err(Error::usage(format!("--experts {k}"), format!("the policy has {} expert(s) in use", self.spec.experts_in_use)));
@@ -489,7 +538,7 @@ impl Policy {
         if spec.obs_layout_hash != obs_layout_hash {
             return Err(mismatch("obs_layout_hash", &spec.obs_layout_hash, obs_layout_hash, "observation layout"));
         }
-        if spec.composing && !(spec.arch == Arch::Pnn && spec.pnn.composer && spec.experts_in_use == spec.expert_slots) {
+        if spec.composing && !(spec.arch() == Arch::Pnn && spec.pnn.composer && spec.experts_in_use == spec.expert_slots) {
             return Err(Error::Invalid {
                 file: yaml_path.display().to_string(),
                 field: "composing".into(),

@@ -73,7 +73,7 @@ impl Agent {
 
     /// Whether its routing names progressive experts (the other architectures have one network).
     pub fn has_experts(&self) -> bool {
-        self.policy.as_ref().is_some_and(|p| p.spec.arch == Arch::Progressive)
+        self.policy.as_ref().is_some_and(|p| p.spec.arch() == Arch::Progressive)
     }
 
     /// How the last step chose each character's targets.

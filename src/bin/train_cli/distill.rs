@@ -134,12 +134,11 @@ pub fn run(a: DistillArgs) -> Result<()> {
     };
     let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
     env.reset(cfg.seed)?;
-    let mut spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
-    spec.dataset = Some(a.data.display().to_string());
+    let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
     let mut student = Policy::new(spec, cfg.seed, &Device::Cpu)?;
 
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let record = RunRecord { train: cfg.clone(), sim: sim.clone(), manifest: a.data.display().to_string(), split: "all".into(), clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()) };
+    let record = RunRecord { train: duet::train_config::RunSettings::of(&cfg), sim: sim.clone(), manifest: a.data.display().to_string(), split: "all".into(), clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()) };
     let record_yaml = serde_yaml::to_string(&record)?;
     let policy_dir = a.out.join("policy");
     // The student's figures swing between evaluations (a clip tracked at one, lost at the next): the best

@@ -316,8 +316,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
         if duet::ppo::checkpoint::list(&ckpt_dir)?.first().is_some() {
             bail!("{} already holds checkpoints: pass --resume to continue, or choose another --out", ckpt_dir.display());
         }
-        let mut spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
-        spec.dataset = Some(args.data.display().to_string());
+        let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         let mut t = Trainer::new(cfg.trainer(), spec, &device)?.with_collective(comm.clone())?;
         t.reset_env(&mut env)?;
         if writer {
@@ -353,7 +352,7 @@ pub fn run_training(args: &TrainArgs, stop: &Arc<AtomicBool>, comm: Arc<dyn Coll
     let title = format!("{} on {} clip(s)", cfg.network.arch.name(), lib.clips.len());
     let curves_path = args.out.join("curves.png");
     let policy_dir = args.out.join("policy");
-    let record = RunRecord { train: cfg.clone(), sim, manifest: args.data.display().to_string(), split: args.split.clone(), clips };
+    let record = RunRecord { train: duet::train_config::RunSettings::of(&cfg), sim, manifest: args.data.display().to_string(), split: args.split.clone(), clips };
     let record_yaml = serde_yaml::to_string(&record)?;
     let save_policy = |policy: &Policy| -> Result<()> {
         policy.save_dir(&policy_dir)?;
