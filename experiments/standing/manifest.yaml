@@ -1,0 +1,343 @@
+# the standing experiment's data: real training clips and held frames (make_held.py)
+clips:
+- name: cmu_18_01_19_01_handshake
+  path: ../../data/cmu_18_01_19_01_handshake.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - handshake
+  - hands
+  contact_kinds: &id001
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 76
+  duration_s: 2.5
+  synthetic: false
+  source: 18_01.bvh + 19_01.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_04_19_04_pull
+  path: ../../data/cmu_18_04_19_04_pull.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - pull
+  - hands
+  contact_kinds: &id002
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 102
+  duration_s: 3.367
+  synthetic: false
+  source: 18_04.bvh + 19_04.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_07_19_07_lead
+  path: ../../data/cmu_18_07_19_07_lead.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - lead
+  - arm
+  contact_kinds: &id003
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 73
+  duration_s: 2.4
+  synthetic: false
+  source: 18_07.bvh + 19_07.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_02_21_02_link_arms
+  path: ../../data/cmu_20_02_21_02_link_arms.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - link_arms
+  - arm
+  contact_kinds: &id004
+  - hands
+  - arm
+  penetration_max_mm: 60.6
+  contact_frames: 0-57
+  contact_share: 1.0
+  characters: 2
+  frames: 58
+  duration_s: 1.9
+  synthetic: false
+  source: 20_02.bvh + 21_02.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_11_21_11_high_five
+  path: ../../data/cmu_20_11_21_11_high_five.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - high_five
+  - hands
+  contact_kinds: &id005
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 58
+  duration_s: 1.9
+  synthetic: false
+  source: 20_11.bvh + 21_11.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_22_12_23_12_stumble
+  path: ../../data/cmu_22_12_23_12_stumble.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - stumble
+  - body
+  contact_kinds: &id006
+  - hands
+  - arm
+  - body
+  penetration_max_mm: 26.5
+  contact_frames: 0-18
+  contact_share: 0.25
+  characters: 2
+  frames: 76
+  duration_s: 2.5
+  synthetic: false
+  source: 22_12.bvh + 23_12.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_141_16_wave
+  path: ../../data/cmu_141_16_wave.safetensors
+  split: train
+  tags:
+  - single
+  - real
+  - cmu
+  - wave
+  characters: 1
+  frames: 75
+  duration_s: 2.467
+  synthetic: false
+  source: 141_16.bvh
+  licence: CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu); BVH re-written by amireskandariii/motionedit (no licence file of its own)
+- name: held_first_cmu_18_01_19_01_handshake
+  path: held_first_cmu_18_01_19_01_handshake.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id001
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_01.bvh + 19_01.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_18_01_19_01_handshake
+  path: held_last_cmu_18_01_19_01_handshake.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id001
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_01.bvh + 19_01.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_18_04_19_04_pull
+  path: held_first_cmu_18_04_19_04_pull.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id002
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_04.bvh + 19_04.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_18_04_19_04_pull
+  path: held_last_cmu_18_04_19_04_pull.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id002
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_04.bvh + 19_04.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_18_07_19_07_lead
+  path: held_first_cmu_18_07_19_07_lead.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id003
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_07.bvh + 19_07.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_18_07_19_07_lead
+  path: held_last_cmu_18_07_19_07_lead.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id003
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_07.bvh + 19_07.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_20_02_21_02_link_arms
+  path: held_first_cmu_20_02_21_02_link_arms.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id004
+  penetration_max_mm: 60.6
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_02.bvh + 21_02.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_20_02_21_02_link_arms
+  path: held_last_cmu_20_02_21_02_link_arms.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id004
+  penetration_max_mm: 60.6
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_02.bvh + 21_02.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_20_11_21_11_high_five
+  path: held_first_cmu_20_11_21_11_high_five.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id005
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_11.bvh + 21_11.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_20_11_21_11_high_five
+  path: held_last_cmu_20_11_21_11_high_five.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id005
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_11.bvh + 21_11.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_22_12_23_12_stumble
+  path: held_first_cmu_22_12_23_12_stumble.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id006
+  penetration_max_mm: 26.5
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_12.bvh + 23_12.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_22_12_23_12_stumble
+  path: held_last_cmu_22_12_23_12_stumble.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id006
+  penetration_max_mm: 26.5
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_12.bvh + 23_12.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
