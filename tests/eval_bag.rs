@@ -70,13 +70,14 @@ fn a_bag_of_the_demo_scores_as_eval_scores_the_clip() {
         (b["mpjpe_mm"].as_f64().unwrap(), e["mpjpe_mm"].as_f64().unwrap(), b["status_mpjpe_mm"].as_f64().unwrap());
     // The bag's positions are forward kinematics of /duet/state's transforms; the node's status measures the
     // simulated bodies, which sit off those by the joint gaps (<= 1.45 mm per body, docs/physics.md).
-    // Measured 2026-12-17: 52.929 against 52.943 mm (0.014 mm apart).
+    // Measured 2026-12-17: 53.536 against 53.553 mm (0.017 mm apart; 52.929 / 52.943 before the node's forward
+    // pass took both characters in one batch, as eval's does).
     assert!((bag_mm - status_mm).abs() < 0.1, "bag {bag_mm} mm, node's status {status_mm} mm");
     // The node steps the same world with the same policy, each loop started moving on the clip's first
     // frame as eval starts it; what differs is the reference velocities the policy observes: the node
     // differences each frame backward from the previous one (a live stream has no next frame), eval's motion
-    // library centrally over half a frame each side. Measured 2026-12-17: bag 52.93 mm, eval 53.97 mm
-    // (1.04 mm; per frame the two runs differ by -7.8..+6.8 mm); both loops of the bag repeat to 1e-9 mm,
+    // library centrally over half a frame each side. Measured 2026-12-17: bag 53.54 mm, eval 53.97 mm
+    // (0.43 mm; 1.04 before the one-batch forward pass); both loops of the bag repeat to 1e-9 mm,
     // so the gap is this systematic one, not noise. The reference's bodies move 17.9 mm per frame on average
     // on this clip (4.7-34.9 mm), so a state paired with a neighbouring frame would move the figure by a
     // good part of that; 2 mm holds the measured gap with room.
