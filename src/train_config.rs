@@ -186,10 +186,15 @@ impl TrainConfig {
     }
 }
 
-/// Loads a policy directory for this task: refused, naming the directory, when it was trained for
-/// another humanoid, observation layout, or observation/action width. Its task settings (run.yaml)
-/// are the default ones if it has no run record.
-pub fn load_policy(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<(crate::policy::Policy, TaskConfig)> {
+/// The control rate a policy directory was trained at (its run.yaml's `sim.control_hz`), if it says.
+pub fn policy_control_hz(dir: &Path) -> Result<Option<f64>> {
+    Ok(RunRecord::load(dir)?.map(|r| r.sim.control_hz))
+}
+
+/// A policy directory as an [`Agent`] for this task, named `policy DIR (ARCH)`: refused, naming the
+/// directory, when it was trained for another humanoid, observation layout, or observation/action width.
+/// Its task settings and control rate are its run.yaml's (the default task and any rate without one).
+pub fn load_agent(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<Agent> {
     use crate::humanoid::NUM_DOFS;
     use crate::task::{ObsLayout, OBS_DIM};
     let policy = crate::policy::Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &candle_core::Device::Cpu)?;
@@ -200,20 +205,9 @@ pub fn load_policy(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<(
             msg: format!("the policy maps {} observations to {} actions; the task has {OBS_DIM} and {NUM_DOFS}", policy.spec.obs_dim, policy.spec.act_dim),
         });
     }
-    let task = RunRecord::load(dir)?.map(|r| r.train.task).unwrap_or_default();
-    Ok((policy, task))
-}
-
-/// The control rate a policy directory was trained at (its run.yaml's `sim.control_hz`), if it says.
-pub fn policy_control_hz(dir: &Path) -> Result<Option<f64>> {
-    Ok(RunRecord::load(dir)?.map(|r| r.sim.control_hz))
-}
-
-/// A policy directory as an [`Agent`]: its policy, the task settings and control rate of its run record,
-/// named `policy DIR (ARCH)`.
-pub fn load_agent(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<Agent> {
-    let (policy, task) = load_policy(dir, humanoid)?;
-    let control_hz = policy_control_hz(dir)?;
+    let record = RunRecord::load(dir)?;
+    let control_hz = record.as_ref().map(|r| r.sim.control_hz);
+    let task = record.map(|r| r.train.task).unwrap_or_default();
     let name = format!("policy {} ({})", dir.display(), policy.spec.arch().name());
     Ok(Agent::policy(policy, task, control_hz, name))
 }

@@ -85,8 +85,7 @@ impl Agent {
     /// the reference pose is held. On an error (a forward pass that failed) the world has not moved.
     pub fn step(&mut self, world: &mut World, goals: &Goals) -> Result<[Score; 2]> {
         let Some(policy) = &self.policy else {
-            self.routing = Default::default();
-            return Ok(advance(world, goals, &reference_targets(goals), &self.task, None::<&mut ChaCha8Rng>));
+            return Ok(self.step_reference_pose(world, goals));
         };
         let routing = &mut self.routing;
         let mut act = |obs: &[f32]| -> Result<Vec<f32>> {
