@@ -35,6 +35,9 @@ pub struct DistillConfig {
     /// Gradient steps per round.
     pub steps_per_round: usize,
     pub learning_rate: f64,
+    /// The learning rate at the last sample: it falls linearly from `learning_rate` to this (equal:
+    /// constant). A student's figures swing between evaluations at a constant rate.
+    pub final_learning_rate: f64,
     pub max_grad_norm: f64,
     /// Samples over which the share of rows executing the teacher's action falls from 1 to 0.
     pub teacher_steer_samples: u64,
@@ -53,6 +56,7 @@ impl Default for DistillConfig {
             minibatch: 1024,
             steps_per_round: 8,
             learning_rate: 3e-4,
+            final_learning_rate: 3e-4,
             max_grad_norm: 1.0,
             teacher_steer_samples: 200_000,
             action_noise: 0.05,
@@ -70,13 +74,20 @@ impl DistillConfig {
         if self.buffer_samples < self.minibatch {
             return Err(bad("buffer_samples", "must hold at least one minibatch"));
         }
-        if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) || !(self.max_grad_norm > 0.0) {
-            return Err(bad("learning_rate/max_grad_norm", "must be positive"));
+        if ![self.learning_rate, self.final_learning_rate, self.max_grad_norm].iter().all(|v| *v > 0.0 && v.is_finite()) {
+            return Err(bad("learning_rate/final_learning_rate/max_grad_norm", "must be positive"));
         }
         if !(self.action_noise >= 0.0 && self.action_noise.is_finite()) {
             return Err(bad("action_noise", "must be a non-negative number"));
         }
         Ok(())
+    }
+
+    /// The learning rate of a round that starts after `samples`: linear from `learning_rate` to
+    /// `final_learning_rate` over the run.
+    pub fn learning_rate_at(&self, samples: u64) -> f64 {
+        let progress = (samples as f64 / self.total_samples as f64).min(1.0);
+        self.learning_rate + (self.final_learning_rate - self.learning_rate) * progress
     }
 }
 
@@ -196,6 +207,7 @@ pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers,
         }
         let vars: Vec<_> = student.trainable_groups()[0].iter().filter(|(name, _)| !name.contains("log_std")).cloned().collect();
         let mut loss_sum = 0.0;
+        let learning_rate = cfg.learning_rate_at(samples);
         for _ in 0..cfg.steps_per_round {
             let n = cfg.minibatch.min(buffer.len);
             let (bo, bl) = buffer.batch(n, &mut rng);
@@ -207,7 +219,7 @@ pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers,
             loss_sum += loss.to_scalar::<f32>()? as f64;
             let grads = loss.backward()?;
             let (_, factor) = clip_factor(&vars, &grads, cfg.max_grad_norm)?;
-            adam.step(&vars, &grads, cfg.learning_rate, factor)?;
+            adam.step(&vars, &grads, learning_rate, factor)?;
         }
         let stats = RoundStats {
             round,
@@ -219,4 +231,22 @@ pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers,
         on_round(&stats, student)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_learning_rate_falls_linearly_to_its_final_value_or_stays() {
+        let cfg = DistillConfig { total_samples: 1000, learning_rate: 3e-4, final_learning_rate: 3e-5, ..DistillConfig::default() };
+        assert_eq!(cfg.learning_rate_at(0), 3e-4);
+        assert!((cfg.learning_rate_at(500) - 1.65e-4).abs() < 1e-12);
+        assert!((cfg.learning_rate_at(1000) - 3e-5).abs() < 1e-12);
+        assert!((cfg.learning_rate_at(5000) - 3e-5).abs() < 1e-12, "past the budget it stays at the final rate");
+        let constant = DistillConfig::default();
+        assert_eq!(constant.learning_rate_at(constant.total_samples / 2), constant.learning_rate);
+        let bad = DistillConfig { final_learning_rate: 0.0, ..DistillConfig::default() };
+        assert!(bad.validate().unwrap_err().to_string().contains("final_learning_rate"));
+    }
 }

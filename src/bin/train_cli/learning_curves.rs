@@ -4,9 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
-use duet::curves::{plot_runs, RunCurve};
+use duet::experiment::learning_curves::learning_curves;
+
+use super::Bar;
 
 #[derive(Args)]
 pub struct CurvesArgs {
@@ -21,87 +23,18 @@ pub struct CurvesArgs {
     runs: Vec<String>,
 }
 
-/// One evaluation row: samples, success, MPJPE mm.
-struct Row {
-    samples: f64,
-    success: f64,
-    mpjpe_mm: f64,
-}
-
-fn read_curve(dir: &Path) -> Result<Vec<Row>> {
-    let path = dir.join("eval_curve.csv");
-    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).with_context(|| format!("{}: no column `{name}`", path.display()));
-    let (s, ok, mm) = (col("samples")?, col("success")?, col("mpjpe_mm")?);
-    let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let v: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| v.get(k).and_then(|x| x.parse::<f64>().ok()).with_context(|| format!("{}: line {}: column {} is not a number", path.display(), i + 2, header[k]));
-        rows.push(Row { samples: num(s)?, success: num(ok)?, mpjpe_mm: num(mm)? });
-    }
-    Ok(rows)
-}
-
-fn samples_name(n: f64) -> String {
-    if n >= 1e6 {
-        format!("{}M", n / 1e6)
-    } else {
-        format!("{}k", n / 1e3)
-    }
-}
-
 pub fn curves(a: CurvesArgs) -> Result<()> {
     let at: Vec<f64> = a.at.split(',').map(|x| x.trim().parse::<f64>().with_context(|| format!("--at: `{x}` is not a sample count"))).collect::<Result<_>>()?;
-    let mut runs = Vec::new();
-    for spec in &a.runs {
-        let (name, dir) = match spec.split_once('=') {
+    let runs: Vec<(String, PathBuf)> = a
+        .runs
+        .iter()
+        .map(|spec| match spec.split_once('=') {
             Some((n, d)) => (n.to_string(), PathBuf::from(d)),
             None => (Path::new(spec).file_name().map_or(spec.clone(), |f| f.to_string_lossy().to_string()), PathBuf::from(spec)),
-        };
-        let rows = read_curve(&dir)?;
-        if rows.is_empty() {
-            bail!("{}: eval_curve.csv has no evaluation yet", dir.display());
-        }
-        runs.push((name, rows));
-    }
-    let curve = |get: fn(&Row) -> f64| -> Vec<RunCurve> {
-        runs.iter().map(|(name, rows)| RunCurve { name: name.clone(), points: rows.iter().map(|r| (r.samples, get(r))).collect(), activations: Vec::new() }).collect()
-    };
-    let stem = a.out.to_string_lossy().to_string();
-    let mpjpe_png = PathBuf::from(format!("{stem}-mpjpe.png"));
-    let success_png = PathBuf::from(format!("{stem}-success.png"));
-    for (png, title, y, get) in [
-        (&mpjpe_png, "MPJPE on the training clips (clean evaluation at every checkpoint)", "MPJPE (mm)", (|r: &Row| r.mpjpe_mm) as fn(&Row) -> f64),
-        (&success_png, "success on the training clips (clean evaluation at every checkpoint)", "success", |r: &Row| r.success),
-    ] {
-        if let Some(w) = plot_runs(png, title, y, &curve(get), 1)? {
-            eprintln!("{w}");
-        }
-    }
-    // The table: at each sample count, the newest evaluation up to 5 % past it (evaluations fall on
-    // checkpoints, e.g. 204.8k for "200k"); and the best MPJPE.
-    let mut table = String::from("| run |");
-    for n in &at {
-        table += &format!(" {} samples: success / MPJPE mm |", samples_name(*n));
-    }
-    table += " last evaluation | best MPJPE mm (at samples) |\n|---|";
-    table += &"---|".repeat(at.len() + 2);
-    table += "\n";
-    for (name, rows) in &runs {
-        table += &format!("| {name} |");
-        for n in &at {
-            match rows.iter().rev().find(|r| r.samples <= *n * 1.05) {
-                Some(r) if rows.last().is_some_and(|l| l.samples >= *n * 0.95) => table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm),
-                _ => table += " not reached |",
-            }
-        }
-        let last = rows.last().expect("non-empty");
-        let best = rows.iter().min_by(|x, y| x.mpjpe_mm.total_cmp(&y.mpjpe_mm)).expect("non-empty");
-        table += &format!(" {:.0} % / {:.1} at {} | {:.1} ({}) |\n", 100.0 * last.success, last.mpjpe_mm, samples_name(last.samples), best.mpjpe_mm, samples_name(best.samples));
-    }
-    print!("{table}");
-    println!("wrote {} and {}", mpjpe_png.display(), success_png.display());
+        })
+        .collect();
+    let c = learning_curves(&runs, &at, &a.out, &mut Bar::default())?;
+    print!("{}", c.table);
+    println!("wrote {} and {}", c.mpjpe_png.display(), c.success_png.display());
     Ok(())
 }

@@ -1,14 +1,12 @@
-//! `duet-train ship RUN NAME --command "..."`: a trained run as `policies/NAME` (docs/design.md, Files):
-//! the policy directory, its curves and metrics, `eval` on the data its run.yaml records (`eval.txt`,
-//! `eval.json` = the JSON line, `eval_frames.csv`), optionally a held-out evaluation, and `eval.md`
-//! with the tables, the budget and the command that trained it.
+//! `duet-train ship RUN NAME --command "..."`: a trained run as `policies/NAME` (`duet::experiment::ship`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
+use duet::experiment::ship::{ship as run_ship, ShipRequest};
 
-use super::{eval_table, run_eval, EvalArgs};
+use super::split_names;
 
 #[derive(Args)]
 pub struct ShipArgs {
@@ -29,86 +27,8 @@ pub struct ShipArgs {
     pub into: PathBuf,
 }
 
-/// Samples, updates and timing of a run's metrics.csv.
-struct Budget {
-    samples: u64,
-    updates: u64,
-    /// Rollout + update seconds of every update, sorted.
-    per_update_s: Vec<f64>,
-}
-
-fn budget(metrics: &Path) -> Result<Budget> {
-    let text = std::fs::read_to_string(metrics).with_context(|| format!("reading {}", metrics.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().context("metrics.csv is empty")?.split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).with_context(|| format!("{}: no column `{name}`", metrics.display()));
-    let (u, s, r, p) = (col("update")?, col("samples")?, col("rollout_s")?, col("update_s")?);
-    let rows: Vec<Vec<&str>> = lines.filter(|l| !l.is_empty()).map(|l| l.split(',').collect()).collect();
-    let last = rows.last().with_context(|| format!("{}: no update", metrics.display()))?;
-    let num = |row: &Vec<&str>, i: usize| -> Result<f64> { row[i].parse::<f64>().with_context(|| format!("{}: `{}` is not a number", metrics.display(), row[i])) };
-    let mut per_update_s = rows.iter().map(|row| Ok(num(row, r)? + num(row, p)?)).collect::<Result<Vec<f64>>>()?;
-    per_update_s.sort_by(f64::total_cmp);
-    Ok(Budget { samples: num(last, s)? as u64, updates: num(last, u)? as u64, per_update_s })
-}
-
 pub fn ship(args: ShipArgs) -> Result<()> {
-    let dest = args.into.join(&args.name);
-    std::fs::create_dir_all(&dest).with_context(|| format!("creating {}", dest.display()))?;
-    for (from, file) in [("policy", "policy.safetensors"), ("policy", "policy.yaml"), ("policy", "run.yaml"), ("", "curves.png"), ("", "metrics.csv")] {
-        let src = args.run.join(from).join(file);
-        std::fs::copy(&src, dest.join(file)).with_context(|| format!("copying {}", src.display()))?;
-    }
-    let mut own = EvalArgs::of(&dest);
-    own.frames = Some(dest.join("eval_frames.csv"));
-    let (report, summary) = run_eval(&own)?;
-    let table = eval_table(&report, &summary);
-    std::fs::write(dest.join("eval.txt"), format!("{table}{summary}\n"))?;
-    let mut test_section = String::new();
-    let json = match &args.test_split {
-        Some(split) => {
-            let mut held = EvalArgs::of(&dest);
-            held.split = Some(split.clone());
-            held.clips = args.test_clips.clone();
-            let (test_report, test_summary) = run_eval(&held)?;
-            let test_table = eval_table(&test_report, &test_summary);
-            std::fs::write(dest.join("eval_test.txt"), format!("{test_table}{test_summary}\n"))?;
-            let clips = args.test_clips.as_ref().map(|c| format!(" --clips {c}")).unwrap_or_default();
-            test_section = format!(
-                "\n## Held-out clips\n\n`duet-train eval --policy {} --split {split}{clips}`:\n\n{test_table}\nSuccess {:.0}%, MPJPE {:.1} mm over {} frames.\n",
-                dest.display(), 100.0 * test_report.success, test_report.mpjpe_mm, test_report.frames
-            );
-            serde_json::json!({"train": summary, "test": test_summary})
-        }
-        None => summary,
-    };
-    std::fs::write(dest.join("eval.json"), format!("{json}\n"))?;
-
-    let b = budget(&dest.join("metrics.csv"))?;
-    let compute_s: f64 = b.per_update_s.iter().sum();
-    let median_s = b.per_update_s[b.per_update_s.len() / 2];
-    let name = &args.name;
-    let md = format!(
-        "# {name}: evaluation\n\n`duet-train eval --policy {dest}` (data, split and clips from `run.yaml`):\n\n{table}\n\
-         Success {success:.0}%, MPJPE {mpjpe:.1} mm over {frames} frames (docs/design.md section 5: every clip from its first frame to\n\
-         its end, no resets). Per-frame errors: `eval_frames.csv`.\n{test_section}\n## Budget\n\
-         {samples} samples (character-steps) in {updates} PPO updates; rollout + update time {minutes:.1} min on the machine\n\
-         that trained it ({rate:.0} samples/s; from `metrics.csv`, columns rollout_s and update_s), including any time it was\n\
-         shared; at the median update's pace ({median_s:.2} s per {per_update}-sample update) the same budget takes {median_min:.1} min.\n\n\
-         ## How it was trained\n```\n{command}\n```\nConfiguration: `run.yaml` (the full training, task and simulation settings). Curves: `curves.png`.\n\n\
-         ![training curves](curves.png)\n",
-        dest = dest.display(),
-        success = 100.0 * report.success,
-        mpjpe = report.mpjpe_mm,
-        frames = report.frames,
-        samples = b.samples,
-        updates = b.updates,
-        minutes = compute_s / 60.0,
-        rate = b.samples as f64 / compute_s,
-        per_update = b.samples / b.updates.max(1),
-        median_min = median_s * b.updates as f64 / 60.0,
-        command = args.command,
-    );
-    std::fs::write(dest.join("eval.md"), md)?;
-    println!("{json}");
+    let req = ShipRequest { run: args.run, name: args.name, command: args.command, test_split: args.test_split, test_clips: split_names(&args.test_clips), into: args.into };
+    println!("{}", run_ship(&req)?);
     Ok(())
 }

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use anyhow::Result;
-use duet::curves::{self, RunCurve};
+use crate::curves::{self, RunCurve};
+use crate::Result;
 use serde::Deserialize;
 
 use super::{ablations, arch_label, Results, Study, ARCHS, SAMPLINGS};
@@ -21,7 +21,7 @@ struct PaperNumbers {
 }
 
 fn paper() -> PaperNumbers {
-    serde_yaml::from_str(include_str!("../../../../params/paper.yaml")).expect("params/paper.yaml is the shipped table of the paper's numbers")
+    serde_yaml::from_str(include_str!("../../../params/paper.yaml")).expect("params/paper.yaml is the shipped table of the paper's numbers")
 }
 
 fn pct(v: Option<f64>) -> String {
