@@ -74,13 +74,13 @@ fn a_bag_of_the_demo_scores_as_eval_scores_the_clip() {
     // pass took both characters in one batch, as eval's does).
     assert!((bag_mm - status_mm).abs() < 0.1, "bag {bag_mm} mm, node's status {status_mm} mm");
     // The node steps the same world with the same policy, each loop started moving on the clip's first
-    // frame as eval starts it; what differs is the reference velocities the policy observes: the node
-    // differences each frame backward from the previous one (a live stream has no next frame), eval's motion
-    // library centrally over half a frame each side. Measured 2026-12-17: bag 53.54 mm, eval 53.97 mm
-    // (0.43 mm; 1.04 before the one-batch forward pass); both loops of the bag repeat to 1e-9 mm,
-    // so the gap is this systematic one, not noise. The reference's bodies move 17.9 mm per frame on average
-    // on this clip (4.7-34.9 mm), so a state paired with a neighbouring frame would move the figure by a
-    // good part of that; 2 mm holds the measured gap with room.
+    // frame as eval starts it, towards the same goals (the demo's come from its clip as eval's do,
+    // velocities differenced centrally). Measured 2026-12-17: bag 54.23 mm, eval 53.97 mm (0.26 mm; the
+    // standing student 58.34 against 59.10). Before the demo's goals were the clip's (differenced backward,
+    // as a stream's) the standing student's bag was 7.8 mm off its eval. What is left is the dynamics'
+    // sensitivity: an observation noise of 1e-7 moves eval itself by 0.5 mm on this clip (1.3 for the
+    // student). The reference's bodies move 17.9 mm per frame on average, so a state paired with a
+    // neighbouring frame would move the figure by a good part of that; 2 mm holds the measured gap with room.
     assert!((bag_mm - eval_mm).abs() < 2.0, "bag {bag_mm} mm, eval {eval_mm} mm");
     std::fs::remove_dir_all(&dir).ok();
 }

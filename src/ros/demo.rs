@@ -1,7 +1,9 @@
 //! The embedded demo: the two-character reference the node tracks while nothing streams
 //! `/duet/reference`, played in a loop on simulation time by the task's clip player
 //! (`MotionLibrary::pose_at`, interpolated between frames), so a policy made for another control rate
-//! than the clip's sees the motion between frames.
+//! than the clip's sees the motion between frames. Its goals are the clip player's too
+//! (`Goals::of_clip`: velocities differenced centrally over the clip), what training and evaluation
+//! give a policy; a live stream's are differenced backward (it has no next frame).
 
 use std::path::Path;
 
@@ -10,6 +12,7 @@ use crate::motion::clip::Clip;
 use crate::motion::dataset::Split;
 use crate::motion::library::MotionLibrary;
 use crate::sim::{Character, Pose3d};
+use crate::task::step::Goals;
 use crate::{Error, Result};
 
 /// The shipped hand-shake pair (CMU subjects 18 and 19, trial 01; see data/manifest.yaml), embedded so
@@ -69,6 +72,14 @@ impl DemoClip {
         })
     }
 
+    /// Both characters' goals `t` seconds into the loop, as evaluation makes them from the clip at the
+    /// same point (the poses are `frame_at`'s).
+    pub fn goals_at(&self, t: f64) -> Goals {
+        let x = self.loop_position(t);
+        let frame = if (x - x.round()).abs() < 1e-6 { x.round().min((self.frames - 1) as f64) } else { x };
+        Goals::of_clip(&self.player, 0, frame / self.fps)
+    }
+
     /// Position in the loop at `t`, in frames, in [0, frames).
     fn loop_position(&self, t: f64) -> f64 {
         let x = (t.max(0.0) * self.fps + 1e-6).rem_euclid(self.frames as f64) - 1e-6;
@@ -119,6 +130,28 @@ mod tests {
         assert!(m.root(10) != m.root(11));
         assert_eq!(d.frame_at(75.5 / 30.0)[1].root_pos, m.root(75));
         assert_eq!(d.frame_at(76.0 / 30.0)[1].root_pos, m.root(0));
+    }
+
+    /// The demo's goals are evaluation's for the same clip and time: poses as `frame_at` gives them,
+    /// velocities differenced centrally over the clip (a backward difference would lag half a frame).
+    #[test]
+    fn the_demos_goals_are_the_clip_players() {
+        let d = DemoClip::embedded();
+        let mut lib = MotionLibrary::new(&Humanoid::default_description());
+        lib.add("x", Clip::from_bytes(HANDSHAKE, "x").unwrap(), Split::Test, Vec::new());
+        for k in [0usize, 1, 10, 75] {
+            let t = (0..k).fold(0.0, |t, _| t + 1.0 / 30.0);
+            let g = d.goals_at(t);
+            let e = Goals::of_clip(&lib, 0, k as f64 / 30.0);
+            assert!(g.pair);
+            for c in 0..2 {
+                assert_eq!(g.frames[c], e.frames[c], "frame {k}, character {c}");
+                assert_eq!(g.frames[c].root_pos, d.frame_at(t)[c].root_pos);
+            }
+        }
+        let mid = d.goals_at(10.5 / 30.0).frames[0].body_linvel[0];
+        assert_eq!(mid, Goals::of_clip(&lib, 0, 10.5 / 30.0).frames[0].body_linvel[0]);
+        assert!(mid.norm() > 0.0, "the hand-shake pair walks in");
     }
 
     #[test]

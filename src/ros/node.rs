@@ -23,6 +23,7 @@ use ros2_client::{
     ServiceMapping, ServiceTypeName,
 };
 
+use crate::task::step::Goals;
 use crate::task::Agent;
 use super::demo::DemoClip;
 use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures, PublishFigures};
@@ -603,6 +604,8 @@ impl Source {
 struct StepInput {
     source: Source,
     target: [Pose3d; 2],
+    /// The demo's goals for `target`, from its clip as evaluation makes them (None: a stream's poses).
+    clip_goals: Option<Goals>,
     /// header.stamp of the frame tracked (zero for the demo and limp).
     ref_stamp: Time,
     /// Seconds since the last accepted frame arrived; -1 if none ever did.
@@ -705,7 +708,7 @@ impl ControlLoop {
     fn new(params: NodeParams, sim_cfg: SimConfig, mut tracker: Tracker, demo: DemoClip, sink: Sink, pubs: Pubs,
         topics: Topics, out: std::io::Stdout, status_line: bool) -> ControlLoop {
         // The node starts on the demo (nothing streamed yet), moving as it does.
-        tracker.start_moving(&demo.frame_at(0.0), &demo.frame_at(1.0 / params.control_rate_hz));
+        tracker.start_on_clip(&demo.goals_at(0.0), &demo.frame_at(0.0));
         let figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
         let now = Instant::now();
         ControlLoop {
@@ -794,16 +797,19 @@ impl ControlLoop {
     /// Realtime: the frame to track now, from the stream or `on_reference_loss`.
     fn realtime_input(&mut self, buffer: &ReferenceBuffer) -> StepInput {
         let picked_at = Instant::now();
-        let (source, target, ref_stamp, age) =
+        let (source, mut target, ref_stamp, age) =
             choose_reference(buffer, &self.params, &self.demo, self.demo_time, picked_at);
         if self.last_source != Some(source) {
             log::info!("reference source: {}", source.name());
             if source == Source::Demo {
                 self.demo_time = 0.0;
+                target = self.demo.frame_at(1.0 / self.params.control_rate_hz);
             }
             self.last_source = Some(source);
         }
-        StepInput { source, target, ref_stamp, age, publish_stamp: None, picked_at }
+        // The step aims one period ahead on the demo, as in training.
+        let clip_goals = (source == Source::Demo).then(|| self.demo.goals_at(self.demo_time + 1.0 / self.params.control_rate_hz));
+        StepInput { source, target, clip_goals, ref_stamp, age, publish_stamp: None, picked_at }
     }
 
     /// Lockstep: the frame is the target, and the first one after a fresh world places the characters.
@@ -817,7 +823,7 @@ impl ControlLoop {
             log::info!("reference source: lockstep");
             self.last_source = Some(Source::Lockstep);
         }
-        StepInput { source: Source::Lockstep, target: frame.pose, ref_stamp: frame.stamp, age: 0.0,
+        StepInput { source: Source::Lockstep, target: frame.pose, clip_goals: None, ref_stamp: frame.stamp, age: 0.0,
             publish_stamp: Some(frame.stamp), picked_at }
     }
 
@@ -869,8 +875,9 @@ impl ControlLoop {
         if let (Some(now), Some(before)) = (demo_index, self.last_demo_index) {
             if now < before {
                 self.demo_time = 0.0;
-                self.tracker.start_moving(&self.demo.frame_at(0.0), &self.demo.frame_at(period));
+                self.tracker.start_on_clip(&self.demo.goals_at(0.0), &self.demo.frame_at(0.0));
                 input.target = self.demo.frame_at(period);
+                input.clip_goals = Some(self.demo.goals_at(period));
                 demo_index = Some(self.demo.index_at(period));
                 self.figures.loop_restarts += 1;
             }
@@ -882,7 +889,7 @@ impl ControlLoop {
     /// One control step towards `input.target` and its publications.
     fn step_and_publish(&mut self, input: &StepInput) {
         let drive = if input.source == Source::Limp { Drive::Limp } else { Drive::Track };
-        self.reports = self.tracker.step(&input.target, drive);
+        self.reports = self.tracker.step(&input.target, input.clip_goals.as_ref(), drive);
         self.ticks += 1;
         if input.source == Source::Demo {
             self.demo_time += 1.0 / self.params.control_rate_hz;

@@ -40,13 +40,9 @@ impl ReferenceFrames {
         RefFrame::from_poses(&self.skeleton, now, before, now, dt)
     }
 
-    /// The frame of `pose` with velocities differenced forward to `next` (one period later), as the
-    /// first frame of a playback; the history restarts at `pose`.
-    pub fn start(&mut self, c: Character, pose: &Pose3d, next: &Pose3d) -> RefFrame {
-        let (now, after) = (root_and_local(pose), root_and_local(next));
-        self.previous[c.index()] = Some(now);
-        let jumped = (after.0 - now.0).norm() > MAX_REFERENCE_SPEED * self.dt;
-        RefFrame::from_poses(&self.skeleton, now, now, after, if jumped { 0.0 } else { self.dt })
+    /// Restarts the history at `pose` (a playback started on it, its goals from elsewhere).
+    pub fn restart_at(&mut self, c: Character, pose: &Pose3d) {
+        self.previous[c.index()] = Some(root_and_local(pose));
     }
 }
 

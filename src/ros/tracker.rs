@@ -93,17 +93,17 @@ impl Tracker {
         }
     }
 
-    /// Teleports both characters onto `now`, moving as the reference moves from `now` to `next` (one
-    /// control period later): how a clip's playback starts (the demo and each of its loops), as
-    /// training and evaluation start on a clip frame with its velocities. The next step should aim at
-    /// `next`. A character started at rest on a moving reference lags it and falls (the hand-shake
-    /// pair walks in: `policies/mlp-handshake` fell at frame 34 that way, 57 mm MPJPE in eval).
-    pub fn start_moving(&mut self, now: &[Pose3d; 2], next: &[Pose3d; 2]) {
+    /// Teleports both characters onto a clip's goals (`poses` are the same frame's), moving as the clip
+    /// moves: how a clip's playback starts (the demo and each of its loops), as training and evaluation
+    /// start on a clip frame with its velocities. A character started at rest on a moving reference
+    /// lags it and falls (the hand-shake pair walks in: `policies/mlp-handshake` fell at frame 34 that
+    /// way, 57 mm MPJPE in eval).
+    pub fn start_on_clip(&mut self, goals: &Goals, poses: &[Pose3d; 2]) {
         self.set_limp(false);
         self.frames.reset();
         for c in Character::ALL {
-            let frame = self.frames.start(c, &now[c.index()], &next[c.index()]);
-            self.world.set_pose(c, &frame.sim_pose());
+            self.frames.restart_at(c, &poses[c.index()]);
+            self.world.set_pose(c, &goals.frames[c.index()].sim_pose());
         }
     }
 
@@ -134,12 +134,16 @@ impl Tracker {
         self.limp = limp;
     }
 
-    /// One control step towards `reference`; returns both characters' figures against it. A character
-    /// that fell, or a world that went non-finite, is reset to the reference after the figures are taken.
-    pub fn step(&mut self, reference: &[Pose3d; 2], drive: Drive) -> [CharacterReport; 2] {
+    /// One control step towards `reference`; returns both characters' figures against it. A clip played
+    /// in full (the demo) passes its goals as `clip_goals`; a stream's are made from its poses. A
+    /// character that fell, or a world that went non-finite, is reset to the reference after the
+    /// figures are taken.
+    pub fn step(&mut self, reference: &[Pose3d; 2], clip_goals: Option<&Goals>, drive: Drive) -> [CharacterReport; 2] {
         self.set_limp(drive == Drive::Limp);
-        // The node's two streamed characters are always a pair (a solo clip has no stream).
-        let goals = Goals { frames: Character::ALL.map(|c| self.frames.next(c, &reference[c.index()])), pair: true };
+        // The stream's goals, and the history a stream that follows the clip is differenced from. The
+        // node's two streamed characters are always a pair (a solo clip has no stream).
+        let streamed = Goals { frames: Character::ALL.map(|c| self.frames.next(c, &reference[c.index()])), pair: true };
+        let goals = clip_goals.cloned().unwrap_or(streamed);
         let scores = match drive {
             Drive::Track => self.agent.step(&mut self.world, &goals).unwrap_or_else(|e| {
                 // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
@@ -197,7 +201,7 @@ mod tests {
         let h = Humanoid::default_description();
         let mut t = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         let reference = start_poses(t.world());
-        let r = t.step(&reference, Drive::Track);
+        let r = t.step(&reference, None, Drive::Track);
         assert!(r[0].mpjpe_mm < 50.0, "{:?}", r[0]);
         assert!(!r[0].fallen && !r[1].fallen);
         assert!(t.world().state(Character::A).torque.iter().any(|x| x.abs() > 1e-3), "PD torques act");
@@ -209,7 +213,7 @@ mod tests {
         let mut t = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         let mut reference = start_poses(t.world());
         reference[0].root_pos += Vector3::new(0.0, 3.0, 0.0);
-        let r = t.step(&reference, Drive::Track);
+        let r = t.step(&reference, None, Drive::Track);
         assert!(r[0].fallen && r[0].mpjpe_mm > 2900.0, "{:?}", r[0]);
         assert_eq!(t.fall_resets, 1);
         // After the reset the character stands on the new reference.
@@ -232,8 +236,8 @@ mod tests {
         held.reset(&reference);
         limp.reset(&reference);
         for _ in 0..60 {
-            held.step(&reference, Drive::Track);
-            limp.step(&reference, Drive::Limp);
+            held.step(&reference, None, Drive::Track);
+            limp.step(&reference, None, Drive::Limp);
         }
         let z = |t: &Tracker| t.world().state(Character::A).body_pos[BodyId::from_name("Head").unwrap().0].z;
         assert!(z(&held) > 1.0, "tracked head height {}", z(&held));
@@ -247,13 +251,13 @@ mod tests {
         let h = Humanoid::default_description();
         let mut t = Tracker::new(&h, &SimConfig::default(), Agent::reference_pose());
         let mut reference = start_poses(t.world());
-        t.step(&reference, Drive::Track);
+        t.step(&reference, None, Drive::Track);
         // Both references move 1 m/s along x while `a`'s also jumps 3 m away: `a` falls, both reset.
         for r in reference.iter_mut() {
             r.root_pos.x += 1.0 / 30.0;
         }
         reference[0].root_pos.y += 3.0;
-        t.step(&reference, Drive::Track);
+        t.step(&reference, None, Drive::Track);
         assert_eq!(t.fall_resets, 1);
         let (a, b) = (t.world().state(Character::A), t.world().state(Character::B));
         assert!(a.body_linvel[0].norm() < 1e-6, "a jump gives no velocity: {:?}", a.body_linvel[0]);
@@ -282,7 +286,7 @@ mod tests {
             t.reset(&reference);
             // Every body of `a`'s reference 0.4 m to the side of where `a` stands.
             reference[0].root_pos.y += 0.4;
-            let r = t.step(&reference, Drive::Track);
+            let r = t.step(&reference, None, Drive::Track);
             assert!((r[0].mpjpe_mm - 400.0).abs() < 30.0, "a is {:.0} mm off", r[0].mpjpe_mm);
             (r[0].fallen, t.fall_resets)
         };
@@ -308,13 +312,14 @@ mod tests {
         let run = |moving: bool| {
             let mut t = Tracker::new(&h, &SimConfig::default(), load_agent(&dir, &h).unwrap());
             if moving {
-                t.start_moving(&demo.frame_at(0.0), &demo.frame_at(1.0 / 30.0));
+                t.start_on_clip(&demo.goals_at(0.0), &demo.frame_at(0.0));
             } else {
                 t.reset(&demo.frame_at(0.0));
             }
             let mut worst: f64 = 0.0;
             for k in 1..demo.frames() {
-                let r = t.step(&demo.frame_at(k as f64 / 30.0), Drive::Track);
+                let time = k as f64 / 30.0;
+                let r = t.step(&demo.frame_at(time), Some(&demo.goals_at(time)), Drive::Track);
                 worst = worst.max(r[0].mpjpe_mm).max(r[1].mpjpe_mm);
             }
             (t.fall_resets, worst)
