@@ -72,9 +72,23 @@ sim:
   friction: 1.0
   self_collision: false
   gravity: 9.81
-manifest: data/manifest.yaml
+manifest: experiments/standing/manifest.yaml
 split: all
 clips:
 - cmu_18_01_19_01_handshake
+- cmu_18_04_19_04_pull
+- cmu_18_07_19_07_lead
 - cmu_20_02_21_02_link_arms
 - cmu_20_11_21_11_high_five
+- cmu_22_12_23_12_stumble
+- cmu_141_16_wave
+- held_first_cmu_18_01_19_01_handshake
+- held_first_cmu_18_04_19_04_pull
+- held_last_cmu_18_07_19_07_lead
+- held_last_cmu_20_02_21_02_link_arms
+- held_first_cmu_20_11_21_11_high_five
+- held_last_cmu_20_11_21_11_high_five
+- held_last_cmu_22_12_23_12_stumble
+- rest_pose_pair_80cm
+- rest_pose_pair_120cm
+- rest_pose_pair_160cm

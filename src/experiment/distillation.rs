@@ -47,6 +47,10 @@ pub struct DistillRequest {
     pub action_noise: f64,
     /// Evaluate and save the student every this many rounds.
     pub eval_every: u64,
+    /// Also keep the students of the best this many evaluations (by `better`) under `candidates/`, with
+    /// their per-clip figures in `candidates.json`: the best by the mean need not be the one to ship
+    /// (a clip that must beat a baseline). 1: `best_policy/` alone.
+    pub keep_best: usize,
 }
 
 /// What a finished distillation reports.
@@ -62,6 +66,14 @@ pub struct DistillOutcome {
 /// lower mean MPJPE (on the training clips: model selection, not a test figure).
 fn better(success: f64, mpjpe_mm: f64, than: Option<(f64, f64)>) -> bool {
     than.is_none_or(|(s, m)| success > s || (success == s && mpjpe_mm < m))
+}
+
+/// One kept evaluation: its round, figures and directory.
+struct Candidate {
+    success: f64,
+    mpjpe_mm: f64,
+    summary: serde_json::Value,
+    dir: PathBuf,
 }
 
 /// A teacher must act on our observation and mean its action as the student's task maps it.
@@ -143,6 +155,8 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
     // evaluation's student is kept beside the last one, with its round in best.json.
     let best_dir = out.join("best_policy");
     let mut best: Option<(f64, f64)> = None;
+    let mut candidates: Vec<Candidate> = Vec::new();
+    let candidates_dir = out.join("candidates");
     let rounds_path = out.join("distill.csv");
     let curve_path = out.join("eval_curve.csv");
     let mut rounds = std::fs::File::create(&rounds_path).map_err(|e| Error::io(&rounds_path, e))?;
@@ -164,6 +178,21 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
             let r = eval::evaluate(&lib, &h, &sim, &clean, &mut act)?;
             let per_clip: Vec<String> = r.clips.iter().map(|c| format!("{:.2}", c.mpjpe_mm)).collect();
             writeln!(curve, "{},{},{:.4},{:.2},{}", s.round, s.samples, r.success, r.mpjpe_mm, per_clip.join(",")).map_err(|e| Error::io(&curve_path, e))?;
+            if req.keep_best > 1 && candidates.len() < req.keep_best || candidates.last().is_some_and(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))) {
+                let dir = candidates_dir.join(format!("round-{:05}", s.round));
+                save(student, &dir)?;
+                let per_clip: serde_json::Map<String, serde_json::Value> = r.clips.iter().map(|c| (c.name.clone(), serde_json::json!(c.mpjpe_mm))).collect();
+                let summary = serde_json::json!({"round": s.round, "samples": s.samples, "success": r.success, "mpjpe_mm": r.mpjpe_mm, "per_clip_mm": per_clip, "policy": dir});
+                let at = candidates.iter().position(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))).unwrap_or(candidates.len());
+                candidates.insert(at, Candidate { success: r.success, mpjpe_mm: r.mpjpe_mm, summary, dir });
+                if candidates.len() > req.keep_best {
+                    let gone = candidates.pop().expect("more than one");
+                    std::fs::remove_dir_all(&gone.dir).map_err(|e| Error::io(&gone.dir, e))?;
+                }
+                let path = out.join("candidates.json");
+                let list: Vec<&serde_json::Value> = candidates.iter().map(|c| &c.summary).collect();
+                std::fs::write(&path, serde_json::to_string_pretty(&list)?).map_err(|e| Error::io(&path, e))?;
+            }
             if better(r.success, r.mpjpe_mm, best) {
                 best = Some((r.success, r.mpjpe_mm));
                 save(student, &best_dir)?;

@@ -52,6 +52,9 @@ pub struct DistillArgs {
     /// Evaluate (eval_curve.csv) and save the student every this many rounds.
     #[arg(long, default_value_t = 25)]
     eval_every: u64,
+    /// Also keep the students of the best N evaluations under OUT/candidates/ (figures in candidates.json).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    keep_best: u64,
 }
 
 pub fn run(a: DistillArgs) -> Result<()> {
@@ -76,6 +79,7 @@ pub fn run(a: DistillArgs) -> Result<()> {
         teacher_steer_samples: a.teacher_steer,
         action_noise: a.action_noise,
         eval_every: a.eval_every,
+        keep_best: a.keep_best as usize,
     };
     let o = run_distillation(&req, &mut Bar::default())?;
     println!("{}", serde_json::json!({"samples": o.samples, "rows": o.rows, "wall_s": o.wall_s, "policy": o.policy_dir.display().to_string()}));
