@@ -23,7 +23,7 @@ fn tmp(name: &str) -> PathBuf {
 #[test]
 fn a_student_learns_the_handshake_from_its_teacher_in_thousands_of_samples() {
     let out = tmp("handshake");
-    let (ok, _, stderr) = distill(&["--teacher", "cmu_18_01_19_01_handshake=policies/mlp-handshake", "--out", out.to_str().unwrap(), "--samples", "8192", "--worlds", "4", "--eval-every", "8"]);
+    let (ok, _, stderr) = distill(&["--teacher", "cmu_18_01_19_01_handshake=policies/mlp-handshake", "--out", out.to_str().unwrap(), "--samples", "8192", "--worlds", "4", "--eval-every", "8", "--keep-best", "2"]);
     assert!(ok, "{stderr}");
     let rounds = std::fs::read_to_string(out.join("distill.csv")).unwrap();
     let loss: Vec<f64> = rounds.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
@@ -52,6 +52,17 @@ fn a_student_learns_the_handshake_from_its_teacher_in_thousands_of_samples() {
     let o = Command::new(env!("CARGO_BIN_EXE_duet-train")).current_dir(env!("CARGO_MANIFEST_DIR")).args(["eval", "--policy", out.join("best_policy").to_str().unwrap()]).output().unwrap();
     let json: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
     assert!((json["mpjpe_mm"].as_f64().unwrap() - top.1).abs() < 0.01, "{json} vs the best row's {}", top.1);
+    // --keep-best 2: the students of the two best evaluations, best first, and no others.
+    let mut ranked = rows.clone();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.total_cmp(&b.1)));
+    let kept: Vec<serde_json::Value> = serde_json::from_str(&std::fs::read_to_string(out.join("candidates.json")).unwrap()).unwrap();
+    assert_eq!(kept.iter().map(|c| c["round"].as_u64().unwrap()).collect::<Vec<_>>(), [ranked[0].2, ranked[1].2], "{kept:?} against {curve}");
+    let mut dirs: Vec<String> = std::fs::read_dir(out.join("candidates")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    dirs.sort();
+    let mut want = vec![format!("round-{:05}", ranked[0].2), format!("round-{:05}", ranked[1].2)];
+    want.sort();
+    assert_eq!(dirs, want);
+    assert_eq!(kept[0]["per_clip_mm"]["cmu_18_01_19_01_handshake"].as_f64().map(|v| (v - top.1).abs() < 0.01), Some(true), "{kept:?}");
     std::fs::remove_dir_all(&out).ok();
 }
 
