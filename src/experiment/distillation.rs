@@ -178,7 +178,9 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
             let r = eval::evaluate(&lib, &h, &sim, &clean, &mut act)?;
             let per_clip: Vec<String> = r.clips.iter().map(|c| format!("{:.2}", c.mpjpe_mm)).collect();
             writeln!(curve, "{},{},{:.4},{:.2},{}", s.round, s.samples, r.success, r.mpjpe_mm, per_clip.join(",")).map_err(|e| Error::io(&curve_path, e))?;
-            if req.keep_best > 1 && candidates.len() < req.keep_best || candidates.last().is_some_and(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))) {
+            // Kept when there is room among the best `keep_best`, or when it beats the last one kept.
+            let ranks = req.keep_best > 1 && (candidates.len() < req.keep_best || candidates.last().is_some_and(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))));
+            if ranks {
                 let dir = candidates_dir.join(format!("round-{:05}", s.round));
                 save(student, &dir)?;
                 let per_clip: serde_json::Map<String, serde_json::Value> = r.clips.iter().map(|c| (c.name.clone(), serde_json::json!(c.mpjpe_mm))).collect();
