@@ -20,6 +20,7 @@ ppo:
   adam_beta2: 0.999
   adam_eps: 1.0e-8
   total_samples: 10000000
+  critic_warmup_updates: 0  # train --init-policy: critic-only updates first (untrained critic); 0 = off
 
 network:
   arch: mlp              # mlp | moe | pnn | progressive

@@ -260,6 +260,9 @@ pub struct RunRecord {
     /// Clip names the run was restricted to (all of the split if absent).
     #[serde(default)]
     pub clips: Option<Vec<String>>,
+    /// The policy the run started from (`train --init-policy`), if not from fresh weights.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_policy: Option<String>,
 }
 
 /// The training config as run.yaml records it: the run's own sections. The networks' sections

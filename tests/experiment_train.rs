@@ -52,6 +52,7 @@ fn request(out: &Path, samples: u64, resume: bool) -> TrainRequest {
         clips: Some(vec!["cmu_18_01_19_01_handshake".into()]),
         out: out.to_path_buf(),
         resume,
+        init_policy: None,
         samples: Some(samples),
         arch: None,
         // 2 worlds x 2 characters x 32 steps: 128 samples per update.

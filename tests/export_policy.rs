@@ -113,7 +113,7 @@ fn a_policy_directory_states_each_setting_once_and_old_directories_still_load() 
     let dir = std::env::temp_dir().join(format!("duet-once-{}", std::process::id()));
     let cfg = TrainConfig::default();
     Policy::new(cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash()), 1, &candle_core::Device::Cpu).unwrap().save_dir(&dir).unwrap();
-    let record = RunRecord { train: RunSettings::of(&cfg), sim: duet::sim::SimConfig::default(), manifest: "data/manifest.yaml".into(), split: "train".into(), clips: None };
+    let record = RunRecord { train: RunSettings::of(&cfg), sim: duet::sim::SimConfig::default(), manifest: "data/manifest.yaml".into(), split: "train".into(), clips: None, init_policy: None };
     std::fs::write(dir.join("run.yaml"), serde_yaml::to_string(&record).unwrap()).unwrap();
     let spec = std::fs::read_to_string(dir.join("policy.yaml")).unwrap();
     let run = std::fs::read_to_string(dir.join("run.yaml")).unwrap();

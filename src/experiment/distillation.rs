@@ -148,7 +148,7 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
 
     let out = &req.out;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let record = RunRecord { train: RunSettings::of(&cfg), sim: sim.clone(), manifest: req.data.display().to_string(), split: "all".into(), clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()) };
+    let record = RunRecord { train: RunSettings::of(&cfg), sim: sim.clone(), manifest: req.data.display().to_string(), split: "all".into(), clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()), init_policy: None };
     let record_yaml = serde_yaml::to_string(&record)?;
     let policy_dir = out.join("policy");
     // The student's figures swing between evaluations (a clip tracked at one, lost at the next): the best

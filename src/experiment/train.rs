@@ -26,6 +26,37 @@ use crate::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
 use crate::train_config::{RunRecord, RunSettings, TrainConfig};
 use crate::{Error, Result};
 
+/// `--init-policy`: the trainer's networks take a trained policy's weights, sigmas and observation
+/// normaliser, for PPO after distillation (docs/learning.md; a distilled student's critic and gating
+/// network are untrained: `ppo.critic_warmup_updates`). A progressive policy's experts stay frozen and
+/// the next expert trains on top of them, started by copy-and-zero so the action is at first the
+/// policy's own: the paper's residual expert. An MLP or MoE fine-tunes all its weights. A PNN is
+/// refused: its columns follow a data schedule from the run's first sample. The networks' shapes must
+/// be the config's (else the differing setting is named). Returns what it did, for the run's log.
+pub fn start_from_policy(trainer: &mut Trainer, dir: &Path, humanoid_hash: &str) -> Result<String> {
+    let yaml = dir.join("policy.yaml").display().to_string();
+    let init = Policy::load_dir(dir, humanoid_hash, &ObsLayout::hash(), &Device::Cpu)?;
+    if let Some((field, theirs, ours)) = init.spec.network_difference(&trainer.policy.spec) {
+        return Err(Error::Invalid { file: yaml, field, msg: format!("the policy has {theirs}, the training config {ours}: --init-policy needs the same networks") });
+    }
+    let arch = init.spec.arch();
+    if arch == Arch::Pnn {
+        return Err(Error::Invalid { file: yaml, field: "network.arch".into(), msg: "a PNN cannot be continued by --init-policy: its columns follow a data schedule from the first sample".into() });
+    }
+    trainer.policy.spec.experts_in_use = init.spec.experts_in_use;
+    let weights = dir.join("policy.safetensors");
+    let mut tensors: std::collections::HashMap<String, candle_core::Tensor> = init.named_tensors()?.into_iter().collect();
+    trainer.policy.load_tensors(&mut tensors, &weights)?;
+    if arch != Arch::Progressive {
+        return Ok(format!("fine-tuning every weight of {}", dir.display()));
+    }
+    let frozen = init.spec.experts_in_use;
+    if !trainer.policy.activate_next_expert()? {
+        return Err(Error::Invalid { file: yaml, field: "experts_in_use".into(), msg: format!("all {frozen} expert slots are in use: no expert left to train on top") });
+    }
+    Ok(format!("{frozen} expert(s) of {} frozen; training expert {} on top", dir.display(), frozen + 1))
+}
+
 /// One training run: the flags of `duet-train train`, as data.
 #[derive(Clone, Debug)]
 pub struct TrainRequest {
@@ -40,6 +71,9 @@ pub struct TrainRequest {
     pub out: PathBuf,
     /// Continue from the newest loadable checkpoint in `out/checkpoints`.
     pub resume: bool,
+    /// Start a fresh run from this trained policy directory instead of fresh weights
+    /// ([`start_from_policy`]); a resumed run continues from its checkpoint and ignores it.
+    pub init_policy: Option<PathBuf>,
     /// Overrides of the config's `ppo.total_samples`, `network.arch` and `task.worlds`.
     pub samples: Option<u64>,
     pub arch: Option<Arch>,
@@ -151,6 +185,12 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
         }
         let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         let mut t = Trainer::new(cfg.trainer(), spec, &device)?.with_collective(comm.clone())?;
+        if let Some(dir) = &req.init_policy {
+            let said = start_from_policy(&mut t, dir, &h.hash())?;
+            if writer {
+                progress.note(&said);
+            }
+        }
         t.reset_env(&mut env)?;
         if writer {
             std::fs::write(&csv_path, format!("{CSV_HEADER}\n")).map_err(|e| Error::io(&csv_path, e))?;
@@ -183,7 +223,7 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
     let title = format!("{} on {} clip(s)", cfg.network.arch.name(), lib.clips.len());
     let curves_path = req.out.join("curves.png");
     let policy_dir = req.out.join("policy");
-    let record = RunRecord { train: RunSettings::of(&cfg), sim, manifest: req.data.display().to_string(), split: req.split.clone(), clips: req.clips.clone() };
+    let record = RunRecord { train: RunSettings::of(&cfg), sim, manifest: req.data.display().to_string(), split: req.split.clone(), clips: req.clips.clone(), init_policy: req.init_policy.as_ref().map(|p| p.display().to_string()) };
     let record_yaml = serde_yaml::to_string(&record)?;
     let save_policy = |policy: &Policy| -> Result<()> {
         policy.save_dir(&policy_dir)?;

@@ -54,6 +54,34 @@ impl PolicySpec {
     pub fn arch(&self) -> Arch {
         self.network.arch
     }
+
+    /// The first setting that shapes the networks in which `other` differs from this spec, as (name,
+    /// this spec's value, other's): where one differs, weights trained under one do not act the same
+    /// under the other. Training settings (sigma's start, stagnation, loss weights) are not compared.
+    pub fn network_difference(&self, other: &PolicySpec) -> Option<(String, String, String)> {
+        let (a, b) = (self, other);
+        let mut fields = vec![
+            ("obs_dim", a.obs_dim.to_string(), b.obs_dim.to_string()),
+            ("act_dim", a.act_dim.to_string(), b.act_dim.to_string()),
+            ("network.arch", a.arch().name().to_string(), b.arch().name().to_string()),
+            ("network.hidden", format!("{:?}", a.network.hidden), format!("{:?}", b.network.hidden)),
+            ("network.critic_hidden", format!("{:?}", a.network.critic_hidden), format!("{:?}", b.network.critic_hidden)),
+            ("network.leaky_slope", a.network.leaky_slope.to_string(), b.network.leaky_slope.to_string()),
+            ("network.obs_clip", a.network.obs_clip.to_string(), b.network.obs_clip.to_string()),
+            ("network.actor_out_scale", a.network.actor_out_scale.to_string(), b.network.actor_out_scale.to_string()),
+            ("expert_slots", a.expert_slots.to_string(), b.expert_slots.to_string()),
+        ];
+        match a.arch() {
+            Arch::Moe => fields.push(("moe.gate_hidden", format!("{:?}", a.moe.gate_hidden), format!("{:?}", b.moe.gate_hidden))),
+            Arch::Pnn => fields.push(("pnn.composer_hidden", format!("{:?}", a.pnn.composer_hidden), format!("{:?}", b.pnn.composer_hidden))),
+            Arch::Progressive => {
+                fields.push(("progressive.adapters", a.progressive.adapters.to_string(), b.progressive.adapters.to_string()));
+                fields.push(("progressive.gating_hidden", format!("{:?}", a.progressive.gating_hidden), format!("{:?}", b.progressive.gating_hidden)));
+            }
+            Arch::Mlp => {}
+        }
+        fields.into_iter().find(|(_, x, y)| x != y).map(|(name, x, y)| (name.to_string(), x, y))
+    }
 }
 
 /// `policy.yaml` as read: the spec, and the keys files written before 2026-12-17 repeated (a top-level

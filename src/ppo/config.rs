@@ -67,6 +67,10 @@ pub struct PpoConfig {
     pub adam_eps: f64,
     /// Training budget in samples (character-steps). 10M: an hour at the 3,000 samples/s.
     pub total_samples: u64,
+    /// Updates at the start of a run in which only the critic (and gating network) learn, the actor's
+    /// step skipped. For a run started from a trained policy (`train --init-policy`): its critic is
+    /// untrained, and advantages from an untrained critic would move a good actor by noise. 0: off.
+    pub critic_warmup_updates: u64,
 }
 
 impl Default for PpoConfig {
@@ -89,6 +93,7 @@ impl Default for PpoConfig {
             adam_beta2: 0.999,
             adam_eps: 1e-8,
             total_samples: 10_000_000,
+            critic_warmup_updates: 0,
         }
     }
 }

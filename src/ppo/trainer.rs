@@ -404,6 +404,8 @@ impl Trainer {
         let weights = LossWeights { clip: p.clip, value_clip: p.value_clip, value: p.value_coef, entropy: p.entropy_coef, adapter: self.cfg.progressive.adapter_loss_weight };
         let groups = self.policy.trainable_groups();
         let params: Vec<(String, candle_core::Var)> = groups.iter().flatten().cloned().collect();
+        // Critic warm-up (`ppo.critic_warmup_updates`): the actor stays as it is, only the critic steps.
+        let warming = self.progress.updates < p.critic_warmup_updates;
         let mut n = 0.0;
         let mut order: Vec<u32> = (0..m as u32).collect();
         for _ in 0..p.epochs {
@@ -418,7 +420,7 @@ impl Trainer {
                 }
                 let actor_lr = self.step_size();
                 let critic_lr = if p.critic_learning_rate > 0.0 { p.critic_learning_rate } else { actor_lr };
-                for ((group, (_, factor)), lr) in groups.iter().zip(clips).zip([actor_lr, critic_lr]) {
+                for ((group, (_, factor)), lr) in groups.iter().zip(clips).zip([actor_lr, critic_lr]).skip(warming as usize) {
                     self.adam.step(group, grads, lr, factor)?;
                 }
                 n += 1.0;
@@ -443,7 +445,9 @@ impl Trainer {
             ] {
                 *v /= n;
             }
-            self.adapt_step_size(stats.approx_kl);
+            if !warming {
+                self.adapt_step_size(stats.approx_kl);
+            }
         }
         Ok(())
     }

@@ -38,6 +38,10 @@ pub struct TrainArgs {
     /// Continue from the newest loadable checkpoint in OUT/checkpoints.
     #[arg(long)]
     resume: bool,
+    /// Start from this trained policy (e.g. a distilled student) instead of fresh weights: a progressive
+    /// policy's experts stay frozen and a new expert trains on top; an MLP or MoE fine-tunes all weights.
+    #[arg(long)]
+    init_policy: Option<PathBuf>,
     /// Override ppo.total_samples.
     #[arg(long)]
     samples: Option<u64>,
@@ -111,6 +115,7 @@ impl From<&TrainArgs> for TrainRequest {
             clips: split_names(&a.clips),
             out: a.out.clone(),
             resume: a.resume,
+            init_policy: a.init_policy.clone(),
             samples: a.samples,
             arch: a.arch,
             worlds: a.worlds,

@@ -411,6 +411,7 @@ pub fn compare(req: &CompareRequest, stop: &Arc<AtomicBool>, progress: &mut dyn 
             clips: plan.train_clips.clone(),
             out: dir.clone(),
             resume,
+            init_policy: None,
             samples: None,
             arch: None,
             worlds: None,
