@@ -57,7 +57,7 @@ progressive:
 
 checkpoint:
   every_updates: 25
-  keep: 2
+  keep: 60             # every checkpoint of the run kept, so the best evaluation can be exported
 
 task:                      # src/task/config.rs documents each field and its source
   sampling: duration         # uniform | duration | success_rate | softmax
