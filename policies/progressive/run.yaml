@@ -18,6 +18,7 @@ train:
     adam_beta2: 0.999
     adam_eps: 1e-8
     total_samples: 10000000
+    critic_warmup_updates: 0
   checkpoint:
     every_updates: 25
     keep: 2
