@@ -56,6 +56,13 @@ fn the_newest_checkpoint_exports_as_the_policy_the_run_wrote() {
     let eval = Command::new(TRAIN).current_dir(repo()).args(["eval", "--policy"]).arg(&exported).output().unwrap();
     assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
 
+    // Exported into the run's own policy/, its run.yaml stays as it was (a copy onto itself emptied it).
+    let record = std::fs::read(run.join("policy/run.yaml")).unwrap();
+    let out = Command::new(TRAIN).current_dir(repo()).arg("export-policy").arg(&run).arg(run.join("policy")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(run.join("policy/run.yaml")).unwrap(), record, "run.yaml kept");
+    assert!(!record.is_empty());
+
     // A run without checkpoints is an error naming the folder.
     let empty = dir.join("empty");
     std::fs::create_dir_all(empty.join("checkpoints")).unwrap();

@@ -329,8 +329,11 @@ pub fn export_policy(run: &Path, out: &Path) -> Result<ExportedPolicy> {
     policy.save_dir(out)?;
     let record = run.join("policy/run.yaml");
     let record_copied = record.exists();
-    if record_copied {
-        std::fs::copy(&record, out.join("run.yaml")).map_err(|e| Error::io(&record, e))?;
+    let dest = out.join("run.yaml");
+    // Exported into the run's own policy/, run.yaml is already there: a copy onto itself would empty it.
+    let same_file = matches!((std::fs::canonicalize(&record), std::fs::canonicalize(&dest)), (Ok(a), Ok(b)) if a == b);
+    if record_copied && !same_file {
+        std::fs::copy(&record, &dest).map_err(|e| Error::io(&record, e))?;
     }
     Ok(ExportedPolicy { checkpoint, update, record_copied })
 }
