@@ -12,19 +12,43 @@ fn main() {
         let cfg = SimConfig::from_yaml_str(&arg, "arg").expect("valid setting");
         let trajs = run_rapier(&h, &cfg, &plans, 1);
         let s = score(&h, &plans, &trajs);
-        let gap = trajs[..3].iter().map(|t| t.joint_gap_max).fold(0.0, f64::max) * 1e3;
+        let gap = trajs[..3]
+            .iter()
+            .map(|t| t.joint_gap_max)
+            .fold(0.0, f64::max)
+            * 1e3;
         if std::env::var("SWEEP_JOINTS").is_ok() {
             let mut per = vec![0.0; 69];
             let mut n = 0.0;
             for (t, tg) in plans.pinned.targets.iter().enumerate() {
-                if t % 30 < 15 { continue; }
+                if t % 30 < 15 {
+                    continue;
+                }
                 n += 2.0;
-                for c in 0..2 { for d in 0..69 { per[d] += (trajs[0].hinges[t][c][d] - tg[c][d]).abs(); } }
+                for c in 0..2 {
+                    for d in 0..69 {
+                        per[d] += (trajs[0].hinges[t][c][d] - tg[c][d]).abs();
+                    }
+                }
             }
             let mut idx: Vec<usize> = (0..69).collect();
             idx.sort_by(|a, b| per[*b].total_cmp(&per[*a]));
-            for d in &idx[..10] { println!("  {} {:.4}", duet::humanoid::DofId(*d).name(), per[*d] / n); }
+            for d in &idx[..10] {
+                println!("  {} {:.4}", duet::humanoid::DofId(*d).name(), per[*d] / n);
+            }
         }
-        println!("| `{arg}` | {:.0} | {:.4} | {:.4} | {:.2} | {:.3} | {:.3} | {:.3} | {} | {} | {} |", s.control_steps_per_s, s.pd_err_rad, s.pd_rot_err_rad, gap, s.swing_period_s, s.swing_decay, s.fall_time_s, s.stand_up, s.push_up, s.nonfinite);
+        println!(
+            "| `{arg}` | {:.0} | {:.4} | {:.4} | {:.2} | {:.3} | {:.3} | {:.3} | {} | {} | {} |",
+            s.control_steps_per_s,
+            s.pd_err_rad,
+            s.pd_rot_err_rad,
+            gap,
+            s.swing_period_s,
+            s.swing_decay,
+            s.fall_time_s,
+            s.stand_up,
+            s.push_up,
+            s.nonfinite
+        );
     }
 }

@@ -3,7 +3,7 @@
 # params/compare-composed.yaml --out experiments/compare --tables-only`). Since 2026-12-17 the composed
 # punch and standing kick are placed further apart (the old placements interpenetrated, docs/motion.md),
 # so a rerun would train on other clips; the current plan is params/compare.yaml, on real pairs.
-config: params/train.yaml
+config: params/train-mean-termination.yaml  # what its runs trained with: the mean termination rule alone
 data: data/manifest.yaml
 # The interactions: the real hand-shake pair and two composed pairs; the held-out composed pair is the test set.
 train_clips: [cmu_18_01_19_01_handshake, composed_punch_vs_wave, composed_kick_vs_stand]

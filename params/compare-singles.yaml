@@ -1,7 +1,7 @@
 # The tracking comparison (Table 1) on every kind of clip in our data set: the interactions of
 # params/compare.yaml plus real single-character clips, at the same budget. `duet-train compare
 # --plan params/compare-singles.yaml --out experiments/compare-singles`; see docs/compare.md.
-config: params/train.yaml
+config: params/train-mean-termination.yaml  # what its runs trained with: the mean termination rule alone
 data: data/manifest.yaml
 # Interactions (the real hand-shake pair, two composed pairs) and three single clips (a CMU walk, the
 # DeepMimic walk and dance); held out: the composed kick against a wave, a DeepMimic dance and run.

@@ -6,9 +6,12 @@ config: params/train.yaml
 data: data/manifest.yaml
 train_clips: [cmu_18_01_19_01_handshake, cmu_18_04_19_04_pull, cmu_18_07_19_07_lead, cmu_20_02_21_02_link_arms, cmu_20_11_21_11_high_five, cmu_22_12_23_12_stumble]
 test_clips: [cmu_18_02_19_02_handshake, cmu_20_03_21_03_link_arms]
-# The most any run may spend (the tracking issue's cap); the comparison is to run at the budget where
-# the first method reaches 90 % training success, once that is measured.
-samples: 30000000
+# The budget where the first method reached 90 % training success (the tracking issue's rule, at most
+# 30M): PPO alone with the any-body termination, one MLP on these six pairs, at 5.12M samples (update
+# 1250 of experiments/levers/termination-any-body; docs/learning.md).
+samples: 5120000
+# Two seeds per cell; `--seeds 1` and `--seeds 2` run them as two processes.
+seeds: [1, 2]
 studies: [tracking, experts, robustness, ablation, sampling]
 robustness:
   retrain: true              # the paper retrains every model with the perturbation

@@ -76,7 +76,7 @@ task:                      # src/task/config.rs documents each field and its sou
     energy_coef: 0.0001      # per W; PHC 5e-4, ProtoMotions 1e-5 (src/task/config.rs)
     energy_weight: 0.5       # paper
   termination_distance: 0.5  # m, mean body distance (docs/design.md section 5)
-  termination_any_body_m: 0.0  # training only: also end when any body is this far, m (PHC 0.25); 0 = off
+  termination_any_body_m: 0.25 # training only: also end when any body is this far, m (PHC's; the lever of docs/learning.md); 0 = off
   failure_start_share: 0.0     # training only: share of starts drawn where episodes failed; 0 = off
   failure_start_lead_s: 0.5    # such a start is this long before the recorded failure, s
   episode_steps: 300         # PHC: 10 s

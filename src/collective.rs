@@ -114,11 +114,19 @@ mod mpi_impl {
     impl Mpi {
         pub fn init() -> crate::Result<Mpi> {
             let (universe, level) = mpi::initialize_with_threading(Threading::Serialized)
-                .ok_or_else(|| crate::Error::Mpi("MPI was already initialised in this process".into()))?;
+                .ok_or_else(|| {
+                    crate::Error::Mpi("MPI was already initialised in this process".into())
+                })?;
             if !matches!(level, Threading::Serialized | Threading::Multiple) {
-                return Err(crate::Error::Mpi(format!("this MPI library offers threading level {level:?}, training needs Serialized")));
+                return Err(crate::Error::Mpi(format!(
+                    "this MPI library offers threading level {level:?}, training needs Serialized"
+                )));
             }
-            Ok(Mpi { world: universe.world(), lock: Mutex::new(Traffic::default()), _universe: universe })
+            Ok(Mpi {
+                world: universe.world(),
+                lock: Mutex::new(Traffic::default()),
+                _universe: universe,
+            })
         }
 
         /// Runs one call under the lock, counting it.
@@ -134,13 +142,18 @@ mod mpi_impl {
 
         fn gather<T: Clone + Default + mpi::datatype::Equivalence>(&self, local: &[T]) -> Vec<T> {
             let mut out = vec![T::default(); local.len() * self.world.size() as usize];
-            self.counted(std::mem::size_of_val(local), || self.world.all_gather_into(local, &mut out[..]));
+            self.counted(std::mem::size_of_val(local), || {
+                self.world.all_gather_into(local, &mut out[..])
+            });
             out
         }
 
         fn sum<T: Clone + mpi::datatype::Equivalence>(&self, buf: &mut [T]) {
             let send = buf.to_vec();
-            self.counted(std::mem::size_of_val(buf), || self.world.all_reduce_into(&send[..], buf, SystemOperation::sum()));
+            self.counted(std::mem::size_of_val(buf), || {
+                self.world
+                    .all_reduce_into(&send[..], buf, SystemOperation::sum())
+            });
         }
     }
 

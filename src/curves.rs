@@ -43,7 +43,12 @@ fn font_ready() -> bool {
 
 /// Draw three stacked panels into `path`. `activations` are sample counts at which an expert was added.
 /// Returns a warning when no font was available.
-pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]) -> Result<Option<String>> {
+pub fn plot(
+    path: &Path,
+    title: &str,
+    points: &[CurvePoint],
+    activations: &[f64],
+) -> Result<Option<String>> {
     let labelled = font_ready();
     let err = |e: String| Error::encode(path, "PNG", e);
     let root = BitMapBackend::new(path, (900, 900)).into_drawing_area();
@@ -57,8 +62,16 @@ pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]
     ];
     for (i, (panel, (name, get, colour))) in panels.iter().zip(series).enumerate() {
         let ys: Vec<f64> = points.iter().map(get).filter(|v| v.is_finite()).collect();
-        let (lo, hi) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-        let (lo, hi) = if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
+        let (lo, hi) = ys
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else {
+            (0.0, 1.0)
+        };
         let pad = 0.05 * (hi - lo);
         let mut builder = ChartBuilder::on(panel);
         builder.margin(10);
@@ -68,7 +81,9 @@ pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]
                 builder.caption(title, ("sans-serif", 20));
             }
         }
-        let mut chart = builder.build_cartesian_2d(0.0..max_x, (lo - pad)..(hi + pad)).map_err(|e| err(e.to_string()))?;
+        let mut chart = builder
+            .build_cartesian_2d(0.0..max_x, (lo - pad)..(hi + pad))
+            .map_err(|e| err(e.to_string()))?;
         if labelled {
             chart
                 .configure_mesh()
@@ -79,13 +94,27 @@ pub fn plot(path: &Path, title: &str, points: &[CurvePoint], activations: &[f64]
                 .map_err(|e| err(e.to_string()))?;
         }
         for a in activations {
-            chart.draw_series(LineSeries::new([(*a, lo - pad), (*a, hi + pad)], BLACK.mix(0.4))).map_err(|e| err(e.to_string()))?;
+            chart
+                .draw_series(LineSeries::new(
+                    [(*a, lo - pad), (*a, hi + pad)],
+                    BLACK.mix(0.4),
+                ))
+                .map_err(|e| err(e.to_string()))?;
         }
-        let data: Vec<(f64, f64)> = points.iter().filter(|p| get(p).is_finite()).map(|p| (p.samples, get(p))).collect();
-        chart.draw_series(LineSeries::new(data, colour.stroke_width(2))).map_err(|e| err(e.to_string()))?;
+        let data: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| get(p).is_finite())
+            .map(|p| (p.samples, get(p)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(data, colour.stroke_width(2)))
+            .map_err(|e| err(e.to_string()))?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok((!labelled).then(|| "no TrueType font found (install fonts-dejavu-core): curves drawn without labels".to_string()))
+    Ok((!labelled).then(|| {
+        "no TrueType font found (install fonts-dejavu-core): curves drawn without labels"
+            .to_string()
+    }))
 }
 
 /// One run's curve for [`plot_runs`]: (samples, value) per update and its expert activations.
@@ -99,7 +128,13 @@ pub struct RunCurve {
 /// Several runs in one panel (the comparison's reward figure, the learning curves of docs/learning.md),
 /// each a `window`-point moving average (1: as measured) in its own colour with a legend, its
 /// activations as short ticks of that colour along the bottom.
-pub fn plot_runs(path: &Path, title: &str, y_desc: &str, runs: &[RunCurve], window: usize) -> Result<Option<String>> {
+pub fn plot_runs(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    runs: &[RunCurve],
+    window: usize,
+) -> Result<Option<String>> {
     let window = window.max(1);
     let labelled = font_ready();
     let err = |e: String| Error::encode(path, "PNG", e);
@@ -108,43 +143,83 @@ pub fn plot_runs(path: &Path, title: &str, y_desc: &str, runs: &[RunCurve], wind
         (0..finite.len())
             .map(|i| {
                 let lo = i.saturating_sub(window - 1);
-                (finite[i].0, finite[lo..=i].iter().map(|p| p.1).sum::<f64>() / (i + 1 - lo) as f64)
+                (
+                    finite[i].0,
+                    finite[lo..=i].iter().map(|p| p.1).sum::<f64>() / (i + 1 - lo) as f64,
+                )
             })
             .collect()
     };
     let smoothed: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| smooth(&r.points)).collect();
     let max_x = smoothed.iter().flatten().map(|p| p.0).fold(1.0, f64::max);
-    let (lo, hi) = smoothed.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let (lo, hi) = if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
+    let (lo, hi) = smoothed
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    };
     let pad = 0.05 * (hi - lo);
     let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let mut builder = ChartBuilder::on(&root);
     builder.margin(10);
     if labelled {
-        builder.x_label_area_size(30).y_label_area_size(60).caption(title, ("sans-serif", 20));
+        builder
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .caption(title, ("sans-serif", 20));
     }
-    let mut chart = builder.build_cartesian_2d(0.0..max_x, (lo - pad)..(hi + pad)).map_err(|e| err(e.to_string()))?;
+    let mut chart = builder
+        .build_cartesian_2d(0.0..max_x, (lo - pad)..(hi + pad))
+        .map_err(|e| err(e.to_string()))?;
     if labelled {
-        chart.configure_mesh().x_desc("samples").y_desc(y_desc).x_label_formatter(&|x| samples_label(*x)).draw().map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("samples")
+            .y_desc(y_desc)
+            .x_label_formatter(&|x| samples_label(*x))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
     }
     let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
     for (i, (run, data)) in runs.iter().zip(smoothed).enumerate() {
         let colour = colours[i % colours.len()];
-        let series = chart.draw_series(LineSeries::new(data, colour.stroke_width(2))).map_err(|e| err(e.to_string()))?;
+        let series = chart
+            .draw_series(LineSeries::new(data, colour.stroke_width(2)))
+            .map_err(|e| err(e.to_string()))?;
         if labelled {
-            series.label(run.name.clone()).legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
+            series.label(run.name.clone()).legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
         }
         let tick = 0.06 * (hi - lo + 2.0 * pad);
         for a in &run.activations {
-            chart.draw_series(LineSeries::new([(*a, lo - pad), (*a, lo - pad + tick)], colour.stroke_width(3))).map_err(|e| err(e.to_string()))?;
+            chart
+                .draw_series(LineSeries::new(
+                    [(*a, lo - pad), (*a, lo - pad + tick)],
+                    colour.stroke_width(3),
+                ))
+                .map_err(|e| err(e.to_string()))?;
         }
     }
     if labelled {
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).position(SeriesLabelPosition::LowerRight).draw().map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok((!labelled).then(|| "no TrueType font found (install fonts-dejavu-core): drawn without labels".to_string()))
+    Ok((!labelled).then(|| {
+        "no TrueType font found (install fonts-dejavu-core): drawn without labels".to_string()
+    }))
 }
 
 /// Axis label for a sample count: 0, 500k, 1.5M.

@@ -67,15 +67,32 @@ impl Default for DistillConfig {
 
 impl DistillConfig {
     pub fn validate(&self) -> Result<()> {
-        let bad = |field: &str, msg: &str| Error::Invalid { file: "distill settings".into(), field: field.into(), msg: msg.into() };
+        let bad = |field: &str, msg: &str| Error::Invalid {
+            file: "distill settings".into(),
+            field: field.into(),
+            msg: msg.into(),
+        };
         if self.horizon == 0 || self.minibatch == 0 || self.steps_per_round == 0 {
-            return Err(bad("horizon/minibatch/steps_per_round", "must be at least 1"));
+            return Err(bad(
+                "horizon/minibatch/steps_per_round",
+                "must be at least 1",
+            ));
         }
         if self.buffer_samples < self.minibatch {
             return Err(bad("buffer_samples", "must hold at least one minibatch"));
         }
-        if ![self.learning_rate, self.final_learning_rate, self.max_grad_norm].iter().all(|v| *v > 0.0 && v.is_finite()) {
-            return Err(bad("learning_rate/final_learning_rate/max_grad_norm", "must be positive"));
+        if ![
+            self.learning_rate,
+            self.final_learning_rate,
+            self.max_grad_norm,
+        ]
+        .iter()
+        .all(|v| *v > 0.0 && v.is_finite())
+        {
+            return Err(bad(
+                "learning_rate/final_learning_rate/max_grad_norm",
+                "must be positive",
+            ));
         }
         if !(self.action_noise >= 0.0 && self.action_noise.is_finite()) {
             return Err(bad("action_noise", "must be a non-negative number"));
@@ -103,14 +120,20 @@ impl Teachers {
     pub fn label(&self, obs: &[f32], clips: &[usize]) -> Result<Vec<f32>> {
         let mut labels = vec![0.0f32; clips.len() * NUM_DOFS];
         for (t, teacher) in self.policies.iter().enumerate() {
-            let rows: Vec<usize> = (0..clips.len()).filter(|&r| self.of_clip[clips[r]] == t).collect();
+            let rows: Vec<usize> = (0..clips.len())
+                .filter(|&r| self.of_clip[clips[r]] == t)
+                .collect();
             if rows.is_empty() {
                 continue;
             }
-            let batch: Vec<f32> = rows.iter().flat_map(|&r| obs[r * OBS_DIM..(r + 1) * OBS_DIM].iter().copied()).collect();
+            let batch: Vec<f32> = rows
+                .iter()
+                .flat_map(|&r| obs[r * OBS_DIM..(r + 1) * OBS_DIM].iter().copied())
+                .collect();
             let acts = teacher.act(&batch)?;
             for (k, &r) in rows.iter().enumerate() {
-                labels[r * NUM_DOFS..(r + 1) * NUM_DOFS].copy_from_slice(&acts[k * NUM_DOFS..(k + 1) * NUM_DOFS]);
+                labels[r * NUM_DOFS..(r + 1) * NUM_DOFS]
+                    .copy_from_slice(&acts[k * NUM_DOFS..(k + 1) * NUM_DOFS]);
             }
         }
         Ok(labels)
@@ -128,7 +151,13 @@ struct Buffer {
 
 impl Buffer {
     fn new(capacity: usize) -> Buffer {
-        Buffer { obs: vec![0.0; capacity * OBS_DIM], labels: vec![0.0; capacity * NUM_DOFS], capacity, len: 0, next: 0 }
+        Buffer {
+            obs: vec![0.0; capacity * OBS_DIM],
+            labels: vec![0.0; capacity * NUM_DOFS],
+            capacity,
+            len: 0,
+            next: 0,
+        }
     }
 
     fn push(&mut self, obs: &[f32], labels: &[f32]) {
@@ -167,10 +196,22 @@ pub struct RoundStats {
 
 /// Distils `teachers` into `student` on `env` until `cfg.total_samples`; `on_round` sees every round.
 /// The environment must have been reset.
-pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers, cfg: &DistillConfig, on_round: &mut dyn FnMut(&RoundStats, &Policy) -> Result<()>) -> Result<()> {
+pub fn distill(
+    env: &mut TrackingEnv,
+    student: &mut Policy,
+    teachers: &Teachers,
+    cfg: &DistillConfig,
+    on_round: &mut dyn FnMut(&RoundStats, &Policy) -> Result<()>,
+) -> Result<()> {
     cfg.validate()?;
     if student.spec.obs_dim != OBS_DIM || student.spec.act_dim != NUM_DOFS {
-        return Err(Error::setup("student", format!("{} observations and {} actions, the task {OBS_DIM} and {NUM_DOFS}", student.spec.obs_dim, student.spec.act_dim)));
+        return Err(Error::setup(
+            "student",
+            format!(
+                "{} observations and {} actions, the task {OBS_DIM} and {NUM_DOFS}",
+                student.spec.obs_dim, student.spec.act_dim
+            ),
+        ));
     }
     let rows = env.rows();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
@@ -182,7 +223,11 @@ pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers,
     let (mut samples, mut round) = (0u64, 0u64);
     while samples < cfg.total_samples {
         round += 1;
-        let share = if cfg.teacher_steer_samples == 0 { 0.0 } else { (1.0 - samples as f64 / cfg.teacher_steer_samples as f64).max(0.0) };
+        let share = if cfg.teacher_steer_samples == 0 {
+            0.0
+        } else {
+            (1.0 - samples as f64 / cfg.teacher_steer_samples as f64).max(0.0)
+        };
         let (mut steered, mut track_sum) = (0usize, 0.0f64);
         for _ in 0..cfg.horizon {
             env.observe(&mut obs)?;
@@ -195,7 +240,11 @@ pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers,
                 steered += teacher_acts as usize;
                 let src = if teacher_acts { &labels } else { &own };
                 for d in 0..NUM_DOFS {
-                    let n = if cfg.action_noise > 0.0 { noise.sample(&mut rng) as f32 } else { 0.0 };
+                    let n = if cfg.action_noise > 0.0 {
+                        noise.sample(&mut rng) as f32
+                    } else {
+                        0.0
+                    };
                     exec.push(src[r * NUM_DOFS + d] + n);
                 }
             }
@@ -205,7 +254,11 @@ pub fn distill(env: &mut TrackingEnv, student: &mut Policy, teachers: &Teachers,
             track_sum += out.track_reward.iter().map(|v| *v as f64).sum::<f64>();
             samples += rows as u64;
         }
-        let vars: Vec<_> = student.trainable_groups()[0].iter().filter(|(name, _)| !name.contains("log_std")).cloned().collect();
+        let vars: Vec<_> = student.trainable_groups()[0]
+            .iter()
+            .filter(|(name, _)| !name.contains("log_std"))
+            .cloned()
+            .collect();
         let mut loss_sum = 0.0;
         let learning_rate = cfg.learning_rate_at(samples);
         for _ in 0..cfg.steps_per_round {
@@ -239,14 +292,32 @@ mod tests {
 
     #[test]
     fn the_learning_rate_falls_linearly_to_its_final_value_or_stays() {
-        let cfg = DistillConfig { total_samples: 1000, learning_rate: 3e-4, final_learning_rate: 3e-5, ..DistillConfig::default() };
+        let cfg = DistillConfig {
+            total_samples: 1000,
+            learning_rate: 3e-4,
+            final_learning_rate: 3e-5,
+            ..DistillConfig::default()
+        };
         assert_eq!(cfg.learning_rate_at(0), 3e-4);
         assert!((cfg.learning_rate_at(500) - 1.65e-4).abs() < 1e-12);
         assert!((cfg.learning_rate_at(1000) - 3e-5).abs() < 1e-12);
-        assert!((cfg.learning_rate_at(5000) - 3e-5).abs() < 1e-12, "past the budget it stays at the final rate");
+        assert!(
+            (cfg.learning_rate_at(5000) - 3e-5).abs() < 1e-12,
+            "past the budget it stays at the final rate"
+        );
         let constant = DistillConfig::default();
-        assert_eq!(constant.learning_rate_at(constant.total_samples / 2), constant.learning_rate);
-        let bad = DistillConfig { final_learning_rate: 0.0, ..DistillConfig::default() };
-        assert!(bad.validate().unwrap_err().to_string().contains("final_learning_rate"));
+        assert_eq!(
+            constant.learning_rate_at(constant.total_samples / 2),
+            constant.learning_rate
+        );
+        let bad = DistillConfig {
+            final_learning_rate: 0.0,
+            ..DistillConfig::default()
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("final_learning_rate"));
     }
 }

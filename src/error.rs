@@ -5,18 +5,32 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{file}: {msg}")]
     Parse { file: String, msg: String },
     #[error("{file}: field `{field}`: {msg}")]
-    Invalid { file: String, field: String, msg: String },
+    Invalid {
+        file: String,
+        field: String,
+        msg: String,
+    },
     /// A two-character reference whose bodies interpenetrate deeper than the simulator can follow.
     #[error(
         "{clip}: the characters interpenetrate {:.0} mm at frame {frame} (a's {body_a} inside b's {body_b}); \
          the bar is {:.0} mm: place them further apart (a larger --gap or --distance) or to the side (--offset)",
         1000.0 * depth_m, 1000.0 * max_m
     )]
-    Implausible { clip: String, frame: usize, body_a: String, body_b: String, depth_m: f64, max_m: f64 },
+    Implausible {
+        clip: String,
+        frame: usize,
+        body_a: String,
+        body_b: String,
+        depth_m: f64,
+        max_m: f64,
+    },
     /// A failure inside candle (tensor shapes, devices, a back end not built in).
     #[error("tensor computation: {0}")]
     Tensor(#[from] candle_core::Error),
@@ -26,7 +40,11 @@ pub enum Error {
     Usage { option: String, msg: String },
     /// Writing a file format failed (PNG, GIF, MCAP, npz, a serialised header).
     #[error("{path}: {format}: {msg}")]
-    Encode { path: String, format: &'static str, msg: String },
+    Encode {
+        path: String,
+        format: &'static str,
+        msg: String,
+    },
     /// The simulation went non-finite; `what` names the clip or scene and when.
     #[error("{what}: the simulation went non-finite {msg}")]
     NonFinite { what: String, msg: String },
@@ -56,27 +74,46 @@ pub enum Error {
 
 impl Error {
     pub fn io(path: &Path, source: std::io::Error) -> Error {
-        Error::Io { path: path.display().to_string(), source }
+        Error::Io {
+            path: path.display().to_string(),
+            source,
+        }
     }
 
     pub fn usage(option: impl Into<String>, msg: impl Into<String>) -> Error {
-        Error::Usage { option: option.into(), msg: msg.into() }
+        Error::Usage {
+            option: option.into(),
+            msg: msg.into(),
+        }
     }
 
     pub fn encode(path: &Path, format: &'static str, msg: impl std::fmt::Display) -> Error {
-        Error::Encode { path: path.display().to_string(), format, msg: msg.to_string() }
+        Error::Encode {
+            path: path.display().to_string(),
+            format,
+            msg: msg.to_string(),
+        }
     }
 
     pub fn resume(what: impl Into<String>, msg: impl Into<String>) -> Error {
-        Error::Resume { what: what.into(), msg: msg.into() }
+        Error::Resume {
+            what: what.into(),
+            msg: msg.into(),
+        }
     }
 
     pub fn motion(what: impl Into<String>, msg: impl Into<String>) -> Error {
-        Error::Motion { what: what.into(), msg: msg.into() }
+        Error::Motion {
+            what: what.into(),
+            msg: msg.into(),
+        }
     }
 
     pub fn setup(what: impl Into<String>, msg: impl Into<String>) -> Error {
-        Error::Setup { what: what.into(), msg: msg.into() }
+        Error::Setup {
+            what: what.into(),
+            msg: msg.into(),
+        }
     }
 }
 

@@ -37,8 +37,17 @@ pub enum Target {
 
 impl Target {
     pub const ALL: [Target; 11] = [
-        Target::Bvh, Target::DeepMimic, Target::Amass, Target::InterHuman, Target::Clip, Target::HumanoidYaml,
-        Target::SimYaml, Target::TrainYaml, Target::NodeParamsYaml, Target::ReferenceCdr, Target::ParametersCdr,
+        Target::Bvh,
+        Target::DeepMimic,
+        Target::Amass,
+        Target::InterHuman,
+        Target::Clip,
+        Target::HumanoidYaml,
+        Target::SimYaml,
+        Target::TrainYaml,
+        Target::NodeParamsYaml,
+        Target::ReferenceCdr,
+        Target::ParametersCdr,
     ];
 
     pub fn name(self) -> &'static str {
@@ -80,11 +89,40 @@ impl Target {
     /// Text formats get token-level mutations besides byte-level ones.
     fn dictionary(self) -> Option<&'static [&'static str]> {
         match self {
-            Target::Bvh => Some(&["HIERARCHY", "ROOT", "JOINT", "End Site", "{", "}", "OFFSET", "CHANNELS 6",
-                "CHANNELS 3", "Xrotation", "Yposition", "MOTION", "Frames:", "Frame Time:", "\n"]),
-            Target::DeepMimic => Some(&["[", "]", "{", "}", ",", "null", "\"Frames\"", "\"Loop\"", "\"wrap\"", ":"]),
+            Target::Bvh => Some(&[
+                "HIERARCHY",
+                "ROOT",
+                "JOINT",
+                "End Site",
+                "{",
+                "}",
+                "OFFSET",
+                "CHANNELS 6",
+                "CHANNELS 3",
+                "Xrotation",
+                "Yposition",
+                "MOTION",
+                "Frames:",
+                "Frame Time:",
+                "\n",
+            ]),
+            Target::DeepMimic => Some(&[
+                "[",
+                "]",
+                "{",
+                "}",
+                ",",
+                "null",
+                "\"Frames\"",
+                "\"Loop\"",
+                "\"wrap\"",
+                ":",
+            ]),
             Target::HumanoidYaml | Target::SimYaml | Target::TrainYaml | Target::NodeParamsYaml => {
-                Some(&[":", "- ", "[", "]", "{", "}", "null", "~", ".nan", ".inf", "&a ", "*a", "!!str ", "\n  ", "'", "\""])
+                Some(&[
+                    ":", "- ", "[", "]", "{", "}", "null", "~", ".nan", ".inf", "&a ", "*a",
+                    "!!str ", "\n  ", "'", "\"",
+                ])
             }
             _ => None,
         }
@@ -117,7 +155,10 @@ impl Context {
     pub fn new() -> Context {
         let skeleton = Skeleton::new(&Humanoid::default_description());
         let initial_pose = crate::ros::demo::DemoClip::embedded().frame_at(0.0).clone();
-        Context { skeleton, initial_pose }
+        Context {
+            skeleton,
+            initial_pose,
+        }
     }
 
     /// Runs one input through a target.
@@ -126,25 +167,40 @@ impl Context {
         let outcome: std::result::Result<(), String> = match target {
             Target::ReferenceCdr => return self.reference(input),
             Target::ParametersCdr => return parameters(input),
-            Target::Bvh => text(input, file).and_then(|t| bvh::parse(&t, file, bvh::CMU_UNIT_M)).and_then(|m| self.retarget(&[m]))
+            Target::Bvh => text(input, file)
+                .and_then(|t| bvh::parse(&t, file, bvh::CMU_UNIT_M))
+                .and_then(|m| self.retarget(&[m]))
                 .map_err(|e| e.to_string()),
-            Target::DeepMimic => text(input, file).and_then(|t| deepmimic::parse(&t, file))
-                .and_then(|m| self.retarget(&[m])).map_err(|e| e.to_string()),
+            Target::DeepMimic => text(input, file)
+                .and_then(|t| deepmimic::parse(&t, file))
+                .and_then(|m| self.retarget(&[m]))
+                .map_err(|e| e.to_string()),
             Target::Amass => npz::read_npz_from(Cursor::new(input), file)
                 .and_then(|a| npz::amass_motion(&a, file, &self.skeleton, UpAxis::Z))
-                .and_then(|m| self.retarget(&[m])).map_err(|e| e.to_string()),
+                .and_then(|m| self.retarget(&[m]))
+                .map_err(|e| e.to_string()),
             Target::InterHuman => npz::read_npz_from(Cursor::new(input), file)
                 .and_then(|a| npz::interhuman_motions(&a, file, &self.skeleton, UpAxis::Y))
-                .and_then(|m| self.retarget(&m)).map_err(|e| e.to_string()),
-            Target::Clip => Clip::from_bytes(input, file).map(drop).map_err(|e| e.to_string()),
-            Target::HumanoidYaml => text(input, file).and_then(|t| Humanoid::from_yaml_str(&t, file)).map(drop)
+                .and_then(|m| self.retarget(&m))
                 .map_err(|e| e.to_string()),
-            Target::SimYaml => text(input, file).and_then(|t| crate::sim::SimConfig::from_yaml_str(&t, file)).map(drop)
+            Target::Clip => Clip::from_bytes(input, file)
+                .map(drop)
+                .map_err(|e| e.to_string()),
+            Target::HumanoidYaml => text(input, file)
+                .and_then(|t| Humanoid::from_yaml_str(&t, file))
+                .map(drop)
+                .map_err(|e| e.to_string()),
+            Target::SimYaml => text(input, file)
+                .and_then(|t| crate::sim::SimConfig::from_yaml_str(&t, file))
+                .map(drop)
                 .map_err(|e| e.to_string()),
             Target::TrainYaml => text(input, file)
-                .and_then(|t| crate::train_config::TrainConfig::from_yaml_str(&t, file)).map(drop)
+                .and_then(|t| crate::train_config::TrainConfig::from_yaml_str(&t, file))
+                .map(drop)
                 .map_err(|e| e.to_string()),
-            Target::NodeParamsYaml => text(input, file).and_then(|t| NodeParams::from_yaml_str(&t, file)).map(drop)
+            Target::NodeParamsYaml => text(input, file)
+                .and_then(|t| NodeParams::from_yaml_str(&t, file))
+                .map(drop)
                 .map_err(|e| e.to_string()),
         };
         match outcome {
@@ -163,14 +219,17 @@ impl Context {
     /// whole-message validation. A payload that does not decode is dropped by the DDS layer with a
     /// warning (never reaches the buffer); a decoded one must be accepted or rejected with a reason.
     fn reference(&self, input: &[u8]) -> Verdict {
-        let msg = match cdr_encoding::from_bytes::<MultiDOFJointState, byteorder::LittleEndian>(input) {
-            Ok((m, _)) => m,
-            Err(e) => return Verdict::Rejected(format!("CDR: {e}")),
-        };
+        let msg =
+            match cdr_encoding::from_bytes::<MultiDOFJointState, byteorder::LittleEndian>(input) {
+                Ok((m, _)) => m,
+                Err(e) => return Verdict::Rejected(format!("CDR: {e}")),
+            };
         let mut buffer = ReferenceBuffer::new(self.initial_pose.clone());
         match buffer.offer(&msg, Instant::now()) {
             None => Verdict::Accepted,
-            Some(r) if !r.detail.is_empty() => Verdict::Rejected(format!("{}: {}", r.reason.key(), r.detail)),
+            Some(r) if !r.detail.is_empty() => {
+                Verdict::Rejected(format!("{}: {}", r.reason.key(), r.detail))
+            }
             Some(r) => Verdict::Unclear(format!("{}: (no detail)", r.reason.key())),
         }
     }
@@ -179,7 +238,11 @@ impl Context {
 /// The node's parameter services: a `set_parameters` request decoded as ros2-client decodes it, each
 /// parameter applied as the node's validator applies it. A refusal must name the parameter.
 fn parameters(input: &[u8]) -> Verdict {
-    let req = match cdr_encoding::from_bytes::<ros2_client::rcl_interfaces::SetParametersRequest, byteorder::LittleEndian>(input) {
+    let req = match cdr_encoding::from_bytes::<
+        ros2_client::rcl_interfaces::SetParametersRequest,
+        byteorder::LittleEndian,
+    >(input)
+    {
         Ok((r, _)) => r,
         Err(e) => return Verdict::Rejected(format!("CDR: {e}")),
     };
@@ -193,11 +256,18 @@ fn parameters(input: &[u8]) -> Verdict {
             Err(msg) => return Verdict::Unclear(format!("{}: {msg}", p.name)),
         }
     }
-    if refused.is_empty() { Verdict::Accepted } else { Verdict::Rejected(refused.join("; ")) }
+    if refused.is_empty() {
+        Verdict::Accepted
+    } else {
+        Verdict::Rejected(refused.join("; "))
+    }
 }
 
 fn text(input: &[u8], file: &str) -> Result<String> {
-    String::from_utf8(input.to_vec()).map_err(|e| Error::Parse { file: file.into(), msg: format!("not UTF-8: {e}") })
+    String::from_utf8(input.to_vec()).map_err(|e| Error::Parse {
+        file: file.into(),
+        msg: format!("not UTF-8: {e}"),
+    })
 }
 
 /// The seeds of a target: real files of the repository, cut short where a whole file would make every
@@ -208,14 +278,20 @@ pub fn seeds(target: Target, root: &Path, ctx: &Context) -> Result<Vec<Vec<u8>>>
         std::fs::read(&p).map_err(|e| Error::io(&p, e))
     };
     let mut out = match target {
-        Target::Bvh => vec![first_bvh_frames(&read("data/fixtures/16_11_first40.bvh")?, 4)],
+        Target::Bvh => vec![first_bvh_frames(
+            &read("data/fixtures/16_11_first40.bvh")?,
+            4,
+        )],
         Target::DeepMimic => vec![read("fuzz/seeds/deepmimic_backflip_first4.txt")?],
         Target::Amass => vec![npz_bytes(&amass_arrays(4))?],
         Target::InterHuman => vec![npz_bytes(&interhuman_arrays(4))?],
         Target::Clip => vec![read("data/deepmimic_run.safetensors")?],
         Target::HumanoidYaml => vec![read("params/humanoid.yaml")?],
         Target::SimYaml => vec![read("params/sim.yaml")?],
-        Target::TrainYaml => vec![read("params/train.yaml")?, read("params/levers/termination-any-body.yaml")?],
+        Target::TrainYaml => vec![
+            read("params/train.yaml")?,
+            read("params/levers/termination-any-body.yaml")?,
+        ],
         Target::NodeParamsYaml => vec![read("params/duet_node.yaml")?],
         Target::ReferenceCdr => vec![reference_cdr(ctx, 48), reference_cdr(ctx, 2)],
         Target::ParametersCdr => vec![parameters_cdr()],
@@ -266,34 +342,59 @@ fn npz_bytes(arrays: &[(&str, Array)]) -> Result<Vec<u8>> {
 /// A small, plausible SMPL pose sequence (arms a little out, a slow turn): values, not zeros, so that
 /// mutations land on real numbers.
 fn smpl_rows(frames: usize, cols: usize, scale: f64) -> Array {
-    let data = (0..frames * cols).map(|i| scale * (((i * 7919) % 1000) as f64 / 1000.0 - 0.5)).collect();
-    Array { shape: vec![frames, cols], data }
+    let data = (0..frames * cols)
+        .map(|i| scale * (((i * 7919) % 1000) as f64 / 1000.0 - 0.5))
+        .collect();
+    Array {
+        shape: vec![frames, cols],
+        data,
+    }
 }
 
 fn amass_arrays(frames: usize) -> Vec<(&'static str, Array)> {
     vec![
         ("poses", smpl_rows(frames, 156, 0.3)),
         ("trans", smpl_rows(frames, 3, 1.0)),
-        ("mocap_framerate", Array { shape: vec![], data: vec![60.0] }),
+        (
+            "mocap_framerate",
+            Array {
+                shape: vec![],
+                data: vec![60.0],
+            },
+        ),
     ]
 }
 
 fn interhuman_arrays(frames: usize) -> Vec<(&'static str, Array)> {
     let mut out = Vec::new();
-    for (t, r, b) in [("person1/trans", "person1/root_orient", "person1/pose_body"),
-        ("person2/trans", "person2/root_orient", "person2/pose_body")] {
+    for (t, r, b) in [
+        ("person1/trans", "person1/root_orient", "person1/pose_body"),
+        ("person2/trans", "person2/root_orient", "person2/pose_body"),
+    ] {
         out.push((t, smpl_rows(frames, 3, 1.0)));
         out.push((r, smpl_rows(frames, 3, 0.5)));
         out.push((b, smpl_rows(frames, 63, 0.3)));
     }
-    out.push(("mocap_framerate", Array { shape: vec![], data: vec![30.0] }));
+    out.push((
+        "mocap_framerate",
+        Array {
+            shape: vec![],
+            data: vec![30.0],
+        },
+    ));
     out
 }
 
 /// A `/duet/reference` payload naming the first `joints` joints of the demo's first frame.
 fn reference_cdr(ctx: &Context, joints: usize) -> Vec<u8> {
     let mut msg = MultiDOFJointState {
-        header: Header { stamp: Time { sec: 12, nanosec: 500_000_000 }, frame_id: "world".into() },
+        header: Header {
+            stamp: Time {
+                sec: 12,
+                nanosec: 500_000_000,
+            },
+            frame_id: "world".into(),
+        },
         ..Default::default()
     };
     for (c, pose) in ctx.initial_pose.iter().enumerate() {
@@ -308,8 +409,17 @@ fn reference_cdr(ctx: &Context, joints: usize) -> Vec<u8> {
             };
             msg.joint_names.push(joint_name(c, b));
             msg.transforms.push(Transform {
-                translation: Vector3 { x: t.x, y: t.y, z: t.z },
-                rotation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w },
+                translation: Vector3 {
+                    x: t.x,
+                    y: t.y,
+                    z: t.z,
+                },
+                rotation: Quaternion {
+                    x: q.i,
+                    y: q.j,
+                    z: q.k,
+                    w: q.w,
+                },
             });
         }
     }
@@ -319,14 +429,31 @@ fn reference_cdr(ctx: &Context, joints: usize) -> Vec<u8> {
 fn parameters_cdr() -> Vec<u8> {
     use ros2_client::parameters::raw;
     let value = |ptype: u8, d: f64, s: &str| raw::ParameterValue {
-        ptype, boolean_value: false, int_value: 0, double_value: d, string_value: s.into(), byte_array: vec![],
-        bool_array: vec![], int_array: vec![], double_array: vec![], string_array: vec![],
+        ptype,
+        boolean_value: false,
+        int_value: 0,
+        double_value: d,
+        string_value: s.into(),
+        byte_array: vec![],
+        bool_array: vec![],
+        int_array: vec![],
+        double_array: vec![],
+        string_array: vec![],
     };
     let req = ros2_client::rcl_interfaces::SetParametersRequest {
         parameter: vec![
-            raw::Parameter { name: "realtime_factor".into(), value: value(raw::ParameterType::DOUBLE, 0.5, "") },
-            raw::Parameter { name: "stepping".into(), value: value(raw::ParameterType::STRING, 0.0, "lockstep") },
-            raw::Parameter { name: "on_reference_loss".into(), value: value(raw::ParameterType::STRING, 0.0, "hold") },
+            raw::Parameter {
+                name: "realtime_factor".into(),
+                value: value(raw::ParameterType::DOUBLE, 0.5, ""),
+            },
+            raw::Parameter {
+                name: "stepping".into(),
+                value: value(raw::ParameterType::STRING, 0.0, "lockstep"),
+            },
+            raw::Parameter {
+                name: "on_reference_loss".into(),
+                value: value(raw::ParameterType::STRING, 0.0, "hold"),
+            },
         ],
     };
     cdr_encoding::to_vec::<_, byteorder::LittleEndian>(&req).expect("a request serialises")
@@ -346,18 +473,58 @@ impl Rng {
         self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
     }
     pub fn below(&mut self, n: usize) -> usize {
-        if n == 0 { 0 } else { (self.next() % n as u64) as usize }
+        if n == 0 {
+            0
+        } else {
+            (self.next() % n as u64) as usize
+        }
     }
 }
 
 /// Numbers that break parsers: signs, zero, overflow edges, non-finite spellings, huge counts.
-const NUMBERS: &[&str] = &["0", "-0", "-1", "1", "2", "0.5", "1e308", "-1e308", "1e-320", "nan", "NaN", ".nan",
-    "inf", "-inf", ".inf", "4294967295", "4294967296", "18446744073709551615", "99999999999999999999", "-2147483649",
-    "0x10", "1.", ".5", "1e", "3e9"];
+const NUMBERS: &[&str] = &[
+    "0",
+    "-0",
+    "-1",
+    "1",
+    "2",
+    "0.5",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "nan",
+    "NaN",
+    ".nan",
+    "inf",
+    "-inf",
+    ".inf",
+    "4294967295",
+    "4294967296",
+    "18446744073709551615",
+    "99999999999999999999",
+    "-2147483649",
+    "0x10",
+    "1.",
+    ".5",
+    "1e",
+    "3e9",
+];
 
 /// Little-endian integers that break binary formats (lengths, counts, offsets).
-const INTEGERS: &[u64] = &[0, 1, 0x7f, 0x80, 0xff, 0xffff, 0x7fff_ffff, 0x8000_0000, 0xffff_ffff, 0x1_0000_0000,
-    u64::MAX, u64::MAX / 2];
+const INTEGERS: &[u64] = &[
+    0,
+    1,
+    0x7f,
+    0x80,
+    0xff,
+    0xffff,
+    0x7fff_ffff,
+    0x8000_0000,
+    0xffff_ffff,
+    0x1_0000_0000,
+    u64::MAX,
+    u64::MAX / 2,
+];
 
 /// Mutates `seed` 1 to 4 times (byte-level; token-level for text; splicing with `other`), at most `max_len`.
 /// Containers are opened first most of the time, so that mutants get past their checksums and headers:
@@ -411,7 +578,8 @@ fn mutate_npz_member(npz: &[u8], rng: &mut Rng) -> Option<Vec<u8>> {
         _ => members[k].1 = mutate_bytes(Target::Amass, &members[k].1, &[], rng),
     }
     let mut out = zip::ZipWriter::new(Cursor::new(Vec::new()));
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    let opts =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, bytes) in members {
         out.start_file(name, opts).ok()?;
         out.write_all(&bytes).ok()?;
@@ -496,7 +664,10 @@ fn span(rng: &mut Rng, len: usize) -> (usize, usize) {
 /// Replaces one number of a text with one of [`NUMBERS`].
 fn replace_number(data: &mut Vec<u8>, rng: &mut Rng) {
     let starts: Vec<usize> = (0..data.len())
-        .filter(|&i| data[i].is_ascii_digit() && (i == 0 || !(data[i - 1].is_ascii_digit() || data[i - 1] == b'.')))
+        .filter(|&i| {
+            data[i].is_ascii_digit()
+                && (i == 0 || !(data[i - 1].is_ascii_digit() || data[i - 1] == b'.'))
+        })
         .collect();
     if starts.is_empty() {
         return;
@@ -506,7 +677,9 @@ fn replace_number(data: &mut Vec<u8>, rng: &mut Rng) {
         a -= 1;
     }
     let mut b = a + 1;
-    while b < data.len() && (data[b].is_ascii_digit() || matches!(data[b], b'.' | b'e' | b'E' | b'+' | b'-')) {
+    while b < data.len()
+        && (data[b].is_ascii_digit() || matches!(data[b], b'.' | b'e' | b'E' | b'+' | b'-'))
+    {
         b += 1;
     }
     let n = NUMBERS[rng.below(NUMBERS.len())];

@@ -19,9 +19,30 @@ pub const NUM_DOFS: usize = 3 * (NUM_BODIES - 1);
 
 /// Canonical body order (docs/design.md section 2), depth first.
 pub const BODY_NAMES: [&str; NUM_BODIES] = [
-    "Pelvis", "L_Hip", "L_Knee", "L_Ankle", "L_Toe", "R_Hip", "R_Knee", "R_Ankle", "R_Toe", "Torso",
-    "Spine", "Chest", "Neck", "Head", "L_Thorax", "L_Shoulder", "L_Elbow", "L_Wrist", "L_Hand",
-    "R_Thorax", "R_Shoulder", "R_Elbow", "R_Wrist", "R_Hand",
+    "Pelvis",
+    "L_Hip",
+    "L_Knee",
+    "L_Ankle",
+    "L_Toe",
+    "R_Hip",
+    "R_Knee",
+    "R_Ankle",
+    "R_Toe",
+    "Torso",
+    "Spine",
+    "Chest",
+    "Neck",
+    "Head",
+    "L_Thorax",
+    "L_Shoulder",
+    "L_Elbow",
+    "L_Wrist",
+    "L_Hand",
+    "R_Thorax",
+    "R_Shoulder",
+    "R_Elbow",
+    "R_Wrist",
+    "R_Hand",
 ];
 
 /// Parent of each body in canonical order (`None` for the root).
@@ -112,9 +133,19 @@ pub fn dof_names() -> Vec<String> {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ShapeEntry", into = "ShapeEntry")]
 pub enum Shape {
-    Capsule { from: [f64; 3], to: [f64; 3], radius: f64 },
-    Box { center: [f64; 3], half_extents: [f64; 3] },
-    Sphere { center: [f64; 3], radius: f64 },
+    Capsule {
+        from: [f64; 3],
+        to: [f64; 3],
+        radius: f64,
+    },
+    Box {
+        center: [f64; 3],
+        half_extents: [f64; 3],
+    },
+    Sphere {
+        center: [f64; 3],
+        radius: f64,
+    },
 }
 
 impl Shape {
@@ -126,11 +157,21 @@ impl Shape {
         use rapier3d::prelude::SharedShape;
         let v = |p: &[f64; 3]| Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
         match self {
-            Shape::Capsule { from, to, radius } => (SharedShape::capsule(v(from), v(to), *radius as f32), Pose::IDENTITY),
-            Shape::Box { center, half_extents: [x, y, z] } => {
-                (SharedShape::cuboid(*x as f32, *y as f32, *z as f32), Pose::from_translation(v(center)))
-            }
-            Shape::Sphere { center, radius } => (SharedShape::ball(*radius as f32), Pose::from_translation(v(center))),
+            Shape::Capsule { from, to, radius } => (
+                SharedShape::capsule(v(from), v(to), *radius as f32),
+                Pose::IDENTITY,
+            ),
+            Shape::Box {
+                center,
+                half_extents: [x, y, z],
+            } => (
+                SharedShape::cuboid(*x as f32, *y as f32, *z as f32),
+                Pose::from_translation(v(center)),
+            ),
+            Shape::Sphere { center, radius } => (
+                SharedShape::ball(*radius as f32),
+                Pose::from_translation(v(center)),
+            ),
         }
     }
 }
@@ -174,9 +215,19 @@ impl TryFrom<ShapeEntry> for Shape {
     type Error = String;
     fn try_from(e: ShapeEntry) -> std::result::Result<Shape, String> {
         match (e.capsule, e.cuboid, e.sphere) {
-            (Some(c), None, None) => Ok(Shape::Capsule { from: c.from, to: c.to, radius: c.radius }),
-            (None, Some(b), None) => Ok(Shape::Box { center: b.center, half_extents: b.half_extents }),
-            (None, None, Some(s)) => Ok(Shape::Sphere { center: s.center, radius: s.radius }),
+            (Some(c), None, None) => Ok(Shape::Capsule {
+                from: c.from,
+                to: c.to,
+                radius: c.radius,
+            }),
+            (None, Some(b), None) => Ok(Shape::Box {
+                center: b.center,
+                half_extents: b.half_extents,
+            }),
+            (None, None, Some(s)) => Ok(Shape::Sphere {
+                center: s.center,
+                radius: s.radius,
+            }),
             _ => Err("a shape is exactly one of `capsule`, `box`, `sphere`".into()),
         }
     }
@@ -185,15 +236,24 @@ impl TryFrom<ShapeEntry> for Shape {
 impl From<Shape> for ShapeEntry {
     fn from(s: Shape) -> ShapeEntry {
         match s {
-            Shape::Capsule { from, to, radius } => {
-                ShapeEntry { capsule: Some(CapsuleFields { from, to, radius }), ..Default::default() }
-            }
-            Shape::Box { center, half_extents } => {
-                ShapeEntry { cuboid: Some(BoxFields { center, half_extents }), ..Default::default() }
-            }
-            Shape::Sphere { center, radius } => {
-                ShapeEntry { sphere: Some(SphereFields { center, radius }), ..Default::default() }
-            }
+            Shape::Capsule { from, to, radius } => ShapeEntry {
+                capsule: Some(CapsuleFields { from, to, radius }),
+                ..Default::default()
+            },
+            Shape::Box {
+                center,
+                half_extents,
+            } => ShapeEntry {
+                cuboid: Some(BoxFields {
+                    center,
+                    half_extents,
+                }),
+                ..Default::default()
+            },
+            Shape::Sphere { center, radius } => ShapeEntry {
+                sphere: Some(SphereFields { center, radius }),
+                ..Default::default()
+            },
         }
     }
 }
@@ -281,8 +341,11 @@ pub struct Humanoid {
 impl Humanoid {
     /// The description shipped in the repo, embedded at build time so binaries work from any directory.
     pub fn default_description() -> Humanoid {
-        Humanoid::from_yaml_str(include_str!("../params/humanoid.yaml"), "params/humanoid.yaml")
-            .expect("shipped params/humanoid.yaml is valid (checked by tests)")
+        Humanoid::from_yaml_str(
+            include_str!("../params/humanoid.yaml"),
+            "params/humanoid.yaml",
+        )
+        .expect("shipped params/humanoid.yaml is valid (checked by tests)")
     }
 
     pub fn from_file(path: &Path) -> Result<Humanoid> {
@@ -296,9 +359,16 @@ impl Humanoid {
             file: source.to_string(),
             msg: e.to_string(),
         })?;
-        let invalid = |field: String, msg: String| Error::Invalid { file: source.to_string(), field, msg };
+        let invalid = |field: String, msg: String| Error::Invalid {
+            file: source.to_string(),
+            field,
+            msg,
+        };
         if !(file.height.is_finite() && file.height > 0.0) {
-            return Err(invalid("height".into(), format!("must be a positive number, got {}", file.height)));
+            return Err(invalid(
+                "height".into(),
+                format!("must be a positive number, got {}", file.height),
+            ));
         }
         // Every canonical body exactly once, in canonical order.
         for (i, expected) in BODY_NAMES.iter().enumerate() {
@@ -306,20 +376,33 @@ impl Humanoid {
                 Some(b) if b.name == *expected => {}
                 Some(b) => {
                     let msg = if BodyId::from_name(&b.name).is_none() {
-                        format!("unknown body `{}`; expected `{expected}` here (canonical order: {})", b.name, BODY_NAMES.join(", "))
+                        format!(
+                            "unknown body `{}`; expected `{expected}` here (canonical order: {})",
+                            b.name,
+                            BODY_NAMES.join(", ")
+                        )
                     } else {
-                        format!("body `{}` out of order or duplicated; expected `{expected}`", b.name)
+                        format!(
+                            "body `{}` out of order or duplicated; expected `{expected}`",
+                            b.name
+                        )
                     };
                     return Err(invalid(format!("bodies[{i}].name"), msg));
                 }
                 None => {
-                    return Err(invalid(format!("bodies[{i}]"), format!("missing body `{expected}`")));
+                    return Err(invalid(
+                        format!("bodies[{i}]"),
+                        format!("missing body `{expected}`"),
+                    ));
                 }
             }
         }
         if file.bodies.len() > NUM_BODIES {
             let extra = &file.bodies[NUM_BODIES];
-            return Err(invalid(format!("bodies[{NUM_BODIES}].name"), format!("unknown extra body `{}`", extra.name)));
+            return Err(invalid(
+                format!("bodies[{NUM_BODIES}].name"),
+                format!("unknown extra body `{}`", extra.name),
+            ));
         }
         let mut mass_props = Vec::with_capacity(NUM_BODIES);
         for (i, b) in file.bodies.iter().enumerate() {
@@ -333,7 +416,10 @@ impl Humanoid {
             }
             check_finite(&b.offset, &f("offset")).map_err(|m| invalid(f("offset"), m))?;
             if !(b.mass.is_finite() && b.mass > 0.0) {
-                return Err(invalid(f("mass"), format!("must be a positive number of kg, got {}", b.mass)));
+                return Err(invalid(
+                    f("mass"),
+                    format!("must be a positive number of kg, got {}", b.mass),
+                ));
             }
             if b.shapes.is_empty() {
                 return Err(invalid(f("shapes"), "needs at least one shape".into()));
@@ -342,9 +428,15 @@ impl Humanoid {
                 validate_shape(shape).map_err(|m| invalid(format!("{}[{s}]", f("shapes")), m))?;
             }
             match (&b.joint, i) {
-                (Some(_), 0) => return Err(invalid(f("joint"), "the root is free and has no joint".into())),
+                (Some(_), 0) => {
+                    return Err(invalid(
+                        f("joint"),
+                        "the root is free and has no joint".into(),
+                    ))
+                }
                 (None, i) if i > 0 => return Err(invalid(f("joint"), "missing joint".into())),
-                (Some(j), _) => validate_joint(j).map_err(|(field, m)| invalid(f(&format!("joint.{field}")), m))?,
+                (Some(j), _) => validate_joint(j)
+                    .map_err(|(field, m)| invalid(f(&format!("joint.{field}")), m))?,
                 _ => {}
             }
             let mut props = shapes_mass_props(&b.shapes, b.mass);
@@ -352,13 +444,23 @@ impl Humanoid {
                 check_finite(&inertia, "inertia").map_err(|m| invalid(f("inertia"), m))?;
                 let [xx, yy, zz, xy, xz, yz] = inertia;
                 props.inertia = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
-                if props.inertia.symmetric_eigenvalues().iter().any(|e| *e <= 0.0) {
+                if props
+                    .inertia
+                    .symmetric_eigenvalues()
+                    .iter()
+                    .any(|e| *e <= 0.0)
+                {
                     return Err(invalid(f("inertia"), "must be positive definite".into()));
                 }
             }
             mass_props.push(props);
         }
-        Ok(Humanoid { name: file.name, height: file.height, bodies: file.bodies, mass_props })
+        Ok(Humanoid {
+            name: file.name,
+            height: file.height,
+            bodies: file.bodies,
+            mass_props,
+        })
     }
 
     pub fn body(&self, id: BodyId) -> &BodyDesc {
@@ -385,14 +487,22 @@ impl Humanoid {
     /// World positions of every joint in the rest pose (T-pose, root at its `offset`).
     pub fn rest_positions(&self) -> [Point3<f64>; NUM_BODIES] {
         let offsets = self.offsets();
-        forward_kinematics(&offsets, offsets[0], UnitQuaternion::identity(), &[UnitQuaternion::identity(); NUM_BODIES]).0
+        forward_kinematics(
+            &offsets,
+            offsets[0],
+            UnitQuaternion::identity(),
+            &[UnitQuaternion::identity(); NUM_BODIES],
+        )
+        .0
     }
 
     /// Per-DoF PD gains and torque limits, in DoF order.
     pub fn dof_gains(&self) -> Vec<(f64, f64, f64)> {
         (0..NUM_DOFS)
             .map(|d| {
-                let j = self.joint(DofId(d).body()).expect("non-root bodies have joints");
+                let j = self
+                    .joint(DofId(d).body())
+                    .expect("non-root bodies have joints");
                 (j.kp, j.kd, j.torque_limit)
             })
             .collect()
@@ -403,7 +513,9 @@ impl Humanoid {
         (0..NUM_DOFS)
             .map(|d| {
                 let id = DofId(d);
-                self.joint(id.body()).expect("non-root bodies have joints").limits()[id.axis()]
+                self.joint(id.body())
+                    .expect("non-root bodies have joints")
+                    .limits()[id.axis()]
             })
             .collect()
     }
@@ -411,7 +523,11 @@ impl Humanoid {
     /// A stable hash of the description (FNV-1a over its canonical YAML), stored with policies so the node
     /// can refuse a policy trained on another body.
     pub fn hash(&self) -> String {
-        let file = HumanoidFile { name: self.name.clone(), height: self.height, bodies: self.bodies.clone() };
+        let file = HumanoidFile {
+            name: self.name.clone(),
+            height: self.height,
+            bodies: self.bodies.clone(),
+        };
         let text = serde_yaml::to_string(&file).expect("plain data serialises");
         format!("{:016x}", fnv1a(text.as_bytes()))
     }
@@ -439,7 +555,9 @@ fn validate_shape(shape: &Shape) -> std::result::Result<(), String> {
         if x.is_finite() && x > 0.0 {
             Ok(())
         } else {
-            Err(format!("{what} must be a positive number of metres, got {x}"))
+            Err(format!(
+                "{what} must be a positive number of metres, got {x}"
+            ))
         }
     };
     match shape {
@@ -448,9 +566,14 @@ fn validate_shape(shape: &Shape) -> std::result::Result<(), String> {
             check_finite(to, "capsule.to")?;
             positive(*radius, "capsule.radius")
         }
-        Shape::Box { center, half_extents } => {
+        Shape::Box {
+            center,
+            half_extents,
+        } => {
             check_finite(center, "box.center")?;
-            half_extents.iter().try_for_each(|h| positive(*h, "box.half_extents"))
+            half_extents
+                .iter()
+                .try_for_each(|h| positive(*h, "box.half_extents"))
         }
         Shape::Sphere { center, radius } => {
             check_finite(center, "sphere.center")?;
@@ -466,12 +589,18 @@ fn validate_joint(j: &Joint) -> std::result::Result<(), (String, String)> {
             && lim[0] >= -std::f64::consts::PI
             && lim[1] <= std::f64::consts::PI;
         if !ok {
-            return Err((axis.to_string(), format!("limits must satisfy -pi <= lo < hi <= pi (radians), got {lim:?}")));
+            return Err((
+                axis.to_string(),
+                format!("limits must satisfy -pi <= lo < hi <= pi (radians), got {lim:?}"),
+            ));
         }
     }
     for (field, v) in [("kp", j.kp), ("kd", j.kd), ("torque_limit", j.torque_limit)] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err((field.to_string(), format!("must be a non-negative number, got {v}")));
+            return Err((
+                field.to_string(),
+                format!("must be a non-negative number, got {v}"),
+            ));
         }
     }
     if j.torque_limit == 0.0 {
@@ -483,7 +612,8 @@ fn validate_joint(j: &Joint) -> std::result::Result<(), (String, String)> {
 /// Mass properties of a union of shapes (overlaps ignored) scaled to `mass`, as a uniform solid.
 pub fn shapes_mass_props(shapes: &[Shape], mass: f64) -> MassProps {
     // Per shape: volume, centroid, inertia about the centroid per unit density.
-    let parts: Vec<(f64, Vector3<f64>, Matrix3<f64>)> = shapes.iter().map(shape_unit_props).collect();
+    let parts: Vec<(f64, Vector3<f64>, Matrix3<f64>)> =
+        shapes.iter().map(shape_unit_props).collect();
     let volume: f64 = parts.iter().map(|p| p.0).sum();
     let density = mass / volume;
     let com = parts.iter().map(|(v, c, _)| c * *v).sum::<Vector3<f64>>() / volume;
@@ -494,7 +624,11 @@ pub fn shapes_mass_props(shapes: &[Shape], mass: f64) -> MassProps {
         // Parallel axis theorem.
         inertia += i * density + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * m;
     }
-    MassProps { mass, com: Point3::from(com), inertia }
+    MassProps {
+        mass,
+        com: Point3::from(com),
+        inertia,
+    }
 }
 
 fn shape_unit_props(shape: &Shape) -> (f64, Vector3<f64>, Matrix3<f64>) {
@@ -502,25 +636,42 @@ fn shape_unit_props(shape: &Shape) -> (f64, Vector3<f64>, Matrix3<f64>) {
     match shape {
         Shape::Sphere { center, radius } => {
             let v = 4.0 / 3.0 * PI * radius.powi(3);
-            (v, Vector3::from(*center), Matrix3::identity() * (0.4 * v * radius * radius))
+            (
+                v,
+                Vector3::from(*center),
+                Matrix3::identity() * (0.4 * v * radius * radius),
+            )
         }
-        Shape::Box { center, half_extents: [a, b, c] } => {
+        Shape::Box {
+            center,
+            half_extents: [a, b, c],
+        } => {
             let v = 8.0 * a * b * c;
             let (x, y, z) = ((2.0 * a).powi(2), (2.0 * b).powi(2), (2.0 * c).powi(2));
-            (v, Vector3::from(*center), Matrix3::from_diagonal(&Vector3::new(y + z, x + z, x + y)) * (v / 12.0))
+            (
+                v,
+                Vector3::from(*center),
+                Matrix3::from_diagonal(&Vector3::new(y + z, x + z, x + y)) * (v / 12.0),
+            )
         }
-        Shape::Capsule { from, to, radius: r } => {
+        Shape::Capsule {
+            from,
+            to,
+            radius: r,
+        } => {
             let (p0, p1) = (Vector3::from(*from), Vector3::from(*to));
             let axis = p1 - p0;
             let h = axis.norm();
             let (r2, h2) = (r * r, h * h);
             let vc = PI * r2 * h; // cylinder
             let vs = 4.0 / 3.0 * PI * r2 * r; // two hemispheres
-            // Standard solid-capsule moments per unit density about the centre (axis along local z).
+                                              // Standard solid-capsule moments per unit density about the centre (axis along local z).
             let i_axial = vc * r2 / 2.0 + vs * 2.0 * r2 / 5.0;
-            let i_trans = vc * (h2 / 12.0 + r2 / 4.0) + vs * (2.0 * r2 / 5.0 + h2 / 4.0 + 3.0 * h * r / 8.0);
+            let i_trans =
+                vc * (h2 / 12.0 + r2 / 4.0) + vs * (2.0 * r2 / 5.0 + h2 / 4.0 + 3.0 * h * r / 8.0);
             let dir = if h > 1e-12 { axis / h } else { Vector3::z() };
-            let inertia = Matrix3::identity() * i_trans + dir * dir.transpose() * (i_axial - i_trans);
+            let inertia =
+                Matrix3::identity() * i_trans + dir * dir.transpose() * (i_axial - i_trans);
             (vc + vs, (p0 + p1) / 2.0, inertia)
         }
     }
@@ -555,7 +706,11 @@ pub fn hinge_angles_within(q: &UnitQuaternion<f64>, limits: &[[f64; 2]; 3]) -> [
     let wrap = |v: f64| v - TAU * (v / TAU).round();
     let [a, b, c] = principal;
     let other = [wrap(a + PI), wrap(PI - b), wrap(c + PI)];
-    let outside = |t: &[f64; 3]| -> f64 { (0..3).map(|k| (limits[k][0] - t[k]).max(0.0) + (t[k] - limits[k][1]).max(0.0)).sum() };
+    let outside = |t: &[f64; 3]| -> f64 {
+        (0..3)
+            .map(|k| (limits[k][0] - t[k]).max(0.0) + (t[k] - limits[k][1]).max(0.0))
+            .sum()
+    };
     if outside(&other) < outside(&principal) {
         other
     } else {
@@ -577,7 +732,9 @@ pub fn hinge_rates(angles: [f64; 3], omega_child: Vector3<f64>) -> [f64; 3] {
         // Gimbal lock (y = +-pi/2): fall back to a least-norm answer.
         _ => {
             let svd = jac.svd(true, true);
-            let r = svd.solve(&omega_child, 1e-9).unwrap_or_else(|_| Vector3::zeros());
+            let r = svd
+                .solve(&omega_child, 1e-9)
+                .unwrap_or_else(|_| Vector3::zeros());
             [r[0], r[1], r[2]]
         }
     }
@@ -637,7 +794,11 @@ mod tests {
         let rates = [0.5, -1.1, 0.7];
         let dt = 1e-6;
         let q0 = hinge_rotation(angles);
-        let next = [angles[0] + rates[0] * dt, angles[1] + rates[1] * dt, angles[2] + rates[2] * dt];
+        let next = [
+            angles[0] + rates[0] * dt,
+            angles[1] + rates[1] * dt,
+            angles[2] + rates[2] * dt,
+        ];
         let q1 = hinge_rotation(next);
         // Child-frame angular velocity: q0^-1 q1 = exp(omega dt).
         let omega = (q0.inverse() * q1).scaled_axis() / dt;
@@ -650,7 +811,14 @@ mod tests {
     #[test]
     fn capsule_mass_props_match_closed_form_cylinder_limit() {
         // A capsule with a tiny radius approaches a thin rod: I = m L^2 / 12.
-        let p = shapes_mass_props(&[Shape::Capsule { from: [0.0, 0.0, -0.5], to: [0.0, 0.0, 0.5], radius: 1e-4 }], 2.0);
+        let p = shapes_mass_props(
+            &[Shape::Capsule {
+                from: [0.0, 0.0, -0.5],
+                to: [0.0, 0.0, 0.5],
+                radius: 1e-4,
+            }],
+            2.0,
+        );
         assert!((p.inertia[(0, 0)] - 2.0 / 12.0).abs() < 1e-3);
         assert!(p.inertia[(2, 2)] < 1e-6);
     }

@@ -55,20 +55,58 @@ impl TrainConfig {
 
     /// Parses and validates; `source` names the file in errors.
     pub fn from_yaml_str(text: &str, source: &str) -> Result<TrainConfig> {
-        let cfg: TrainConfig =
-            serde_yaml::from_str(text).map_err(|e| Error::Parse { file: source.to_string(), msg: e.to_string() })?;
+        let cfg: TrainConfig = serde_yaml::from_str(text).map_err(|e| Error::Parse {
+            file: source.to_string(),
+            msg: e.to_string(),
+        })?;
         cfg.validate(source)?;
         Ok(cfg)
     }
 
     /// Range checks, written as `!(x > 0)` style so that NaN fails too.
     pub fn validate(&self, source: &str) -> Result<()> {
-        let bad = |field: &str, msg: String| Err(Error::Invalid { file: source.to_string(), field: field.to_string(), msg });
-        let unit_open = |field: &str, v: f64| if v > 0.0 && v < 1.0 { Ok(()) } else { bad(field, format!("must be in (0, 1), got {v}")) };
-        let unit_closed = |field: &str, v: f64| if (0.0..=1.0).contains(&v) { Ok(()) } else { bad(field, format!("must be in [0, 1], got {v}")) };
-        let positive = |field: &str, v: f64| if v > 0.0 && v.is_finite() { Ok(()) } else { bad(field, format!("must be a positive number, got {v}")) };
-        let non_negative = |field: &str, v: f64| if v >= 0.0 && v.is_finite() { Ok(()) } else { bad(field, format!("must be >= 0, got {v}")) };
-        let at_least = |field: &str, v: usize, min: usize| if v >= min { Ok(()) } else { bad(field, format!("must be >= {min}, got {v}")) };
+        let bad = |field: &str, msg: String| {
+            Err(Error::Invalid {
+                file: source.to_string(),
+                field: field.to_string(),
+                msg,
+            })
+        };
+        let unit_open = |field: &str, v: f64| {
+            if v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                bad(field, format!("must be in (0, 1), got {v}"))
+            }
+        };
+        let unit_closed = |field: &str, v: f64| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                bad(field, format!("must be in [0, 1], got {v}"))
+            }
+        };
+        let positive = |field: &str, v: f64| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                bad(field, format!("must be a positive number, got {v}"))
+            }
+        };
+        let non_negative = |field: &str, v: f64| {
+            if v >= 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                bad(field, format!("must be >= 0, got {v}"))
+            }
+        };
+        let at_least = |field: &str, v: usize, min: usize| {
+            if v >= min {
+                Ok(())
+            } else {
+                bad(field, format!("must be >= {min}, got {v}"))
+            }
+        };
 
         let p = &self.ppo;
         unit_closed("ppo.gamma", p.gamma)?;
@@ -98,7 +136,10 @@ impl TrainConfig {
         at_least("network.critic_hidden[1]", n.critic_hidden[1], 1)?;
         unit_closed("network.leaky_slope", n.leaky_slope)?;
         if !(n.init_log_std > -10.0 && n.init_log_std < 2.0) {
-            return bad("network.init_log_std", format!("must be in (-10, 2), got {}", n.init_log_std));
+            return bad(
+                "network.init_log_std",
+                format!("must be in (-10, 2), got {}", n.init_log_std),
+            );
         }
         positive("network.obs_clip", n.obs_clip)?;
         non_negative("network.actor_out_scale", n.actor_out_scale)?;
@@ -142,7 +183,13 @@ impl TrainConfig {
 
     /// The spec of a fresh policy of this config's networks for a task of these widths, trained on the
     /// humanoid and observation layout of these hashes.
-    pub fn policy_spec(&self, obs_dim: usize, act_dim: usize, humanoid_hash: &str, obs_layout_hash: &str) -> PolicySpec {
+    pub fn policy_spec(
+        &self,
+        obs_dim: usize,
+        act_dim: usize,
+        humanoid_hash: &str,
+        obs_layout_hash: &str,
+    ) -> PolicySpec {
         PolicySpec {
             obs_dim,
             act_dim,
@@ -197,7 +244,12 @@ pub fn policy_control_hz(dir: &Path) -> Result<Option<f64>> {
 pub fn load_agent(dir: &Path, humanoid: &crate::humanoid::Humanoid) -> Result<Agent> {
     use crate::humanoid::NUM_DOFS;
     use crate::task::{ObsLayout, OBS_DIM};
-    let policy = crate::policy::Policy::load_dir(dir, &humanoid.hash(), &ObsLayout::hash(), &candle_core::Device::Cpu)?;
+    let policy = crate::policy::Policy::load_dir(
+        dir,
+        &humanoid.hash(),
+        &ObsLayout::hash(),
+        &candle_core::Device::Cpu,
+    )?;
     if policy.spec.act_dim != NUM_DOFS || policy.spec.obs_dim != OBS_DIM {
         return Err(Error::Invalid {
             file: dir.join("policy.yaml").display().to_string(),
@@ -219,7 +271,10 @@ mod tests {
     #[test]
     fn shipped_file_equals_defaults() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("params/train.yaml");
-        assert_eq!(TrainConfig::from_file(&path).unwrap(), TrainConfig::default());
+        assert_eq!(
+            TrainConfig::from_file(&path).unwrap(),
+            TrainConfig::default()
+        );
     }
 
     #[test]
@@ -227,9 +282,18 @@ mod tests {
         let p = PnnConfig::default();
         assert!(p.composer);
         // 4 columns share 80 % of 1000 samples; the composer gets the rest.
-        assert_eq!((0..4).map(|k| p.stage_end(1000, k)).collect::<Vec<_>>(), [200, 400, 600, 800]);
-        let plain = PnnConfig { composer: false, ..p.clone() };
-        assert_eq!((0..4).map(|k| plain.stage_end(1000, k)).collect::<Vec<_>>(), [250, 500, 750, 1000]);
+        assert_eq!(
+            (0..4).map(|k| p.stage_end(1000, k)).collect::<Vec<_>>(),
+            [200, 400, 600, 800]
+        );
+        let plain = PnnConfig {
+            composer: false,
+            ..p.clone()
+        };
+        assert_eq!(
+            (0..4).map(|k| plain.stage_end(1000, k)).collect::<Vec<_>>(),
+            [250, 500, 750, 1000]
+        );
         // A section from before the composer existed.
         let old: PnnConfig = serde_yaml::from_str("columns: 4").unwrap();
         assert!(!old.composer);
@@ -309,10 +373,15 @@ impl RunRecord {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(Error::io(&path, e)),
         };
-        serde_yaml::from_str(&text).map(Some).map_err(|e| Error::Invalid {
-            file: path.display().to_string(),
-            field: e.location().map(|l| format!("line {}", l.line())).unwrap_or_default(),
-            msg: e.to_string(),
-        })
+        serde_yaml::from_str(&text)
+            .map(Some)
+            .map_err(|e| Error::Invalid {
+                file: path.display().to_string(),
+                field: e
+                    .location()
+                    .map(|l| format!("line {}", l.line()))
+                    .unwrap_or_default(),
+                msg: e.to_string(),
+            })
     }
 }

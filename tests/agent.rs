@@ -26,7 +26,17 @@ fn still(h: &Humanoid, pose: &Pose3d) -> RefFrame {
 fn standing_goals(h: &Humanoid, world: &World, pair: bool) -> Goals {
     let frames = Character::ALL.map(|c| {
         let s = world.state(c);
-        still(h, &Pose3d::rest(s.body_pos[0].coords, if c == Character::A { 0.0 } else { std::f64::consts::PI }))
+        still(
+            h,
+            &Pose3d::rest(
+                s.body_pos[0].coords,
+                if c == Character::A {
+                    0.0
+                } else {
+                    std::f64::consts::PI
+                },
+            ),
+        )
     });
     Goals { frames, pair }
 }
@@ -37,13 +47,23 @@ fn reference_pose_targets_are_the_goals_hinge_angles() {
     let mut pose = Pose3d::rest(Vector3::new(0.0, 0.0, 1.0), 0.0);
     let knee = BodyId::from_name("L_Knee").unwrap();
     pose.local_rot[knee.0] = hinge_rotation([0.3, -0.2, 0.1]);
-    let goals = Goals { frames: [still(&h, &pose), still(&h, &pose)], pair: true };
+    let goals = Goals {
+        frames: [still(&h, &pose), still(&h, &pose)],
+        pair: true,
+    };
     let t = reference_targets(&goals)[0];
     let d = knee.dofs().unwrap();
-    assert!((t[d[0].0] - 0.3).abs() < 1e-9 && (t[d[1].0] + 0.2).abs() < 1e-9 && (t[d[2].0] - 0.1).abs() < 1e-9);
+    assert!(
+        (t[d[0].0] - 0.3).abs() < 1e-9
+            && (t[d[1].0] + 0.2).abs() < 1e-9
+            && (t[d[2].0] - 0.1).abs() < 1e-9
+    );
     assert_eq!(t.iter().filter(|x| x.abs() > 1e-12).count(), 3);
     let agent = Agent::reference_pose();
-    assert_eq!((agent.name(), agent.fall_distance(), agent.control_hz()), ("reference-pose", 0.5, None));
+    assert_eq!(
+        (agent.name(), agent.fall_distance(), agent.control_hz()),
+        ("reference-pose", 0.5, None)
+    );
 }
 
 /// A saved untrained policy (actor output ~0) loads as an agent, steps the world as a small residual on
@@ -54,26 +74,63 @@ fn a_saved_policy_steps_as_a_residual_on_the_reference_pose() {
     let h = Humanoid::default_description();
     let dir = std::env::temp_dir().join(format!("duet-agent-{}", std::process::id()));
     let spec = TrainConfig::default().policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
-    Policy::new(spec.clone(), 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
+    Policy::new(spec.clone(), 3, &Device::Cpu)
+        .unwrap()
+        .save_dir(&dir)
+        .unwrap();
     let mut policy = load_agent(&dir, &h).unwrap();
-    assert!(policy.name().contains("mlp") && policy.name().contains(&dir.display().to_string()), "{}", policy.name());
+    assert!(
+        policy.name().contains("mlp") && policy.name().contains(&dir.display().to_string()),
+        "{}",
+        policy.name()
+    );
 
     let sim = SimConfig::default();
     let (mut with_policy, mut on_reference) = (World::new(&h, &sim), World::new(&h, &sim));
     let goals = standing_goals(&h, &with_policy, true);
     let scores = policy.step(&mut with_policy, &goals).unwrap();
-    Agent::reference_pose().step(&mut on_reference, &goals).unwrap();
-    assert!(scores.iter().all(|s| s.distance.is_finite() && s.distance < 0.1), "{:?}", scores.map(|s| s.distance));
+    Agent::reference_pose()
+        .step(&mut on_reference, &goals)
+        .unwrap();
+    assert!(
+        scores
+            .iter()
+            .all(|s| s.distance.is_finite() && s.distance < 0.1),
+        "{:?}",
+        scores.map(|s| s.distance)
+    );
     let r = policy.routing(Character::A);
-    assert_eq!((r.routed_expert, r.expert_predicted_reward.len()), (Some(0), 0));
-    let (p, q) = (&with_policy.state(Character::A).hinge_angle, &on_reference.state(Character::A).hinge_angle);
-    let dev = p.iter().zip(q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    assert!(dev > 0.0 && dev < 0.05, "the policy's correction moves the hinges a little: max {dev} rad");
+    assert_eq!(
+        (r.routed_expert, r.expert_predicted_reward.len()),
+        (Some(0), 0)
+    );
+    let (p, q) = (
+        &with_policy.state(Character::A).hinge_angle,
+        &on_reference.state(Character::A).hinge_angle,
+    );
+    let dev = p
+        .iter()
+        .zip(q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        dev > 0.0 && dev < 0.05,
+        "the policy's correction moves the hinges a little: max {dev} rad"
+    );
 
-    let other = duet::policy::PolicySpec { humanoid_hash: "another-body".into(), ..spec };
-    Policy::new(other, 3, &Device::Cpu).unwrap().save_dir(&dir).unwrap();
+    let other = duet::policy::PolicySpec {
+        humanoid_hash: "another-body".into(),
+        ..spec
+    };
+    Policy::new(other, 3, &Device::Cpu)
+        .unwrap()
+        .save_dir(&dir)
+        .unwrap();
     let e = load_agent(&dir, &h).err().expect("refused").to_string();
-    assert!(e.contains("humanoid") || e.contains(&dir.display().to_string()), "{e}");
+    assert!(
+        e.contains("humanoid") || e.contains(&dir.display().to_string()),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -85,12 +142,30 @@ fn the_partner_is_observed_only_in_a_pair_by_a_task_that_observes_partners() {
     let world = World::new(&h, &SimConfig::default());
     let (offset, size) = ObsLayout::block("partner_pos").unwrap();
     let partner_energy = |pair: bool, partner_obs: bool| {
-        let task = TaskConfig { partner_obs, ..TaskConfig::default() };
+        let task = TaskConfig {
+            partner_obs,
+            ..TaskConfig::default()
+        };
         let mut obs = vec![0.0f32; 2 * OBS_DIM];
-        observe_pair(&world, &standing_goals(&h, &world, pair), &task, None::<&mut rand_chacha::ChaCha8Rng>, &mut obs);
-        [0, 1].map(|row| obs[row * OBS_DIM + offset..row * OBS_DIM + offset + size].iter().map(|v| v.abs()).sum::<f32>())
+        observe_pair(
+            &world,
+            &standing_goals(&h, &world, pair),
+            &task,
+            None::<&mut rand_chacha::ChaCha8Rng>,
+            &mut obs,
+        );
+        [0, 1].map(|row| {
+            obs[row * OBS_DIM + offset..row * OBS_DIM + offset + size]
+                .iter()
+                .map(|v| v.abs())
+                .sum::<f32>()
+        })
     };
-    assert!(partner_energy(true, true).iter().all(|e| *e > 1.0), "{:?}", partner_energy(true, true));
+    assert!(
+        partner_energy(true, true).iter().all(|e| *e > 1.0),
+        "{:?}",
+        partner_energy(true, true)
+    );
     assert_eq!(partner_energy(false, true), [0.0, 0.0]);
     assert_eq!(partner_energy(true, false), [0.0, 0.0]);
 }

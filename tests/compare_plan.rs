@@ -31,17 +31,46 @@ fn the_studies_ask_for_each_run_once_the_method_first() {
     assert_eq!(
         names,
         [
-            "progressive", "mlp", "pnn", "moe",
-            "progressive-no-pss", "progressive-no-adapters", "progressive-no-adapter-loss",
-            "progressive-throws", "progressive-noise", "mlp-throws", "mlp-noise", "pnn-throws", "pnn-noise", "moe-throws", "moe-noise",
+            "progressive",
+            "mlp",
+            "pnn",
+            "moe",
+            "progressive-no-pss",
+            "progressive-no-adapters",
+            "progressive-no-adapter-loss",
+            "progressive-throws",
+            "progressive-noise",
+            "mlp-throws",
+            "mlp-noise",
+            "pnn-throws",
+            "pnn-noise",
+            "moe-throws",
+            "moe-noise",
         ]
     );
-    assert!(runs.iter().all(|r| r.cfg.ppo.total_samples == 4096), "every run has the plan's budget");
+    assert!(
+        runs.iter().all(|r| r.cfg.ppo.total_samples == 4096),
+        "every run has the plan's budget"
+    );
     let throws = runs.iter().find(|r| r.name == "mlp-throws").unwrap();
     assert_eq!(throws.cfg.task.throw_masses, vec![3.0]);
-    assert!(!runs.iter().find(|r| r.name == "progressive-no-adapters").unwrap().cfg.progressive.adapters);
+    assert!(
+        !runs
+            .iter()
+            .find(|r| r.name == "progressive-no-adapters")
+            .unwrap()
+            .cfg
+            .progressive
+            .adapters
+    );
     // One study named alone gives only its runs.
-    assert_eq!(runs_of(&plan, &base, &[Study::Experts]).iter().map(|r| r.name.clone()).collect::<Vec<_>>(), ["progressive"]);
+    assert_eq!(
+        runs_of(&plan, &base, &[Study::Experts])
+            .iter()
+            .map(|r| r.name.clone())
+            .collect::<Vec<_>>(),
+        ["progressive"]
+    );
 }
 
 #[test]
@@ -50,11 +79,17 @@ fn a_bad_plan_is_refused_by_field_and_a_changed_run_by_name() {
     let path = dir.join("plan.yaml");
     std::fs::write(&path, plan_text(0, "tracking")).unwrap();
     match Plan::from_file(&path) {
-        Err(Error::Invalid { file, field, .. }) => assert_eq!((file, field), (path.display().to_string(), "samples".to_string())),
+        Err(Error::Invalid { file, field, .. }) => assert_eq!(
+            (file, field),
+            (path.display().to_string(), "samples".to_string())
+        ),
         other => panic!("expected an Invalid error naming `samples`, got {other:?}"),
     }
     let err = "tracking, tables".parse::<Study>().unwrap_err().to_string();
-    assert!(err.contains("--studies") && err.contains("tracking, tables"), "{err}");
+    assert!(
+        err.contains("--studies") && err.contains("tracking, tables"),
+        "{err}"
+    );
 
     std::fs::write(&path, plan_text(4096, "tracking")).unwrap();
     let plan = Plan::from_file(&path).unwrap();
@@ -63,10 +98,58 @@ fn a_bad_plan_is_refused_by_field_and_a_changed_run_by_name() {
     let run_dir = dir.join("runs").join(&run.name);
     std::fs::create_dir_all(&run_dir).unwrap();
     check_run_config(&run_dir, &run).expect("a run not started yet is accepted");
-    std::fs::write(run_dir.join("config.yaml"), serde_yaml::to_string(&run.cfg).unwrap()).unwrap();
+    std::fs::write(
+        run_dir.join("config.yaml"),
+        serde_yaml::to_string(&run.cfg).unwrap(),
+    )
+    .unwrap();
     check_run_config(&run_dir, &run).expect("the same configuration is accepted");
     let mut changed = run.clone();
     changed.cfg.ppo.total_samples = 8192;
     let err = check_run_config(&run_dir, &changed).unwrap_err();
-    assert!(matches!(err, Error::Resume { .. }) && err.to_string().contains("run `progressive`"), "{err}");
+    assert!(
+        matches!(err, Error::Resume { .. }) && err.to_string().contains("run `progressive`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn seeds_give_each_run_once_per_seed_the_first_seed_first() {
+    let dir = tmp("seeds");
+    let path = dir.join("plan.yaml");
+    std::fs::write(
+        &path,
+        plan_text(4096, "tracking").replace("studies:", "seeds: [7, 8]\nstudies:"),
+    )
+    .unwrap();
+    let plan = Plan::from_file(&path).unwrap();
+    let base = TrainConfig::from_file(&plan.config).unwrap();
+    let runs = runs_of(&plan, &base, &plan.studies);
+    let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "progressive-seed7",
+            "mlp-seed7",
+            "pnn-seed7",
+            "moe-seed7",
+            "progressive-seed8",
+            "mlp-seed8",
+            "pnn-seed8",
+            "moe-seed8"
+        ]
+    );
+    assert_eq!(
+        runs.iter().map(|r| r.cfg.seed).collect::<Vec<_>>(),
+        [7, 7, 7, 7, 8, 8, 8, 8]
+    );
+    std::fs::write(
+        &path,
+        plan_text(4096, "tracking").replace("studies:", "seeds: [7, 7]\nstudies:"),
+    )
+    .unwrap();
+    match Plan::from_file(&path) {
+        Err(Error::Invalid { field, .. }) => assert_eq!(field, "seeds"),
+        other => panic!("expected an Invalid error naming `seeds`, got {other:?}"),
+    }
 }

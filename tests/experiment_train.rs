@@ -36,8 +36,11 @@ impl Progress for Heard {
 
 /// params/train.yaml with a checkpoint every 3 updates.
 fn config() -> PathBuf {
-    let path = std::env::temp_dir().join(format!("duet_experiment_train_{}.yaml", std::process::id()));
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("params/train.yaml")).unwrap();
+    let path =
+        std::env::temp_dir().join(format!("duet_experiment_train_{}.yaml", std::process::id()));
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("params/train.yaml"))
+            .unwrap();
     assert!(text.contains("every_updates: 25"));
     std::fs::write(&path, text.replace("every_updates: 25", "every_updates: 3")).unwrap();
     path
@@ -68,13 +71,29 @@ fn progress_hears_every_update_and_a_second_start_is_refused() {
     let _ = std::fs::remove_dir_all(&out);
     let stop = Arc::new(AtomicBool::new(false));
     let mut heard = Heard::default();
-    let o = train(&request(&out, 384, false), &stop, Arc::new(Single), &mut heard).unwrap();
+    let o = train(
+        &request(&out, 384, false),
+        &stop,
+        Arc::new(Single),
+        &mut heard,
+    )
+    .unwrap();
     assert_eq!((o.updates, o.samples, o.stopped), (3, 384, false));
     assert_eq!(heard.start, Some((384, 0)));
-    assert_eq!(heard.updates.iter().map(|u| u.samples).collect::<Vec<_>>(), [128, 256, 384]);
-    assert!(heard.updates.iter().all(|u| u.mean_reward.is_finite() && u.samples_per_s > 0.0));
+    assert_eq!(
+        heard.updates.iter().map(|u| u.samples).collect::<Vec<_>>(),
+        [128, 256, 384]
+    );
+    assert!(heard
+        .updates
+        .iter()
+        .all(|u| u.mean_reward.is_finite() && u.samples_per_s > 0.0));
     assert!(heard.finished);
-    assert!(heard.notes.iter().any(|n| n.starts_with("data: 1 clips")), "{:?}", heard.notes);
+    assert!(
+        heard.notes.iter().any(|n| n.starts_with("data: 1 clips")),
+        "{:?}",
+        heard.notes
+    );
     let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert_eq!(metrics.lines().count(), 1 + 3);
     assert!(out.join("policy/policy.safetensors").exists() && out.join("policy/run.yaml").exists());
@@ -83,14 +102,35 @@ fn progress_hears_every_update_and_a_second_start_is_refused() {
     let stopped_out = out.with_extension("stopped");
     let _ = std::fs::remove_dir_all(&stopped_out);
     let set = Arc::new(AtomicBool::new(true));
-    let o = train(&request(&stopped_out, 384, false), &set, Arc::new(Single), &mut Heard::default()).unwrap();
+    let o = train(
+        &request(&stopped_out, 384, false),
+        &set,
+        Arc::new(Single),
+        &mut Heard::default(),
+    )
+    .unwrap();
     assert!(o.stopped && o.updates < 3, "{o:?}");
     assert!(stopped_out.join("policy/policy.safetensors").exists());
 
     // The first run wrote a checkpoint at update 3; starting it again without resuming is refused.
-    let err = train(&request(&out, 512, false), &stop, Arc::new(Single), &mut Heard::default()).unwrap_err();
-    assert!(matches!(err, Error::Resume { .. }) && err.to_string().contains("--resume"), "{err}");
-    let o = train(&request(&out, 512, true), &stop, Arc::new(Single), &mut Heard::default()).unwrap();
+    let err = train(
+        &request(&out, 512, false),
+        &stop,
+        Arc::new(Single),
+        &mut Heard::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, Error::Resume { .. }) && err.to_string().contains("--resume"),
+        "{err}"
+    );
+    let o = train(
+        &request(&out, 512, true),
+        &stop,
+        Arc::new(Single),
+        &mut Heard::default(),
+    )
+    .unwrap();
     assert_eq!((o.updates, o.session_updates), (4, 1));
     std::fs::remove_dir_all(&out).ok();
     std::fs::remove_dir_all(&stopped_out).ok();

@@ -32,14 +32,22 @@ fn config(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let text = std::fs::read_to_string(repo().join("params/train.yaml")).unwrap();
     let arch = "  arch: mlp ";
     assert!(text.contains(arch));
-    let path = std::env::temp_dir().join(format!("duet_init_policy_{name}_{}.yaml", std::process::id()));
+    let path = std::env::temp_dir().join(format!(
+        "duet_init_policy_{name}_{}.yaml",
+        std::process::id()
+    ));
     std::fs::write(&path, edit(text.replace(arch, "  arch: progressive "))).unwrap();
     path
 }
 
 fn fresh_trainer(config: &Path) -> Trainer {
     let cfg = TrainConfig::from_file(config).unwrap();
-    let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &Humanoid::default_description().hash(), &ObsLayout::hash());
+    let spec = cfg.policy_spec(
+        OBS_DIM,
+        NUM_DOFS,
+        &Humanoid::default_description().hash(),
+        &ObsLayout::hash(),
+    );
     Trainer::new(cfg.trainer(), spec, &Device::Cpu).unwrap()
 }
 
@@ -55,20 +63,45 @@ fn tensors(policy: &Policy) -> HashMap<String, Vec<f32>> {
 
 #[test]
 fn a_run_from_the_student_acts_as_the_student_and_trains_a_new_expert() {
-    let init = Policy::load_dir(&student(), &Humanoid::default_description().hash(), &ObsLayout::hash(), &Device::Cpu).unwrap();
-    assert_eq!(init.spec.experts_in_use, 1, "the shipped student has one expert");
+    let init = Policy::load_dir(
+        &student(),
+        &Humanoid::default_description().hash(),
+        &ObsLayout::hash(),
+        &Device::Cpu,
+    )
+    .unwrap();
+    assert_eq!(
+        init.spec.experts_in_use, 1,
+        "the shipped student has one expert"
+    );
     let mut trainer = fresh_trainer(&config("acts", |t| t));
-    let said = start_from_policy(&mut trainer, &student(), &Humanoid::default_description().hash()).unwrap();
+    let said = start_from_policy(
+        &mut trainer,
+        &student(),
+        &Humanoid::default_description().hash(),
+    )
+    .unwrap();
     assert!(said.contains("training expert 2"), "{said}");
     assert_eq!(trainer.policy.spec.experts_in_use, 2);
-    let trained: Vec<String> = trainer.policy.trainable_groups()[0].iter().map(|(n, _)| n.clone()).collect();
-    assert!(trained.iter().all(|n| !n.starts_with("actor.experts.0.")), "the student's expert must stay frozen: {trained:?}");
-    assert!(trained.iter().any(|n| n.starts_with("actor.experts.1.")), "{trained:?}");
+    let trained: Vec<String> = trainer.policy.trainable_groups()[0]
+        .iter()
+        .map(|(n, _)| n.clone())
+        .collect();
+    assert!(
+        trained.iter().all(|n| !n.starts_with("actor.experts.0.")),
+        "the student's expert must stay frozen: {trained:?}"
+    );
+    assert!(
+        trained.iter().any(|n| n.starts_with("actor.experts.1.")),
+        "{trained:?}"
+    );
 
     // Observations around the student's own normaliser statistics, 16 rows of a fixed pseudo-random draw.
     let mut state = 12345u64;
     let mut uniform = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((state >> 40) as f64 / (1u64 << 24) as f64) * 2.0 - 1.0
     };
     let rows = 16;
@@ -80,16 +113,33 @@ fn a_run_from_the_student_acts_as_the_student_and_trains_a_new_expert() {
         .collect();
     let (theirs, ours) = (init.act(&obs).unwrap(), trainer.policy.act(&obs).unwrap());
     assert_eq!(theirs.len(), rows * NUM_DOFS);
-    let worst = theirs.iter().zip(&ours).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-    assert!(worst < 1e-6, "the new expert must start as copy-and-zero: actions differ by {worst}");
-    assert!(theirs.iter().any(|a| a.abs() > 1e-3), "the student's actions are not all zero");
+    let worst = theirs
+        .iter()
+        .zip(&ours)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst < 1e-6,
+        "the new expert must start as copy-and-zero: actions differ by {worst}"
+    );
+    assert!(
+        theirs.iter().any(|a| a.abs() > 1e-3),
+        "the student's actions are not all zero"
+    );
 }
 
 #[test]
 fn critic_warm_up_moves_the_critic_and_no_actor_weight() {
-    let cfg = config("warmup", |t| t.replace("critic_warmup_updates: 0 ", "critic_warmup_updates: 5 "));
+    let cfg = config("warmup", |t| {
+        t.replace("critic_warmup_updates: 0 ", "critic_warmup_updates: 5 ")
+    });
     let mut before = fresh_trainer(&cfg);
-    start_from_policy(&mut before, &student(), &Humanoid::default_description().hash()).unwrap();
+    start_from_policy(
+        &mut before,
+        &student(),
+        &Humanoid::default_description().hash(),
+    )
+    .unwrap();
     let before = tensors(&before.policy);
 
     let out = std::env::temp_dir().join(format!("duet_init_policy_run_{}", std::process::id()));
@@ -109,36 +159,67 @@ fn critic_warm_up_moves_the_critic_and_no_actor_weight() {
         sim: None,
         device: "cpu".into(),
     };
-    let o = train(&req, &Arc::new(AtomicBool::new(false)), Arc::new(Single), &mut Notes).unwrap();
+    let o = train(
+        &req,
+        &Arc::new(AtomicBool::new(false)),
+        Arc::new(Single),
+        &mut Notes,
+    )
+    .unwrap();
     assert_eq!(o.updates, 3);
-    let after = Policy::load_dir(&out.join("policy"), &Humanoid::default_description().hash(), &ObsLayout::hash(), &Device::Cpu).unwrap();
+    let after = Policy::load_dir(
+        &out.join("policy"),
+        &Humanoid::default_description().hash(),
+        &ObsLayout::hash(),
+        &Device::Cpu,
+    )
+    .unwrap();
     assert_eq!(after.spec.experts_in_use, 2);
     let after = tensors(&after);
     let (mut actor, mut critic_moved) = (0, false);
     for (name, values) in &before {
         if name.starts_with("actor.") {
-            assert!(&after[name] == values, "{name} moved during the critic warm-up");
+            assert!(
+                &after[name] == values,
+                "{name} moved during the critic warm-up"
+            );
             actor += 1;
         } else if name.starts_with("critic.") {
             critic_moved |= &after[name] != values;
         }
     }
-    assert!(actor > 0 && critic_moved, "{actor} actor tensors compared; critic moved: {critic_moved}");
+    assert!(
+        actor > 0 && critic_moved,
+        "{actor} actor tensors compared; critic moved: {critic_moved}"
+    );
     let record = std::fs::read_to_string(out.join("policy/run.yaml")).unwrap();
-    assert!(record.contains("init_policy:") && record.contains("policies/progressive"), "run.yaml names where the run started");
+    assert!(
+        record.contains("init_policy:") && record.contains("policies/progressive"),
+        "run.yaml names where the run started"
+    );
     std::fs::remove_dir_all(&out).ok();
 }
 
 #[test]
 fn a_config_with_other_networks_is_refused_by_setting() {
-    let cfg = config("narrow", |t| t.replacen("hidden: [256, 256]", "hidden: [128, 128]", 1));
+    let cfg = config("narrow", |t| {
+        t.replacen("hidden: [256, 256]", "hidden: [128, 128]", 1)
+    });
     let mut trainer = fresh_trainer(&cfg);
-    let err = start_from_policy(&mut trainer, &student(), &Humanoid::default_description().hash()).unwrap_err();
+    let err = start_from_policy(
+        &mut trainer,
+        &student(),
+        &Humanoid::default_description().hash(),
+    )
+    .unwrap_err();
     match &err {
         Error::Invalid { file, field, msg } => {
             assert!(file.ends_with("policies/progressive/policy.yaml"), "{file}");
             assert_eq!(field, "network.hidden");
-            assert!(msg.contains("[256, 256]") && msg.contains("[128, 128]"), "{msg}");
+            assert!(
+                msg.contains("[256, 256]") && msg.contains("[128, 128]"),
+                "{msg}"
+            );
         }
         other => panic!("expected Error::Invalid, got {other}"),
     }

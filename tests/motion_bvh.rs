@@ -7,7 +7,9 @@ use duet::motion::bvh::{self, CMU_UNIT_M};
 use nalgebra::{UnitQuaternion, Vector3};
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/fixtures").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/fixtures")
+        .join(name)
 }
 
 fn read(name: &str) -> String {
@@ -70,11 +72,17 @@ fn units_axes_and_channel_order() {
     let expected = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), d(30.0))
         * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), d(40.0))
         * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d(50.0));
-    assert!(m.local_rot[0][1].angle_to(&expected) < 1e-9, "{:?}", m.local_rot[0][1]);
+    assert!(
+        m.local_rot[0][1].angle_to(&expected) < 1e-9,
+        "{:?}",
+        m.local_rot[0][1]
+    );
 }
 
 fn expect_err(text: &str, needles: &[&str]) {
-    let e = bvh::parse(text, "bad.bvh", CMU_UNIT_M).unwrap_err().to_string();
+    let e = bvh::parse(text, "bad.bvh", CMU_UNIT_M)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("bad.bvh"), "error should name the file: {e}");
     for n in needles {
         assert!(e.contains(n), "error should contain `{n}`: {e}");
@@ -92,7 +100,15 @@ fn truncated_file_names_the_line() {
     let text = read("16_11_first40.bvh");
     let cut: Vec<&str> = text.split_inclusive('\n').collect();
     let truncated: String = cut[..cut.len() - 5].concat();
-    expect_err(&truncated, &["truncated", "Frames: 40", "35 frame rows", &format!("line {}", cut.len() - 5)]);
+    expect_err(
+        &truncated,
+        &[
+            "truncated",
+            "Frames: 40",
+            "35 frame rows",
+            &format!("line {}", cut.len() - 5),
+        ],
+    );
     // Cut inside the hierarchy.
     let head: String = text.lines().take(20).collect::<Vec<_>>().join("\n");
     expect_err(&head, &["MOTION"]);
@@ -106,9 +122,16 @@ fn wrong_channel_count_names_the_line() {
     let mut values: Vec<&str> = lines[l - 1].split_whitespace().collect();
     values.pop();
     lines[l - 1] = values.join(" ");
-    expect_err(&lines.join("\n"), &[&format!("line {l}"), "95 values", "96 channels"]);
+    expect_err(
+        &lines.join("\n"),
+        &[&format!("line {l}"), "95 values", "96 channels"],
+    );
     // A joint declaring the wrong number of channels in the hierarchy.
-    let bad = text.replacen("CHANNELS 3 Zrotation Yrotation Xrotation", "CHANNELS 2 Zrotation Yrotation", 1);
+    let bad = text.replacen(
+        "CHANNELS 3 Zrotation Yrotation Xrotation",
+        "CHANNELS 2 Zrotation Yrotation",
+        1,
+    );
     expect_err(&bad, &["line", "2 channels"]);
 }
 
@@ -121,7 +144,10 @@ fn non_numeric_and_nan_name_the_line() {
         let mut values: Vec<String> = lines[l - 1].split_whitespace().map(String::from).collect();
         values[12] = bad_token.into();
         lines[l - 1] = values.join(" ");
-        expect_err(&lines.join("\n"), &[&format!("line {l}"), &format!("`{bad_token}`"), "value 13"]);
+        expect_err(
+            &lines.join("\n"),
+            &[&format!("line {l}"), &format!("`{bad_token}`"), "value 13"],
+        );
     }
     let bad_offset = text.replacen("OFFSET", "OFFSET x", 2);
     expect_err(&bad_offset, &["line", "`x`"]);
@@ -134,16 +160,28 @@ fn nudge_joint(text: &str, joint: &str, row: usize, delta: f64) -> String {
         .lines()
         .filter_map(|l| {
             let t = l.trim();
-            t.strip_prefix("ROOT ").or_else(|| t.strip_prefix("JOINT ")).map(str::trim)
+            t.strip_prefix("ROOT ")
+                .or_else(|| t.strip_prefix("JOINT "))
+                .map(str::trim)
         })
         .collect();
-    let j = joints.iter().position(|n| *n == joint).expect("joint in the hierarchy");
+    let j = joints
+        .iter()
+        .position(|n| *n == joint)
+        .expect("joint in the hierarchy");
     let col = if j == 0 { 3 } else { 6 + 3 * (j - 1) };
     let line = row_line(text, row) - 1;
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let mut values: Vec<f64> = lines[line].split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let mut values: Vec<f64> = lines[line]
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
     values[col] += delta;
-    lines[line] = values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ");
+    lines[line] = values
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(" ");
     lines.join("\n") + "\n"
 }
 
@@ -154,10 +192,19 @@ fn nudge_joint(text: &str, joint: &str, row: usize, delta: f64) -> String {
 fn finger_jitter_after_the_tpose_does_not_keep_the_tpose() {
     let text = nudge_joint(&read("19_01_first150.bvh"), "LeftFingerBase", 2, 13.0);
     let m = bvh::parse(&text, "19_01_jitter.bvh", CMU_UNIT_M).unwrap();
-    assert_eq!(m.frames(), 149, "the T-pose frame is dropped despite the finger jitter");
+    assert_eq!(
+        m.frames(),
+        149,
+        "the T-pose frame is dropped despite the finger jitter"
+    );
     // A captured joint that jumps as much is real motion, not a T-pose tell: the frame stays.
     let text = nudge_joint(&read("19_01_first150.bvh"), "LeftForeArm", 2, 13.0);
-    assert_eq!(bvh::parse(&text, "19_01_jump.bvh", CMU_UNIT_M).unwrap().frames(), 150);
+    assert_eq!(
+        bvh::parse(&text, "19_01_jump.bvh", CMU_UNIT_M)
+            .unwrap()
+            .frames(),
+        150
+    );
 }
 
 #[test]
@@ -167,8 +214,17 @@ fn a_pair_with_finger_jitter_in_one_file_imports_on_one_clock() {
     let dir = std::env::temp_dir().join(format!("duet-bvh-jitter-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let b = dir.join("19_01_jitter.bvh");
-    std::fs::write(&b, nudge_joint(&read("19_01_first150.bvh"), "LeftFingerBase", 2, 13.0)).unwrap();
-    let clip = import(&[&fixture("18_01_first150.bvh"), &b], &Humanoid::default_description(), &ImportOptions::default()).unwrap();
+    std::fs::write(
+        &b,
+        nudge_joint(&read("19_01_first150.bvh"), "LeftFingerBase", 2, 13.0),
+    )
+    .unwrap();
+    let clip = import(
+        &[&fixture("18_01_first150.bvh"), &b],
+        &Humanoid::default_description(),
+        &ImportOptions::default(),
+    )
+    .unwrap();
     assert_eq!(clip.characters.len(), 2);
     assert_eq!(clip.characters[0].frames(), clip.characters[1].frames());
     std::fs::remove_dir_all(&dir).ok();
@@ -182,6 +238,16 @@ fn absurd_channel_count_is_refused_before_allocating() {
     let bad = text.replacen("CHANNELS 6", "CHANNELS 4294967295", 1);
     expect_err(&bad, &["line", "`Hips`", "4294967295 channels"]);
     // `Frames:` claims a billion rows over 40 real ones: the truncation error, not an allocation failure.
-    let claim = text.lines().map(|l| if l.starts_with("Frames:") { "Frames: 1000000000" } else { l }).collect::<Vec<_>>().join("\n");
+    let claim = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("Frames:") {
+                "Frames: 1000000000"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
     expect_err(&claim, &["truncated", "Frames: 1000000000"]);
 }

@@ -16,7 +16,10 @@ const HAND_TIP: f64 = 0.06 + 0.022;
 fn hands_at(gap: f64) -> Clip {
     let h = Humanoid::default_description();
     let rest = Skeleton::new(&h).rest_positions();
-    let (l, r) = (BodyId::from_name("L_Hand").unwrap().0, BodyId::from_name("R_Hand").unwrap().0);
+    let (l, r) = (
+        BodyId::from_name("L_Hand").unwrap().0,
+        BodyId::from_name("R_Hand").unwrap().0,
+    );
     // a's left tip at y = rest[l].y + HAND_TIP; b's right tip at D + rest[r].y - HAND_TIP.
     let d = gap + rest[l].y + HAND_TIP - rest[r].y + HAND_TIP;
     let mut a = CharacterMotion::default();
@@ -26,21 +29,40 @@ fn hands_at(gap: f64) -> Clip {
         a.push(Vector3::new(0.0, 0.0, 1.0), &rots);
         b.push(Vector3::new(0.0, d, 1.0), &rots);
     }
-    let meta = ClipMeta { fps: 30.0, source: "test".into(), licence: "test".into(), synthetic: true, description: String::new(), retarget: None };
-    Clip { meta, characters: vec![a, b] }
+    let meta = ClipMeta {
+        fps: 30.0,
+        source: "test".into(),
+        licence: "test".into(),
+        synthetic: true,
+        description: String::new(),
+        retarget: None,
+    };
+    Clip {
+        meta,
+        characters: vec![a, b],
+    }
 }
 
 #[test]
 fn overlapping_hands_give_their_depth_and_bodies() {
     let h = Humanoid::default_description();
     let c = pair_contact(&hands_at(-0.02), &h).expect("a pair");
-    assert!((c.penetration_max_m - 0.02).abs() < 2e-4, "depth {}", c.penetration_max_m);
+    assert!(
+        (c.penetration_max_m - 0.02).abs() < 2e-4,
+        "depth {}",
+        c.penetration_max_m
+    );
     let (frame, a, b) = c.penetration_at.clone().unwrap();
     assert_eq!((frame, a.as_str(), b.as_str()), (0, "L_Hand", "R_Hand"));
     assert_eq!(c.contact_frames, vec![0, 1, 2]);
     assert_eq!(c.contact_share, 1.0);
     assert_eq!(c.kinds(), vec!["hands"]);
-    assert_eq!(c.touching.len(), 1, "only the hands touch: {:?}", c.touching);
+    assert_eq!(
+        c.touching.len(),
+        1,
+        "only the hands touch: {:?}",
+        c.touching
+    );
 }
 
 #[test]

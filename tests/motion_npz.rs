@@ -17,7 +17,10 @@ fn tmp(name: &str) -> PathBuf {
 
 fn arr(shape: &[usize], data: Vec<f64>) -> Array {
     assert_eq!(shape.iter().product::<usize>(), data.len());
-    Array { shape: shape.to_vec(), data }
+    Array {
+        shape: shape.to_vec(),
+        data,
+    }
 }
 
 /// `t` frames of SMPL-H parameters: standing upright in a z-up world (root_orient = +90 deg about x,
@@ -58,7 +61,10 @@ fn amass_axes_joint_order_and_rate() {
     let h = Humanoid::default_description();
     let clip = import(&[&p], &h, &ImportOptions::default()).unwrap();
     assert_eq!(clip.frames(), 31, "1 s at 60 Hz resampled to 30 Hz");
-    assert!(clip.meta.retarget.is_none(), "no source skeleton to measure against");
+    assert!(
+        clip.meta.retarget.is_none(),
+        "no source skeleton to measure against"
+    );
     let m = &clip.characters[0];
     let sk = Skeleton::new(&h);
     let poses = sk.forward(m.root(0), &m.rots(0));
@@ -66,16 +72,24 @@ fn amass_axes_joint_order_and_rate() {
     let up = poses.pos[BodyId::from_name("Head").unwrap().0] - poses.pos[0];
     assert!(up.normalize().z > 0.99, "{up:?}");
     let forward = m.rot(0, 0) * Vector3::x();
-    assert!((forward - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-6, "{forward:?}");
+    assert!(
+        (forward - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-6,
+        "{forward:?}"
+    );
     // SMPL joint 4 (left knee) about SMPL x (the body's left) = our L_Knee about our y.
     let knee = m.rot(0, BodyId::from_name("L_Knee").unwrap().0);
     let axis = knee.axis().unwrap();
-    assert!((knee.angle() - 0.5).abs() < 1e-6 && (axis.y - 1.0).abs() < 1e-6, "{knee:?}");
+    assert!(
+        (knee.angle() - 0.5).abs() < 1e-6 && (axis.y - 1.0).abs() < 1e-6,
+        "{knee:?}"
+    );
     assert!(m.rot(0, BodyId::from_name("R_Knee").unwrap().0).angle() < 1e-6);
     // Walking +y at 1 m/s (scale 1: SMPL bone lengths are not known without its body model).
     assert!(((m.root(30) - m.root(0)).y - 1.0).abs() < 1e-4);
     // Ground alignment: the lowest sole point over the clip is at z = 0.
-    let lowest = (0..m.frames()).map(|f| sk.lowest_foot_z(&sk.forward(m.root(f), &m.rots(f)))).fold(f64::INFINITY, f64::min);
+    let lowest = (0..m.frames())
+        .map(|f| sk.lowest_foot_z(&sk.forward(m.root(f), &m.rots(f))))
+        .fold(f64::INFINITY, f64::min);
     assert!(lowest.abs() < 1e-5, "{lowest}");
 }
 
@@ -93,9 +107,19 @@ fn interhuman_record_is_a_pair() {
             root[f * 3] = std::f64::consts::FRAC_PI_2;
         }
         let names: [&'static str; 4] = if person == "person1" {
-            ["person1/trans", "person1/root_orient", "person1/pose_body", "person1/betas"]
+            [
+                "person1/trans",
+                "person1/root_orient",
+                "person1/pose_body",
+                "person1/betas",
+            ]
         } else {
-            ["person2_trans", "person2_root_orient", "person2_pose_body", "person2_betas"]
+            [
+                "person2_trans",
+                "person2_root_orient",
+                "person2_pose_body",
+                "person2_betas",
+            ]
         };
         arrays.push((names[0], arr(&[t, 3], trans)));
         arrays.push((names[1], arr(&[t, 3], root)));
@@ -104,33 +128,59 @@ fn interhuman_record_is_a_pair() {
     }
     write_npz(&p, &arrays).unwrap();
     assert_eq!(detect(&p).unwrap(), Format::InterHuman);
-    let clip = import(&[&p], &Humanoid::default_description(), &ImportOptions::default()).unwrap();
+    let clip = import(
+        &[&p],
+        &Humanoid::default_description(),
+        &ImportOptions::default(),
+    )
+    .unwrap();
     assert_eq!(clip.characters.len(), 2);
     assert_eq!(clip.frames(), 30);
     let d = clip.characters[1].root(0) - clip.characters[0].root(0);
-    assert!((d.x - 1.5).abs() < 1e-6 && d.y.abs() < 1e-6, "relative placement kept: {d:?}");
+    assert!(
+        (d.x - 1.5).abs() < 1e-6 && d.y.abs() < 1e-6,
+        "relative placement kept: {d:?}"
+    );
 }
 
 #[test]
 fn missing_array_and_nan_name_file_and_field() {
     let h = Humanoid::default_description();
     let p = tmp("missing.npz");
-    let arrays: Vec<_> = amass_arrays(10, 30.0, 0.0).into_iter().filter(|(n, _)| *n != "trans").collect();
+    let arrays: Vec<_> = amass_arrays(10, 30.0, 0.0)
+        .into_iter()
+        .filter(|(n, _)| *n != "trans")
+        .collect();
     write_npz(&p, &arrays).unwrap();
-    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("missing.npz") && e.contains("`trans`") && e.contains("missing"), "{e}");
+    let e = import(&[&p], &h, &ImportOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("missing.npz") && e.contains("`trans`") && e.contains("missing"),
+        "{e}"
+    );
 
     let p = tmp("nan.npz");
     let mut arrays = amass_arrays(10, 30.0, 0.0);
     arrays[0].1.data[3 * 156 + 7] = f64::NAN;
     write_npz(&p, &arrays).unwrap();
-    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("nan.npz") && e.contains("`poses`") && e.contains("row 3, column 7"), "{e}");
+    let e = import(&[&p], &h, &ImportOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("nan.npz") && e.contains("`poses`") && e.contains("row 3, column 7"),
+        "{e}"
+    );
 
     let p = tmp("ih_missing.npz");
     write_npz(&p, &[("person1/trans", arr(&[2, 3], vec![0.0; 6]))]).unwrap();
-    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("ih_missing.npz") && e.contains("person1/root_orient"), "{e}");
+    let e = import(&[&p], &h, &ImportOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ih_missing.npz") && e.contains("person1/root_orient"),
+        "{e}"
+    );
 }
 
 /// Fuzzing findings (docs/fuzzing.md): a rate of 5e-6 Hz made 4 frames span 6.6 days and resampling run
@@ -141,14 +191,24 @@ fn fuzzing_findings_are_refused_with_the_field() {
     let h = Humanoid::default_description();
     let p = tmp("slow_rate.npz");
     write_npz(&p, &amass_arrays(4, 5e-6, 0.0)).unwrap();
-    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("slow_rate.npz") && e.contains("frame times") && e.contains("10800 s"), "{e}");
+    let e = import(&[&p], &h, &ImportOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("slow_rate.npz") && e.contains("frame times") && e.contains("10800 s"),
+        "{e}"
+    );
 
     // Within 3 h, but frames seconds apart (a 6 KB record at 0.0004 Hz became 335 MB of frames).
     let p = tmp("sparse_frames.npz");
     write_npz(&p, &amass_arrays(4, 0.5, 0.0)).unwrap();
-    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("sparse_frames.npz") && e.contains("frame times") && e.contains("2 s apart"), "{e}");
+    let e = import(&[&p], &h, &ImportOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("sparse_frames.npz") && e.contains("frame times") && e.contains("2 s apart"),
+        "{e}"
+    );
 
     for (rate, name) in [(0.0, "zero_rate.npz"), (-30.0, "negative_rate.npz")] {
         let p = tmp(name);
@@ -156,7 +216,9 @@ fn fuzzing_findings_are_refused_with_the_field() {
         arrays.retain(|(n, _)| *n != "mocap_framerate");
         arrays.push(("mocap_framerate", arr(&[], vec![rate])));
         write_npz(&p, &arrays).unwrap();
-        let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
+        let e = import(&[&p], &h, &ImportOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(name) && e.contains("mocap_framerate"), "{e}");
     }
 
@@ -164,7 +226,9 @@ fn fuzzing_findings_are_refused_with_the_field() {
     let mut arrays = amass_arrays(4, 30.0, 0.0);
     arrays[1].1.data[2 * 3] = 1e308;
     write_npz(&p, &arrays).unwrap();
-    let e = import(&[&p], &h, &ImportOptions::default()).unwrap_err().to_string();
+    let e = import(&[&p], &h, &ImportOptions::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("far_root.npz") && e.contains("frame 2"), "{e}");
 
     let mut npy = duet::motion::npz::write_npy(&arr(&[2, 3], vec![0.0; 6]));

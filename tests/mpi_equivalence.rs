@@ -26,20 +26,29 @@ fn train(ranks: usize, worlds: usize, args: &[&str], env: &[(&str, &str)]) -> Ou
         let mut c = Command::new("mpirun");
         // Root in CI; two ranks may be more than the cores MPI counts.
         c.args(["--oversubscribe", "-n", &ranks.to_string(), TRAIN]);
-        c.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
         c
     } else {
         Command::new(TRAIN)
     };
-    cmd.current_dir(repo()).env("RAYON_NUM_THREADS", "1").args(["train", "--clips", CLIP, "--worlds", &worlds.to_string()]).args(args);
+    cmd.current_dir(repo())
+        .env("RAYON_NUM_THREADS", "1")
+        .args(["train", "--clips", CLIP, "--worlds", &worlds.to_string()])
+        .args(args);
     for (k, v) in env {
         cmd.env(k, v);
     }
-    cmd.output().expect("running duet-train (is Open MPI installed? scripts/setup_mpi.sh)")
+    cmd.output()
+        .expect("running duet-train (is Open MPI installed? scripts/setup_mpi.sh)")
 }
 
 fn ok(out: Output, what: &str) -> Output {
-    assert!(out.status.success(), "{what} failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{what} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
@@ -48,9 +57,22 @@ fn metrics(dir: &Path) -> Vec<Vec<String>> {
     let text = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let timing: Vec<usize> = header.iter().enumerate().filter(|(_, h)| h.ends_with("_s") && **h != "episode_s").map(|(i, _)| i).collect();
+    let timing: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.ends_with("_s") && **h != "episode_s")
+        .map(|(i, _)| i)
+        .collect();
     assert_eq!(timing.len(), 2, "rollout_s and update_s in {header:?}");
-    lines.map(|l| l.split(',').enumerate().filter(|(i, _)| !timing.contains(i)).map(|(_, v)| v.to_string()).collect()).collect()
+    lines
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| !timing.contains(i))
+                .map(|(_, v)| v.to_string())
+                .collect()
+        })
+        .collect()
 }
 
 fn column(rows: &[Vec<String>], i: usize) -> Vec<f64> {
@@ -66,8 +88,16 @@ fn weights(dir: &Path) -> Vec<(String, Vec<f64>)> {
         .into_iter()
         .map(|(name, t)| {
             let v = match t.dtype() {
-                safetensors::Dtype::F32 => t.data().chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap()) as f64).collect(),
-                safetensors::Dtype::F64 => t.data().chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap())).collect(),
+                safetensors::Dtype::F32 => t
+                    .data()
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes(b.try_into().unwrap()) as f64)
+                    .collect(),
+                safetensors::Dtype::F64 => t
+                    .data()
+                    .chunks_exact(8)
+                    .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+                    .collect(),
                 other => panic!("{name}: {other:?}"),
             };
             (name, v)
@@ -80,7 +110,10 @@ fn weights(dir: &Path) -> Vec<(String, Vec<f64>)> {
 /// A copy of params/train.yaml that checkpoints after every update.
 fn config_checkpointing_every_update(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(repo().join("params/train.yaml")).unwrap();
-    assert!(text.contains("every_updates: 25"), "params/train.yaml's checkpoint.every_updates moved");
+    assert!(
+        text.contains("every_updates: 25"),
+        "params/train.yaml's checkpoint.every_updates moved"
+    );
     let path = dir.join("train.yaml");
     std::fs::write(&path, text.replace("every_updates: 25", "every_updates: 1")).unwrap();
     path
@@ -95,19 +128,51 @@ fn config_checkpointing_every_update(dir: &Path) -> PathBuf {
 fn first_update_equals_one_process_with_all_the_worlds() {
     let tmp = tmp("first");
     let (one, two) = (tmp.as_path().join("one"), tmp.as_path().join("two"));
-    let args = |out: &Path| vec!["--arch".to_string(), "progressive".into(), "--samples".into(), "256".into(), "--out".into(), out.display().to_string()];
+    let args = |out: &Path| {
+        vec![
+            "--arch".to_string(),
+            "progressive".into(),
+            "--samples".into(),
+            "256".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ]
+    };
     let a1 = args(&one);
     let a2 = args(&two);
-    ok(train(1, 4, &a1.iter().map(String::as_str).collect::<Vec<_>>(), &[]), "one process");
-    ok(train(2, 2, &a2.iter().map(String::as_str).collect::<Vec<_>>(), &[]), "two ranks");
+    ok(
+        train(
+            1,
+            4,
+            &a1.iter().map(String::as_str).collect::<Vec<_>>(),
+            &[],
+        ),
+        "one process",
+    );
+    ok(
+        train(
+            2,
+            2,
+            &a2.iter().map(String::as_str).collect::<Vec<_>>(),
+            &[],
+        ),
+        "two ranks",
+    );
 
     let (m1, m2) = (metrics(&one), metrics(&two));
     assert_eq!(m1.len(), 1);
     // update, samples, rewards, MPJPE, success, episodes, terminations: the rollout itself.
-    assert_eq!(m1[0][..8], m2[0][..8], "the first rollout must be identical");
+    assert_eq!(
+        m1[0][..8],
+        m2[0][..8],
+        "the first rollout must be identical"
+    );
 
     let (w1, w2) = (weights(&one), weights(&two));
-    assert_eq!(w1.iter().map(|w| &w.0).collect::<Vec<_>>(), w2.iter().map(|w| &w.0).collect::<Vec<_>>());
+    assert_eq!(
+        w1.iter().map(|w| &w.0).collect::<Vec<_>>(),
+        w2.iter().map(|w| &w.0).collect::<Vec<_>>()
+    );
     let mut worst = (0.0f64, String::new());
     for ((name, a), (_, b)) in w1.iter().zip(&w2) {
         for (x, y) in a.iter().zip(b) {
@@ -117,7 +182,12 @@ fn first_update_equals_one_process_with_all_the_worlds() {
             }
         }
     }
-    assert!(worst.0 < 1e-5, "weights after one update differ by {:.3e} (in {})", worst.0, worst.1);
+    assert!(
+        worst.0 < 1e-5,
+        "weights after one update differ by {:.3e} (in {})",
+        worst.0,
+        worst.1
+    );
 }
 
 /// Twenty updates. The ranks' sums differ from the single process's in the last f32 bits, and the
@@ -131,16 +201,40 @@ fn twenty_updates_follow_one_process() {
     let (one, two) = (tmp.as_path().join("one"), tmp.as_path().join("two"));
     let o1 = one.display().to_string();
     let o2 = two.display().to_string();
-    ok(train(1, 4, &["--arch", "progressive", "--samples", "5120", "--out", &o1], &[]), "one process");
-    ok(train(2, 2, &["--arch", "progressive", "--samples", "5120", "--out", &o2], &[]), "two ranks");
+    ok(
+        train(
+            1,
+            4,
+            &["--arch", "progressive", "--samples", "5120", "--out", &o1],
+            &[],
+        ),
+        "one process",
+    );
+    ok(
+        train(
+            2,
+            2,
+            &["--arch", "progressive", "--samples", "5120", "--out", &o2],
+            &[],
+        ),
+        "two ranks",
+    );
     let (m1, m2) = (metrics(&one), metrics(&two));
     assert_eq!(m1.len(), 20);
     assert_eq!(column(&m1, 1), column(&m2, 1), "samples per update");
     for (i, name) in [(2, "mean_reward"), (3, "mean_track_reward")] {
         let (a, b) = (column(&m1, i), column(&m2, i));
-        assert!((a[1] - b[1]).abs() <= 1e-3 * a[1].abs(), "update 2's {name}: {} against {}", a[1], b[1]);
+        assert!(
+            (a[1] - b[1]).abs() <= 1e-3 * a[1].abs(),
+            "update 2's {name}: {} against {}",
+            a[1],
+            b[1]
+        );
         let (ma, mb) = (a.iter().sum::<f64>() / 20.0, b.iter().sum::<f64>() / 20.0);
-        assert!((ma - mb).abs() <= 0.03 * ma.abs(), "mean {name} over 20 updates: {ma} against {mb}");
+        assert!(
+            (ma - mb).abs() <= 0.03 * ma.abs(),
+            "mean {name} over 20 updates: {ma} against {mb}"
+        );
     }
 }
 
@@ -153,13 +247,64 @@ fn two_ranks_resume_exactly_and_refuse_another_count() {
     let cfg = cfg.display().to_string();
     let (whole, split) = (tmp.as_path().join("whole"), tmp.as_path().join("split"));
     let (w, s) = (whole.display().to_string(), split.display().to_string());
-    ok(train(2, 2, &["--config", &cfg, "--samples", "1024", "--out", &w], &[]), "uninterrupted");
-    ok(train(2, 2, &["--config", &cfg, "--samples", "512", "--out", &s], &[]), "first half");
-    let refused = train(1, 4, &["--config", &cfg, "--samples", "1024", "--out", &s, "--resume"], &[]);
-    assert!(!refused.status.success(), "a 2-rank run resumed on 1 process must be refused");
+    ok(
+        train(
+            2,
+            2,
+            &["--config", &cfg, "--samples", "1024", "--out", &w],
+            &[],
+        ),
+        "uninterrupted",
+    );
+    ok(
+        train(
+            2,
+            2,
+            &["--config", &cfg, "--samples", "512", "--out", &s],
+            &[],
+        ),
+        "first half",
+    );
+    let refused = train(
+        1,
+        4,
+        &[
+            "--config",
+            &cfg,
+            "--samples",
+            "1024",
+            "--out",
+            &s,
+            "--resume",
+        ],
+        &[],
+    );
+    assert!(
+        !refused.status.success(),
+        "a 2-rank run resumed on 1 process must be refused"
+    );
     let why = String::from_utf8_lossy(&refused.stderr);
-    assert!(why.contains("trained on 2 rank(s)"), "the refusal says how many ranks: {why}");
-    ok(train(2, 2, &["--config", &cfg, "--samples", "1024", "--out", &s, "--resume"], &[]), "resumed");
+    assert!(
+        why.contains("trained on 2 rank(s)"),
+        "the refusal says how many ranks: {why}"
+    );
+    ok(
+        train(
+            2,
+            2,
+            &[
+                "--config",
+                &cfg,
+                "--samples",
+                "1024",
+                "--out",
+                &s,
+                "--resume",
+            ],
+            &[],
+        ),
+        "resumed",
+    );
     assert_eq!(metrics(&whole), metrics(&split));
     assert_eq!(weights(&whole), weights(&split));
 }
@@ -171,11 +316,28 @@ fn a_rank_whose_weights_drift_is_caught() {
     let cfg = config_checkpointing_every_update(tmp.as_path());
     let out = tmp.as_path().join("run");
     let o = out.display().to_string();
-    let run = train(2, 2, &["--config", &cfg.display().to_string(), "--samples", "512", "--out", &o], &[("DUET_FAULT_DRIFT_RANK", "1")]);
+    let run = train(
+        2,
+        2,
+        &[
+            "--config",
+            &cfg.display().to_string(),
+            "--samples",
+            "512",
+            "--out",
+            &o,
+        ],
+        &[("DUET_FAULT_DRIFT_RANK", "1")],
+    );
     assert!(!run.status.success(), "a drifted rank must stop the run");
     let why = String::from_utf8_lossy(&run.stderr);
-    assert!(why.contains("the weights of rank(s) 1 differ from rank 0's"), "the error names the rank: {why}");
-    let ckpts = std::fs::read_dir(out.join("checkpoints")).map(|d| d.count()).unwrap_or(0);
+    assert!(
+        why.contains("the weights of rank(s) 1 differ from rank 0's"),
+        "the error names the rank: {why}"
+    );
+    let ckpts = std::fs::read_dir(out.join("checkpoints"))
+        .map(|d| d.count())
+        .unwrap_or(0);
     assert_eq!(ckpts, 0, "no checkpoint of diverged ranks is written");
 }
 
@@ -185,24 +347,59 @@ fn a_rank_whose_weights_drift_is_caught() {
 fn train_each_hands_one_run_per_clip_to_the_ranks() {
     let tmp = tmp("each");
     let root = tmp.join("teachers");
-    let clips = ["cmu_18_01_19_01_handshake", "cmu_20_11_21_11_high_five", "cmu_20_02_21_02_link_arms"];
+    let clips = [
+        "cmu_18_01_19_01_handshake",
+        "cmu_20_11_21_11_high_five",
+        "cmu_20_02_21_02_link_arms",
+    ];
     let mut cmd = Command::new("mpirun");
-    cmd.args(["--oversubscribe", "-n", "2", TRAIN, "train-each", "--worlds", "2", "--samples", "256", "--out"])
-        .arg(&root)
-        .args(["--clips", &clips.join(",")])
-        .current_dir(repo())
-        .env("RAYON_NUM_THREADS", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+    cmd.args([
+        "--oversubscribe",
+        "-n",
+        "2",
+        TRAIN,
+        "train-each",
+        "--worlds",
+        "2",
+        "--samples",
+        "256",
+        "--out",
+    ])
+    .arg(&root)
+    .args(["--clips", &clips.join(",")])
+    .current_dir(repo())
+    .env("RAYON_NUM_THREADS", "1")
+    .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
     let out = ok(cmd.output().unwrap(), "train-each");
     let stdout = String::from_utf8_lossy(&out.stdout);
     for (i, clip) in clips.iter().enumerate() {
-        assert!(stdout.contains(&format!("\"clip\":\"{clip}\"")) && stdout.contains(&format!("\"rank\":{}", i % 2)), "{clip} reported: {stdout}");
-        assert_eq!(metrics(&root.join(clip)).len(), 2, "{clip}: two updates of 128 samples");
+        assert!(
+            stdout.contains(&format!("\"clip\":\"{clip}\""))
+                && stdout.contains(&format!("\"rank\":{}", i % 2)),
+            "{clip} reported: {stdout}"
+        );
+        assert_eq!(
+            metrics(&root.join(clip)).len(),
+            2,
+            "{clip}: two updates of 128 samples"
+        );
     }
     let alone = tmp.join("alone");
     let mut cmd = Command::new(TRAIN);
-    cmd.args(["train", "--clips", clips[1], "--worlds", "2", "--samples", "256", "--out"]).arg(&alone).current_dir(repo()).env("RAYON_NUM_THREADS", "1");
+    cmd.args([
+        "train",
+        "--clips",
+        clips[1],
+        "--worlds",
+        "2",
+        "--samples",
+        "256",
+        "--out",
+    ])
+    .arg(&alone)
+    .current_dir(repo())
+    .env("RAYON_NUM_THREADS", "1");
     ok(cmd.output().unwrap(), "the high five alone");
     assert_eq!(metrics(&root.join(clips[1])), metrics(&alone));
     assert_eq!(weights(&root.join(clips[1])), weights(&alone));

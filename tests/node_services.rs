@@ -10,10 +10,16 @@ use std::net::{IpAddr, Ipv4Addr};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use duet::ros::msgs::{MultiDOFJointState, ThrowRequest, ThrowResponse, Time, TrackingStatus, TriggerRequest, TriggerResponse};
+use duet::ros::msgs::{
+    MultiDOFJointState, ThrowRequest, ThrowResponse, Time, TrackingStatus, TriggerRequest,
+    TriggerResponse,
+};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile, ServiceMapping, ServiceTypeName};
+use ros2_client::{
+    Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile, ServiceMapping,
+    ServiceTypeName,
+};
 
 struct NodeChild(Child);
 
@@ -26,12 +32,17 @@ impl Drop for NodeChild {
 }
 
 fn interrupt(pid: u32) {
-    let _ = Command::new("kill").arg("-INT").arg(pid.to_string()).status();
+    let _ = Command::new("kill")
+        .arg("-INT")
+        .arg(pid.to_string())
+        .status();
 }
 
 fn qos() -> QosProfile {
     QosProfile::publisher_default()
-        .reliability(Reliability::Reliable { when_full: WhenFull::Wait(Duration::from_millis(100)) })
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::Wait(Duration::from_millis(100)),
+        })
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth: 10 })
 }
@@ -59,45 +70,104 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         .build()
         .unwrap();
     let context = Context::from_domain_participant(participant).unwrap();
-    let mut node = context.new_node(NodeName::new("/test", "throw_client").unwrap(), NodeOptions::new()).unwrap();
-    let topic = node
-        .create_topic(&Name::new("/duet", "status").unwrap(), MessageTypeName::new("duet_msgs", "TrackingStatus"), &qos())
+    let mut node = context
+        .new_node(
+            NodeName::new("/test", "throw_client").unwrap(),
+            NodeOptions::new(),
+        )
         .unwrap();
-    let status = node.create_subscription::<TrackingStatus>(&topic, Some(qos())).unwrap();
+    let topic = node
+        .create_topic(
+            &Name::new("/duet", "status").unwrap(),
+            MessageTypeName::new("duet_msgs", "TrackingStatus"),
+            &qos(),
+        )
+        .unwrap();
+    let status = node
+        .create_subscription::<TrackingStatus>(&topic, Some(qos()))
+        .unwrap();
     let joint_state_type = || MessageTypeName::new("sensor_msgs", "MultiDOFJointState");
-    let state_topic = node.create_topic(&Name::new("/duet", "state").unwrap(), joint_state_type(), &qos()).unwrap();
-    let state = node.create_subscription::<MultiDOFJointState>(&state_topic, Some(qos())).unwrap();
-    let reference_topic = node.create_topic(&Name::new("/duet", "reference").unwrap(), joint_state_type(), &qos()).unwrap();
-    let reference = node.create_publisher::<MultiDOFJointState>(&reference_topic, Some(qos())).unwrap();
+    let state_topic = node
+        .create_topic(
+            &Name::new("/duet", "state").unwrap(),
+            joint_state_type(),
+            &qos(),
+        )
+        .unwrap();
+    let state = node
+        .create_subscription::<MultiDOFJointState>(&state_topic, Some(qos()))
+        .unwrap();
+    let reference_topic = node
+        .create_topic(
+            &Name::new("/duet", "reference").unwrap(),
+            joint_state_type(),
+            &qos(),
+        )
+        .unwrap();
+    let reference = node
+        .create_publisher::<MultiDOFJointState>(&reference_topic, Some(qos()))
+        .unwrap();
     let throw = node
-        .create_client::<ThrowRequest, ThrowResponse>(ServiceMapping::Enhanced, &Name::new("/duet", "throw").unwrap(),
-            &ServiceTypeName::new("duet_msgs", "Throw"), qos(), qos())
+        .create_client::<ThrowRequest, ThrowResponse>(
+            ServiceMapping::Enhanced,
+            &Name::new("/duet", "throw").unwrap(),
+            &ServiceTypeName::new("duet_msgs", "Throw"),
+            qos(),
+            qos(),
+        )
         .unwrap();
     let reset = node
-        .create_client::<TriggerRequest, TriggerResponse>(ServiceMapping::Enhanced,
-            &Name::new("/duet", "reset").unwrap(), &ServiceTypeName::new("std_srvs", "Trigger"), qos(), qos())
+        .create_client::<TriggerRequest, TriggerResponse>(
+            ServiceMapping::Enhanced,
+            &Name::new("/duet", "reset").unwrap(),
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            qos(),
+            qos(),
+        )
         .unwrap();
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.spawn(node.spinner().unwrap().spin());
 
     rt.block_on(async {
-        tokio::time::timeout(Duration::from_secs(30), throw.wait_for_service(&node)).await.expect("throw service");
+        tokio::time::timeout(Duration::from_secs(30), throw.wait_for_service(&node))
+            .await
+            .expect("throw service");
         // Status arrives and carries both characters.
-        let first = tokio::time::timeout(Duration::from_secs(10), status.async_take()).await.unwrap().unwrap().0;
+        let first = tokio::time::timeout(Duration::from_secs(10), status.async_take())
+            .await
+            .unwrap()
+            .unwrap()
+            .0;
         assert_eq!(first.characters.len(), 2);
         assert_eq!(first.characters[0].name, "a");
         // The shipped parameter file's default policy drives the characters.
-        assert!(first.controller.starts_with("policy policies/progressive"), "{}", first.controller);
+        assert!(
+            first.controller.starts_with("policy policies/progressive"),
+            "{}",
+            first.controller
+        );
 
         // A bad request is refused, naming the field.
-        let bad = ThrowRequest { mass: 5.0, speed: 8.0, character: "c".into(), body: "Chest".into() };
-        let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(bad)).await.unwrap().unwrap();
+        let bad = ThrowRequest {
+            mass: 5.0,
+            speed: 8.0,
+            character: "c".into(),
+            body: "Chest".into(),
+        };
+        let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(bad))
+            .await
+            .unwrap()
+            .unwrap();
         assert!(!r.success && r.message.starts_with("character"), "{r:?}");
 
         // The characters hold still for the throw: the node's own state, streamed back as the reference
         // (the demo walks them; a ball aimed at a moving chest can miss, or land as a loop restart
         // teleports them, which made the outcome depend on when the throw arrived).
-        let mut pose = tokio::time::timeout(Duration::from_secs(10), state.async_take()).await.unwrap().unwrap().0;
+        let mut pose = tokio::time::timeout(Duration::from_secs(10), state.async_take())
+            .await
+            .unwrap()
+            .unwrap()
+            .0;
         let mut k = 0u32;
         let mut stream = |pose: &mut MultiDOFJointState| {
             k += 1;
@@ -110,8 +180,16 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
             tokio::time::sleep(Duration::from_millis(33)).await;
         }
 
-        let req = ThrowRequest { mass: 5.0, speed: 8.0, character: "b".into(), body: "Chest".into() };
-        let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(req)).await.unwrap().unwrap();
+        let req = ThrowRequest {
+            mass: 5.0,
+            speed: 8.0,
+            character: "b".into(),
+            body: "Chest".into(),
+        };
+        let r = tokio::time::timeout(Duration::from_secs(10), throw.async_call_service(req))
+            .await
+            .unwrap()
+            .unwrap();
         assert!(r.success && r.object_id == 0, "{r:?}");
         // The ball starts 2 m in front of b's chest and flies at 8 m/s: whichever character it hits on the
         // way must report an object contact impulse.
@@ -120,20 +198,31 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         let mut sources = std::collections::BTreeSet::new();
         while Instant::now() < end && hit.iter().all(|h| *h <= 0.0) {
             stream(&mut pose);
-            if let Ok(Ok((s, _))) = tokio::time::timeout(Duration::from_millis(33), status.async_take()).await {
+            if let Ok(Ok((s, _))) =
+                tokio::time::timeout(Duration::from_millis(33), status.async_take()).await
+            {
                 sources.insert(s.reference_source.clone());
                 for (h, c) in hit.iter_mut().zip(&s.characters) {
                     *h = h.max(c.object_contact_impulse);
                 }
             }
         }
-        assert!(sources.contains("stream"), "the held pose is tracked: sources {sources:?}");
-        assert!(hit.iter().any(|h| *h > 0.1), "object contact impulse on a, b: {hit:?}");
+        assert!(
+            sources.contains("stream"),
+            "the held pose is tracked: sources {sources:?}"
+        );
+        assert!(
+            hit.iter().any(|h| *h > 0.1),
+            "object contact impulse on a, b: {hit:?}"
+        );
 
-        let r = tokio::time::timeout(Duration::from_secs(10), reset.async_call_service(TriggerRequest::default()))
-            .await
-            .unwrap()
-            .unwrap();
+        let r = tokio::time::timeout(
+            Duration::from_secs(10),
+            reset.async_call_service(TriggerRequest::default()),
+        )
+        .await
+        .unwrap()
+        .unwrap();
         assert!(r.success, "{r:?}");
     });
 }

@@ -4,7 +4,9 @@ use duet::policy::config::{Arch, RatioRule};
 use duet::train_config::TrainConfig;
 
 fn err(yaml: &str) -> String {
-    TrainConfig::from_yaml_str(yaml, "cfg.yaml").expect_err("must be refused").to_string()
+    TrainConfig::from_yaml_str(yaml, "cfg.yaml")
+        .expect_err("must be refused")
+        .to_string()
 }
 
 #[test]
@@ -23,7 +25,10 @@ fn out_of_range_values_are_refused_by_field() {
         ("ppo:\n  minibatch_size: 0\n", "ppo.minibatch_size"),
         ("ppo:\n  gamma: -0.1\n", "ppo.gamma"),
         ("network:\n  hidden: [0, 256]\n", "network.hidden[0]"),
-        ("progressive:\n  adapter_loss_weight: -1\n", "progressive.adapter_loss_weight"),
+        (
+            "progressive:\n  adapter_loss_weight: -1\n",
+            "progressive.adapter_loss_weight",
+        ),
         ("checkpoint:\n  keep: 1\n", "checkpoint.keep"),
     ] {
         let e = err(yaml);
@@ -34,12 +39,19 @@ fn out_of_range_values_are_refused_by_field() {
 #[test]
 fn bad_enum_value_is_refused_naming_the_value_and_choices() {
     let e = err("network:\n  arch: transformer\n");
-    assert!(e.contains("transformer") && e.contains("progressive") && e.contains("network"), "{e}");
+    assert!(
+        e.contains("transformer") && e.contains("progressive") && e.contains("network"),
+        "{e}"
+    );
 }
 
 #[test]
 fn partial_file_keeps_defaults_and_reads_choices() {
-    let cfg = TrainConfig::from_yaml_str("network:\n  arch: progressive\nprogressive:\n  ratio_rule: paper_max\n", "cfg.yaml").unwrap();
+    let cfg = TrainConfig::from_yaml_str(
+        "network:\n  arch: progressive\nprogressive:\n  ratio_rule: paper_max\n",
+        "cfg.yaml",
+    )
+    .unwrap();
     assert_eq!(cfg.network.arch, Arch::Progressive);
     assert_eq!(cfg.progressive.ratio_rule, RatioRule::PaperMax);
     assert_eq!(cfg.ppo, TrainConfig::default().ppo);

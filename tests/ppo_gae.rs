@@ -18,8 +18,18 @@ fn gae_matches_hand_computed_two_row_sequence() {
     let want_adv = [0.572, 0.46656, -0.4, 0.648, 2.24, 0.9];
     let want_ret = [1.072, 0.46656, 0.0, 0.648, 2.54, 0.9];
     for i in 0..6 {
-        assert!((adv[i] - want_adv[i]).abs() < 1e-6, "advantage {i}: {} vs {}", adv[i], want_adv[i]);
-        assert!((ret[i] - want_ret[i]).abs() < 1e-6, "return {i}: {} vs {}", ret[i], want_ret[i]);
+        assert!(
+            (adv[i] - want_adv[i]).abs() < 1e-6,
+            "advantage {i}: {} vs {}",
+            adv[i],
+            want_adv[i]
+        );
+        assert!(
+            (ret[i] - want_ret[i]).abs() < 1e-6,
+            "return {i}: {} vs {}",
+            ret[i],
+            want_ret[i]
+        );
     }
 }
 

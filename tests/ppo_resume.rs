@@ -8,9 +8,9 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use candle_core::Device;
+use duet::policy::config::Arch;
 use duet::policy::PolicySpec;
 use duet::ppo::Trainer;
-use duet::policy::config::Arch;
 use duet::train_config::TrainConfig;
 
 mod common;
@@ -53,7 +53,9 @@ fn fresh_run(arch: Arch, updates: u64, dir: &Path) -> (Trainer, PointMass) {
     let mut trainer = Trainer::new(cfg.trainer(), spec(&cfg), &Device::Cpu).unwrap();
     let mut env = PointMass::new(ROWS);
     trainer.reset_env(&mut env).unwrap();
-    trainer.run(&mut env, Some(dir), &AtomicBool::new(false), &mut |_, _| {}).unwrap();
+    trainer
+        .run(&mut env, Some(dir), &AtomicBool::new(false), &mut |_, _| {})
+        .unwrap();
     (trainer, env)
 }
 
@@ -81,14 +83,28 @@ fn params(t: &Trainer) -> Vec<(String, Vec<f64>)> {
         .named_tensors()
         .unwrap()
         .into_iter()
-        .map(|(k, v)| (k, v.to_dtype(candle_core::DType::F64).unwrap().flatten_all().unwrap().to_vec1().unwrap()))
+        .map(|(k, v)| {
+            (
+                k,
+                v.to_dtype(candle_core::DType::F64)
+                    .unwrap()
+                    .flatten_all()
+                    .unwrap()
+                    .to_vec1()
+                    .unwrap(),
+            )
+        })
         .collect()
 }
 
 #[test]
 fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
     for arch in [Arch::Mlp, Arch::Progressive, Arch::Pnn] {
-        let tmp = std::env::temp_dir().join(format!("duet-resume-{}-{}", arch.name(), std::process::id()));
+        let tmp = std::env::temp_dir().join(format!(
+            "duet-resume-{}-{}",
+            arch.name(),
+            std::process::id()
+        ));
         let (full_dir, cut_dir) = (tmp.join("full"), tmp.join("cut"));
         let _ = std::fs::remove_dir_all(&tmp);
 
@@ -100,13 +116,27 @@ fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
         let mut env = PointMass::new(ROWS);
         let resumed = Trainer::resume(&cut_dir, &cfg.trainer(), &Device::Cpu, &mut env).unwrap();
         assert!(resumed.refused.is_empty());
-        assert!(resumed.path.ends_with("ckpt-00000002.safetensors"), "{}", resumed.path.display());
+        assert!(
+            resumed.path.ends_with("ckpt-00000002.safetensors"),
+            "{}",
+            resumed.path.display()
+        );
         let mut trainer = resumed.trainer;
         assert_eq!(trainer.progress.updates, 2);
-        trainer.run(&mut env, Some(&cut_dir), &AtomicBool::new(false), &mut |_, _| {}).unwrap();
+        trainer
+            .run(
+                &mut env,
+                Some(&cut_dir),
+                &AtomicBool::new(false),
+                &mut |_, _| {},
+            )
+            .unwrap();
 
         assert_eq!(trainer.progress, full.progress, "{arch:?}");
-        assert_eq!(env.episodes, full_env.episodes, "{arch:?}: environment state carried over");
+        assert_eq!(
+            env.episodes, full_env.episodes,
+            "{arch:?}: environment state carried over"
+        );
         let (a, b) = (params(&full), params(&trainer));
         assert_eq!(a.len(), b.len());
         for ((na, va), (nb, vb)) in a.iter().zip(&b) {
@@ -117,10 +147,16 @@ fn resumed_run_ends_with_the_parameters_of_the_uninterrupted_run() {
         let init = Trainer::new(cfg.trainer(), spec(&cfg), &Device::Cpu).unwrap();
         assert!(params(&init) != a, "{arch:?}: training changed nothing");
         if arch != Arch::Mlp {
-            assert!(full.policy.spec.experts_in_use > 1, "{arch:?}: the run activated experts");
+            assert!(
+                full.policy.spec.experts_in_use > 1,
+                "{arch:?}: the run activated experts"
+            );
         }
         if arch == Arch::Pnn {
-            assert!(full.policy.spec.composing && trainer.policy.spec.composing, "the PNN run reached its composer stage");
+            assert!(
+                full.policy.spec.composing && trainer.policy.spec.composing,
+                "the PNN run reached its composer stage"
+            );
             assert_eq!(full.progress.stage, 2);
         }
         let _ = std::fs::remove_dir_all(&tmp);
@@ -136,22 +172,64 @@ fn truncated_checkpoint_is_refused_and_the_previous_one_is_used() {
     let previous = dir.join("ckpt-00000004.safetensors");
     assert!(newest.exists() && previous.exists());
     let len = std::fs::metadata(&newest).unwrap().len();
-    std::fs::OpenOptions::new().write(true).open(&newest).unwrap().set_len(len / 2).unwrap();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&newest)
+        .unwrap()
+        .set_len(len / 2)
+        .unwrap();
 
-    let err = Trainer::load_checkpoint(&newest, &config(Arch::Progressive, 6).trainer(), &Device::Cpu).err().expect("cut-off file refused");
-    assert!(err.to_string().contains("ckpt-00000006.safetensors"), "{err}");
+    let err = Trainer::load_checkpoint(
+        &newest,
+        &config(Arch::Progressive, 6).trainer(),
+        &Device::Cpu,
+    )
+    .err()
+    .expect("cut-off file refused");
+    assert!(
+        err.to_string().contains("ckpt-00000006.safetensors"),
+        "{err}"
+    );
 
     let mut env = PointMass::new(ROWS);
-    let resumed = Trainer::resume(&dir, &config(Arch::Progressive, 8).trainer(), &Device::Cpu, &mut env).unwrap();
+    let resumed = Trainer::resume(
+        &dir,
+        &config(Arch::Progressive, 8).trainer(),
+        &Device::Cpu,
+        &mut env,
+    )
+    .unwrap();
     assert_eq!(resumed.path, previous);
     assert_eq!(resumed.trainer.progress.updates, 4);
     assert_eq!(resumed.refused.len(), 1);
-    assert!(resumed.refused[0].to_string().contains("ckpt-00000006.safetensors"), "{}", resumed.refused[0]);
+    assert!(
+        resumed.refused[0]
+            .to_string()
+            .contains("ckpt-00000006.safetensors"),
+        "{}",
+        resumed.refused[0]
+    );
 
     // With every checkpoint damaged, resuming fails and names them.
-    std::fs::OpenOptions::new().write(true).open(&previous).unwrap().set_len(100).unwrap();
-    let err = Trainer::resume(&dir, &config(Arch::Progressive, 8).trainer(), &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("nothing usable");
-    assert!(err.to_string().contains("ckpt-00000004.safetensors") && err.to_string().contains("ckpt-00000006.safetensors"), "{err}");
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&previous)
+        .unwrap()
+        .set_len(100)
+        .unwrap();
+    let err = Trainer::resume(
+        &dir,
+        &config(Arch::Progressive, 8).trainer(),
+        &Device::Cpu,
+        &mut PointMass::new(ROWS),
+    )
+    .err()
+    .expect("nothing usable");
+    assert!(
+        err.to_string().contains("ckpt-00000004.safetensors")
+            && err.to_string().contains("ckpt-00000006.safetensors"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -162,7 +240,14 @@ fn checkpoint_with_a_different_network_is_refused_naming_the_section() {
     fresh_run(Arch::Mlp, 2, &dir);
     let mut cfg = config(Arch::Mlp, 4);
     cfg.network.hidden = [32, 16];
-    let err = Trainer::resume(&dir, &cfg.trainer(), &Device::Cpu, &mut PointMass::new(ROWS)).err().expect("refused");
+    let err = Trainer::resume(
+        &dir,
+        &cfg.trainer(),
+        &Device::Cpu,
+        &mut PointMass::new(ROWS),
+    )
+    .err()
+    .expect("refused");
     assert!(err.to_string().contains("network"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -15,7 +15,13 @@ fn clip(h: &Humanoid) -> Vec<Frame> {
         .map(|t| {
             let s = 0.02 * t as f64;
             let a = pose(h, "a", Vector3::new(-0.7 + s, 0.0, z), 0.0, HANDSHAKE);
-            let b = pose(h, "b", Vector3::new(0.7 - s, 0.0, z), std::f64::consts::PI, HANDSHAKE);
+            let b = pose(
+                h,
+                "b",
+                Vector3::new(0.7 - s, 0.0, z),
+                std::f64::consts::PI,
+                HANDSHAKE,
+            );
             let mut f = frame(vec![a, b], vec![], "walk_in");
             f.caption.time = t as f64 / 30.0;
             f
@@ -24,7 +30,11 @@ fn clip(h: &Humanoid) -> Vec<Frame> {
 }
 
 fn small() -> RenderOptions {
-    RenderOptions { width: 200, height: 150, supersample: 1 }
+    RenderOptions {
+        width: 200,
+        height: 150,
+        supersample: 1,
+    }
 }
 
 fn decode_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
@@ -41,7 +51,16 @@ fn gif_has_every_frame_on_the_clip_clock() {
     let h = Humanoid::default_description();
     let frames = clip(&h);
     let path = out_dir().join("walk_in.gif");
-    let report = render_clip(&h, &frames, 30.0, CameraKind::Follow, small(), &Output::Gif(path.clone()), 0).unwrap();
+    let report = render_clip(
+        &h,
+        &frames,
+        30.0,
+        CameraKind::Follow,
+        small(),
+        &Output::Gif(path.clone()),
+        0,
+    )
+    .unwrap();
     assert_eq!(report.frames_rendered, 10);
     assert!((report.clip_s - 10.0 / 30.0).abs() < 1e-12);
     let mut opts = gif::DecodeOptions::new();
@@ -83,11 +102,15 @@ fn filmstrip_and_frame_directory() {
 
     let dir = out_dir().join("walk_in_frames");
     let _ = std::fs::remove_dir_all(&dir);
-    let out = Output::from_path(std::path::Path::new(&format!("{}/", dir.display())), None).unwrap();
+    let out =
+        Output::from_path(std::path::Path::new(&format!("{}/", dir.display())), None).unwrap();
     let report = render_clip(&h, &frames, 30.0, CameraKind::Front, small(), &out, 0).unwrap();
     assert_eq!(report.files.len(), 10);
     for (i, f) in report.files.iter().enumerate() {
-        assert_eq!(f.file_name().unwrap().to_string_lossy(), format!("frame_{i:05}.png"));
+        assert_eq!(
+            f.file_name().unwrap().to_string_lossy(),
+            format!("frame_{i:05}.png")
+        );
         assert_eq!(decode_png(f).0, 200);
     }
 }
@@ -97,11 +120,40 @@ fn a_failed_render_keeps_the_earlier_file() {
     let h = Humanoid::default_description();
     let mut frames = clip(&h);
     let path = out_dir().join("keep.gif");
-    render_clip(&h, &frames, 30.0, CameraKind::Side, small(), &Output::Gif(path.clone()), 0).unwrap();
+    render_clip(
+        &h,
+        &frames,
+        30.0,
+        CameraKind::Side,
+        small(),
+        &Output::Gif(path.clone()),
+        0,
+    )
+    .unwrap();
     let before = std::fs::read(&path).unwrap();
     frames[6].characters[1].pos[16].x = f64::NAN;
-    let err = render_clip(&h, &frames, 30.0, CameraKind::Side, small(), &Output::Gif(path.clone()), 0).unwrap_err().to_string();
-    assert!(err.contains("character `b` body L_Elbow has a non-finite pose"), "{err}");
-    assert_eq!(std::fs::read(&path).unwrap(), before, "the earlier GIF is untouched");
-    assert!(!path.with_file_name(".keep.gif.partial").exists(), "no partial file left behind");
+    let err = render_clip(
+        &h,
+        &frames,
+        30.0,
+        CameraKind::Side,
+        small(),
+        &Output::Gif(path.clone()),
+        0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("character `b` body L_Elbow has a non-finite pose"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        before,
+        "the earlier GIF is untouched"
+    );
+    assert!(
+        !path.with_file_name(".keep.gif.partial").exists(),
+        "no partial file left behind"
+    );
 }

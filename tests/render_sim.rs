@@ -6,7 +6,9 @@ mod render_support;
 
 use duet::humanoid::Humanoid;
 use duet::render::rollout::{reference_frames, scene_frames, tracked_frames};
-use duet::render::{output, BodyPoses, CameraKind, CameraRig, Frame, Reference, RenderOptions, Renderer};
+use duet::render::{
+    output, BodyPoses, CameraKind, CameraRig, Frame, Reference, RenderOptions, Renderer,
+};
 use duet::sim::{Character, SimConfig, World};
 use nalgebra::Vector3;
 use render_support::*;
@@ -18,15 +20,29 @@ fn ghost_and_simulated_body_coincide_when_the_simulation_is_set_to_the_reference
     let z = h.rest_positions()[0].z;
     let refs = [
         kinematic(Vector3::new(-0.45, 0.1, z), 0.3, HANDSHAKE),
-        kinematic(Vector3::new(0.45, -0.1, z), std::f64::consts::PI - 0.2, HANDSHAKE),
+        kinematic(
+            Vector3::new(0.45, -0.1, z),
+            std::f64::consts::PI - 0.2,
+            HANDSHAKE,
+        ),
     ];
     for c in Character::ALL {
         world.set_pose(c, &refs[c.index()]);
     }
-    let sim: Vec<BodyPoses> = Character::ALL.iter().map(|c| BodyPoses::from_state(c.name(), world.state(*c))).collect();
-    let ghost: Vec<BodyPoses> = Character::ALL.iter().map(|c| BodyPoses::from_pose(c.name(), &h, &refs[c.index()])).collect();
+    let sim: Vec<BodyPoses> = Character::ALL
+        .iter()
+        .map(|c| BodyPoses::from_state(c.name(), world.state(*c)))
+        .collect();
+    let ghost: Vec<BodyPoses> = Character::ALL
+        .iter()
+        .map(|c| BodyPoses::from_pose(c.name(), &h, &refs[c.index()]))
+        .collect();
     for c in 0..2 {
-        assert!(sim[c].mpjpe_mm(&ghost[c]) < 0.5, "set_pose vs forward kinematics: {} mm", sim[c].mpjpe_mm(&ghost[c]));
+        assert!(
+            sim[c].mpjpe_mm(&ghost[c]) < 0.5,
+            "set_pose vs forward kinematics: {} mm",
+            sim[c].mpjpe_mm(&ghost[c])
+        );
     }
 
     let opts = RenderOptions::default();
@@ -34,9 +50,21 @@ fn ghost_and_simulated_body_coincide_when_the_simulation_is_set_to_the_reference
     let both = frame(sim.clone(), ghost.clone(), "coincide");
     let band = opts.caption_height(both.caption.lines().len());
     for kind in CameraKind::ALL {
-        let cam = CameraRig::fit(kind, std::slice::from_ref(&both), opts.width, opts.height, band).unwrap().camera(0);
+        let cam = CameraRig::fit(
+            kind,
+            std::slice::from_ref(&both),
+            opts.width,
+            opts.height,
+            band,
+        )
+        .unwrap()
+        .camera(0);
         let img = r.render(&both, &cam).unwrap().clone();
-        output::write_png(&out_dir().join(format!("coincide_{}.png", kind.name())), &img).unwrap();
+        output::write_png(
+            &out_dir().join(format!("coincide_{}.png", kind.name())),
+            &img,
+        )
+        .unwrap();
         // The same character covers the same pixels as its ghost.
         let (solid, ghosts) = (r.coverage(false), r.coverage(true));
         let (mut inter, mut union) = (0usize, 0usize);
@@ -45,10 +73,17 @@ fn ghost_and_simulated_body_coincide_when_the_simulation_is_set_to_the_reference
             union += (solid[i] != 0 || ghosts[i] != 0) as usize;
         }
         let iou = inter as f64 / union as f64;
-        assert!(union > 5000 && iou > 0.99, "{}: intersection {inter}, union {union}, IoU {iou:.4}", kind.name());
+        assert!(
+            union > 5000 && iou > 0.99,
+            "{}: intersection {inter}, union {union}, IoU {iou:.4}",
+            kind.name()
+        );
 
         // And the ghost is not hidden behind its body: every simulated pixel is tinted by it.
-        let sim_only = Frame { ghosts: vec![], ..both.clone() };
+        let sim_only = Frame {
+            ghosts: vec![],
+            ..both.clone()
+        };
         let plain = r.render(&sim_only, &cam).unwrap().clone();
         let (mut tinted, mut body) = (0usize, 0usize);
         for i in (band * opts.width..solid.len()).filter(|i| solid[*i] != 0) {
@@ -56,7 +91,11 @@ fn ghost_and_simulated_body_coincide_when_the_simulation_is_set_to_the_reference
             let (p, q) = (&img.rgb[3 * i..3 * i + 3], &plain.rgb[3 * i..3 * i + 3]);
             tinted += p.iter().zip(q).any(|(a, b)| a.abs_diff(*b) > 8) as usize;
         }
-        assert!(tinted as f64 > 0.97 * body as f64, "{}: {tinted} of {body} body pixels show the ghost", kind.name());
+        assert!(
+            tinted as f64 > 0.97 * body as f64,
+            "{}: {tinted} of {body} body pixels show the ghost",
+            kind.name()
+        );
     }
 
     // A ghost one step of tracking error away (5 cm to the side) does not coincide.
@@ -67,12 +106,28 @@ fn ghost_and_simulated_body_coincide_when_the_simulation_is_set_to_the_reference
         }
     }
     let shifted = frame(sim, off, "offset");
-    let cam = CameraRig::fit(CameraKind::Front, std::slice::from_ref(&shifted), opts.width, opts.height, band).unwrap().camera(0);
+    let cam = CameraRig::fit(
+        CameraKind::Front,
+        std::slice::from_ref(&shifted),
+        opts.width,
+        opts.height,
+        band,
+    )
+    .unwrap()
+    .camera(0);
     r.render(&shifted, &cam).unwrap();
     let (solid, ghosts) = (r.coverage(false), r.coverage(true));
-    let inter = (0..solid.len()).filter(|&i| solid[i] != 0 && solid[i] == ghosts[i]).count();
-    let union = (0..solid.len()).filter(|&i| solid[i] != 0 || ghosts[i] != 0).count();
-    assert!((inter as f64) < 0.9 * union as f64, "a 5 cm offset must show: IoU {}", inter as f64 / union as f64);
+    let inter = (0..solid.len())
+        .filter(|&i| solid[i] != 0 && solid[i] == ghosts[i])
+        .count();
+    let union = (0..solid.len())
+        .filter(|&i| solid[i] != 0 || ghosts[i] != 0)
+        .count();
+    assert!(
+        (inter as f64) < 0.9 * union as f64,
+        "a 5 cm offset must show: IoU {}",
+        inter as f64 / union as f64
+    );
 }
 
 #[test]
@@ -84,17 +139,34 @@ fn tracked_rollout_puts_the_reference_as_ghost_and_measures_mpjpe() {
     let poses: Vec<Vec<duet::sim::Pose3d>> = (0..30)
         .map(|t| {
             let u = t as f64 / 29.0;
-            let arm: &[(&str, [f64; 3])] = &[("R_Shoulder", [0.0, 0.0, 1.2 * u]), ("L_Shoulder", [-1.2 * u, 0.0, 0.0])];
-            vec![kinematic(Vector3::new(-0.6, 0.0, z), 0.0, arm), kinematic(Vector3::new(0.6, 0.0, z), std::f64::consts::PI, arm)]
+            let arm: &[(&str, [f64; 3])] = &[
+                ("R_Shoulder", [0.0, 0.0, 1.2 * u]),
+                ("L_Shoulder", [-1.2 * u, 0.0, 0.0]),
+            ];
+            vec![
+                kinematic(Vector3::new(-0.6, 0.0, z), 0.0, arm),
+                kinematic(Vector3::new(0.6, 0.0, z), std::f64::consts::PI, arm),
+            ]
         })
         .collect();
     let reference = Reference::from_poses("raise_arm", 30.0, poses);
-    let frames = tracked_frames(&h, &cfg, &reference, &mut duet::task::Agent::reference_pose(), &[]).unwrap();
+    let frames = tracked_frames(
+        &h,
+        &cfg,
+        &reference,
+        &mut duet::task::Agent::reference_pose(),
+        &[],
+    )
+    .unwrap();
     assert_eq!(frames.len(), 30);
     let first = &frames[0];
     assert_eq!((first.characters.len(), first.ghosts.len()), (2, 2));
     for c in &first.caption.characters {
-        assert!(c.mpjpe_mm.unwrap() < 1.0, "frame 0 starts on the reference: {:?}", c.mpjpe_mm);
+        assert!(
+            c.mpjpe_mm.unwrap() < 1.0,
+            "frame 0 starts on the reference: {:?}",
+            c.mpjpe_mm
+        );
         assert_eq!(c.expert, None);
     }
     // Later the PD servos lag the reference and the bodies sag: a positive error, finite, and below the
@@ -105,10 +177,19 @@ fn tracked_rollout_puts_the_reference_as_ghost_and_measures_mpjpe() {
         assert!(e > 1.0 && e < 500.0, "{}: {e} mm", c.name);
     }
     let kinematic_only = reference_frames(&h, &reference).unwrap();
-    assert!(kinematic_only.iter().all(|f| f.ghosts.is_empty() && f.caption.characters.iter().all(|c| c.mpjpe_mm.is_none())));
+    assert!(kinematic_only
+        .iter()
+        .all(|f| f.ghosts.is_empty() && f.caption.characters.iter().all(|c| c.mpjpe_mm.is_none())));
 
     let opts = RenderOptions::default();
-    let rig = CameraRig::fit(CameraKind::Side, &frames, opts.width, opts.height, opts.caption_height(3)).unwrap();
+    let rig = CameraRig::fit(
+        CameraKind::Side,
+        &frames,
+        opts.width,
+        opts.height,
+        opts.caption_height(3),
+    )
+    .unwrap();
     let mut r = Renderer::new(&h, opts).unwrap();
     let img = r.render(&frames[29], &rig.camera(29)).unwrap().clone();
     output::write_png(&out_dir().join("tracked_side.png"), &img).unwrap();
@@ -122,17 +203,38 @@ fn pushing_scene_has_contacts_with_force() {
     assert_eq!(frames.len(), plan.targets.len() + 1);
     let with_contacts: Vec<&Frame> = frames.iter().filter(|f| !f.contacts.is_empty()).collect();
     assert!(!with_contacts.is_empty(), "the arms swing into the partner");
-    assert!(with_contacts.iter().any(|f| f.contacts.iter().any(|c| c.force.norm() > 1.0)), "some contact carries force");
+    assert!(
+        with_contacts
+            .iter()
+            .any(|f| f.contacts.iter().any(|c| c.force.norm() > 1.0)),
+        "some contact carries force"
+    );
     // Contacts lie between the characters, and near both bodies.
     for f in &with_contacts {
         for c in &f.contacts {
-            let near = |ch: &BodyPoses| ch.pos.iter().map(|p| (p - c.point).norm()).fold(f64::INFINITY, f64::min);
-            assert!(near(&f.characters[0]) < 0.5 && near(&f.characters[1]) < 0.5, "{:?}", c.point);
+            let near = |ch: &BodyPoses| {
+                ch.pos
+                    .iter()
+                    .map(|p| (p - c.point).norm())
+                    .fold(f64::INFINITY, f64::min)
+            };
+            assert!(
+                near(&f.characters[0]) < 0.5 && near(&f.characters[1]) < 0.5,
+                "{:?}",
+                c.point
+            );
         }
     }
     let opts = RenderOptions::default();
     let i = frames.iter().position(|f| !f.contacts.is_empty()).unwrap();
-    let rig = CameraRig::fit(CameraKind::Side, &frames, opts.width, opts.height, opts.caption_height(3)).unwrap();
+    let rig = CameraRig::fit(
+        CameraKind::Side,
+        &frames,
+        opts.width,
+        opts.height,
+        opts.caption_height(3),
+    )
+    .unwrap();
     let mut r = Renderer::new(&h, opts).unwrap();
     let img = r.render(&frames[i], &rig.camera(i)).unwrap().clone();
     output::write_png(&out_dir().join("push_contact_side.png"), &img).unwrap();
@@ -144,9 +246,15 @@ fn thrown_balls_are_simulated_and_drawn() {
     let h = Humanoid::default_description();
     let plan = duet::sim::scenes::stand(&h, 1.0);
     let throw: Throw = "0.2,5,6,a,Chest".parse().unwrap();
-    assert_eq!((throw.character, throw.body.name()), (Character::A, "Chest"));
+    assert_eq!(
+        (throw.character, throw.body.name()),
+        (Character::A, "Chest")
+    );
     let frames = scene_frames(&h, &SimConfig::default(), &plan, &[throw]).unwrap();
-    assert!(frames[5].objects.is_empty() && frames[7].objects.len() == 1, "thrown at step 6 (0.2 s)");
+    assert!(
+        frames[5].objects.is_empty() && frames[7].objects.len() == 1,
+        "thrown at step 6 (0.2 s)"
+    );
     let ball = frames[7].objects[0];
     assert!((ball.radius - ball_radius(5.0)).abs() < 1e-12 && (ball.radius - 0.106).abs() < 0.001);
     // Flying towards a's chest from 2 m in front of it (+x).
@@ -154,14 +262,29 @@ fn thrown_balls_are_simulated_and_drawn() {
     assert!(ball.center.x > chest.x && (ball.center - chest).norm() < 2.0);
 
     let opts = RenderOptions::default();
-    let rig = CameraRig::fit(CameraKind::Side, &frames, opts.width, opts.height, opts.caption_height(3)).unwrap();
+    let rig = CameraRig::fit(
+        CameraKind::Side,
+        &frames,
+        opts.width,
+        opts.height,
+        opts.caption_height(3),
+    )
+    .unwrap();
     let mut r = Renderer::new(&h, opts).unwrap();
     r.render(&frames[7], &rig.camera(7)).unwrap();
     let cam = rig.camera(7);
     let [x, y, _] = cam.project(&ball.center).unwrap();
-    assert_eq!(r.coverage(false)[y as usize * opts.width + x as usize], duet::render::renderer::OBJECT_TAG);
+    assert_eq!(
+        r.coverage(false)[y as usize * opts.width + x as usize],
+        duet::render::renderer::OBJECT_TAG
+    );
 
-    for (bad, want) in [("1,2,3,c,Chest", "unknown character `c`"), ("1,2,3,a,Tail", "unknown body `Tail`"), ("1,2,a,Chest", "4 fields"), ("1,-2,3,a,Chest", "mass must be")] {
+    for (bad, want) in [
+        ("1,2,3,c,Chest", "unknown character `c`"),
+        ("1,2,3,a,Tail", "unknown body `Tail`"),
+        ("1,2,a,Chest", "4 fields"),
+        ("1,-2,3,a,Chest", "mass must be"),
+    ] {
         let e = bad.parse::<Throw>().unwrap_err().to_string();
         assert!(e.contains(want), "{bad}: {e}");
     }
@@ -173,8 +296,8 @@ fn thrown_balls_are_simulated_and_drawn() {
 fn policy_rollout_matches_what_eval_scores() {
     use candle_core::Device;
     use duet::humanoid::NUM_DOFS;
-    use duet::motion::library::MotionLibrary;
     use duet::motion::dataset::Split;
+    use duet::motion::library::MotionLibrary;
     use duet::policy::Policy;
     use duet::render::command::load_reference;
     use duet::task::{eval, ObsLayout, TaskConfig, OBS_DIM};
@@ -187,12 +310,20 @@ fn policy_rollout_matches_what_eval_scores() {
     let policy = Policy::new(spec, 5, &Device::Cpu).unwrap();
     policy.save_dir(&dir).unwrap();
 
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cmu_16_11_walk.safetensors");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cmu_16_11_walk.safetensors");
     let reference = load_reference(&path).unwrap();
     let clip = duet::motion::Clip::load(&path).unwrap();
     let mut lib = MotionLibrary::new(&h);
     lib.add("walk", clip.clone(), Split::Train, Vec::new());
-    let report = eval::evaluate(&lib, &h, &sim, &TaskConfig::default(), &mut |obs: &[f32]| policy.act(obs)).unwrap();
+    let report = eval::evaluate(
+        &lib,
+        &h,
+        &sim,
+        &TaskConfig::default(),
+        &mut |obs: &[f32]| policy.act(obs),
+    )
+    .unwrap();
 
     let mut agent = duet::train_config::load_agent(&dir, &h).unwrap();
     let frames = tracked_frames(&h, &sim, &reference, &mut agent, &[]).unwrap();
@@ -201,7 +332,12 @@ fn policy_rollout_matches_what_eval_scores() {
     let compared = eval_errors.len().min(frames.len() - 1).min(60);
     for k in 0..compared {
         let rendered = frames[k + 1].caption.characters[0].mpjpe_mm.unwrap();
-        assert!((rendered - eval_errors[k]).abs() < 1.0, "frame {}: rendered {rendered:.2} mm, eval {:.2} mm", k + 1, eval_errors[k]);
+        assert!(
+            (rendered - eval_errors[k]).abs() < 1.0,
+            "frame {}: rendered {rendered:.2} mm, eval {:.2} mm",
+            k + 1,
+            eval_errors[k]
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

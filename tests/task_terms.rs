@@ -41,7 +41,10 @@ fn perfect_tracking_scores_one() {
     let h = Humanoid::default_description();
     let r = rest_reference(&h);
     let t = reward(&state_at(&r), &r, &TaskConfig::default().reward);
-    assert!((t.track - 1.0).abs() < 1e-12 && (t.total - 1.0).abs() < 1e-12, "{t:?}");
+    assert!(
+        (t.track - 1.0).abs() < 1e-12 && (t.total - 1.0).abs() < 1e-12,
+        "{t:?}"
+    );
 }
 
 #[test]
@@ -86,7 +89,12 @@ fn reward_terms_match_hand_computed_values() {
     for (got, want) in expected {
         assert!((got - want).abs() < 1e-9, "{got} vs {want}");
     }
-    let track = 0.4 * e(-1.0) + 0.25 * e(-0.4) + 0.1 * e(-0.1) + 0.1 * e(-0.2) + 0.1 * e(-5.0 * 0.4761 / 69.0) + 0.05 * e(-0.05 * 9.0 / 69.0);
+    let track = 0.4 * e(-1.0)
+        + 0.25 * e(-0.4)
+        + 0.1 * e(-0.1)
+        + 0.1 * e(-0.2)
+        + 0.1 * e(-5.0 * 0.4761 / 69.0)
+        + 0.05 * e(-0.05 * 9.0 / 69.0);
     assert!((t.track - track).abs() < 1e-9);
     assert!((t.total - (track - 0.5 * 0.003)).abs() < 1e-9);
 }
@@ -110,23 +118,46 @@ fn termination_at_half_a_metre_mean_body_distance() {
 }
 
 /// PHC's rule as an option of training: one hand 0.3 m off (mean 12.5 mm) ends the episode only when
-/// `termination_any_body_m` is set below that; the mean rule still applies either way.
+/// `termination_any_body_m` (default 0.25) is below that; the mean rule still applies either way.
 #[test]
 fn training_termination_by_any_single_body_is_an_option() {
     let h = Humanoid::default_description();
     let r = rest_reference(&h);
     let mut s = state_at(&r);
     s.body_pos[18].x += 0.3;
-    let off = TaskConfig::default();
-    assert_eq!(off.termination_any_body_m, 0.0, "off by default: training as before");
-    assert!(!training_terminated(&s, &r, &off));
-    let phc = TaskConfig { termination_any_body_m: 0.25, ..TaskConfig::default() };
+    let phc = TaskConfig::default();
+    assert_eq!(
+        phc.termination_any_body_m, 0.25,
+        "PHC's rule is the default (docs/learning.md)"
+    );
     assert!(training_terminated(&s, &r, &phc));
-    let lax = TaskConfig { termination_any_body_m: 0.35, ..TaskConfig::default() };
+    // A section written before the option existed keeps its meaning: off.
+    let old: TaskConfig = serde_yaml::from_str("termination_distance: 0.5").unwrap();
+    assert_eq!(old.termination_any_body_m, 0.0);
+    assert!(!training_terminated(&s, &r, &old));
+    let off = TaskConfig {
+        termination_any_body_m: 0.0,
+        ..TaskConfig::default()
+    };
+    assert!(!training_terminated(&s, &r, &off));
+    let lax = TaskConfig {
+        termination_any_body_m: 0.35,
+        ..TaskConfig::default()
+    };
     assert!(!training_terminated(&s, &r, &lax));
     for p in s.body_pos.iter_mut() {
         p.z -= 0.6;
     }
-    assert!(training_terminated(&s, &r, &lax), "the mean rule still ends it");
-    assert!(TaskConfig { termination_any_body_m: -1.0, ..TaskConfig::default() }.validate("t.yaml").unwrap_err().to_string().contains("task.termination_any_body_m"));
+    assert!(
+        training_terminated(&s, &r, &lax),
+        "the mean rule still ends it"
+    );
+    assert!(TaskConfig {
+        termination_any_body_m: -1.0,
+        ..TaskConfig::default()
+    }
+    .validate("t.yaml")
+    .unwrap_err()
+    .to_string()
+    .contains("task.termination_any_body_m"));
 }

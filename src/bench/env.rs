@@ -30,7 +30,11 @@ pub struct EnvBench {
 
 impl Default for EnvBench {
     fn default() -> Self {
-        EnvBench { worlds: 16, steps: 150, repeat: 5 }
+        EnvBench {
+            worlds: 16,
+            steps: 150,
+            repeat: 5,
+        }
     }
 }
 
@@ -50,7 +54,13 @@ fn physics_only(lib: &MotionLibrary, h: &Humanoid, sim: &SimConfig, steps: usize
     }
     // The reference targets are precomputed so the timing is the simulation's alone.
     let n = ((duration / dt) as usize).max(1);
-    let targets: Vec<[Vec<f64>; 2]> = (0..n).map(|k| Goals::of_clip(lib, 0, (k + 1) as f64 * dt).frames.map(|r| r.hinge_angle.to_vec())).collect();
+    let targets: Vec<[Vec<f64>; 2]> = (0..n)
+        .map(|k| {
+            Goals::of_clip(lib, 0, (k + 1) as f64 * dt)
+                .frames
+                .map(|r| r.hinge_angle.to_vec())
+        })
+        .collect();
     let t0 = Instant::now();
     for k in 0..steps {
         if k % n == 0 {
@@ -67,11 +77,26 @@ fn physics_only(lib: &MotionLibrary, h: &Humanoid, sim: &SimConfig, steps: usize
 }
 
 /// The full task on `threads` threads: world-steps per second.
-fn task_steps(lib: &Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &EnvBench, threads: usize) -> Result<f64> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+fn task_steps(
+    lib: &Arc<MotionLibrary>,
+    h: &Humanoid,
+    sim: &SimConfig,
+    bench: &EnvBench,
+    threads: usize,
+) -> Result<f64> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     pool.install(|| -> Result<f64> {
         let task = TaskConfig::default();
-        let mut env = TrackingEnv::new(lib.clone(), h, sim, &task, SamplingStrategy::Uniform, bench.worlds);
+        let mut env = TrackingEnv::new(
+            lib.clone(),
+            h,
+            sim,
+            &task,
+            SamplingStrategy::Uniform,
+            bench.worlds,
+        );
         let cfg = TrainConfig::default();
         let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         let policy = Policy::new(spec, 1, &Device::Cpu)?;
@@ -89,8 +114,14 @@ fn task_steps(lib: &Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &E
     })
 }
 
-pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &EnvBench) -> Result<serde_json::Value> {
-    let (mut physics, mut one, mut two, mut ratios, mut scalings) = (vec![], vec![], vec![], vec![], vec![]);
+pub fn run(
+    lib: Arc<MotionLibrary>,
+    h: &Humanoid,
+    sim: &SimConfig,
+    bench: &EnvBench,
+) -> Result<serde_json::Value> {
+    let (mut physics, mut one, mut two, mut ratios, mut scalings) =
+        (vec![], vec![], vec![], vec![], vec![]);
     for _ in 0..bench.repeat.max(1) {
         let p = physics_only(&lib, h, sim, bench.steps * 4);
         let t1 = task_steps(&lib, h, sim, bench, 1)?;
@@ -101,12 +132,24 @@ pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, bench: &EnvBe
         one.push(t1);
         two.push(t2);
     }
-    let (ratio_range, scaling_range) = ([min(&ratios), max(&ratios)], [min(&scalings), max(&scalings)]);
-    let (physics, one, two, overhead, scaling) = (median(physics), median(one), median(two), median(ratios), median(scalings));
+    let (ratio_range, scaling_range) = (
+        [min(&ratios), max(&ratios)],
+        [min(&scalings), max(&scalings)],
+    );
+    let (physics, one, two, overhead, scaling) = (
+        median(physics),
+        median(one),
+        median(two),
+        median(ratios),
+        median(scalings),
+    );
     println!("| figure | control steps/s (one world, both characters) |");
     println!("|---|---|");
     println!("| physics only, 1 thread | {physics:.0} |");
-    println!("| task (obs, reward, policy forward), 1 thread, {} worlds | {one:.0} |", bench.worlds);
+    println!(
+        "| task (obs, reward, policy forward), 1 thread, {} worlds | {one:.0} |",
+        bench.worlds
+    );
     println!("| task, 2 threads | {two:.0} |");
     println!("(medians of {} interleaved rounds; per-round overhead_ratio {:.2}-{:.2}, thread_scaling {:.2}-{:.2})", bench.repeat.max(1), ratio_range[0], ratio_range[1], scaling_range[0], scaling_range[1]);
     Ok(json!({

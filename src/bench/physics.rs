@@ -32,7 +32,13 @@ pub struct PhysicsBench {
 
 impl Default for PhysicsBench {
     fn default() -> Self {
-        PhysicsBench { repeat: 3, mujoco_timestep: 1.0 / 240.0, mujoco_armature: 0.02, seconds: 10.0, work_dir: std::env::temp_dir().join("duet-bench-physics") }
+        PhysicsBench {
+            repeat: 3,
+            mujoco_timestep: 1.0 / 240.0,
+            mujoco_armature: 0.02,
+            seconds: 10.0,
+            work_dir: std::env::temp_dir().join("duet-bench-physics"),
+        }
     }
 }
 
@@ -72,7 +78,13 @@ impl Plans {
 
     /// In order: pinned, stand, push (timed), swing, fall.
     pub fn all(&self) -> [&ScenePlan; 5] {
-        [&self.pinned, &self.stand, &self.push, &self.swing, &self.fall]
+        [
+            &self.pinned,
+            &self.stand,
+            &self.push,
+            &self.swing,
+            &self.fall,
+        ]
     }
 }
 
@@ -106,7 +118,9 @@ pub fn run_rapier(h: &Humanoid, cfg: &SimConfig, plans: &Plans, repeat: usize) -
         .all()
         .iter()
         .map(|plan| {
-            let mut runs: Vec<Trajectory> = (0..repeat.max(1)).map(|_| scenes::run_rapier(h, cfg, plan)).collect();
+            let mut runs: Vec<Trajectory> = (0..repeat.max(1))
+                .map(|_| scenes::run_rapier(h, cfg, plan))
+                .collect();
             let wall = median(runs.iter().map(|t| t.wall_s).collect());
             let mut first = runs.swap_remove(0);
             first.wall_s = wall;
@@ -133,7 +147,13 @@ pub fn mujoco_python() -> Result<PathBuf> {
 }
 
 /// Run plans in MuJoCo. `models[i]` is the MJCF file for `plans[i]`.
-pub fn run_mujoco(plans: &[&ScenePlan], models: &[PathBuf], steps_per_control: usize, repeat: usize, work_dir: &Path) -> Result<Vec<Trajectory>> {
+pub fn run_mujoco(
+    plans: &[&ScenePlan],
+    models: &[PathBuf],
+    steps_per_control: usize,
+    repeat: usize,
+    work_dir: &Path,
+) -> Result<Vec<Trajectory>> {
     let python = mujoco_python()?;
     let script = repo_root().join("scripts/mujoco_scenes.py");
     let names = dof_names();
@@ -151,14 +171,24 @@ pub fn run_mujoco(plans: &[&ScenePlan], models: &[PathBuf], steps_per_control: u
             .collect();
         let job_path = work_dir.join("mujoco_job.json");
         let out_path = work_dir.join("mujoco_out.json");
-        std::fs::write(&job_path, serde_json::to_string(&json!({"plans": jobs, "steps_per_control": steps_per_control}))?)
-            .with_context(|| format!("writing {}", job_path.display()))?;
-        let status = Command::new(&python).arg(&script).arg(&job_path).arg(&out_path).status().context("running MuJoCo")?;
+        std::fs::write(
+            &job_path,
+            serde_json::to_string(&json!({"plans": jobs, "steps_per_control": steps_per_control}))?,
+        )
+        .with_context(|| format!("writing {}", job_path.display()))?;
+        let status = Command::new(&python)
+            .arg(&script)
+            .arg(&job_path)
+            .arg(&out_path)
+            .status()
+            .context("running MuJoCo")?;
         if !status.success() {
             bail!("{} failed ({status})", script.display());
         }
-        let text = std::fs::read_to_string(&out_path).with_context(|| format!("reading {}", out_path.display()))?;
-        let run: Vec<Trajectory> = serde_json::from_str(&text).with_context(|| format!("parsing {}", out_path.display()))?;
+        let text = std::fs::read_to_string(&out_path)
+            .with_context(|| format!("reading {}", out_path.display()))?;
+        let run: Vec<Trajectory> = serde_json::from_str(&text)
+            .with_context(|| format!("parsing {}", out_path.display()))?;
         for (i, t) in run.iter().enumerate() {
             walls[i].push(t.wall_s);
         }
@@ -173,19 +203,28 @@ pub fn run_mujoco(plans: &[&ScenePlan], models: &[PathBuf], steps_per_control: u
 }
 
 /// Write the MJCF models the plans need: free roots, and pinned roots at the pinned scenes' placements.
-pub fn write_models(h: &Humanoid, opts: &MjcfOptions, plans: &Plans, dir: &Path) -> Result<Vec<PathBuf>> {
+pub fn write_models(
+    h: &Humanoid,
+    opts: &MjcfOptions,
+    plans: &Plans,
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let roots = |plan: &ScenePlan| {
         [0, 1].map(|i| {
             let p = &plan.initial[i];
             let [x, y, z, w] = p.root_quat_xyzw;
-            (Vector3::from(p.root_pos), UnitQuaternion::new_normalize(nalgebra::Quaternion::new(w, x, y, z)))
+            (
+                Vector3::from(p.root_pos),
+                UnitQuaternion::new_normalize(nalgebra::Quaternion::new(w, x, y, z)),
+            )
         })
     };
     let mut paths = Vec::new();
     for plan in plans.all() {
         let path = dir.join(format!("{}.xml", plan.name));
-        std::fs::write(&path, mjcf::pair(h, opts, roots(plan), plan.pinned)).with_context(|| format!("writing {}", path.display()))?;
+        std::fs::write(&path, mjcf::pair(h, opts, roots(plan), plan.pinned))
+            .with_context(|| format!("writing {}", path.display()))?;
         paths.push(path);
     }
     Ok(paths)
@@ -195,31 +234,86 @@ pub fn write_models(h: &Humanoid, opts: &MjcfOptions, plans: &Plans, dir: &Path)
 pub fn run(h: &Humanoid, cfg: &SimConfig, bench: &PhysicsBench) -> Result<serde_json::Value> {
     let plans = Plans::new(h, bench.seconds);
     let steps_per_control = (1.0 / (bench.mujoco_timestep * cfg.control_hz)).round() as usize;
-    let opts = MjcfOptions { timestep: bench.mujoco_timestep, armature: bench.mujoco_armature, friction: cfg.friction, gravity: cfg.gravity };
+    let opts = MjcfOptions {
+        timestep: bench.mujoco_timestep,
+        armature: bench.mujoco_armature,
+        friction: cfg.friction,
+        gravity: cfg.gravity,
+    };
     let models = write_models(h, &opts, &plans, &bench.work_dir)?;
 
-    eprintln!("rapier: {} scenes x {} runs ...", plans.all().len(), bench.repeat);
+    eprintln!(
+        "rapier: {} scenes x {} runs ...",
+        plans.all().len(),
+        bench.repeat
+    );
     let rapier_trajs = run_rapier(h, cfg, &plans, bench.repeat);
-    let joint_gap_max = rapier_trajs[..3].iter().map(|t| t.joint_gap_max).fold(0.0, f64::max);
+    let joint_gap_max = rapier_trajs[..3]
+        .iter()
+        .map(|t| t.joint_gap_max)
+        .fold(0.0, f64::max);
     let contact_push = rapier_trajs[2].partner_impulse;
     let rapier = score(h, &plans, &rapier_trajs);
-    eprintln!("mujoco: {} scenes x {} runs ...", plans.all().len(), bench.repeat);
-    let mujoco_trajs = run_mujoco(&plans.all(), &models, steps_per_control, bench.repeat, &bench.work_dir)?;
+    eprintln!(
+        "mujoco: {} scenes x {} runs ...",
+        plans.all().len(),
+        bench.repeat
+    );
+    let mujoco_trajs = run_mujoco(
+        &plans.all(),
+        &models,
+        steps_per_control,
+        bench.repeat,
+        &bench.work_dir,
+    )?;
     let mujoco = score(h, &plans, &mujoco_trajs);
 
     println!("| figure | rapier | MuJoCo |");
     println!("|---|---|---|");
-    println!("| control steps/s (pinned+stand+push, 2 characters) | {:.0} | {:.0} |", rapier.control_steps_per_s, mujoco.control_steps_per_s);
-    println!("| pinned mean hinge error, rad | {:.4} | {:.4} |", rapier.pd_err_rad, mujoco.pd_err_rad);
-    println!("| pinned max hinge error at hold end, rad | {:.3} | {:.3} |", rapier.pd_err_max_rad, mujoco.pd_err_max_rad);
-    println!("| pinned mean joint rotation error, rad | {:.4} | {:.4} |", rapier.pd_rot_err_rad, mujoco.pd_rot_err_rad);
-    println!("| stand: both up after {} s | {} | {} |", bench.seconds, rapier.stand_up, mujoco.stand_up);
-    println!("| push: both up after {} s | {} | {} |", bench.seconds, rapier.push_up, mujoco.push_up);
-    println!("| swing period, s | {:.3} | {:.3} |", rapier.swing_period_s, mujoco.swing_period_s);
-    println!("| swing decay (2nd / 1st swing) | {:.3} | {:.3} |", rapier.swing_decay, mujoco.swing_decay);
-    println!("| fall time (head below 0.8 m), s | {:.3} | {:.3} |", rapier.fall_time_s, mujoco.fall_time_s);
-    println!("| max joint gap (pinned, stand, push), mm | {:.2} | 0 |", joint_gap_max * 1e3);
-    println!("| partner contact impulse in push, N s | {:.1} | - |", contact_push);
+    println!(
+        "| control steps/s (pinned+stand+push, 2 characters) | {:.0} | {:.0} |",
+        rapier.control_steps_per_s, mujoco.control_steps_per_s
+    );
+    println!(
+        "| pinned mean hinge error, rad | {:.4} | {:.4} |",
+        rapier.pd_err_rad, mujoco.pd_err_rad
+    );
+    println!(
+        "| pinned max hinge error at hold end, rad | {:.3} | {:.3} |",
+        rapier.pd_err_max_rad, mujoco.pd_err_max_rad
+    );
+    println!(
+        "| pinned mean joint rotation error, rad | {:.4} | {:.4} |",
+        rapier.pd_rot_err_rad, mujoco.pd_rot_err_rad
+    );
+    println!(
+        "| stand: both up after {} s | {} | {} |",
+        bench.seconds, rapier.stand_up, mujoco.stand_up
+    );
+    println!(
+        "| push: both up after {} s | {} | {} |",
+        bench.seconds, rapier.push_up, mujoco.push_up
+    );
+    println!(
+        "| swing period, s | {:.3} | {:.3} |",
+        rapier.swing_period_s, mujoco.swing_period_s
+    );
+    println!(
+        "| swing decay (2nd / 1st swing) | {:.3} | {:.3} |",
+        rapier.swing_decay, mujoco.swing_decay
+    );
+    println!(
+        "| fall time (head below 0.8 m), s | {:.3} | {:.3} |",
+        rapier.fall_time_s, mujoco.fall_time_s
+    );
+    println!(
+        "| max joint gap (pinned, stand, push), mm | {:.2} | 0 |",
+        joint_gap_max * 1e3
+    );
+    println!(
+        "| partner contact impulse in push, N s | {:.1} | - |",
+        contact_push
+    );
 
     Ok(json!({
         "rapier_control_steps_per_s": rapier.control_steps_per_s,

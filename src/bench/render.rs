@@ -9,10 +9,10 @@
 use std::path::Path;
 use std::time::Instant;
 
-use crate::render::rollout::{reaching_reference, scene_frames, tracked_frames};
-use crate::render::{render_clip, CameraKind, Frame, Output, RenderOptions};
 use crate::error::Result;
 use crate::humanoid::Humanoid;
+use crate::render::rollout::{reaching_reference, scene_frames, tracked_frames};
+use crate::render::{render_clip, CameraKind, Frame, Output, RenderOptions};
 use crate::sim::{scenes, SimConfig};
 
 /// One workload's figures.
@@ -42,29 +42,82 @@ pub fn thread_cpu_seconds() -> Option<f64> {
 }
 
 /// Run both workloads, writing the GIFs under `dir`.
-pub fn run(h: &Humanoid, cfg: &SimConfig, seconds: f64, camera: CameraKind, opts: RenderOptions, dir: &Path) -> Result<Vec<BenchRow>> {
+pub fn run(
+    h: &Humanoid,
+    cfg: &SimConfig,
+    seconds: f64,
+    camera: CameraKind,
+    opts: RenderOptions,
+    dir: &Path,
+) -> Result<Vec<BenchRow>> {
     std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))?;
     let mut rows = Vec::new();
     let t = Instant::now();
     let push = scene_frames(h, cfg, &scenes::push(h, seconds), &[])?;
     // The plan's frames are its steps plus the initial state; keep the clip's own length.
-    let push: Vec<Frame> = push.into_iter().take((seconds * cfg.control_hz).round() as usize).collect();
+    let push: Vec<Frame> = push
+        .into_iter()
+        .take((seconds * cfg.control_hz).round() as usize)
+        .collect();
     let produce = t.elapsed().as_secs_f64();
-    rows.push(row("push scene", &push, produce, h, cfg.control_hz, camera, opts, &dir.join("bench_push.gif"))?);
+    rows.push(row(
+        "push scene",
+        &push,
+        produce,
+        h,
+        cfg.control_hz,
+        camera,
+        opts,
+        &dir.join("bench_push.gif"),
+    )?);
     let t = Instant::now();
     let reference = reaching_reference(h, seconds, cfg.control_hz);
-    let tracked = tracked_frames(h, cfg, &reference, &mut crate::task::Agent::reference_pose(), &[])?;
+    let tracked = tracked_frames(
+        h,
+        cfg,
+        &reference,
+        &mut crate::task::Agent::reference_pose(),
+        &[],
+    )?;
     let produce = t.elapsed().as_secs_f64();
-    rows.push(row("tracked + ghosts", &tracked, produce, h, reference.fps, camera, opts, &dir.join("bench_tracked.gif"))?);
+    rows.push(row(
+        "tracked + ghosts",
+        &tracked,
+        produce,
+        h,
+        reference.fps,
+        camera,
+        opts,
+        &dir.join("bench_tracked.gif"),
+    )?);
     Ok(rows)
 }
 
 #[allow(clippy::too_many_arguments)]
-fn row(name: &str, frames: &[Frame], produce_s: f64, h: &Humanoid, fps: f64, camera: CameraKind, opts: RenderOptions, path: &Path) -> Result<BenchRow> {
+fn row(
+    name: &str,
+    frames: &[Frame],
+    produce_s: f64,
+    h: &Humanoid,
+    fps: f64,
+    camera: CameraKind,
+    opts: RenderOptions,
+    path: &Path,
+) -> Result<BenchRow> {
     let cpu0 = thread_cpu_seconds();
-    let r = render_clip(h, frames, fps, camera, opts, &Output::Gif(path.to_path_buf()), 0)?;
+    let r = render_clip(
+        h,
+        frames,
+        fps,
+        camera,
+        opts,
+        &Output::Gif(path.to_path_buf()),
+        0,
+    )?;
     let cpu_s = cpu0.zip(thread_cpu_seconds()).map(|(a, b)| b - a);
-    let figures = frames.first().map_or(0, |f| f.characters.len() + f.ghosts.len());
+    let figures = frames
+        .first()
+        .map_or(0, |f| f.characters.len() + f.ghosts.len());
     Ok(BenchRow {
         workload: name.into(),
         frames: r.frames_rendered,

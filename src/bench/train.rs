@@ -17,8 +17,21 @@ use crate::task::{ObsLayout, OBS_DIM};
 use crate::train_config::TrainConfig;
 
 /// Runs one warm-up update, then `updates` timed ones, and reports samples/s and where the time went.
-pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, cfg: &TrainConfig, updates: usize) -> Result<serde_json::Value> {
-    let mut env = TrackingEnv::new(lib.clone(), h, sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
+pub fn run(
+    lib: Arc<MotionLibrary>,
+    h: &Humanoid,
+    sim: &SimConfig,
+    cfg: &TrainConfig,
+    updates: usize,
+) -> Result<serde_json::Value> {
+    let mut env = TrackingEnv::new(
+        lib.clone(),
+        h,
+        sim,
+        &cfg.task,
+        cfg.task.strategy(),
+        cfg.task.worlds,
+    );
     let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
     let mut trainer = Trainer::new(cfg.trainer(), spec, &Device::Cpu)?;
     trainer.reset_env(&mut env)?;
@@ -37,8 +50,20 @@ pub fn run(lib: Arc<MotionLibrary>, h: &Humanoid, sim: &SimConfig, cfg: &TrainCo
     let threads = rayon::current_num_threads();
     println!("| figure | value |");
     println!("|---|---|");
-    println!("| network | {} {:?}, critic {:?} |", cfg.network.arch.name(), cfg.network.hidden, cfg.network.critic_hidden);
-    println!("| update | {} samples ({} worlds x 2 x horizon {}), {} epochs of minibatch {} |", samples / updates.max(1) as u64, cfg.task.worlds, cfg.ppo.horizon, cfg.ppo.epochs, cfg.ppo.minibatch_size);
+    println!(
+        "| network | {} {:?}, critic {:?} |",
+        cfg.network.arch.name(),
+        cfg.network.hidden,
+        cfg.network.critic_hidden
+    );
+    println!(
+        "| update | {} samples ({} worlds x 2 x horizon {}), {} epochs of minibatch {} |",
+        samples / updates.max(1) as u64,
+        cfg.task.worlds,
+        cfg.ppo.horizon,
+        cfg.ppo.epochs,
+        cfg.ppo.minibatch_size
+    );
     println!("| rollout (physics, task, policy forward) | {rollout_s:.2} s |");
     println!("| PPO update | {update_s:.2} s |");
     println!("| samples/s ({threads} threads) | {samples_per_s:.0} |");

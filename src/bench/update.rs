@@ -11,8 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::Serialize;
 
-use crate::ppo::{RolloutEnv, StepOutput, Trainer};
 use crate::policy::config::Arch;
+use crate::ppo::{RolloutEnv, StepOutput, Trainer};
 use crate::train_config::TrainConfig;
 use crate::Result;
 
@@ -76,7 +76,12 @@ fn process_cpu_s() -> Option<f64> {
 }
 
 pub fn load_average() -> Option<f64> {
-    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// A load generator: Gaussian observations (drawn once into a pool and cycled, so the generator costs
@@ -105,7 +110,9 @@ impl RolloutEnv for NoiseEnv {
     }
     fn reset(&mut self, seed: u64) -> Result<()> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        self.pool = (0..POOL_ROWS * self.obs_dim).map(|_| rng.sample(StandardNormal)).collect();
+        self.pool = (0..POOL_ROWS * self.obs_dim)
+            .map(|_| rng.sample(StandardNormal))
+            .collect();
         self.t.iter_mut().for_each(|t| *t = 0);
         Ok(())
     }
@@ -138,7 +145,10 @@ impl RolloutEnv for NoiseEnv {
 pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
     let mut cfg = TrainConfig::default();
     cfg.network.arch = args.arch;
-    let hidden = [args.hidden[0], *args.hidden.get(1).unwrap_or(&args.hidden[0])];
+    let hidden = [
+        args.hidden[0],
+        *args.hidden.get(1).unwrap_or(&args.hidden[0]),
+    ];
     cfg.network.hidden = hidden;
     cfg.network.critic_hidden = hidden;
     cfg.ppo.minibatch_size = args.minibatch;
@@ -149,7 +159,14 @@ pub fn bench_update(args: &BenchArgs) -> Result<BenchResult> {
     let device = crate::policy::device_named(&args.device)?;
     let mut trainer = Trainer::new(cfg.trainer(), spec, &device)?;
     trainer.policy.set_fused_activation(!args.stock_activation);
-    let mut env = NoiseEnv { rows: args.rows, obs_dim: args.obs_dim, act_dim, t: vec![0; args.rows], pool: Vec::new(), offset: 0 };
+    let mut env = NoiseEnv {
+        rows: args.rows,
+        obs_dim: args.obs_dim,
+        act_dim,
+        t: vec![0; args.rows],
+        pool: Vec::new(),
+        offset: 0,
+    };
     trainer.reset_env(&mut env)?;
     trainer.update(&mut env)?;
     let (mut update_s, mut rollout_s) = (0.0, 0.0);

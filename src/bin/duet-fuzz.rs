@@ -69,7 +69,10 @@ fn save_current_without_allocating() {
 }
 
 #[derive(Parser)]
-#[command(name = "duet-fuzz", about = "Mutation fuzzing of every parser of outside input (docs/fuzzing.md)")]
+#[command(
+    name = "duet-fuzz",
+    about = "Mutation fuzzing of every parser of outside input (docs/fuzzing.md)"
+)]
 struct Cli {
     /// Target name, or `all`.
     #[arg(long, default_value = "all")]
@@ -106,7 +109,11 @@ fn main() -> Result<()> {
     } else {
         match Target::from_name(&cli.target) {
             Some(t) => vec![t],
-            None => bail!("--target {}: expected all or one of {}", cli.target, fuzz::target_names().join(", ")),
+            None => bail!(
+                "--target {}: expected all or one of {}",
+                cli.target,
+                fuzz::target_names().join(", ")
+            ),
         }
     };
     if cli.inputs == 0 && cli.seconds <= 0.0 {
@@ -115,12 +122,19 @@ fn main() -> Result<()> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let ctx = Context::new();
     if !cli.replay.is_empty() {
-        let [target] = targets[..] else { bail!("--replay needs one --target") };
+        let [target] = targets[..] else {
+            bail!("--replay needs one --target")
+        };
         for path in &cli.replay {
-            let input = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+            let input =
+                std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
             let t0 = Instant::now();
             let verdict = ctx.run(target, &input);
-            println!("{}: {verdict:?} ({:.1} ms)", path.display(), t0.elapsed().as_secs_f64() * 1e3);
+            println!(
+                "{}: {verdict:?} ({:.1} ms)",
+                path.display(),
+                t0.elapsed().as_secs_f64() * 1e3
+            );
         }
         return Ok(());
     }
@@ -135,14 +149,18 @@ fn main() -> Result<()> {
         let out = cli.out.join(target.name());
         std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
         let abort_path = out.join("refused-allocation.bin");
-        let f = std::fs::File::create(&abort_path).with_context(|| format!("creating {}", abort_path.display()))?;
+        let f = std::fs::File::create(&abort_path)
+            .with_context(|| format!("creating {}", abort_path.display()))?;
         ABORT_FD.store(std::os::fd::IntoRawFd::into_raw_fd(f), Ordering::Relaxed);
         *watched.lock().unwrap() = Some((target, out.clone()));
         let figures = run_target(&ctx, target, &root, &out, &cli)?;
         let fd = ABORT_FD.swap(-1, Ordering::Relaxed);
         // SAFETY: fd came from into_raw_fd above and is closed once.
         unsafe { libc::close(fd) };
-        if std::fs::metadata(&abort_path).map(|m| m.len() == 0).unwrap_or(false) {
+        if std::fs::metadata(&abort_path)
+            .map(|m| m.len() == 0)
+            .unwrap_or(false)
+        {
             let _ = std::fs::remove_file(&abort_path);
         }
         println!("{}", serde_json::to_string(&figures)?);
@@ -166,10 +184,19 @@ fn main() -> Result<()> {
     Ok(())
 }
 
-fn run_target(ctx: &Context, target: Target, root: &std::path::Path, out: &std::path::Path, cli: &Cli) -> Result<Figures> {
+fn run_target(
+    ctx: &Context,
+    target: Target,
+    root: &std::path::Path,
+    out: &std::path::Path,
+    cli: &Cli,
+) -> Result<Figures> {
     let seeds = fuzz::seeds(target, root, ctx)?;
     let mut rng = Rng::new(cli.seed ^ (target as u64).wrapping_mul(0x5851_F42D_4C95_7F2D));
-    let mut f = Figures { target: target.name().into(), ..Default::default() };
+    let mut f = Figures {
+        target: target.name().into(),
+        ..Default::default()
+    };
     let max_alloc = cli.max_alloc_mb << 20;
     ABORT_BYTES.store(cli.abort_alloc_mb << 20, Ordering::Relaxed);
     let start = Instant::now();
@@ -183,7 +210,11 @@ fn run_target(ctx: &Context, target: Target, root: &std::path::Path, out: &std::
         // Every tenth input is a seed itself, the others mutants of one (spliced with another).
         let seed = &seeds[rng.below(seeds.len())];
         let other = &seeds[rng.below(seeds.len())];
-        let input = if f.inputs % 10 == 0 { seed.clone() } else { fuzz::mutate(target, seed, other, &mut rng, MAX_INPUT) };
+        let input = if f.inputs % 10 == 0 {
+            seed.clone()
+        } else {
+            fuzz::mutate(target, seed, other, &mut rng, MAX_INPUT)
+        };
         // SAFETY: only this thread writes CURRENT, and only between inputs.
         unsafe {
             let dst = &mut *std::ptr::addr_of_mut!(CURRENT);
@@ -194,7 +225,8 @@ fn run_target(ctx: &Context, target: Target, root: &std::path::Path, out: &std::
         let base = IN_USE.load(Ordering::Relaxed);
         PEAK.store(base, Ordering::Relaxed);
         let t0 = Instant::now();
-        let verdict = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ctx.run(target, &input)));
+        let verdict =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ctx.run(target, &input)));
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         STARTED.fetch_add(1, Ordering::Release);
         f.slowest_ms = f.slowest_ms.max(ms);
@@ -247,8 +279,13 @@ fn watchdog(watched: &Mutex<Option<(Target, PathBuf)>>, hang: Duration) {
             if let Some((target, out)) = watched.lock().unwrap().clone() {
                 let path = out.join(format!("hang-{}.bin", fuzz::input_hash(&input)));
                 let _ = std::fs::write(&path, &input);
-                let _ = writeln!(std::io::stderr(), "{}: an input ran longer than {:.1} s: saved as {}",
-                    target.name(), hang.as_secs_f64(), path.display());
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "{}: an input ran longer than {:.1} s: saved as {}",
+                    target.name(),
+                    hang.as_secs_f64(),
+                    path.display()
+                );
             }
             std::process::exit(3);
         }

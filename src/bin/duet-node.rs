@@ -20,7 +20,11 @@ use duet::sim::SimConfig;
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[derive(Parser)]
-#[command(name = "duet-node", version, about = "ROS 2 node: two simulated humanoids tracking a reference")]
+#[command(
+    name = "duet-node",
+    version,
+    about = "ROS 2 node: two simulated humanoids tracking a reference"
+)]
 struct Cli {
     /// ROS 2 parameter file (`duet_node: ros__parameters: ...`).
     #[arg(long, default_value = "params/duet_node.yaml")]
@@ -58,15 +62,21 @@ fn main() -> Result<()> {
     if std::env::var_os("RAYON_NUM_THREADS").is_none() {
         std::env::set_var("RAYON_NUM_THREADS", "1");
     }
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=error"))
-        .init();
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=error"),
+    )
+    .init();
     let cli = Cli::parse();
     // A file named on the command line must exist (from_file names it); the default one is looked up
     // from the working directory, and when it is not there the node says which settings it runs with.
-    let mut params = if cli.params_file.exists() || cli.params_file != PathBuf::from("params/duet_node.yaml") {
+    let mut params = if cli.params_file.exists()
+        || cli.params_file != PathBuf::from("params/duet_node.yaml")
+    {
         NodeParams::from_file(&cli.params_file)?
     } else {
-        let cwd = std::env::current_dir().map(|d| d.display().to_string()).unwrap_or_else(|_| "?".into());
+        let cwd = std::env::current_dir()
+            .map(|d| d.display().to_string())
+            .unwrap_or_else(|_| "?".into());
         log::warn!(
             "{} not found in the working directory {cwd}: running with the built-in defaults (no policy: PD targets at the \
              reference pose; the embedded hand-shake demo); run from the repository root or pass --params-file",
@@ -81,14 +91,20 @@ fn main() -> Result<()> {
     if let Some(f) = cli.realtime_factor {
         params.realtime_factor = f;
     }
-    params.validate().map_err(|(field, msg)| anyhow::anyhow!("command line: {field}: {msg}"))?;
+    params
+        .validate()
+        .map_err(|(field, msg)| anyhow::anyhow!("command line: {field}: {msg}"))?;
     let sim = match &cli.sim_config {
         Some(p) => SimConfig::from_file(p)?,
         None => SimConfig::default(),
     };
     let robot_description = match cli.urdf.as_ref().filter(|p| !p.as_os_str().is_empty()) {
-        Some(p) => Some(std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?),
-        None => Some(duet::export::urdf::urdf(&duet::humanoid::Humanoid::default_description())),
+        Some(p) => {
+            Some(std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?)
+        }
+        None => Some(duet::export::urdf::urdf(
+            &duet::humanoid::Humanoid::default_description(),
+        )),
     };
     let opts = RunOptions {
         params,

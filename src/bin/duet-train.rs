@@ -17,7 +17,11 @@ mod train_cli;
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[derive(Parser)]
-#[command(name = "duet-train", version, about = "duet offline tools: import, train, eval, render, bench")]
+#[command(
+    name = "duet-train",
+    version,
+    about = "duet offline tools: import, train, eval, render, bench"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -284,49 +288,98 @@ struct ExportArgs {
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Bench { which: BenchCommand::Physics(args) } => {
+        Command::Bench {
+            which: BenchCommand::Physics(args),
+        } => {
             let (h, cfg) = args.model.load()?;
-            let mut bench = duet::bench::physics::PhysicsBench { repeat: args.repeat, seconds: args.seconds, mujoco_timestep: args.mujoco_timestep, mujoco_armature: args.mujoco_armature, ..Default::default() };
+            let mut bench = duet::bench::physics::PhysicsBench {
+                repeat: args.repeat,
+                seconds: args.seconds,
+                mujoco_timestep: args.mujoco_timestep,
+                mujoco_armature: args.mujoco_armature,
+                ..Default::default()
+            };
             if let Some(dir) = args.work_dir {
                 bench.work_dir = dir;
             }
             let summary = duet::bench::physics::run(&h, &cfg, &bench)?;
             println!("{summary}");
         }
-        Command::Bench { which: BenchCommand::Env(args) } => {
+        Command::Bench {
+            which: BenchCommand::Env(args),
+        } => {
             let (h, cfg) = args.model.load()?;
             let lib = duet::motion::library::MotionLibrary::from_manifest(&args.data, &h, None)?;
-            let bench = duet::bench::env::EnvBench { worlds: args.worlds, steps: args.steps, repeat: args.repeat };
+            let bench = duet::bench::env::EnvBench {
+                worlds: args.worlds,
+                steps: args.steps,
+                repeat: args.repeat,
+            };
             let summary = duet::bench::env::run(std::sync::Arc::new(lib), &h, &cfg, &bench)?;
             println!("{summary}");
         }
-        Command::Bench { which: BenchCommand::Train(args) } => {
+        Command::Bench {
+            which: BenchCommand::Train(args),
+        } => {
             let (h, sim) = args.model.load()?;
             let cfg = duet::train_config::TrainConfig::from_file(&args.config)?;
-            let lib = duet::motion::library::MotionLibrary::from_manifest(&args.data, &h, Some(duet::motion::dataset::Split::Train))?;
-            let summary = duet::bench::train::run(std::sync::Arc::new(lib), &h, &sim, &cfg, args.updates)?;
+            let lib = duet::motion::library::MotionLibrary::from_manifest(
+                &args.data,
+                &h,
+                Some(duet::motion::dataset::Split::Train),
+            )?;
+            let summary =
+                duet::bench::train::run(std::sync::Arc::new(lib), &h, &sim, &cfg, args.updates)?;
             println!("{summary}");
         }
-        Command::Bench { which: BenchCommand::Update(args) } => {
+        Command::Bench {
+            which: BenchCommand::Update(args),
+        } => {
             let r = duet::bench::update::bench_update(&args.into())?;
             println!("{}", serde_json::to_string(&r)?);
         }
-        Command::Bench { which: BenchCommand::Render(args) } => {
+        Command::Bench {
+            which: BenchCommand::Render(args),
+        } => {
             let (h, cfg) = args.model.load()?;
             let camera: duet::render::CameraKind = args.camera.parse()?;
             let opts = duet::render::RenderOptions::default();
-            let rows = duet::bench::render::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
-            println!("render benchmark: {}x{} px, {}x supersampling, camera {}, GIF output", opts.width, opts.height, opts.supersample, camera.name());
+            let rows =
+                duet::bench::render::run(&h, &cfg, args.seconds, camera, opts, &args.work_dir)?;
+            println!(
+                "render benchmark: {}x{} px, {}x supersampling, camera {}, GIF output",
+                opts.width,
+                opts.height,
+                opts.supersample,
+                camera.name()
+            );
             println!(
                 "{:<18} {:>6} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10} {:>7} {:>10}",
-                "workload", "frames", "figures", "clip s", "produce s", "draw s", "encode s", "x realtime", "cpu s", "x per cpu"
+                "workload",
+                "frames",
+                "figures",
+                "clip s",
+                "produce s",
+                "draw s",
+                "encode s",
+                "x realtime",
+                "cpu s",
+                "x per cpu"
             );
             let opt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.p$}"));
             for r in &rows {
                 println!(
                     "{:<18} {:>6} {:>8} {:>8.2} {:>10.2} {:>8.2} {:>9.2} {:>10.1} {:>7} {:>10}",
-                    r.workload, r.frames, r.figures_per_frame, r.clip_s, r.produce_s, r.draw_s, r.encode_s, r.realtime_factor,
-                    opt(r.cpu_s, 2), opt(r.cpu_realtime_factor, 1)
+                    r.workload,
+                    r.frames,
+                    r.figures_per_frame,
+                    r.clip_s,
+                    r.produce_s,
+                    r.draw_s,
+                    r.encode_s,
+                    r.realtime_factor,
+                    opt(r.cpu_s, 2),
+                    opt(r.cpu_realtime_factor, 1)
                 );
             }
             println!("{}", serde_json::json!({ "bench": "render", "rows": rows }));
@@ -336,18 +389,34 @@ fn main() -> Result<()> {
             let text = match args.format {
                 ExportFormat::Urdf => duet::export::urdf::urdf(&h),
                 ExportFormat::Mjcf => {
-                    let opts = duet::export::mjcf::MjcfOptions { friction: cfg.friction, gravity: cfg.gravity, ..Default::default() };
+                    let opts = duet::export::mjcf::MjcfOptions {
+                        friction: cfg.friction,
+                        gravity: cfg.gravity,
+                        ..Default::default()
+                    };
                     if args.pair {
                         let z = h.rest_positions()[0].z;
-                        let rot = |yaw: f64| nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw);
-                        let roots = [(nalgebra::Vector3::new(-0.5, 0.0, z), rot(0.0)), (nalgebra::Vector3::new(0.5, 0.0, z), rot(std::f64::consts::PI))];
+                        let rot = |yaw: f64| {
+                            nalgebra::UnitQuaternion::from_axis_angle(
+                                &nalgebra::Vector3::z_axis(),
+                                yaw,
+                            )
+                        };
+                        let roots = [
+                            (nalgebra::Vector3::new(-0.5, 0.0, z), rot(0.0)),
+                            (
+                                nalgebra::Vector3::new(0.5, 0.0, z),
+                                rot(std::f64::consts::PI),
+                            ),
+                        ];
                         duet::export::mjcf::pair(&h, &opts, roots, false)
                     } else {
                         duet::export::mjcf::single(&h, &opts)
                     }
                 }
             };
-            std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
+            std::fs::write(&args.out, text)
+                .with_context(|| format!("writing {}", args.out.display()))?;
             eprintln!("wrote {}", args.out.display());
         }
         Command::Train(args) => train_cli::train(args)?,
@@ -362,10 +431,17 @@ fn main() -> Result<()> {
             let (h, cfg) = args.model.load()?;
             let source = match (args.motion, args.scene) {
                 (Some(clip), _) => duet::render::command::Source::Motion(clip),
-                (None, Some(name)) => duet::render::command::Source::Scene { name, seconds: args.seconds },
+                (None, Some(name)) => duet::render::command::Source::Scene {
+                    name,
+                    seconds: args.seconds,
+                },
                 (None, None) => unreachable!("clap requires --motion or --scene"),
             };
-            let throws = args.throws.iter().map(|t| t.parse()).collect::<duet::Result<Vec<duet::render::rollout::Throw>>>()?;
+            let throws = args
+                .throws
+                .iter()
+                .map(|t| t.parse())
+                .collect::<duet::Result<Vec<duet::render::rollout::Throw>>>()?;
             let cmd = duet::render::command::RenderCommand {
                 throws,
                 source,
@@ -375,7 +451,11 @@ fn main() -> Result<()> {
                 camera: args.camera,
                 filmstrip: args.filmstrip,
                 at: args.at,
-                options: duet::render::RenderOptions { width: args.width, height: args.height, supersample: args.supersample },
+                options: duet::render::RenderOptions {
+                    width: args.width,
+                    height: args.height,
+                    supersample: args.supersample,
+                },
             };
             let report = cmd.run(&h, &cfg).context("render")?;
             let r = &report.render;
@@ -391,12 +471,23 @@ fn main() -> Result<()> {
                 report.produce_s
             );
             if r.frames_rendered == r.frames_in_clip {
-                print!("; the clip lasts {:.2} s: {:.1}x real time", r.clip_s, r.clip_s / total.max(1e-9));
+                print!(
+                    "; the clip lasts {:.2} s: {:.1}x real time",
+                    r.clip_s,
+                    r.clip_s / total.max(1e-9)
+                );
             }
             println!();
             match r.files.as_slice() {
                 [one] => println!("wrote {}", one.display()),
-                files => println!("wrote {} files under {}", files.len(), files.first().and_then(|f| f.parent()).map_or(String::new(), |p| p.display().to_string())),
+                files => println!(
+                    "wrote {} files under {}",
+                    files.len(),
+                    files
+                        .first()
+                        .and_then(|f| f.parent())
+                        .map_or(String::new(), |p| p.display().to_string())
+                ),
             }
         }
         Command::Import(args) => motion_cli::import(args)?,

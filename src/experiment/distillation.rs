@@ -77,25 +77,45 @@ struct Candidate {
 }
 
 /// A teacher must act on our observation and mean its action as the student's task maps it.
-fn check_teacher(dir: &Path, record: &Option<RunRecord>, task: &TaskConfig, sim: &SimConfig) -> Result<()> {
+fn check_teacher(
+    dir: &Path,
+    record: &Option<RunRecord>,
+    task: &TaskConfig,
+    sim: &SimConfig,
+) -> Result<()> {
     let file = dir.join("run.yaml").display().to_string();
-    let Some(r) = record else { return Err(Error::setup(file, "missing: the teacher's task settings are unknown")) };
+    let Some(r) = record else {
+        return Err(Error::setup(
+            file,
+            "missing: the teacher's task settings are unknown",
+        ));
+    };
     let t = &r.train.task;
     for (field, same) in [
-        ("task.residual_action", t.residual_action == task.residual_action),
+        (
+            "task.residual_action",
+            t.residual_action == task.residual_action,
+        ),
         ("task.action_scale", t.action_scale == task.action_scale),
         ("task.partner_obs", t.partner_obs == task.partner_obs),
         ("sim.control_hz", r.sim.control_hz == sim.control_hz),
     ] {
         if !same {
-            return Err(Error::Invalid { file, field: field.into(), msg: "differs from the student's: its actions would mean something else".into() });
+            return Err(Error::Invalid {
+                file,
+                field: field.into(),
+                msg: "differs from the student's: its actions would mean something else".into(),
+            });
         }
     }
     Ok(())
 }
 
 /// Distils as `req` says into `req.out`.
-pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Result<DistillOutcome> {
+pub fn run_distillation(
+    req: &DistillRequest,
+    progress: &mut dyn Progress,
+) -> Result<DistillOutcome> {
     let mut cfg = TrainConfig::from_file(&req.config)?;
     if let Some(arch) = req.arch {
         cfg.network.arch = arch;
@@ -124,9 +144,24 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
     }
     let names: Vec<String> = clip_dir.iter().map(|(c, _)| c.clone()).collect();
     let lib = Arc::new(load_library(&req.data, &h, "all", Some(&names))?);
-    let of_clip: Vec<usize> = lib.clips.iter().map(|c| clip_dir.iter().find(|(n, _)| *n == c.name).expect("every library clip was named").1).collect();
+    let of_clip: Vec<usize> = lib
+        .clips
+        .iter()
+        .map(|c| {
+            clip_dir
+                .iter()
+                .find(|(n, _)| *n == c.name)
+                .expect("every library clip was named")
+                .1
+        })
+        .collect();
     let teachers = Teachers { policies, of_clip };
-    progress.note(&format!("distilling {} teacher(s) into a {} student on {} clip(s)", dirs.len(), cfg.network.arch.name(), lib.clips.len()));
+    progress.note(&format!(
+        "distilling {} teacher(s) into a {} student on {} clip(s)",
+        dirs.len(),
+        cfg.network.arch.name(),
+        lib.clips.len()
+    ));
 
     let dcfg = DistillConfig {
         total_samples: req.samples,
@@ -141,14 +176,28 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
         action_noise: req.action_noise,
         seed: cfg.seed,
     };
-    let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds);
+    let mut env = TrackingEnv::new(
+        lib.clone(),
+        &h,
+        &sim,
+        &cfg.task,
+        cfg.task.strategy(),
+        cfg.task.worlds,
+    );
     env.reset(cfg.seed)?;
     let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
     let mut student = Policy::new(spec, cfg.seed, &Device::Cpu)?;
 
     let out = &req.out;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let record = RunRecord { train: RunSettings::of(&cfg), sim: sim.clone(), manifest: req.data.display().to_string(), split: "all".into(), clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()), init_policy: None };
+    let record = RunRecord {
+        train: RunSettings::of(&cfg),
+        sim: sim.clone(),
+        manifest: req.data.display().to_string(),
+        split: "all".into(),
+        clips: Some(lib.clips.iter().map(|c| c.name.clone()).collect()),
+        init_policy: None,
+    };
     let record_yaml = serde_yaml::to_string(&record)?;
     let policy_dir = out.join("policy");
     // The student's figures swing between evaluations (a clip tracked at one, lost at the next): the best
@@ -160,10 +209,27 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
     let rounds_path = out.join("distill.csv");
     let curve_path = out.join("eval_curve.csv");
     let mut rounds = std::fs::File::create(&rounds_path).map_err(|e| Error::io(&rounds_path, e))?;
-    writeln!(rounds, "round,samples,loss,teacher_share,mean_track_reward,wall_s").map_err(|e| Error::io(&rounds_path, e))?;
+    writeln!(
+        rounds,
+        "round,samples,loss,teacher_share,mean_track_reward,wall_s"
+    )
+    .map_err(|e| Error::io(&rounds_path, e))?;
     let mut curve = std::fs::File::create(&curve_path).map_err(|e| Error::io(&curve_path, e))?;
-    writeln!(curve, "update,samples,success,mpjpe_mm,{}", lib.clips.iter().map(|c| format!("{}_mm", c.name)).collect::<Vec<_>>().join(",")).map_err(|e| Error::io(&curve_path, e))?;
-    let clean = TaskConfig { obs_noise: 0.0, throw_masses: Vec::new(), ..cfg.task.clone() };
+    writeln!(
+        curve,
+        "update,samples,success,mpjpe_mm,{}",
+        lib.clips
+            .iter()
+            .map(|c| format!("{}_mm", c.name))
+            .collect::<Vec<_>>()
+            .join(",")
+    )
+    .map_err(|e| Error::io(&curve_path, e))?;
+    let clean = TaskConfig {
+        obs_noise: 0.0,
+        throw_masses: Vec::new(),
+        ..cfg.task.clone()
+    };
     let save = |student: &Policy, dir: &Path| -> Result<()> {
         student.save_dir(dir)?;
         let path = dir.join("run.yaml");
@@ -171,29 +237,72 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
     };
     let started = std::time::Instant::now();
     let mut on_round = |s: &RoundStats, student: &Policy| -> Result<()> {
-        writeln!(rounds, "{},{},{:.6},{:.4},{:.5},{:.1}", s.round, s.samples, s.loss, s.teacher_share, s.mean_track_reward, started.elapsed().as_secs_f64()).map_err(|e| Error::io(&rounds_path, e))?;
+        writeln!(
+            rounds,
+            "{},{},{:.6},{:.4},{:.5},{:.1}",
+            s.round,
+            s.samples,
+            s.loss,
+            s.teacher_share,
+            s.mean_track_reward,
+            started.elapsed().as_secs_f64()
+        )
+        .map_err(|e| Error::io(&rounds_path, e))?;
         if s.round % req.eval_every == 0 || s.samples >= req.samples {
             save(student, &policy_dir)?;
             let mut act = |obs: &[f32]| student.act(obs);
             let r = eval::evaluate(&lib, &h, &sim, &clean, &mut act)?;
-            let per_clip: Vec<String> = r.clips.iter().map(|c| format!("{:.2}", c.mpjpe_mm)).collect();
-            writeln!(curve, "{},{},{:.4},{:.2},{}", s.round, s.samples, r.success, r.mpjpe_mm, per_clip.join(",")).map_err(|e| Error::io(&curve_path, e))?;
+            let per_clip: Vec<String> = r
+                .clips
+                .iter()
+                .map(|c| format!("{:.2}", c.mpjpe_mm))
+                .collect();
+            writeln!(
+                curve,
+                "{},{},{:.4},{:.2},{}",
+                s.round,
+                s.samples,
+                r.success,
+                r.mpjpe_mm,
+                per_clip.join(",")
+            )
+            .map_err(|e| Error::io(&curve_path, e))?;
             // Kept when there is room among the best `keep_best`, or when it beats the last one kept.
-            let ranks = req.keep_best > 1 && (candidates.len() < req.keep_best || candidates.last().is_some_and(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))));
+            let ranks = req.keep_best > 1
+                && (candidates.len() < req.keep_best
+                    || candidates.last().is_some_and(|c| {
+                        better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))
+                    }));
             if ranks {
                 let dir = candidates_dir.join(format!("round-{:05}", s.round));
                 save(student, &dir)?;
-                let per_clip: serde_json::Map<String, serde_json::Value> = r.clips.iter().map(|c| (c.name.clone(), serde_json::json!(c.mpjpe_mm))).collect();
+                let per_clip: serde_json::Map<String, serde_json::Value> = r
+                    .clips
+                    .iter()
+                    .map(|c| (c.name.clone(), serde_json::json!(c.mpjpe_mm)))
+                    .collect();
                 let summary = serde_json::json!({"round": s.round, "samples": s.samples, "success": r.success, "mpjpe_mm": r.mpjpe_mm, "per_clip_mm": per_clip, "policy": dir});
-                let at = candidates.iter().position(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))).unwrap_or(candidates.len());
-                candidates.insert(at, Candidate { success: r.success, mpjpe_mm: r.mpjpe_mm, summary, dir });
+                let at = candidates
+                    .iter()
+                    .position(|c| better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm))))
+                    .unwrap_or(candidates.len());
+                candidates.insert(
+                    at,
+                    Candidate {
+                        success: r.success,
+                        mpjpe_mm: r.mpjpe_mm,
+                        summary,
+                        dir,
+                    },
+                );
                 if candidates.len() > req.keep_best {
                     let gone = candidates.pop().expect("more than one");
                     std::fs::remove_dir_all(&gone.dir).map_err(|e| Error::io(&gone.dir, e))?;
                 }
                 let path = out.join("candidates.json");
                 let list: Vec<&serde_json::Value> = candidates.iter().map(|c| &c.summary).collect();
-                std::fs::write(&path, serde_json::to_string_pretty(&list)?).map_err(|e| Error::io(&path, e))?;
+                std::fs::write(&path, serde_json::to_string_pretty(&list)?)
+                    .map_err(|e| Error::io(&path, e))?;
             }
             if better(r.success, r.mpjpe_mm, best) {
                 best = Some((r.success, r.mpjpe_mm));
@@ -207,5 +316,10 @@ pub fn run_distillation(req: &DistillRequest, progress: &mut dyn Progress) -> Re
         Ok(())
     };
     distill(&mut env, &mut student, &teachers, &dcfg, &mut on_round)?;
-    Ok(DistillOutcome { samples: req.samples, rows: env.rows(), wall_s: started.elapsed().as_secs_f64(), policy_dir })
+    Ok(DistillOutcome {
+        samples: req.samples,
+        rows: env.rows(),
+        wall_s: started.elapsed().as_secs_f64(),
+        policy_dir,
+    })
 }

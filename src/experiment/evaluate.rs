@@ -21,23 +21,44 @@ pub fn parse_split(s: &str) -> Result<Option<Split>> {
         "train" => Ok(Some(Split::Train)),
         "test" => Ok(Some(Split::Test)),
         "all" => Ok(None),
-        other => Err(Error::usage("--split", format!("expected train | test | all, got `{other}`"))),
+        other => Err(Error::usage(
+            "--split",
+            format!("expected train | test | all, got `{other}`"),
+        )),
     }
 }
 
 /// The clips of `split`, or, when clips are named, those clips wherever they sit in the manifest (a
 /// study's own held-out clips need not be the manifest's test split).
-pub fn load_library(manifest: &Path, h: &Humanoid, split: &str, clips: Option<&[String]>) -> Result<MotionLibrary> {
+pub fn load_library(
+    manifest: &Path,
+    h: &Humanoid,
+    split: &str,
+    clips: Option<&[String]>,
+) -> Result<MotionLibrary> {
     let split_filter = parse_split(split)?;
-    let mut lib = MotionLibrary::from_manifest(manifest, h, if clips.is_some() { None } else { split_filter })?;
+    let mut lib = MotionLibrary::from_manifest(
+        manifest,
+        h,
+        if clips.is_some() { None } else { split_filter },
+    )?;
     if let Some(names) = clips {
-        if let Some(n) = names.iter().find(|n| !lib.clips.iter().any(|c| &c.name == *n)) {
-            return Err(Error::motion(manifest.display().to_string(), format!("no clip `{n}`")));
+        if let Some(n) = names
+            .iter()
+            .find(|n| !lib.clips.iter().any(|c| &c.name == *n))
+        {
+            return Err(Error::motion(
+                manifest.display().to_string(),
+                format!("no clip `{n}`"),
+            ));
         }
         lib.clips.retain(|c| names.contains(&c.name));
     }
     if lib.clips.is_empty() {
-        return Err(Error::motion(manifest.display().to_string(), format!("split {split} has no clips")));
+        return Err(Error::motion(
+            manifest.display().to_string(),
+            format!("split {split} has no clips"),
+        ));
     }
     Ok(lib)
 }
@@ -66,7 +87,17 @@ pub struct EvalRequest {
 impl EvalRequest {
     /// Clean evaluation of `policy` on its own data set and split.
     pub fn of(policy: &Path) -> EvalRequest {
-        EvalRequest { policy: policy.to_path_buf(), data: None, split: None, clips: None, frames: None, obs_noise: 0.0, throw_masses: Vec::new(), throw_interval_s: 1.0, experts: None }
+        EvalRequest {
+            policy: policy.to_path_buf(),
+            data: None,
+            split: None,
+            clips: None,
+            frames: None,
+            obs_noise: 0.0,
+            throw_masses: Vec::new(),
+            throw_interval_s: 1.0,
+            experts: None,
+        }
     }
 }
 
@@ -90,12 +121,29 @@ pub fn evaluate_policy(req: &EvalRequest) -> Result<(eval::EvalReport, serde_jso
     let manifest = match (&req.data, &record) {
         (Some(d), _) => d.clone(),
         (None, Some(r)) => PathBuf::from(&r.manifest),
-        (None, None) => return Err(Error::usage("--data", format!("{}: no run.yaml records the data set", policy_dir.display()))),
+        (None, None) => {
+            return Err(Error::usage(
+                "--data",
+                format!("{}: no run.yaml records the data set", policy_dir.display()),
+            ))
+        }
     };
-    let split = req.split.clone().or_else(|| record.as_ref().map(|r| r.split.clone())).unwrap_or_else(|| "train".into());
+    let split = req
+        .split
+        .clone()
+        .or_else(|| record.as_ref().map(|r| r.split.clone()))
+        .unwrap_or_else(|| "train".into());
     // The policy's own clip list applies when evaluating the data it was trained on.
-    let same_data = record.as_ref().is_some_and(|r| Path::new(&r.manifest) == manifest && (r.split == split || split == "train"));
-    let clips = req.clips.clone().or_else(|| if same_data { record.as_ref().and_then(|r| r.clips.clone()) } else { None });
+    let same_data = record.as_ref().is_some_and(|r| {
+        Path::new(&r.manifest) == manifest && (r.split == split || split == "train")
+    });
+    let clips = req.clips.clone().or_else(|| {
+        if same_data {
+            record.as_ref().and_then(|r| r.clips.clone())
+        } else {
+            None
+        }
+    });
     let lib = load_library(&manifest, &h, &split, clips.as_deref())?;
     let mut act = |obs: &[f32]| policy.act(obs);
     let report = eval::evaluate(&lib, &h, &sim, &task, &mut act)?;
@@ -103,7 +151,11 @@ pub fn evaluate_policy(req: &EvalRequest) -> Result<(eval::EvalReport, serde_jso
         let mut csv = String::from("clip,frame,time_s,error_mm\n");
         for c in &report.clips {
             for (k, e) in c.frame_error_mm.iter().enumerate() {
-                csv += &format!("{},{k},{:.4},{e:.2}\n", c.name, (k + 1) as f64 / sim.control_hz);
+                csv += &format!(
+                    "{},{k},{:.4},{e:.2}\n",
+                    c.name,
+                    (k + 1) as f64 / sim.control_hz
+                );
             }
         }
         std::fs::write(path, csv).map_err(|e| Error::io(path, e))?;
@@ -146,10 +198,24 @@ pub fn evaluate_policy(req: &EvalRequest) -> Result<(eval::EvalReport, serde_jso
 
 /// The per-clip table `eval` prints (markdown), ending with the line over all clips.
 pub fn table(report: &eval::EvalReport, summary: &serde_json::Value) -> String {
-    let mut t = String::from("| clip | kind | frames | success | MPJPE mm |\n|---|---|---|---|---|\n");
+    let mut t =
+        String::from("| clip | kind | frames | success | MPJPE mm |\n|---|---|---|---|---|\n");
     for c in &report.clips {
-        t += &format!("| {} | {} | {} | {} | {:.1} |\n", c.name, if c.synthetic { "composed" } else { "real" }, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm);
+        t += &format!(
+            "| {} | {} | {} | {} | {:.1} |\n",
+            c.name,
+            if c.synthetic { "composed" } else { "real" },
+            c.frames,
+            if c.success { "yes" } else { "no" },
+            c.mpjpe_mm
+        );
     }
-    t += &format!("| all ({}) | | {} | {:.0}% | {:.1} |\n", summary["split"].as_str().unwrap_or(""), report.frames, 100.0 * report.success, report.mpjpe_mm);
+    t += &format!(
+        "| all ({}) | | {} | {:.0}% | {:.1} |\n",
+        summary["split"].as_str().unwrap_or(""),
+        report.frames,
+        100.0 * report.success,
+        report.mpjpe_mm
+    );
     t
 }

@@ -18,16 +18,36 @@ struct Row {
 fn read_curve(dir: &Path) -> Result<Vec<Row>> {
     let path = dir.join("eval_curve.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    let parse = |msg: String| Error::Parse { file: path.display().to_string(), msg };
+    let parse = |msg: String| Error::Parse {
+        file: path.display().to_string(),
+        msg,
+    };
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).ok_or_else(|| parse(format!("no column `{name}`")));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| parse(format!("no column `{name}`")))
+    };
     let (s, ok, mm) = (col("samples")?, col("success")?, col("mpjpe_mm")?);
     let mut rows = Vec::new();
     for (i, line) in lines.enumerate() {
         let v: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| v.get(k).and_then(|x| x.parse::<f64>().ok()).ok_or_else(|| parse(format!("line {}: column {} is not a number", i + 2, header[k])));
-        rows.push(Row { samples: num(s)?, success: num(ok)?, mpjpe_mm: num(mm)? });
+        let num = |k: usize| {
+            v.get(k).and_then(|x| x.parse::<f64>().ok()).ok_or_else(|| {
+                parse(format!(
+                    "line {}: column {} is not a number",
+                    i + 2,
+                    header[k]
+                ))
+            })
+        };
+        rows.push(Row {
+            samples: num(s)?,
+            success: num(ok)?,
+            mpjpe_mm: num(mm)?,
+        });
     }
     Ok(rows)
 }
@@ -50,24 +70,48 @@ pub struct LearningCurves {
 
 /// The curves of `run_dirs` (`(name, run directory)`) into `OUT-mpjpe.png` and `OUT-success.png`, with
 /// the table at the sample counts `at`.
-pub fn learning_curves(run_dirs: &[(String, PathBuf)], at: &[f64], out: &Path, progress: &mut dyn Progress) -> Result<LearningCurves> {
+pub fn learning_curves(
+    run_dirs: &[(String, PathBuf)],
+    at: &[f64],
+    out: &Path,
+    progress: &mut dyn Progress,
+) -> Result<LearningCurves> {
     let mut runs = Vec::new();
     for (name, dir) in run_dirs {
         let rows = read_curve(dir)?;
         if rows.is_empty() {
-            return Err(Error::Parse { file: dir.join("eval_curve.csv").display().to_string(), msg: "no evaluation yet".into() });
+            return Err(Error::Parse {
+                file: dir.join("eval_curve.csv").display().to_string(),
+                msg: "no evaluation yet".into(),
+            });
         }
         runs.push((name.clone(), rows));
     }
     let curve = |get: fn(&Row) -> f64| -> Vec<RunCurve> {
-        runs.iter().map(|(name, rows)| RunCurve { name: name.clone(), points: rows.iter().map(|r| (r.samples, get(r))).collect(), activations: Vec::new() }).collect()
+        runs.iter()
+            .map(|(name, rows)| RunCurve {
+                name: name.clone(),
+                points: rows.iter().map(|r| (r.samples, get(r))).collect(),
+                activations: Vec::new(),
+            })
+            .collect()
     };
     let stem = out.to_string_lossy().to_string();
     let mpjpe_png = PathBuf::from(format!("{stem}-mpjpe.png"));
     let success_png = PathBuf::from(format!("{stem}-success.png"));
     for (png, title, y, get) in [
-        (&mpjpe_png, "MPJPE on the training clips (clean evaluation at every checkpoint)", "MPJPE (mm)", (|r: &Row| r.mpjpe_mm) as fn(&Row) -> f64),
-        (&success_png, "success on the training clips (clean evaluation at every checkpoint)", "success", |r: &Row| r.success),
+        (
+            &mpjpe_png,
+            "MPJPE on the training clips (clean evaluation at every checkpoint)",
+            "MPJPE (mm)",
+            (|r: &Row| r.mpjpe_mm) as fn(&Row) -> f64,
+        ),
+        (
+            &success_png,
+            "success on the training clips (clean evaluation at every checkpoint)",
+            "success",
+            |r: &Row| r.success,
+        ),
     ] {
         if let Some(w) = plot_runs(png, title, y, &curve(get), 1)? {
             progress.note(&w);
@@ -86,13 +130,29 @@ pub fn learning_curves(run_dirs: &[(String, PathBuf)], at: &[f64], out: &Path, p
         table += &format!("| {name} |");
         for n in at {
             match rows.iter().rev().find(|r| r.samples <= *n * 1.05) {
-                Some(r) if rows.last().is_some_and(|l| l.samples >= *n * 0.95) => table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm),
+                Some(r) if rows.last().is_some_and(|l| l.samples >= *n * 0.95) => {
+                    table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm)
+                }
                 _ => table += " not reached |",
             }
         }
         let last = rows.last().expect("non-empty");
-        let best = rows.iter().min_by(|x, y| x.mpjpe_mm.total_cmp(&y.mpjpe_mm)).expect("non-empty");
-        table += &format!(" {:.0} % / {:.1} at {} | {:.1} ({}) |\n", 100.0 * last.success, last.mpjpe_mm, samples_name(last.samples), best.mpjpe_mm, samples_name(best.samples));
+        let best = rows
+            .iter()
+            .min_by(|x, y| x.mpjpe_mm.total_cmp(&y.mpjpe_mm))
+            .expect("non-empty");
+        table += &format!(
+            " {:.0} % / {:.1} at {} | {:.1} ({}) |\n",
+            100.0 * last.success,
+            last.mpjpe_mm,
+            samples_name(last.samples),
+            best.mpjpe_mm,
+            samples_name(best.samples)
+        );
     }
-    Ok(LearningCurves { table, mpjpe_png, success_png })
+    Ok(LearningCurves {
+        table,
+        mpjpe_png,
+        success_png,
+    })
 }

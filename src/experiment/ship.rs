@@ -33,18 +33,49 @@ struct Budget {
 
 fn budget(metrics: &Path) -> Result<Budget> {
     let file = metrics.display().to_string();
-    let parse = |msg: String| Error::Parse { file: file.clone(), msg };
+    let parse = |msg: String| Error::Parse {
+        file: file.clone(),
+        msg,
+    };
     let text = std::fs::read_to_string(metrics).map_err(|e| Error::io(metrics, e))?;
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or_else(|| parse("empty".into()))?.split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).ok_or_else(|| parse(format!("no column `{name}`")));
-    let (u, s, r, p) = (col("update")?, col("samples")?, col("rollout_s")?, col("update_s")?);
-    let rows: Vec<Vec<&str>> = lines.filter(|l| !l.is_empty()).map(|l| l.split(',').collect()).collect();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| parse("empty".into()))?
+        .split(',')
+        .collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| parse(format!("no column `{name}`")))
+    };
+    let (u, s, r, p) = (
+        col("update")?,
+        col("samples")?,
+        col("rollout_s")?,
+        col("update_s")?,
+    );
+    let rows: Vec<Vec<&str>> = lines
+        .filter(|l| !l.is_empty())
+        .map(|l| l.split(',').collect())
+        .collect();
     let last = rows.last().ok_or_else(|| parse("no update".into()))?;
-    let num = |row: &Vec<&str>, i: usize| -> Result<f64> { row[i].parse::<f64>().map_err(|_| parse(format!("`{}` is not a number", row[i]))) };
-    let mut per_update_s = rows.iter().map(|row| Ok(num(row, r)? + num(row, p)?)).collect::<Result<Vec<f64>>>()?;
+    let num = |row: &Vec<&str>, i: usize| -> Result<f64> {
+        row[i]
+            .parse::<f64>()
+            .map_err(|_| parse(format!("`{}` is not a number", row[i])))
+    };
+    let mut per_update_s = rows
+        .iter()
+        .map(|row| Ok(num(row, r)? + num(row, p)?))
+        .collect::<Result<Vec<f64>>>()?;
     per_update_s.sort_by(f64::total_cmp);
-    Ok(Budget { samples: num(last, s)? as u64, updates: num(last, u)? as u64, per_update_s })
+    Ok(Budget {
+        samples: num(last, s)? as u64,
+        updates: num(last, u)? as u64,
+        per_update_s,
+    })
 }
 
 fn write(path: &Path, text: String) -> Result<()> {
@@ -56,7 +87,13 @@ fn write(path: &Path, text: String) -> Result<()> {
 pub fn ship(req: &ShipRequest) -> Result<serde_json::Value> {
     let dest = req.into.join(&req.name);
     std::fs::create_dir_all(&dest).map_err(|e| Error::io(&dest, e))?;
-    for (from, file) in [("policy", "policy.safetensors"), ("policy", "policy.yaml"), ("policy", "run.yaml"), ("", "curves.png"), ("", "metrics.csv")] {
+    for (from, file) in [
+        ("policy", "policy.safetensors"),
+        ("policy", "policy.yaml"),
+        ("policy", "run.yaml"),
+        ("", "curves.png"),
+        ("", "metrics.csv"),
+    ] {
         let src = req.run.join(from).join(file);
         std::fs::copy(&src, dest.join(file)).map_err(|e| Error::io(&src, e))?;
     }
@@ -73,8 +110,15 @@ pub fn ship(req: &ShipRequest) -> Result<serde_json::Value> {
             held.clips = req.test_clips.clone();
             let (test_report, test_summary) = evaluate_policy(&held)?;
             let test_table = table(&test_report, &test_summary);
-            write(&dest.join("eval_test.txt"), format!("{test_table}{test_summary}\n"))?;
-            let clips = req.test_clips.as_ref().map(|c| format!(" --clips {}", c.join(","))).unwrap_or_default();
+            write(
+                &dest.join("eval_test.txt"),
+                format!("{test_table}{test_summary}\n"),
+            )?;
+            let clips = req
+                .test_clips
+                .as_ref()
+                .map(|c| format!(" --clips {}", c.join(",")))
+                .unwrap_or_default();
             test_section = format!(
                 "\n## Held-out clips\n\n`duet-train eval --policy {} --split {split}{clips}`:\n\n{test_table}\nSuccess {:.0}%, MPJPE {:.1} mm over {} frames.\n",
                 dest.display(),

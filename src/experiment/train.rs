@@ -45,16 +45,25 @@ pub fn start_from_policy(trainer: &mut Trainer, dir: &Path, humanoid_hash: &str)
     }
     trainer.policy.spec.experts_in_use = init.spec.experts_in_use;
     let weights = dir.join("policy.safetensors");
-    let mut tensors: std::collections::HashMap<String, candle_core::Tensor> = init.named_tensors()?.into_iter().collect();
+    let mut tensors: std::collections::HashMap<String, candle_core::Tensor> =
+        init.named_tensors()?.into_iter().collect();
     trainer.policy.load_tensors(&mut tensors, &weights)?;
     if arch != Arch::Progressive {
         return Ok(format!("fine-tuning every weight of {}", dir.display()));
     }
     let frozen = init.spec.experts_in_use;
     if !trainer.policy.activate_next_expert()? {
-        return Err(Error::Invalid { file: yaml, field: "experts_in_use".into(), msg: format!("all {frozen} expert slots are in use: no expert left to train on top") });
+        return Err(Error::Invalid {
+            file: yaml,
+            field: "experts_in_use".into(),
+            msg: format!("all {frozen} expert slots are in use: no expert left to train on top"),
+        });
     }
-    Ok(format!("{frozen} expert(s) of {} frozen; training expert {} on top", dir.display(), frozen + 1))
+    Ok(format!(
+        "{frozen} expert(s) of {} frozen; training expert {} on top",
+        dir.display(),
+        frozen + 1
+    ))
 }
 
 /// One training run: the flags of `duet-train train`, as data.
@@ -113,8 +122,17 @@ fn read_curves(csv: &Path) -> Result<(Vec<CurvePoint>, Vec<f64>)> {
     let mut activations = Vec::new();
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
-        points.push(CurvePoint { samples: num(1), reward: num(2), mpjpe_mm: num(4), success: num(5) });
+        let num = |i: usize| {
+            f.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
+        points.push(CurvePoint {
+            samples: num(1),
+            reward: num(2),
+            mpjpe_mm: num(4),
+            success: num(5),
+        });
         if f.get(15) == Some(&"1") {
             activations.push(num(1));
         }
@@ -132,7 +150,12 @@ fn plot_curves(csv: &Path, png: &Path, title: &str, progress: &mut dyn Progress)
 
 /// Trains (or resumes) the run of `req` until its budget or until `stop` is set, as one rank of
 /// `comm` (each rank steps `task.worlds` worlds; rank 0 alone writes the run directory's files).
-pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collective>, progress: &mut dyn Progress) -> Result<TrainOutcome> {
+pub fn train(
+    req: &TrainRequest,
+    stop: &Arc<AtomicBool>,
+    comm: Arc<dyn Collective>,
+    progress: &mut dyn Progress,
+) -> Result<TrainOutcome> {
     let writer = comm.rank() == 0;
     let mut cfg = TrainConfig::from_file(&req.config)?;
     if let Some(n) = req.samples {
@@ -150,18 +173,48 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
         None => SimConfig::default(),
     };
     let h = Humanoid::default_description();
-    let lib = Arc::new(load_library(&req.data, &h, &req.split, req.clips.as_deref())?);
-    progress.note(&format!("data: {} clips from {} ({}), {:.1} s", lib.clips.len(), req.data.display(), req.split, lib.durations().iter().sum::<f64>()));
-    let mut env = TrackingEnv::new(lib.clone(), &h, &sim, &cfg.task, cfg.task.strategy(), cfg.task.worlds).with_collective(comm.clone());
+    let lib = Arc::new(load_library(
+        &req.data,
+        &h,
+        &req.split,
+        req.clips.as_deref(),
+    )?);
+    progress.note(&format!(
+        "data: {} clips from {} ({}), {:.1} s",
+        lib.clips.len(),
+        req.data.display(),
+        req.split,
+        lib.durations().iter().sum::<f64>()
+    ));
+    let mut env = TrackingEnv::new(
+        lib.clone(),
+        &h,
+        &sim,
+        &cfg.task,
+        cfg.task.strategy(),
+        cfg.task.worlds,
+    )
+    .with_collective(comm.clone());
     if cfg.network.arch == Arch::Pnn {
         env = env.with_pnn_schedule(cfg.pnn.columns)?;
         let total = cfg.ppo.total_samples;
         for (k, subset) in env.pnn_subsets().unwrap_or_default().iter().enumerate() {
-            let names: Vec<String> = subset.iter().map(|w| format!("{} {:.1}-{:.1} s", lib.clips[w.clip].name, w.start, w.end)).collect();
-            progress.note(&format!("PNN column {k} (until sample {}): {}", cfg.pnn.stage_end(total, k), names.join(", ")));
+            let names: Vec<String> = subset
+                .iter()
+                .map(|w| format!("{} {:.1}-{:.1} s", lib.clips[w.clip].name, w.start, w.end))
+                .collect();
+            progress.note(&format!(
+                "PNN column {k} (until sample {}): {}",
+                cfg.pnn.stage_end(total, k),
+                names.join(", ")
+            ));
         }
         if cfg.pnn.composer {
-            progress.note(&format!("PNN composer over the {} columns: from sample {} on, the whole data", cfg.pnn.columns, cfg.pnn.stage_end(total, cfg.pnn.columns - 1)));
+            progress.note(&format!(
+                "PNN composer over the {} columns: from sample {} on, the whole data",
+                cfg.pnn.columns,
+                cfg.pnn.stage_end(total, cfg.pnn.columns - 1)
+            ));
         }
     }
     let metrics = env.metrics.clone();
@@ -176,12 +229,19 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
             progress.note(&format!("refused newer checkpoint: {e}"));
         }
         if writer {
-            progress.note(&format!("resumed from {} at {} samples", r.path.display(), r.trainer.progress.samples));
+            progress.note(&format!(
+                "resumed from {} at {} samples",
+                r.path.display(),
+                r.trainer.progress.samples
+            ));
         }
         r.trainer.with_collective(comm.clone())?
     } else {
         if crate::ppo::checkpoint::list(&ckpt_dir)?.first().is_some() {
-            return Err(Error::resume(ckpt_dir.display().to_string(), "already holds checkpoints: pass --resume to continue, or choose another --out"));
+            return Err(Error::resume(
+                ckpt_dir.display().to_string(),
+                "already holds checkpoints: pass --resume to continue, or choose another --out",
+            ));
         }
         let spec = cfg.policy_spec(OBS_DIM, NUM_DOFS, &h.hash(), &ObsLayout::hash());
         let mut t = Trainer::new(cfg.trainer(), spec, &device)?.with_collective(comm.clone())?;
@@ -193,37 +253,67 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
         }
         t.reset_env(&mut env)?;
         if writer {
-            std::fs::write(&csv_path, format!("{CSV_HEADER}\n")).map_err(|e| Error::io(&csv_path, e))?;
+            std::fs::write(&csv_path, format!("{CSV_HEADER}\n"))
+                .map_err(|e| Error::io(&csv_path, e))?;
         }
         t
     };
     if comm.size() > 1 && writer {
-        progress.note(&format!("data-parallel: {} ranks x {} worlds", comm.size(), cfg.task.worlds));
+        progress.note(&format!(
+            "data-parallel: {} ranks x {} worlds",
+            comm.size(),
+            cfg.task.worlds
+        ));
     }
-    if std::env::var("DUET_FAULT_DRIFT_RANK").ok().and_then(|v| v.parse::<usize>().ok()) == Some(comm.rank()) {
+    if std::env::var("DUET_FAULT_DRIFT_RANK")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        == Some(comm.rank())
+    {
         // Failure injection (tests/mpi_equivalence.rs): this rank's weights move off the others'.
         if let Some((name, var)) = trainer.policy.trainable_groups()[0].first() {
-            progress.note(&format!("rank {}: DUET_FAULT_DRIFT_RANK moves {name} by 1e-3", comm.rank()));
+            progress.note(&format!(
+                "rank {}: DUET_FAULT_DRIFT_RANK moves {name} by 1e-3",
+                comm.rank()
+            ));
             var.set(&(var.as_tensor() + 1e-3)?)?;
         }
     }
     // Every file below is rank 0's; the other ranks train and stay silent.
     if !writer {
         trainer.run(&mut env, Some(&ckpt_dir), stop, &mut |_, _| {})?;
-        return Ok(TrainOutcome { samples: trainer.progress.samples, updates: trainer.progress.updates, wall_s: 0.0, samples_per_s: 0.0, session_updates: 0, policy_dir: req.out.join("policy"), stopped: stop.load(Ordering::SeqCst) });
+        return Ok(TrainOutcome {
+            samples: trainer.progress.samples,
+            updates: trainer.progress.updates,
+            wall_s: 0.0,
+            samples_per_s: 0.0,
+            session_updates: 0,
+            policy_dir: req.out.join("policy"),
+            stopped: stop.load(Ordering::SeqCst),
+        });
     }
     // Keep the metrics rows the checkpoint covers (a resumed run repeats the updates after it).
     truncate_csv(&csv_path, trainer.progress.updates)?;
 
     progress.start(cfg.ppo.total_samples, trainer.progress.samples);
-    let mut csv = std::fs::OpenOptions::new().append(true).open(&csv_path).map_err(|e| Error::io(&csv_path, e))?;
+    let mut csv = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&csv_path)
+        .map_err(|e| Error::io(&csv_path, e))?;
     let started = Instant::now();
     let start_samples = trainer.progress.samples;
     let start_updates = trainer.progress.updates;
     let title = format!("{} on {} clip(s)", cfg.network.arch.name(), lib.clips.len());
     let curves_path = req.out.join("curves.png");
     let policy_dir = req.out.join("policy");
-    let record = RunRecord { train: RunSettings::of(&cfg), sim, manifest: req.data.display().to_string(), split: req.split.clone(), clips: req.clips.clone(), init_policy: req.init_policy.as_ref().map(|p| p.display().to_string()) };
+    let record = RunRecord {
+        train: RunSettings::of(&cfg),
+        sim,
+        manifest: req.data.display().to_string(),
+        split: req.split.clone(),
+        clips: req.clips.clone(),
+        init_policy: req.init_policy.as_ref().map(|p| p.display().to_string()),
+    };
     let record_yaml = serde_yaml::to_string(&record)?;
     let save_policy = |policy: &Policy| -> Result<()> {
         policy.save_dir(&policy_dir)?;
@@ -234,10 +324,24 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
     // The learning curve: clean evaluation on the training clips at every checkpoint (its own worlds and
     // seeds: the training run is unchanged by it). Rows past the checkpoint a run resumes from go.
     let curve_path = req.out.join("eval_curve.csv");
-    let clean_task = TaskConfig { obs_noise: 0.0, throw_masses: Vec::new(), ..cfg.task.clone() };
-    let curve_header = format!("update,samples,success,mpjpe_mm,{}", lib.clips.iter().map(|c| format!("{}_mm", c.name)).collect::<Vec<_>>().join(","));
+    let clean_task = TaskConfig {
+        obs_noise: 0.0,
+        throw_masses: Vec::new(),
+        ..cfg.task.clone()
+    };
+    let curve_header = format!(
+        "update,samples,success,mpjpe_mm,{}",
+        lib.clips
+            .iter()
+            .map(|c| format!("{}_mm", c.name))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
     keep_curve_rows(&curve_path, &curve_header, trainer.progress.updates)?;
-    let mut curve = std::fs::OpenOptions::new().append(true).open(&curve_path).map_err(|e| Error::io(&curve_path, e))?;
+    let mut curve = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&curve_path)
+        .map_err(|e| Error::io(&curve_path, e))?;
     // The trainer's callback cannot fail: the first error is kept and returned once the run stops.
     let mut last_error: Option<Error> = None;
     // The policy directory follows the checkpoints, so a running training can be evaluated and rendered.
@@ -248,8 +352,19 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
             }
             let mut act = |obs: &[f32]| policy.act(obs);
             let row = eval::evaluate(&lib, &h, &record.sim, &clean_task, &mut act).map(|r| {
-                let per_clip: Vec<String> = r.clips.iter().map(|c| format!("{:.2}", c.mpjpe_mm)).collect();
-                format!("{},{},{:.4},{:.2},{}", s.update, s.samples, r.success, r.mpjpe_mm, per_clip.join(","))
+                let per_clip: Vec<String> = r
+                    .clips
+                    .iter()
+                    .map(|c| format!("{:.2}", c.mpjpe_mm))
+                    .collect();
+                format!(
+                    "{},{},{:.4},{:.2},{}",
+                    s.update,
+                    s.samples,
+                    r.success,
+                    r.mpjpe_mm,
+                    per_clip.join(",")
+                )
             });
             match row {
                 Ok(row) => {
@@ -262,7 +377,14 @@ pub fn train(req: &TrainRequest, stop: &Arc<AtomicBool>, comm: Arc<dyn Collectiv
         }
         let m = metrics.lock().expect("metrics lock").take();
         let samples_per_s = (s.samples - start_samples) as f64 / started.elapsed().as_secs_f64();
-        progress.update(&UpdateFigures { samples: s.samples, mean_reward: s.mean_reward, mpjpe_mm: m.mpjpe_mm, success: m.success, samples_per_s, experts_in_use: s.experts_in_use });
+        progress.update(&UpdateFigures {
+            samples: s.samples,
+            mean_reward: s.mean_reward,
+            mpjpe_mm: m.mpjpe_mm,
+            success: m.success,
+            samples_per_s,
+            experts_in_use: s.experts_in_use,
+        });
         if let Err(e) = writeln!(csv, "{}", csv_row(s, &m)) {
             last_error = Some(Error::io(&csv_path, e));
         }
@@ -298,7 +420,16 @@ fn keep_curve_rows(path: &Path, header: &str, updates: u64) -> Result<()> {
     let mut lines = text.lines();
     let mut kept = vec![header.to_string()];
     if lines.next() == Some(header) {
-        kept.extend(lines.filter(|l| l.split(',').next().and_then(|u| u.parse::<u64>().ok()).is_some_and(|u| u <= updates)).map(str::to_string));
+        kept.extend(
+            lines
+                .filter(|l| {
+                    l.split(',')
+                        .next()
+                        .and_then(|u| u.parse::<u64>().ok())
+                        .is_some_and(|u| u <= updates)
+                })
+                .map(str::to_string),
+        );
     }
     std::fs::write(path, kept.join("\n") + "\n").map_err(|e| Error::io(path, e))
 }
@@ -325,7 +456,8 @@ pub struct ExportedPolicy {
 /// The policy of `run`'s newest readable checkpoint, with the run's record, as a directory `eval`,
 /// `render` and the node read. Reads the run's files, writes none of them.
 pub fn export_policy(run: &Path, out: &Path) -> Result<ExportedPolicy> {
-    let (policy, update, checkpoint) = Trainer::newest_policy(&run.join("checkpoints"), &Device::Cpu)?;
+    let (policy, update, checkpoint) =
+        Trainer::newest_policy(&run.join("checkpoints"), &Device::Cpu)?;
     policy.save_dir(out)?;
     let record = run.join("policy/run.yaml");
     let record_copied = record.exists();
@@ -335,5 +467,9 @@ pub fn export_policy(run: &Path, out: &Path) -> Result<ExportedPolicy> {
     if record_copied && !same_file {
         std::fs::copy(&record, &dest).map_err(|e| Error::io(&record, e))?;
     }
-    Ok(ExportedPolicy { checkpoint, update, record_copied })
+    Ok(ExportedPolicy {
+        checkpoint,
+        update,
+        record_copied,
+    })
 }

@@ -39,7 +39,10 @@ struct Tokens<'a> {
 
 impl<'a> Tokens<'a> {
     fn err(&self, line: usize, msg: String) -> Error {
-        Error::Parse { file: self.file.to_string(), msg: format!("line {line}: {msg}") }
+        Error::Parse {
+            file: self.file.to_string(),
+            msg: format!("line {line}: {msg}"),
+        }
     }
 
     fn last_line(&self) -> usize {
@@ -49,7 +52,12 @@ impl<'a> Tokens<'a> {
     fn next(&mut self, what: &str) -> Result<(&'a str, usize)> {
         let t = self.items.get(self.pos).copied();
         self.pos += 1;
-        t.ok_or_else(|| self.err(self.last_line(), format!("file ends early: expected {what}")))
+        t.ok_or_else(|| {
+            self.err(
+                self.last_line(),
+                format!("file ends early: expected {what}"),
+            )
+        })
     }
 
     fn expect(&mut self, word: &str) -> Result<usize> {
@@ -63,7 +71,12 @@ impl<'a> Tokens<'a> {
 
     fn number(&mut self, what: &str) -> Result<f64> {
         let (t, line) = self.next(what)?;
-        parse_number(t).ok_or_else(|| self.err(line, format!("expected {what} (a finite number), found `{t}`")))
+        parse_number(t).ok_or_else(|| {
+            self.err(
+                line,
+                format!("expected {what} (a finite number), found `{t}`"),
+            )
+        })
     }
 }
 
@@ -75,7 +88,12 @@ fn parse_number(t: &str) -> Option<f64> {
 pub fn parse(text: &str, file: &str, unit_m: f64) -> Result<SourceMotion> {
     let (hierarchy, motion_line) = match find_motion(text) {
         Some(v) => v,
-        None => return Err(Error::Parse { file: file.into(), msg: "no MOTION section (truncated file?)".into() }),
+        None => {
+            return Err(Error::Parse {
+                file: file.into(),
+                msg: "no MOTION section (truncated file?)".into(),
+            })
+        }
     };
     let mut toks = Tokens {
         items: text[..hierarchy]
@@ -101,23 +119,50 @@ pub fn parse(text: &str, file: &str, unit_m: f64) -> Result<SourceMotion> {
     // MOTION section, line by line.
     let lines: Vec<&str> = text[hierarchy..].lines().collect();
     let line_no = |i: usize| motion_line + i;
-    let mut it = lines.iter().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let perr = |line: usize, msg: String| Error::Parse { file: file.into(), msg: format!("line {line}: {msg}") };
+    let mut it = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let perr = |line: usize, msg: String| Error::Parse {
+        file: file.into(),
+        msg: format!("line {line}: {msg}"),
+    };
     // The MOTION keyword itself.
-    it.next().ok_or_else(|| perr(line_no(0), "file ends early: expected `MOTION`".into()))?;
-    let (i, l) = it.next().ok_or_else(|| perr(line_no(1), "file ends early: expected `Frames:`".into()))?;
+    it.next()
+        .ok_or_else(|| perr(line_no(0), "file ends early: expected `MOTION`".into()))?;
+    let (i, l) = it
+        .next()
+        .ok_or_else(|| perr(line_no(1), "file ends early: expected `Frames:`".into()))?;
     let frames: usize = l
         .trim()
         .strip_prefix("Frames:")
         .and_then(|v| v.trim().parse().ok())
-        .ok_or_else(|| perr(line_no(i), format!("expected `Frames: N`, found `{}`", l.trim())))?;
-    let (i, l) = it.next().ok_or_else(|| perr(line_no(i + 1), "file ends early: expected `Frame Time:`".into()))?;
+        .ok_or_else(|| {
+            perr(
+                line_no(i),
+                format!("expected `Frames: N`, found `{}`", l.trim()),
+            )
+        })?;
+    let (i, l) = it.next().ok_or_else(|| {
+        perr(
+            line_no(i + 1),
+            "file ends early: expected `Frame Time:`".into(),
+        )
+    })?;
     let dt = l
         .trim()
         .strip_prefix("Frame Time:")
         .and_then(|v| parse_number(v.trim()))
         .filter(|v| *v > 0.0)
-        .ok_or_else(|| perr(line_no(i), format!("expected `Frame Time: SECONDS` (positive), found `{}`", l.trim())))?;
+        .ok_or_else(|| {
+            perr(
+                line_no(i),
+                format!(
+                    "expected `Frame Time: SECONDS` (positive), found `{}`",
+                    l.trim()
+                ),
+            )
+        })?;
     let n_channels: usize = joints.iter().map(|j| j.channels.len()).sum();
     // `Frames:` is the file's claim, checked against the rows below: never size memory by it alone.
     let mut rows: Vec<Vec<f64>> = Vec::with_capacity(frames.min(1 << 16));
@@ -126,19 +171,33 @@ pub fn parse(text: &str, file: &str, unit_m: f64) -> Result<SourceMotion> {
         let line = line_no(i);
         last_line = line;
         if rows.len() == frames {
-            return Err(perr(line, format!("more frame rows than `Frames: {frames}`")));
+            return Err(perr(
+                line,
+                format!("more frame rows than `Frames: {frames}`"),
+            ));
         }
         let mut row = Vec::with_capacity(n_channels);
         for (col, t) in l.split_whitespace().enumerate() {
             let v = parse_number(t).ok_or_else(|| {
-                perr(line, format!("value {} of frame {}: expected a finite number, found `{t}`", col + 1, rows.len()))
+                perr(
+                    line,
+                    format!(
+                        "value {} of frame {}: expected a finite number, found `{t}`",
+                        col + 1,
+                        rows.len()
+                    ),
+                )
             })?;
             row.push(v);
         }
         if row.len() != n_channels {
             return Err(perr(
                 line,
-                format!("frame {} has {} values, the hierarchy declares {n_channels} channels", rows.len(), row.len()),
+                format!(
+                    "frame {} has {} values, the hierarchy declares {n_channels} channels",
+                    rows.len(),
+                    row.len()
+                ),
             ));
         }
         rows.push(row);
@@ -146,11 +205,17 @@ pub fn parse(text: &str, file: &str, unit_m: f64) -> Result<SourceMotion> {
     if rows.len() != frames {
         return Err(perr(
             last_line,
-            format!("truncated: `Frames: {frames}` but the file ends after {} frame rows", rows.len()),
+            format!(
+                "truncated: `Frames: {frames}` but the file ends after {} frame rows",
+                rows.len()
+            ),
         ));
     }
     if frames < 2 {
-        return Err(perr(last_line, format!("need at least 2 frames, got {frames}")));
+        return Err(perr(
+            last_line,
+            format!("need at least 2 frames, got {frames}"),
+        ));
     }
     build_motion(file, &joints, &rows, dt, unit_m)
 }
@@ -167,18 +232,39 @@ fn find_motion(text: &str) -> Option<(usize, usize)> {
     None
 }
 
-fn parse_joint(toks: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>, line: usize) -> Result<()> {
+fn parse_joint(
+    toks: &mut Tokens,
+    joints: &mut Vec<Joint>,
+    parent: Option<usize>,
+    line: usize,
+) -> Result<()> {
     let (name, _) = toks.next("a joint name")?;
     toks.expect("{")?;
     toks.expect("OFFSET")?;
-    let offset = Vector3::new(toks.number("OFFSET x")?, toks.number("OFFSET y")?, toks.number("OFFSET z")?);
+    let offset = Vector3::new(
+        toks.number("OFFSET x")?,
+        toks.number("OFFSET y")?,
+        toks.number("OFFSET z")?,
+    );
     let chan_line = toks.expect("CHANNELS")?;
     let (n_text, _) = toks.next("channel count")?;
-    let n: usize = n_text.parse().map_err(|_| toks.err(chan_line, format!("channel count `{n_text}` is not a number")))?;
-    let expected = if parent.is_none() { "6 (3 positions + 3 rotations)" } else { "3 rotations" };
+    let n: usize = n_text.parse().map_err(|_| {
+        toks.err(
+            chan_line,
+            format!("channel count `{n_text}` is not a number"),
+        )
+    })?;
+    let expected = if parent.is_none() {
+        "6 (3 positions + 3 rotations)"
+    } else {
+        "3 rotations"
+    };
     // Checked before anything is sized by it (fuzzing found `CHANNELS 4294967295` allocating 64 GB).
     if n > 6 {
-        return Err(toks.err(chan_line, format!("joint `{name}` declares {n} channels, expected {expected}")));
+        return Err(toks.err(
+            chan_line,
+            format!("joint `{name}` declares {n} channels, expected {expected}"),
+        ));
     }
     let mut channels = Vec::with_capacity(n);
     for _ in 0..n {
@@ -190,20 +276,37 @@ fn parse_joint(toks: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>
             "xrotation" => Channel::Rot(0),
             "yrotation" => Channel::Rot(1),
             "zrotation" => Channel::Rot(2),
-            _ => return Err(toks.err(l, format!("joint `{name}`: unknown channel `{c}` (declared {n} channels)"))),
+            _ => {
+                return Err(toks.err(
+                    l,
+                    format!("joint `{name}`: unknown channel `{c}` (declared {n} channels)"),
+                ))
+            }
         };
         if parent.is_some() && matches!(ch, Channel::Pos(_)) {
-            return Err(toks.err(l, format!("joint `{name}`: position channels are supported on the root only")));
+            return Err(toks.err(
+                l,
+                format!("joint `{name}`: position channels are supported on the root only"),
+            ));
         }
         channels.push(ch);
     }
-    let rot_count = channels.iter().filter(|c| matches!(c, Channel::Rot(_))).count();
+    let rot_count = channels
+        .iter()
+        .filter(|c| matches!(c, Channel::Rot(_)))
+        .count();
     let pos_count = channels.len() - rot_count;
     if rot_count != 3 || (parent.is_none() && pos_count != 3) {
         return Err(toks.err(chan_line, format!("joint `{name}` declares {n} channels ({pos_count} positions, {rot_count} rotations), expected {expected}")));
     }
     let index = joints.len();
-    joints.push(Joint { name: name.to_string(), parent, offset, channels, line });
+    joints.push(Joint {
+        name: name.to_string(),
+        parent,
+        offset,
+        channels,
+        line,
+    });
     loop {
         let (t, l) = toks.next("`JOINT`, `End Site` or `}`")?;
         match t.to_ascii_uppercase().as_str() {
@@ -218,7 +321,12 @@ fn parse_joint(toks: &mut Tokens, joints: &mut Vec<Joint>, parent: Option<usize>
                 toks.expect("}")?;
             }
             "}" => return Ok(()),
-            _ => return Err(toks.err(l, format!("expected `JOINT`, `End Site` or `}}`, found `{t}`"))),
+            _ => {
+                return Err(toks.err(
+                    l,
+                    format!("expected `JOINT`, `End Site` or `}}`, found `{t}`"),
+                ))
+            }
         }
     }
 }
@@ -228,12 +336,21 @@ fn axis_rotation(axis: usize, deg: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&a, deg.to_radians())
 }
 
-fn build_motion(file: &str, joints: &[Joint], rows: &[Vec<f64>], dt: f64, unit_m: f64) -> Result<SourceMotion> {
+fn build_motion(
+    file: &str,
+    joints: &[Joint],
+    rows: &[Vec<f64>],
+    dt: f64,
+    unit_m: f64,
+) -> Result<SourceMotion> {
     let axes = AxisMap::y_up_z_forward();
     let skeleton = SourceSkeleton {
         names: joints.iter().map(|j| j.name.clone()).collect(),
         parents: joints.iter().map(|j| j.parent).collect(),
-        offsets: joints.iter().map(|j| axes.vector(j.offset * unit_m)).collect(),
+        offsets: joints
+            .iter()
+            .map(|j| axes.vector(j.offset * unit_m))
+            .collect(),
         decl_lines: joints.iter().map(|j| j.line).collect(),
     };
     let root_offset = joints[0].offset;
@@ -259,20 +376,28 @@ fn build_motion(file: &str, joints: &[Joint], rows: &[Vec<f64>], dt: f64, unit_m
     }
     // Frame rate: the files say 0.0083333 or 0.008333 for 120 Hz; snap to the nearest integer rate.
     let fps_raw = 1.0 / dt;
-    let fps = if (fps_raw - fps_raw.round()).abs() < 0.01 * fps_raw { fps_raw.round() } else { fps_raw };
+    let fps = if (fps_raw - fps_raw.round()).abs() < 0.01 * fps_raw {
+        fps_raw.round()
+    } else {
+        fps_raw
+    };
     let mut motion = SourceMotion {
         file: file.to_string(),
         skeleton,
         times: (0..rows.len()).map(|i| i as f64 / fps).collect(),
         root_pos,
         local_rot,
-        notes: vec![format!("BVH {fps} Hz, unit {unit_m} m, y-up converted to z-up")],
+        notes: vec![format!(
+            "BVH {fps} Hz, unit {unit_m} m, y-up converted to z-up"
+        )],
     };
     if has_fake_tpose(&motion) {
         motion.root_pos.remove(0);
         motion.local_rot.remove(0);
         motion.times.pop();
-        motion.notes.push("dropped the converter's T-pose frame 0".into());
+        motion
+            .notes
+            .push("dropped the converter's T-pose frame 0".into());
     }
     motion.validate()?;
     Ok(motion)
@@ -290,12 +415,19 @@ fn has_fake_tpose(m: &SourceMotion) -> bool {
         return false;
     }
     let root_still = (m.root_pos[0] - m.root_pos[1]).norm() < 1e-6;
-    let captured: Vec<usize> = (0..m.skeleton.len()).filter(|&j| !is_uncaptured_hand_joint(&m.skeleton.names[j])).collect();
+    let captured: Vec<usize> = (0..m.skeleton.len())
+        .filter(|&j| !is_uncaptured_hand_joint(&m.skeleton.names[j]))
+        .collect();
     let jump = |a: usize, b: usize, joints: &[usize]| {
-        joints.iter().map(|&j| m.local_rot[a][j].angle_to(&m.local_rot[b][j])).fold(0.0, f64::max)
+        joints
+            .iter()
+            .map(|&j| m.local_rot[a][j].angle_to(&m.local_rot[b][j]))
+            .fold(0.0, f64::max)
     };
     let all: Vec<usize> = (0..m.skeleton.len()).collect();
-    root_still && jump(0, 1, &all) > 20f64.to_radians() && jump(1, 2, &captured) < 10f64.to_radians()
+    root_still
+        && jump(0, 1, &all) > 20f64.to_radians()
+        && jump(1, 2, &captured) < 10f64.to_radians()
 }
 
 /// Finger and thumb joints of the CMU conversions (`LeftFingerBase`, `LeftHandIndex1`, `LThumb`,

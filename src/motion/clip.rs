@@ -70,7 +70,8 @@ impl CharacterMotion {
 
     /// Append one frame; rotations are stored normalised.
     pub fn push(&mut self, root: Vector3<f64>, rots: &[UnitQuaternion<f64>; NUM_BODIES]) {
-        self.root_pos.push([root.x as f32, root.y as f32, root.z as f32]);
+        self.root_pos
+            .push([root.x as f32, root.y as f32, root.z as f32]);
         let mut r = [[0f32; 4]; NUM_BODIES];
         for (dst, q) in r.iter_mut().zip(rots) {
             let q = q.quaternion();
@@ -118,12 +119,22 @@ impl Clip {
     /// Checks what the file format promises: 1 or 2 characters, equal frame counts, finite values,
     /// unit quaternions, positive fps. `file` names the clip in errors.
     pub fn validate(&self, file: &str) -> Result<()> {
-        let invalid = |field: String, msg: String| Error::Invalid { file: file.to_string(), field, msg };
+        let invalid = |field: String, msg: String| Error::Invalid {
+            file: file.to_string(),
+            field,
+            msg,
+        };
         if !(self.meta.fps.is_finite() && self.meta.fps > 0.0) {
-            return Err(invalid("fps".into(), format!("must be a positive number, got {}", self.meta.fps)));
+            return Err(invalid(
+                "fps".into(),
+                format!("must be a positive number, got {}", self.meta.fps),
+            ));
         }
         if !(1..=2).contains(&self.characters.len()) {
-            return Err(invalid("characters".into(), format!("1 or 2 characters, got {}", self.characters.len())));
+            return Err(invalid(
+                "characters".into(),
+                format!("1 or 2 characters, got {}", self.characters.len()),
+            ));
         }
         let t = self.frames();
         if t == 0 {
@@ -134,17 +145,28 @@ impl Clip {
             if ch.root_pos.len() != t || ch.local_rot.len() != t {
                 return Err(invalid(
                     format!("{name}.local_rot"),
-                    format!("{} root positions and {} rotation frames, expected {t} each", ch.root_pos.len(), ch.local_rot.len()),
+                    format!(
+                        "{} root positions and {} rotation frames, expected {t} each",
+                        ch.root_pos.len(),
+                        ch.local_rot.len()
+                    ),
                 ));
             }
             for (f, p) in ch.root_pos.iter().enumerate() {
                 if p.iter().any(|v| !v.is_finite()) {
-                    return Err(invalid(format!("{name}.root_pos[{f}]"), format!("non-finite value {p:?}")));
+                    return Err(invalid(
+                        format!("{name}.root_pos[{f}]"),
+                        format!("non-finite value {p:?}"),
+                    ));
                 }
             }
             for (f, frame) in ch.local_rot.iter().enumerate() {
                 for (j, q) in frame.iter().enumerate() {
-                    let norm = q.iter().map(|v| (*v as f64) * (*v as f64)).sum::<f64>().sqrt();
+                    let norm = q
+                        .iter()
+                        .map(|v| (*v as f64) * (*v as f64))
+                        .sum::<f64>()
+                        .sqrt();
                     if !norm.is_finite() || (norm - 1.0).abs() > 1e-3 {
                         return Err(invalid(
                             format!("{name}.local_rot[{f}][{j}]"),
@@ -164,20 +186,36 @@ impl Clip {
         let mut buffers: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for (c, ch) in self.characters.iter().enumerate() {
             let name = CHARACTER_NAMES[c];
-            let pos: Vec<u8> = ch.root_pos.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
-            let rot: Vec<u8> = ch.local_rot.iter().flatten().flatten().flat_map(|v| v.to_le_bytes()).collect();
+            let pos: Vec<u8> = ch
+                .root_pos
+                .iter()
+                .flatten()
+                .flat_map(|v| v.to_le_bytes())
+                .collect();
+            let rot: Vec<u8> = ch
+                .local_rot
+                .iter()
+                .flatten()
+                .flatten()
+                .flat_map(|v| v.to_le_bytes())
+                .collect();
             buffers.push((format!("{name}.root_pos"), vec![t, 3], pos));
             buffers.push((format!("{name}.local_rot"), vec![t, NUM_BODIES, 4], rot));
         }
         let views: Vec<(String, TensorView)> = buffers
             .iter()
             .map(|(n, shape, data)| {
-                let view = TensorView::new(Dtype::F32, shape.clone(), data).expect("shape matches data length");
+                let view = TensorView::new(Dtype::F32, shape.clone(), data)
+                    .expect("shape matches data length");
                 (n.clone(), view)
             })
             .collect();
-        let bytes = safetensors::serialize(views, Some(self.meta.to_map()))
-            .map_err(|e| Error::Encode { path: file.to_string(), format: "safetensors", msg: format!("cannot serialise clip: {e}") })?;
+        let bytes =
+            safetensors::serialize(views, Some(self.meta.to_map())).map_err(|e| Error::Encode {
+                path: file.to_string(),
+                format: "safetensors",
+                msg: format!("cannot serialise clip: {e}"),
+            })?;
         Ok(canonical_header(bytes))
     }
 
@@ -193,15 +231,22 @@ impl Clip {
     }
 
     pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Clip> {
-        let parse = |msg: String| Error::Parse { file: file.to_string(), msg };
-        let st = safetensors::SafeTensors::deserialize(bytes).map_err(|e| parse(format!("not a safetensors file: {e}")))?;
-        let (_, header) = safetensors::SafeTensors::read_metadata(bytes).map_err(|e| parse(e.to_string()))?;
+        let parse = |msg: String| Error::Parse {
+            file: file.to_string(),
+            msg,
+        };
+        let st = safetensors::SafeTensors::deserialize(bytes)
+            .map_err(|e| parse(format!("not a safetensors file: {e}")))?;
+        let (_, header) =
+            safetensors::SafeTensors::read_metadata(bytes).map_err(|e| parse(e.to_string()))?;
         let map = header.metadata().clone().unwrap_or_default();
         let meta = ClipMeta::from_map(&map, file)?;
         let mut names: Vec<String> = st.names().into_iter().map(String::from).collect();
         names.sort();
         for n in &names {
-            let known = CHARACTER_NAMES.iter().any(|c| *n == format!("{c}.root_pos") || *n == format!("{c}.local_rot"));
+            let known = CHARACTER_NAMES
+                .iter()
+                .any(|c| *n == format!("{c}.root_pos") || *n == format!("{c}.local_rot"));
             if !known {
                 return Err(Error::Invalid {
                     file: file.into(),
@@ -215,20 +260,34 @@ impl Clip {
             let pos_name = format!("{name}.root_pos");
             if st.tensor(&pos_name).is_err() {
                 if name == "a" {
-                    return Err(Error::Invalid { file: file.into(), field: pos_name, msg: "missing tensor".into() });
+                    return Err(Error::Invalid {
+                        file: file.into(),
+                        field: pos_name,
+                        msg: "missing tensor".into(),
+                    });
                 }
                 break;
             }
             let pos = read_f32(&st, &pos_name, &[None, Some(3)], file)?;
             let t = pos.1[0];
-            let rot = read_f32(&st, &format!("{name}.local_rot"), &[Some(t), Some(NUM_BODIES), Some(4)], file)?;
+            let rot = read_f32(
+                &st,
+                &format!("{name}.local_rot"),
+                &[Some(t), Some(NUM_BODIES), Some(4)],
+                file,
+            )?;
             let root_pos = pos.0.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
             let local_rot = rot
                 .0
                 .chunks_exact(4 * NUM_BODIES)
-                .map(|f| std::array::from_fn(|j| [f[4 * j], f[4 * j + 1], f[4 * j + 2], f[4 * j + 3]]))
+                .map(|f| {
+                    std::array::from_fn(|j| [f[4 * j], f[4 * j + 1], f[4 * j + 2], f[4 * j + 3]])
+                })
                 .collect();
-            characters.push(CharacterMotion { root_pos, local_rot });
+            characters.push(CharacterMotion {
+                root_pos,
+                local_rot,
+            });
         }
         let clip = Clip { meta, characters };
         clip.validate(file)?;
@@ -240,7 +299,8 @@ impl Clip {
 /// same clip always gives the same bytes and `data rebuild` diffs cleanly.
 fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
     let n = u64::from_le_bytes(bytes[..8].try_into().expect("8-byte length")) as usize;
-    let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).expect("the crate writes valid JSON");
+    let header: serde_json::Value =
+        serde_json::from_slice(&bytes[8..8 + n]).expect("the crate writes valid JSON");
     let mut text = serde_json::to_string(&header).expect("JSON value serialises");
     while !(8 + text.len()).is_multiple_of(8) {
         text.push(' ');
@@ -253,19 +313,44 @@ fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
 }
 
 /// Read an f32 tensor and check its shape (`None` = any length).
-fn read_f32(st: &safetensors::SafeTensors, name: &str, shape: &[Option<usize>], file: &str) -> Result<(Vec<f32>, Vec<usize>)> {
-    let invalid = |msg: String| Error::Invalid { file: file.into(), field: name.into(), msg };
-    let view = st.tensor(name).map_err(|_| invalid("missing tensor".into()))?;
+fn read_f32(
+    st: &safetensors::SafeTensors,
+    name: &str,
+    shape: &[Option<usize>],
+    file: &str,
+) -> Result<(Vec<f32>, Vec<usize>)> {
+    let invalid = |msg: String| Error::Invalid {
+        file: file.into(),
+        field: name.into(),
+        msg,
+    };
+    let view = st
+        .tensor(name)
+        .map_err(|_| invalid("missing tensor".into()))?;
     if view.dtype() != Dtype::F32 {
         return Err(invalid(format!("dtype {:?}, expected F32", view.dtype())));
     }
     let got = view.shape().to_vec();
-    let ok = got.len() == shape.len() && got.iter().zip(shape).all(|(g, s)| s.is_none_or(|s| s == *g));
+    let ok = got.len() == shape.len()
+        && got
+            .iter()
+            .zip(shape)
+            .all(|(g, s)| s.is_none_or(|s| s == *g));
     if !ok {
-        let want: Vec<String> = shape.iter().map(|s| s.map_or("T".to_string(), |v| v.to_string())).collect();
-        return Err(invalid(format!("shape {got:?}, expected [{}]", want.join(", "))));
+        let want: Vec<String> = shape
+            .iter()
+            .map(|s| s.map_or("T".to_string(), |v| v.to_string()))
+            .collect();
+        return Err(invalid(format!(
+            "shape {got:?}, expected [{}]",
+            want.join(", ")
+        )));
     }
-    let data = view.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    let data = view
+        .data()
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
     Ok((data, got))
 }
 
@@ -279,28 +364,55 @@ impl ClipMeta {
         m.insert("description".into(), self.description.clone());
         m.insert("format".into(), "duet-clip-1".into());
         if let Some(r) = &self.retarget {
-            m.insert("retarget".into(), serde_json::to_string(r).expect("plain data serialises"));
+            m.insert(
+                "retarget".into(),
+                serde_json::to_string(r).expect("plain data serialises"),
+            );
         }
         m
     }
 
     fn from_map(m: &HashMap<String, String>, file: &str) -> Result<ClipMeta> {
-        let invalid = |field: &str, msg: String| Error::Invalid { file: file.into(), field: format!("metadata.{field}"), msg };
-        const KNOWN: [&str; 7] = ["fps", "source", "licence", "synthetic", "description", "format", "retarget"];
+        let invalid = |field: &str, msg: String| Error::Invalid {
+            file: file.into(),
+            field: format!("metadata.{field}"),
+            msg,
+        };
+        const KNOWN: [&str; 7] = [
+            "fps",
+            "source",
+            "licence",
+            "synthetic",
+            "description",
+            "format",
+            "retarget",
+        ];
         if let Some(k) = m.keys().find(|k| !KNOWN.contains(&k.as_str())) {
-            return Err(invalid(k, format!("unknown metadata key; known: {}", KNOWN.join(", "))));
+            return Err(invalid(
+                k,
+                format!("unknown metadata key; known: {}", KNOWN.join(", ")),
+            ));
         }
         let get = |k: &str| m.get(k).ok_or_else(|| invalid(k, "missing".into()));
         let fps_text = get("fps")?;
-        let fps = fps_text.parse::<f64>().map_err(|_| invalid("fps", format!("not a number: `{fps_text}`")))?;
+        let fps = fps_text
+            .parse::<f64>()
+            .map_err(|_| invalid("fps", format!("not a number: `{fps_text}`")))?;
         let synthetic = match get("synthetic")?.as_str() {
             "true" => true,
             "false" => false,
-            other => return Err(invalid("synthetic", format!("expected true or false, got `{other}`"))),
+            other => {
+                return Err(invalid(
+                    "synthetic",
+                    format!("expected true or false, got `{other}`"),
+                ))
+            }
         };
         let retarget = match m.get("retarget") {
             None => None,
-            Some(s) => Some(serde_json::from_str(s).map_err(|e| invalid("retarget", e.to_string()))?),
+            Some(s) => {
+                Some(serde_json::from_str(s).map_err(|e| invalid("retarget", e.to_string()))?)
+            }
         };
         Ok(ClipMeta {
             fps,
@@ -316,8 +428,14 @@ impl ClipMeta {
 /// Write `bytes` to `path` via a temporary sibling file and a rename, so readers never see a partial file
 /// and a failure leaves any earlier file untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
     if let Err(e) = result {
@@ -337,9 +455,16 @@ mod tests {
             let mut m = CharacterMotion::default();
             for f in 0..5 {
                 let rots = std::array::from_fn(|j| {
-                    UnitQuaternion::from_euler_angles(0.1 * f as f64, 0.05 * j as f64, 0.3 * c as f64 - 0.01 * j as f64)
+                    UnitQuaternion::from_euler_angles(
+                        0.1 * f as f64,
+                        0.05 * j as f64,
+                        0.3 * c as f64 - 0.01 * j as f64,
+                    )
                 });
-                m.push(Vector3::new(f as f64 * 0.1, c as f64, 0.9 + 0.001 * f as f64), &rots);
+                m.push(
+                    Vector3::new(f as f64 * 0.1, c as f64, 0.9 + 0.001 * f as f64),
+                    &rots,
+                );
             }
             chars.push(m);
         }
@@ -377,15 +502,27 @@ mod tests {
         let bytes = sample_clip(false).to_bytes("mem").unwrap();
         // Unknown metadata key.
         let mut renamed = bytes.clone();
-        let at = renamed.windows(9).position(|w| w == b"\"licence\"").expect("key in header");
+        let at = renamed
+            .windows(9)
+            .position(|w| w == b"\"licence\"")
+            .expect("key in header");
         renamed[at + 1..at + 8].copy_from_slice(b"licensX");
-        let e = Clip::from_bytes(&renamed, "k.safetensors").unwrap_err().to_string();
-        assert!(e.contains("k.safetensors") && e.contains("metadata.licensX"), "{e}");
+        let e = Clip::from_bytes(&renamed, "k.safetensors")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("k.safetensors") && e.contains("metadata.licensX"),
+            "{e}"
+        );
         // Truncated data.
-        let e = Clip::from_bytes(&bytes[..bytes.len() - 10], "t.safetensors").unwrap_err().to_string();
+        let e = Clip::from_bytes(&bytes[..bytes.len() - 10], "t.safetensors")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("t.safetensors"), "{e}");
         // Not a clip at all.
-        let e = Clip::from_bytes(b"HIERARCHY", "h.bvh").unwrap_err().to_string();
+        let e = Clip::from_bytes(b"HIERARCHY", "h.bvh")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("h.bvh") && e.contains("safetensors"), "{e}");
     }
 
@@ -394,7 +531,10 @@ mod tests {
         let mut clip = sample_clip(false);
         clip.characters[0].root_pos[3][1] = f32::NAN;
         let e = clip.to_bytes("x.safetensors").unwrap_err().to_string();
-        assert!(e.contains("x.safetensors") && e.contains("a.root_pos[3]"), "{e}");
+        assert!(
+            e.contains("x.safetensors") && e.contains("a.root_pos[3]"),
+            "{e}"
+        );
         let mut clip = sample_clip(true);
         clip.characters[1].local_rot[2][7] = [0.0, 0.0, 0.0, 2.0];
         let e = clip.to_bytes("y").unwrap_err().to_string();

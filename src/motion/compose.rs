@@ -31,7 +31,15 @@ pub struct ComposeOptions {
 
 impl Default for ComposeOptions {
     fn default() -> Self {
-        ComposeOptions { distance: 1.0, offset: 0.0, bearing: None, hold_b: false, a_start: 0.0, b_start: 0.0, duration: None }
+        ComposeOptions {
+            distance: 1.0,
+            offset: 0.0,
+            bearing: None,
+            hold_b: false,
+            a_start: 0.0,
+            b_start: 0.0,
+            duration: None,
+        }
     }
 }
 
@@ -45,7 +53,9 @@ pub struct ComposeReport {
 }
 
 /// Joints of a that strike, joints of b that are struck.
-const EFFECTORS: [&str; 8] = ["L_Wrist", "L_Hand", "R_Wrist", "R_Hand", "L_Ankle", "L_Toe", "R_Ankle", "R_Toe"];
+const EFFECTORS: [&str; 8] = [
+    "L_Wrist", "L_Hand", "R_Wrist", "R_Hand", "L_Ankle", "L_Toe", "R_Ankle", "R_Toe",
+];
 const TARGETS: [&str; 6] = ["Pelvis", "Torso", "Spine", "Chest", "Neck", "Head"];
 
 /// Heading (yaw about z) of a root rotation: the direction its forward (+x) axis points, projected.
@@ -56,7 +66,14 @@ pub fn heading(q: &UnitQuaternion<f64>) -> f64 {
 
 /// Frames `start..start + n` of `m`, rotated about z by `yaw` and moved so the first root lands at `at`
 /// (horizontally; heights are kept). With `hold`, frame `start` repeated.
-fn place(m: &CharacterMotion, start: usize, n: usize, hold: bool, target_heading: f64, at: Vector3<f64>) -> CharacterMotion {
+fn place(
+    m: &CharacterMotion,
+    start: usize,
+    n: usize,
+    hold: bool,
+    target_heading: f64,
+    at: Vector3<f64>,
+) -> CharacterMotion {
     let yaw = target_heading - heading(&m.rot(start, 0));
     let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
     let p0 = m.root(start);
@@ -75,7 +92,12 @@ fn place(m: &CharacterMotion, start: usize, n: usize, hold: bool, target_heading
 
 /// Compose `a` and `b` as placed by `opts`; refused with [`Error::Implausible`] (naming the frame and
 /// the bodies) if the placed characters interpenetrate deeper than [`MAX_PENETRATION_M`].
-pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
+pub fn compose(
+    a: &Clip,
+    b: &Clip,
+    opts: &ComposeOptions,
+    humanoid: &Humanoid,
+) -> Result<(Clip, ComposeReport)> {
     let (clip, report) = place_pair(a, b, opts, humanoid)?;
     refuse_implausible(&clip, humanoid)?;
     Ok((clip, report))
@@ -83,50 +105,88 @@ pub fn compose(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -
 
 /// An error if the pair's shapes interpenetrate deeper than [`MAX_PENETRATION_M`] anywhere.
 pub fn refuse_implausible(clip: &Clip, humanoid: &Humanoid) -> Result<()> {
-    let Some(c) = pair_contact(clip, humanoid) else { return Ok(()) };
+    let Some(c) = pair_contact(clip, humanoid) else {
+        return Ok(());
+    };
     match c.penetration_at {
-        Some((frame, body_a, body_b)) if c.penetration_max_m > MAX_PENETRATION_M => Err(Error::Implausible {
-            clip: clip.meta.source.clone(),
-            frame,
-            body_a,
-            body_b,
-            depth_m: c.penetration_max_m,
-            max_m: MAX_PENETRATION_M,
-        }),
+        Some((frame, body_a, body_b)) if c.penetration_max_m > MAX_PENETRATION_M => {
+            Err(Error::Implausible {
+                clip: clip.meta.source.clone(),
+                frame,
+                body_a,
+                body_b,
+                depth_m: c.penetration_max_m,
+                max_m: MAX_PENETRATION_M,
+            })
+        }
         _ => Ok(()),
     }
 }
 
 /// The placement itself, unchecked (the gap search tries many).
-fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
+fn place_pair(
+    a: &Clip,
+    b: &Clip,
+    opts: &ComposeOptions,
+    humanoid: &Humanoid,
+) -> Result<(Clip, ComposeReport)> {
     for (name, c) in [("a", a), ("b", b)] {
         if c.is_pair() {
-            return Err(Error::Invalid { file: c.meta.source.clone(), field: format!("input {name}"), msg: "composition takes single-character clips".into() });
+            return Err(Error::Invalid {
+                file: c.meta.source.clone(),
+                field: format!("input {name}"),
+                msg: "composition takes single-character clips".into(),
+            });
         }
     }
     if a.meta.fps != b.meta.fps {
-        return Err(Error::motion("composition", format!("needs one frame rate, got {} and {}", a.meta.fps, b.meta.fps)));
+        return Err(Error::motion(
+            "composition",
+            format!(
+                "needs one frame rate, got {} and {}",
+                a.meta.fps, b.meta.fps
+            ),
+        ));
     }
     if !(opts.distance.is_finite() && opts.distance > 0.0 && opts.offset.is_finite()) {
-        return Err(Error::usage("--distance", format!("must be positive and --offset finite, got {} and {}", opts.distance, opts.offset)));
+        return Err(Error::usage(
+            "--distance",
+            format!(
+                "must be positive and --offset finite, got {} and {}",
+                opts.distance, opts.offset
+            ),
+        ));
     }
     let fps = a.meta.fps;
     let frame = |t: f64, c: &Clip, name: &str| -> Result<usize> {
         let f = (t * fps).round();
         if !(t >= 0.0) || f as usize >= c.frames() {
-            return Err(Error::usage(format!("--{name}-start"), format!("{t} s is outside the clip ({:.2} s)", c.duration())));
+            return Err(Error::usage(
+                format!("--{name}-start"),
+                format!("{t} s is outside the clip ({:.2} s)", c.duration()),
+            ));
         }
         Ok(f as usize)
     };
     let (sa, sb) = (frame(opts.a_start, a, "a")?, frame(opts.b_start, b, "b")?);
     let avail_a = a.frames() - sa;
-    let avail_b = if opts.hold_b { usize::MAX } else { b.frames() - sb };
+    let avail_b = if opts.hold_b {
+        usize::MAX
+    } else {
+        b.frames() - sb
+    };
     let avail = avail_a.min(avail_b);
     let n = match opts.duration {
         Some(d) => {
             let n = (d * fps).round() as usize + 1;
             if !(d > 0.0) || n > avail {
-                return Err(Error::usage("--duration", format!("{d} s: the inputs last {:.2} s from the start times", (avail - 1) as f64 / fps)));
+                return Err(Error::usage(
+                    "--duration",
+                    format!(
+                        "{d} s: the inputs last {:.2} s from the start times",
+                        (avail - 1) as f64 / fps
+                    ),
+                ));
             }
             n
         }
@@ -134,13 +194,28 @@ fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) ->
     };
     let ma = place(&a.characters[0], sa, n, false, 0.0, Vector3::zeros());
     let bearing = opts.bearing.unwrap_or(0.0);
-    let at = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), bearing) * Vector3::new(opts.distance, opts.offset, 0.0);
-    let mb = place(&b.characters[0], sb, n, opts.hold_b, bearing + std::f64::consts::PI, at);
+    let at = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), bearing)
+        * Vector3::new(opts.distance, opts.offset, 0.0);
+    let mb = place(
+        &b.characters[0],
+        sb,
+        n,
+        opts.hold_b,
+        bearing + std::f64::consts::PI,
+        at,
+    );
     let sk = Skeleton::new(humanoid);
-    let mut report = ComposeReport { closest_m: f64::INFINITY, closest_t: 0.0, any_joints_m: f64::INFINITY };
+    let mut report = ComposeReport {
+        closest_m: f64::INFINITY,
+        closest_t: 0.0,
+        any_joints_m: f64::INFINITY,
+    };
     let id = |n: &str| BodyId::from_name(n).expect("canonical body name").0;
     for f in 0..n {
-        let (pa, pb) = (sk.forward(ma.root(f), &ma.rots(f)), sk.forward(mb.root(f), &mb.rots(f)));
+        let (pa, pb) = (
+            sk.forward(ma.root(f), &ma.rots(f)),
+            sk.forward(mb.root(f), &mb.rots(f)),
+        );
         for i in 0..NUM_BODIES {
             for j in 0..NUM_BODIES {
                 report.any_joints_m = report.any_joints_m.min((pa.pos[i] - pb.pos[j]).norm());
@@ -162,13 +237,18 @@ fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) ->
             bone_dir_err_deg_mean: [x.bone_dir_err_deg_mean, y.bone_dir_err_deg_mean].concat(),
             bone_dir_err_deg_max: [x.bone_dir_err_deg_max, y.bone_dir_err_deg_max].concat(),
             scale: [x.scale, y.scale].concat(),
-            bone_dir_err_deg_per_bone: [x.bone_dir_err_deg_per_bone, y.bone_dir_err_deg_per_bone].concat(),
+            bone_dir_err_deg_per_bone: [x.bone_dir_err_deg_per_bone, y.bone_dir_err_deg_per_bone]
+                .concat(),
             source_hand_dist_min_m: None,
             hand_dist_min_m: None,
         }),
         _ => None,
     };
-    let licence = if a.meta.licence == b.meta.licence { a.meta.licence.clone() } else { format!("a: {}; b: {}", a.meta.licence, b.meta.licence) };
+    let licence = if a.meta.licence == b.meta.licence {
+        a.meta.licence.clone()
+    } else {
+        format!("a: {}; b: {}", a.meta.licence, b.meta.licence)
+    };
     let meta = ClipMeta {
         fps,
         source: format!("composed: a = {} from {:.2} s, b = {} from {:.2} s{}", a.meta.source, opts.a_start, b.meta.source, opts.b_start, if opts.hold_b { " (held)" } else { "" }),
@@ -180,7 +260,10 @@ fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) ->
         ),
         retarget,
     };
-    let clip = Clip { meta, characters: vec![ma, mb] };
+    let clip = Clip {
+        meta,
+        characters: vec![ma, mb],
+    };
     clip.validate("composed clip")?;
     Ok((clip, report))
 }
@@ -189,19 +272,44 @@ fn place_pair(a: &Clip, b: &Clip, opts: &ComposeOptions, humanoid: &Humanoid) ->
 /// is `gap` m: close enough that the bodies (capsules of 4-10 cm radius) touch. The distance is the
 /// largest one at which they come that close (scanning inwards from 4 m in 2 cm steps, then bisection),
 /// so for a strike that travels, b stands where the strike first reaches it.
-pub fn compose_at_gap(a: &Clip, b: &Clip, opts: &ComposeOptions, gap: f64, humanoid: &Humanoid) -> Result<(Clip, ComposeReport)> {
-    let bearing = opts.bearing.unwrap_or_else(|| strike_bearing(a, opts, humanoid));
-    let at = |d: f64| place_pair(a, b, &ComposeOptions { distance: d, bearing: Some(bearing), ..opts.clone() }, humanoid);
+pub fn compose_at_gap(
+    a: &Clip,
+    b: &Clip,
+    opts: &ComposeOptions,
+    gap: f64,
+    humanoid: &Humanoid,
+) -> Result<(Clip, ComposeReport)> {
+    let bearing = opts
+        .bearing
+        .unwrap_or_else(|| strike_bearing(a, opts, humanoid));
+    let at = |d: f64| {
+        place_pair(
+            a,
+            b,
+            &ComposeOptions {
+                distance: d,
+                bearing: Some(bearing),
+                ..opts.clone()
+            },
+            humanoid,
+        )
+    };
     const FAR: f64 = 4.0;
     const STEP: f64 = 0.02;
     if at(FAR)?.1.closest_m < gap {
-        return Err(Error::motion("composition", format!("even {FAR} m apart the characters come closer than {gap} m")));
+        return Err(Error::motion(
+            "composition",
+            format!("even {FAR} m apart the characters come closer than {gap} m"),
+        ));
     }
     let mut hi = FAR;
     while at(hi - STEP)?.1.closest_m >= gap {
         hi -= STEP;
         if hi - STEP <= 0.0 {
-            return Err(Error::motion("composition", format!("a's hands and feet never come within {gap} m of b's trunk or head")));
+            return Err(Error::motion(
+                "composition",
+                format!("a's hands and feet never come within {gap} m of b's trunk or head"),
+            ));
         }
     }
     // Contact at hi - STEP, none at hi: bisect between them.

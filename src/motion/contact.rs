@@ -35,7 +35,12 @@ impl CollisionBodies {
         let mut shapes = Vec::with_capacity(NUM_BODIES);
         let mut reach = [0.0f64; NUM_BODIES];
         for b in BodyId::all() {
-            let body: Vec<(SharedShape, Pose)> = humanoid.body(b).shapes.iter().map(|s| s.collision_shape()).collect();
+            let body: Vec<(SharedShape, Pose)> = humanoid
+                .body(b)
+                .shapes
+                .iter()
+                .map(|s| s.collision_shape())
+                .collect();
             for (shape, pose) in &body {
                 let sphere = shape.compute_bounding_sphere(pose);
                 reach[b.0] = reach[b.0].max((sphere.center().length() + sphere.radius()) as f64);
@@ -77,15 +82,25 @@ pub fn frame_contacts(bodies: &CollisionBodies, a: &BodyPoses, b: &BodyPoses) ->
             let mut closest = f64::INFINITY;
             for (si, li) in &bodies.shapes[i] {
                 for (sj, lj) in &bodies.shapes[j] {
-                    let contact = query::contact(&(pi * *li), si.as_ref(), &(pj * *lj), sj.as_ref(), CONTACT_DISTANCE_M as f32)
-                        .expect("capsules, boxes and balls are supported by parry's contact query");
+                    let contact = query::contact(
+                        &(pi * *li),
+                        si.as_ref(),
+                        &(pj * *lj),
+                        sj.as_ref(),
+                        CONTACT_DISTANCE_M as f32,
+                    )
+                    .expect("capsules, boxes and balls are supported by parry's contact query");
                     if let Some(c) = contact {
                         closest = closest.min(c.dist as f64);
                     }
                 }
             }
             if closest <= CONTACT_DISTANCE_M {
-                out.push(BodyContact { a: BodyId(i), b: BodyId(j), distance_m: closest });
+                out.push(BodyContact {
+                    a: BodyId(i),
+                    b: BodyId(j),
+                    distance_m: closest,
+                });
             }
         }
     }
@@ -151,9 +166,19 @@ pub fn pair_contact(clip: &Clip, humanoid: &Humanoid) -> Option<PairContact> {
     let sk = Skeleton::new(humanoid);
     let bodies = CollisionBodies::new(humanoid);
     let (ma, mb) = (&clip.characters[0], &clip.characters[1]);
-    let mut report = PairContact { penetration_max_m: 0.0, penetration_at: None, contact_frames: Vec::new(), contact_share: 0.0, touching: Vec::new() };
+    let mut report = PairContact {
+        penetration_max_m: 0.0,
+        penetration_at: None,
+        contact_frames: Vec::new(),
+        contact_share: 0.0,
+        touching: Vec::new(),
+    };
     for f in 0..clip.frames() {
-        let contacts = frame_contacts(&bodies, &sk.forward(ma.root(f), &ma.rots(f)), &sk.forward(mb.root(f), &mb.rots(f)));
+        let contacts = frame_contacts(
+            &bodies,
+            &sk.forward(ma.root(f), &ma.rots(f)),
+            &sk.forward(mb.root(f), &mb.rots(f)),
+        );
         if contacts.is_empty() {
             continue;
         }
@@ -163,17 +188,29 @@ pub fn pair_contact(clip: &Clip, humanoid: &Humanoid) -> Option<PairContact> {
                 report.penetration_max_m = -c.distance_m;
                 report.penetration_at = Some((f, c.a.name().to_string(), c.b.name().to_string()));
             }
-            match report.touching.iter_mut().find(|t| t.a == c.a.name() && t.b == c.b.name()) {
+            match report
+                .touching
+                .iter_mut()
+                .find(|t| t.a == c.a.name() && t.b == c.b.name())
+            {
                 Some(t) => {
                     t.frames += 1;
                     t.last = f;
                 }
-                None => report.touching.push(TouchingBodies { a: c.a.name().into(), b: c.b.name().into(), frames: 1, first: f, last: f }),
+                None => report.touching.push(TouchingBodies {
+                    a: c.a.name().into(),
+                    b: c.b.name().into(),
+                    frames: 1,
+                    first: f,
+                    last: f,
+                }),
             }
         }
     }
     report.contact_share = report.contact_frames.len() as f64 / clip.frames().max(1) as f64;
-    report.touching.sort_by(|x, y| y.frames.cmp(&x.frames).then(x.first.cmp(&y.first)));
+    report
+        .touching
+        .sort_by(|x, y| y.frames.cmp(&x.frames).then(x.first.cmp(&y.first)));
     Some(report)
 }
 
@@ -186,7 +223,11 @@ pub fn frame_ranges(frames: &[usize]) -> String {
         while i + 1 < frames.len() && frames[i + 1] == frames[i] + 1 {
             i += 1;
         }
-        parts.push(if frames[i] == start { start.to_string() } else { format!("{start}-{}", frames[i]) });
+        parts.push(if frames[i] == start {
+            start.to_string()
+        } else {
+            format!("{start}-{}", frames[i])
+        });
         i += 1;
     }
     parts.join(", ")

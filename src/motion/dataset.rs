@@ -69,22 +69,38 @@ pub struct Manifest {
 impl Manifest {
     pub fn load(path: &Path) -> Result<Manifest> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let m: Manifest = serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: path.display().to_string(), msg: e.to_string() })?;
+        let m: Manifest = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
+            file: path.display().to_string(),
+            msg: e.to_string(),
+        })?;
         m.validate(&path.display().to_string())?;
         Ok(m)
     }
 
     pub fn validate(&self, file: &str) -> Result<()> {
         for (i, e) in self.clips.iter().enumerate() {
-            let invalid = |field: &str, msg: String| Error::Invalid { file: file.into(), field: format!("clips[{i}].{field}"), msg };
+            let invalid = |field: &str, msg: String| Error::Invalid {
+                file: file.into(),
+                field: format!("clips[{i}].{field}"),
+                msg,
+            };
             if e.name.is_empty() || self.clips[..i].iter().any(|o| o.name == e.name) {
-                return Err(invalid("name", format!("empty or duplicate clip name `{}`", e.name)));
+                return Err(invalid(
+                    "name",
+                    format!("empty or duplicate clip name `{}`", e.name),
+                ));
             }
             if !(1..=2).contains(&e.characters) {
-                return Err(invalid("characters", format!("1 or 2, got {}", e.characters)));
+                return Err(invalid(
+                    "characters",
+                    format!("1 or 2, got {}", e.characters),
+                ));
             }
             if e.synthetic != e.tags.iter().any(|t| t == "synthetic") {
-                return Err(invalid("tags", "the `synthetic` tag must match the synthetic flag".into()));
+                return Err(invalid(
+                    "tags",
+                    "the `synthetic` tag must match the synthetic flag".into(),
+                ));
             }
         }
         Ok(())
@@ -92,23 +108,38 @@ impl Manifest {
 
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = serde_yaml::to_string(self).expect("plain data serialises");
-        let header = "# duet motion data set (written by `duet-train data rebuild`; see docs/motion.md).\n";
+        let header =
+            "# duet motion data set (written by `duet-train data rebuild`; see docs/motion.md).\n";
         write_atomic(path, format!("{header}{text}").as_bytes())
     }
 }
 
 /// The hand-shake pair, embedded at build time so the node's demo needs no file at run time.
 pub fn demo_clip() -> Clip {
-    Clip::from_bytes(include_bytes!("../../data/cmu_18_01_19_01_handshake.safetensors"), "data/cmu_18_01_19_01_handshake.safetensors")
-        .expect("the shipped demo clip is valid (checked by tests)")
+    Clip::from_bytes(
+        include_bytes!("../../data/cmu_18_01_19_01_handshake.safetensors"),
+        "data/cmu_18_01_19_01_handshake.safetensors",
+    )
+    .expect("the shipped demo clip is valid (checked by tests)")
 }
 
 /// One clip to build: from one or two raw files, or composed from two built clips.
 enum Recipe {
-    Import { inputs: &'static [&'static str] },
+    Import {
+        inputs: &'static [&'static str],
+    },
     /// A CMU two-person trial: the two subjects' files of one take (`mocap/cmu/interaction/<a>.bvh`).
-    Pair { a: &'static str, b: &'static str },
-    Compose { a: &'static str, b: &'static str, gap: f64, hold_b: bool, a_start: f64 },
+    Pair {
+        a: &'static str,
+        b: &'static str,
+    },
+    Compose {
+        a: &'static str,
+        b: &'static str,
+        gap: f64,
+        hold_b: bool,
+        a_start: f64,
+    },
 }
 
 struct Planned {
@@ -131,14 +162,30 @@ const CMU_REWRITTEN: &str = "CMU Graphics Lab Motion Capture Database terms (moc
 fn plan() -> Vec<Planned> {
     use Recipe::*;
     use Split::*;
-    let pair = |name: &'static str, a: &'static str, b: &'static str, split, what: &'static str, contact: &'static str, description| Planned {
+    let pair = |name: &'static str,
+                a: &'static str,
+                b: &'static str,
+                split,
+                what: &'static str,
+                contact: &'static str,
+                description| Planned {
         name,
         recipe: Pair { a, b },
         split,
         tags: vec!["interaction", "real", "cmu", what, contact],
         description,
     };
-    let dm = |name: &'static str, file: &'static [&'static str], split, tags: &[&'static str], description| Planned { name, recipe: Import { inputs: file }, split, tags: tags.to_vec(), description };
+    let dm = |name: &'static str,
+              file: &'static [&'static str],
+              split,
+              tags: &[&'static str],
+              description| Planned {
+        name,
+        recipe: Import { inputs: file },
+        split,
+        tags: tags.to_vec(),
+        description,
+    };
     vec![
         pair("cmu_18_01_19_01_handshake", "18_01", "19_01", Train, "handshake", "hands", "CMU 18_01 + 19_01: walk up, shake hands (captured together)"),
         pair("cmu_18_02_19_02_handshake", "18_02", "19_02", Test, "handshake", "hands", "CMU 18_02 + 19_02: walk up, shake hands, second take (captured together)"),
@@ -178,7 +225,11 @@ fn plan() -> Vec<Planned> {
 /// Rebuild every clip and `manifest.yaml` in `out` from the raw data in `shared`.
 pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifest> {
     if !shared.join("mocap").is_dir() {
-        return Err(Error::Invalid { file: shared.display().to_string(), field: "mocap/".into(), msg: "not the raw data folder (no mocap/ inside)".into() });
+        return Err(Error::Invalid {
+            file: shared.display().to_string(),
+            field: "mocap/".into(),
+            msg: "not the raw data folder (no mocap/ inside)".into(),
+        });
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut built: Vec<(String, Clip)> = Vec::new();
@@ -187,7 +238,10 @@ pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifes
         let clip = match &p.recipe {
             Recipe::Pair { a, b } => {
                 let paths = [a, b].map(|t| shared.join(format!("mocap/cmu/interaction/{t}.bvh")));
-                let opts = ImportOptions { description: Some(p.description.to_string()), ..Default::default() };
+                let opts = ImportOptions {
+                    description: Some(p.description.to_string()),
+                    ..Default::default()
+                };
                 import(&[&paths[0], &paths[1]], humanoid, &opts)?
             }
             Recipe::Import { inputs } => {
@@ -201,9 +255,25 @@ pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifes
                 };
                 import(&refs, humanoid, &opts)?
             }
-            Recipe::Compose { a, b, gap, hold_b, a_start } => {
-                let find = |n: &str| built.iter().find(|(k, _)| k == n).map(|(_, c)| c).expect("plan composes earlier clips");
-                let opts = ComposeOptions { hold_b: *hold_b, a_start: *a_start, ..Default::default() };
+            Recipe::Compose {
+                a,
+                b,
+                gap,
+                hold_b,
+                a_start,
+            } => {
+                let find = |n: &str| {
+                    built
+                        .iter()
+                        .find(|(k, _)| k == n)
+                        .map(|(_, c)| c)
+                        .expect("plan composes earlier clips")
+                };
+                let opts = ComposeOptions {
+                    hold_b: *hold_b,
+                    a_start: *a_start,
+                    ..Default::default()
+                };
                 let (mut clip, _) = compose_at_gap(find(a), find(b), &opts, *gap, humanoid)?;
                 clip.meta.description = format!("{}; {}", p.description, clip.meta.description);
                 clip
@@ -217,10 +287,16 @@ pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifes
             path,
             split: p.split,
             tags: p.tags.iter().map(|t| t.to_string()).collect(),
-            contact_kinds: contact.as_ref().map(|c| c.kinds().iter().map(|k| k.to_string()).collect()),
-            penetration_max_mm: contact.as_ref().map(|c| (c.penetration_max_m * 10_000.0).round() / 10.0),
+            contact_kinds: contact
+                .as_ref()
+                .map(|c| c.kinds().iter().map(|k| k.to_string()).collect()),
+            penetration_max_mm: contact
+                .as_ref()
+                .map(|c| (c.penetration_max_m * 10_000.0).round() / 10.0),
             contact_frames: contact.as_ref().map(|c| frame_ranges(&c.contact_frames)),
-            contact_share: contact.as_ref().map(|c| (c.contact_share * 1000.0).round() / 1000.0),
+            contact_share: contact
+                .as_ref()
+                .map(|c| (c.contact_share * 1000.0).round() / 1000.0),
             characters: clip.characters.len(),
             frames: clip.frames(),
             duration_s: (clip.duration() * 1000.0).round() / 1000.0,
@@ -248,7 +324,12 @@ pub fn table(m: &Manifest) -> String {
     ];
     for keep in groups {
         for e in m.clips.iter().filter(|e| keep(e)) {
-            let described: Vec<&str> = e.tags.iter().map(String::as_str).filter(|t| ["hands", "arm", "body"].contains(t)).collect();
+            let described: Vec<&str> = e
+                .tags
+                .iter()
+                .map(String::as_str)
+                .filter(|t| ["hands", "arm", "body"].contains(t))
+                .collect();
             let or_dash = |v: Option<String>| v.unwrap_or_else(|| "-".into());
             s += &format!(
                 "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} |\n",
@@ -256,7 +337,11 @@ pub fn table(m: &Manifest) -> String {
                 e.characters,
                 e.frames,
                 e.duration_s,
-                if described.is_empty() { "-".to_string() } else { described.join(", ") },
+                if described.is_empty() {
+                    "-".to_string()
+                } else {
+                    described.join(", ")
+                },
                 or_dash(e.contact_kinds.as_ref().map(|k| k.join(", "))),
                 or_dash(e.penetration_max_mm.map(|p| format!("{p:.1}"))),
                 or_dash(e.contact_share.map(|c| format!("{:.0} %", 100.0 * c))),

@@ -53,22 +53,35 @@ struct MotionFile {
 fn quat(v: &[f64], file: &str, field: String) -> Result<UnitQuaternion<f64>> {
     let q = Quaternion::new(v[0], v[1], v[2], v[3]);
     if !(q.norm() > 0.5 && q.norm() < 1.5) {
-        return Err(Error::Invalid { file: file.into(), field, msg: format!("not a unit quaternion (w, x, y, z) = {v:?}") });
+        return Err(Error::Invalid {
+            file: file.into(),
+            field,
+            msg: format!("not a unit quaternion (w, x, y, z) = {v:?}"),
+        });
     }
     Ok(UnitQuaternion::new_normalize(q))
 }
 
 pub fn parse(text: &str, file: &str) -> Result<SourceMotion> {
-    let mf: MotionFile =
-        serde_json::from_str(text).map_err(|e| Error::Parse { file: file.into(), msg: format!("DeepMimic motion JSON: {e}") })?;
+    let mf: MotionFile = serde_json::from_str(text).map_err(|e| Error::Parse {
+        file: file.into(),
+        msg: format!("DeepMimic motion JSON: {e}"),
+    })?;
     if mf.frames.len() < 2 {
-        return Err(Error::Invalid { file: file.into(), field: "Frames".into(), msg: format!("need at least 2 frames, got {}", mf.frames.len()) });
+        return Err(Error::Invalid {
+            file: file.into(),
+            field: "Frames".into(),
+            msg: format!("need at least 2 frames, got {}", mf.frames.len()),
+        });
     }
     let axes = AxisMap::y_up_x_forward();
     let skeleton = SourceSkeleton {
         names: JOINTS.iter().map(|j| j.0.to_string()).collect(),
         parents: JOINTS.iter().map(|j| j.1).collect(),
-        offsets: JOINTS.iter().map(|j| axes.vector(Vector3::from(j.2))).collect(),
+        offsets: JOINTS
+            .iter()
+            .map(|j| axes.vector(Vector3::from(j.2)))
+            .collect(),
         decl_lines: vec![0; JOINTS.len()],
     };
     let (mut times, mut root_pos, mut local_rot) = (Vec::new(), Vec::new(), Vec::new());
@@ -77,15 +90,27 @@ pub fn parse(text: &str, file: &str) -> Result<SourceMotion> {
     for (i, row) in mf.frames.iter().enumerate() {
         let field = |what: &str| format!("Frames[{i}]{what}");
         if row.len() != FRAME_LEN {
-            return Err(Error::Invalid { file: file.into(), field: field(""), msg: format!("{} values, expected {FRAME_LEN}", row.len()) });
+            return Err(Error::Invalid {
+                file: file.into(),
+                field: field(""),
+                msg: format!("{} values, expected {FRAME_LEN}", row.len()),
+            });
         }
         if let Some(k) = row.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Invalid { file: file.into(), field: field(&format!("[{k}]")), msg: "non-finite value".into() });
+            return Err(Error::Invalid {
+                file: file.into(),
+                field: field(&format!("[{k}]")),
+                msg: "non-finite value".into(),
+            });
         }
         times.push(t);
         let dur = row[0];
         if i < last && !(dur > 0.0) {
-            return Err(Error::Invalid { file: file.into(), field: field("[0]"), msg: format!("frame duration must be positive, got {dur}") });
+            return Err(Error::Invalid {
+                file: file.into(),
+                field: field("[0]"),
+                msg: format!("frame duration must be positive, got {dur}"),
+            });
         }
         t += dur;
         root_pos.push(axes.vector(Vector3::new(row[1], row[2], row[3])));
@@ -120,7 +145,10 @@ pub fn parse(text: &str, file: &str) -> Result<SourceMotion> {
         times,
         root_pos,
         local_rot,
-        notes: vec![format!("DeepMimic humanoid3d, Loop={}, y-up converted to z-up", mf.looping)],
+        notes: vec![format!(
+            "DeepMimic humanoid3d, Loop={}, y-up converted to z-up",
+            mf.looping
+        )],
     };
     motion.validate()?;
     Ok(motion)

@@ -32,12 +32,18 @@ impl Skeleton {
             let id = BodyId::from_name(name).expect("canonical body");
             for shape in &h.body(id).shapes {
                 match shape {
-                    Shape::Box { center, half_extents } => {
+                    Shape::Box {
+                        center,
+                        half_extents,
+                    } => {
                         for sx in [-1.0, 1.0] {
                             for sy in [-1.0, 1.0] {
                                 let c = Vector3::from(*center);
                                 let e = Vector3::from(*half_extents);
-                                foot_points.push((id.0, Point3::from(c + Vector3::new(sx * e.x, sy * e.y, -e.z))));
+                                foot_points.push((
+                                    id.0,
+                                    Point3::from(c + Vector3::new(sx * e.x, sy * e.y, -e.z)),
+                                ));
                             }
                         }
                     }
@@ -47,7 +53,8 @@ impl Skeleton {
                         }
                     }
                     Shape::Sphere { center, radius } => {
-                        foot_points.push((id.0, Point3::new(center[0], center[1], center[2] - radius)));
+                        foot_points
+                            .push((id.0, Point3::new(center[0], center[1], center[2] - radius)));
                     }
                 }
             }
@@ -55,7 +62,11 @@ impl Skeleton {
         // A bone's length is its child's offset: thigh = knee offset, shin = ankle offset.
         let len = |child: &str| offsets[BodyId::from_name(child).expect("canonical body").0].norm();
         let leg_length = 0.5 * (len("L_Knee") + len("L_Ankle") + len("R_Knee") + len("R_Ankle"));
-        Skeleton { offsets, foot_points, leg_length }
+        Skeleton {
+            offsets,
+            foot_points,
+            leg_length,
+        }
     }
 
     /// Rest-pose joint positions relative to the root joint.
@@ -65,7 +76,11 @@ impl Skeleton {
     }
 
     /// Forward kinematics of a clip pose (`local[0]` is the root's world rotation).
-    pub fn forward(&self, root: Vector3<f64>, local: &[UnitQuaternion<f64>; NUM_BODIES]) -> BodyPoses {
+    pub fn forward(
+        &self,
+        root: Vector3<f64>,
+        local: &[UnitQuaternion<f64>; NUM_BODIES],
+    ) -> BodyPoses {
         let (pos, rot) = crate::humanoid::forward_kinematics(&self.offsets, root, local[0], local);
         BodyPoses { pos, rot }
     }

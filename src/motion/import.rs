@@ -38,7 +38,12 @@ pub struct ImportOptions {
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        ImportOptions { bvh_unit_m: bvh::CMU_UNIT_M, smpl_up: UpAxis::Z, licence: None, description: None }
+        ImportOptions {
+            bvh_unit_m: bvh::CMU_UNIT_M,
+            smpl_up: UpAxis::Z,
+            licence: None,
+            description: None,
+        }
     }
 }
 
@@ -66,7 +71,11 @@ pub fn detect(path: &Path) -> Result<Format> {
     if head[..n].starts_with(b"PK") {
         let arrays = npz::read_npz(path)?;
         let interhuman = arrays.keys().any(|k| k.starts_with("person1"));
-        return Ok(if interhuman { Format::InterHuman } else { Format::Amass });
+        return Ok(if interhuman {
+            Format::InterHuman
+        } else {
+            Format::Amass
+        });
     }
     Err(Error::Parse {
         file: path.display().to_string(),
@@ -89,11 +98,17 @@ fn default_licence(format: Format, path: &Path) -> String {
 }
 
 fn file_name(p: &Path) -> String {
-    p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| p.display().to_string())
+    p.file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| p.display().to_string())
 }
 
 /// Read one source file into source motions (one, or two for an InterHuman record).
-pub fn read_sources(path: &Path, skeleton: &Skeleton, opts: &ImportOptions) -> Result<(Format, Vec<SourceMotion>)> {
+pub fn read_sources(
+    path: &Path,
+    skeleton: &Skeleton,
+    opts: &ImportOptions,
+) -> Result<(Format, Vec<SourceMotion>)> {
     let format = detect(path)?;
     let sources = match format {
         Format::Bvh => vec![bvh::load(path, opts.bvh_unit_m)?],
@@ -104,7 +119,8 @@ pub fn read_sources(path: &Path, skeleton: &Skeleton, opts: &ImportOptions) -> R
             return Err(Error::Invalid {
                 file: path.display().to_string(),
                 field: "input".into(),
-                msg: "already a processed clip; use it directly (or as an input to --compose)".into(),
+                msg: "already a processed clip; use it directly (or as an input to --compose)"
+                    .into(),
             })
         }
     };
@@ -123,20 +139,43 @@ pub fn import(inputs: &[&Path], humanoid: &Humanoid, opts: &ImportOptions) -> Re
         sources.extend(s);
     }
     if sources.is_empty() || sources.len() > 2 {
-        return Err(Error::usage("import", format!("takes one or two characters, got {} from {} file(s)", sources.len(), inputs.len())));
+        return Err(Error::usage(
+            "import",
+            format!(
+                "takes one or two characters, got {} from {} file(s)",
+                sources.len(),
+                inputs.len()
+            ),
+        ));
     }
     let (characters, stats) = retarget_all(&sources, &skeleton)?;
     let mut notes: Vec<String> = sources.iter().flat_map(|s| s.notes.clone()).collect();
     notes.dedup();
-    let source = inputs.iter().map(|p| file_name(p)).collect::<Vec<_>>().join(" + ");
-    let licence = opts.licence.clone().unwrap_or_else(|| default_licence(formats[0], inputs[0]));
+    let source = inputs
+        .iter()
+        .map(|p| file_name(p))
+        .collect::<Vec<_>>()
+        .join(" + ");
+    let licence = opts
+        .licence
+        .clone()
+        .unwrap_or_else(|| default_licence(formats[0], inputs[0]));
     let description = match &opts.description {
         Some(d) => format!("{d}; {}", notes.join("; ")),
         None => notes.join("; "),
     };
-    let retarget = (!stats.bone_dir_err_deg_mean.is_empty() || stats.source_hand_dist_min_m.is_some()).then_some(stats);
+    let retarget = (!stats.bone_dir_err_deg_mean.is_empty()
+        || stats.source_hand_dist_min_m.is_some())
+    .then_some(stats);
     let clip = Clip {
-        meta: ClipMeta { fps: CLIP_FPS, source, licence, synthetic: false, description, retarget },
+        meta: ClipMeta {
+            fps: CLIP_FPS,
+            source,
+            licence,
+            synthetic: false,
+            description,
+            retarget,
+        },
         characters,
     };
     clip.validate(&inputs[0].display().to_string())?;
@@ -192,7 +231,10 @@ pub fn inspect(clip: &Clip, humanoid: &Humanoid) -> InspectReport {
     let stats = clip.meta.retarget.as_ref();
     let mean = |v: &Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let hand = clip.is_pair().then(|| {
-        closest_hand_distance(&our_hands(&clip.characters[0], &sk), &our_hands(&clip.characters[1], &sk))
+        closest_hand_distance(
+            &our_hands(&clip.characters[0], &sk),
+            &our_hands(&clip.characters[1], &sk),
+        )
     });
     InspectReport {
         frames: clip.frames(),
@@ -204,7 +246,8 @@ pub fn inspect(clip: &Clip, humanoid: &Humanoid) -> InspectReport {
         root_height_range_m: heights,
         foot_penetration_cm_max: 100.0 * penetration.max(0.0),
         bone_dir_err_deg_mean: stats.and_then(|s| mean(&s.bone_dir_err_deg_mean)),
-        bone_dir_err_deg_max: stats.and_then(|s| s.bone_dir_err_deg_max.iter().copied().reduce(f64::max)),
+        bone_dir_err_deg_max: stats
+            .and_then(|s| s.bone_dir_err_deg_max.iter().copied().reduce(f64::max)),
         hand_dist_min_m: hand,
         source_hand_dist_min_m: stats.and_then(|s| s.source_hand_dist_min_m),
         contact: pair_contact(clip, humanoid),

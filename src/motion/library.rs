@@ -38,7 +38,10 @@ impl RefFrame {
             root_pos: self.root_pos,
             root_rot: self.local_rot[0],
             local_rot: self.local_rot,
-            velocities: Some(crate::sim::BodyVelocities { linear: self.body_linvel, angular: self.body_angvel }),
+            velocities: Some(crate::sim::BodyVelocities {
+                linear: self.body_linvel,
+                angular: self.body_angvel,
+            }),
         }
     }
 
@@ -87,20 +90,31 @@ pub struct ClipStats {
 pub const SUCCESS_FLOOR: f64 = 0.01;
 
 /// Probabilities of each clip under `strategy`. `durations` in s; `stats` per clip.
-pub fn probabilities(strategy: SamplingStrategy, durations: &[f64], stats: &[ClipStats]) -> Result<Vec<f64>> {
+pub fn probabilities(
+    strategy: SamplingStrategy,
+    durations: &[f64],
+    stats: &[ClipStats],
+) -> Result<Vec<f64>> {
     let n = durations.len();
     if n == 0 {
-        return Err(Error::motion("motion library", "cannot sample from an empty motion library"));
+        return Err(Error::motion(
+            "motion library",
+            "cannot sample from an empty motion library",
+        ));
     }
     if stats.len() != n {
-        return Err(Error::motion("motion library", format!("{} clip statistics for {n} clips", stats.len())));
+        return Err(Error::motion(
+            "motion library",
+            format!("{} clip statistics for {n} clips", stats.len()),
+        ));
     }
     let weights: Vec<f64> = match strategy {
         SamplingStrategy::Uniform => vec![1.0; n],
         SamplingStrategy::Duration => durations.iter().map(|d| d.max(0.0)).collect(),
-        SamplingStrategy::SuccessRate => {
-            stats.iter().map(|s| (1.0 - s.success_rate.unwrap_or(0.0).clamp(0.0, 1.0)).max(SUCCESS_FLOOR)).collect()
-        }
+        SamplingStrategy::SuccessRate => stats
+            .iter()
+            .map(|s| (1.0 - s.success_rate.unwrap_or(0.0).clamp(0.0, 1.0)).max(SUCCESS_FLOOR))
+            .collect(),
         SamplingStrategy::Softmax { temperature } => {
             if !(temperature.is_finite() && temperature > 0.0) {
                 return Err(Error::Invalid {
@@ -110,14 +124,20 @@ pub fn probabilities(strategy: SamplingStrategy, durations: &[f64], stats: &[Cli
                 });
             }
             // Unmeasured clips count as reward 0 (the lowest a tracking reward in [0, 1] can be).
-            let logits: Vec<f64> = stats.iter().map(|s| -s.mean_reward.unwrap_or(0.0) / temperature).collect();
+            let logits: Vec<f64> = stats
+                .iter()
+                .map(|s| -s.mean_reward.unwrap_or(0.0) / temperature)
+                .collect();
             let top = logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             logits.iter().map(|l| (l - top).exp()).collect()
         }
     };
     let total: f64 = weights.iter().sum();
     if !(total.is_finite() && total > 0.0) {
-        return Err(Error::motion("motion library", format!("sampling weights sum to {total}; every clip has zero weight")));
+        return Err(Error::motion(
+            "motion library",
+            format!("sampling weights sum to {total}; every clip has zero weight"),
+        ));
     }
     Ok(weights.iter().map(|w| w / total).collect())
 }
@@ -143,15 +163,26 @@ pub struct MotionLibrary {
 
 impl MotionLibrary {
     pub fn new(humanoid: &Humanoid) -> MotionLibrary {
-        MotionLibrary { skeleton: Skeleton::new(humanoid), clips: Vec::new() }
+        MotionLibrary {
+            skeleton: Skeleton::new(humanoid),
+            clips: Vec::new(),
+        }
     }
 
     /// Load every clip of a manifest (paths relative to the manifest's folder), optionally one split only.
-    pub fn from_manifest(path: &Path, humanoid: &Humanoid, split: Option<Split>) -> Result<MotionLibrary> {
+    pub fn from_manifest(
+        path: &Path,
+        humanoid: &Humanoid,
+        split: Option<Split>,
+    ) -> Result<MotionLibrary> {
         let manifest = Manifest::load(path)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut lib = MotionLibrary::new(humanoid);
-        for e in manifest.clips.iter().filter(|e| split.is_none_or(|s| s == e.split)) {
+        for e in manifest
+            .clips
+            .iter()
+            .filter(|e| split.is_none_or(|s| s == e.split))
+        {
             let clip = Clip::load(&dir.join(&e.path))?;
             lib.add(&e.name, clip, e.split, e.tags.clone());
         }
@@ -159,7 +190,12 @@ impl MotionLibrary {
     }
 
     pub fn add(&mut self, name: &str, clip: Clip, split: Split, tags: Vec<String>) {
-        self.clips.push(LibraryClip { name: name.to_string(), clip, split, tags });
+        self.clips.push(LibraryClip {
+            name: name.to_string(),
+            clip,
+            split,
+            tags,
+        });
     }
 
     pub fn durations(&self) -> Vec<f64> {
@@ -167,14 +203,24 @@ impl MotionLibrary {
     }
 
     /// Root position and local rotations of character `ch` of clip `clip` at frame `frame` exactly.
-    pub fn frame_pose(&self, clip: usize, ch: usize, frame: usize) -> (Vector3<f64>, [UnitQuaternion<f64>; NUM_BODIES]) {
+    pub fn frame_pose(
+        &self,
+        clip: usize,
+        ch: usize,
+        frame: usize,
+    ) -> (Vector3<f64>, [UnitQuaternion<f64>; NUM_BODIES]) {
         let m = &self.clips[clip].clip.characters[ch];
         (m.root(frame), m.rots(frame))
     }
 
     /// Root position and local rotations of character `ch` of clip `clip` at time `t` s (clamped to the
     /// clip), interpolated between the neighbouring frames.
-    pub fn pose_at(&self, clip: usize, ch: usize, t: f64) -> (Vector3<f64>, [UnitQuaternion<f64>; NUM_BODIES]) {
+    pub fn pose_at(
+        &self,
+        clip: usize,
+        ch: usize,
+        t: f64,
+    ) -> (Vector3<f64>, [UnitQuaternion<f64>; NUM_BODIES]) {
         let c = &self.clips[clip].clip;
         let m = &c.characters[ch];
         let x = (t * c.meta.fps).clamp(0.0, (m.frames() - 1) as f64);
@@ -192,7 +238,13 @@ impl MotionLibrary {
         let c = &self.clips[clip].clip;
         let h = 0.5 / c.meta.fps;
         let (ta, tb) = ((t - h).max(0.0), (t + h).min(c.duration()));
-        RefFrame::from_poses(&self.skeleton, self.pose_at(clip, ch, t), self.pose_at(clip, ch, ta), self.pose_at(clip, ch, tb), tb - ta)
+        RefFrame::from_poses(
+            &self.skeleton,
+            self.pose_at(clip, ch, t),
+            self.pose_at(clip, ch, ta),
+            self.pose_at(clip, ch, tb),
+            tb - ta,
+        )
     }
 }
 
@@ -203,10 +255,19 @@ impl RefFrame {
     /// The reference frame of pose `now`, with velocities differenced between `before` and `after`,
     /// `dt` s apart (zero velocities when `dt` is 0). Used for clip frames and for the node's streamed
     /// reference (previous and current frame), so both feed the policy the same quantities.
-    pub fn from_poses(skeleton: &Skeleton, now: RootAndLocal, before: RootAndLocal, after: RootAndLocal, dt: f64) -> RefFrame {
+    pub fn from_poses(
+        skeleton: &Skeleton,
+        now: RootAndLocal,
+        before: RootAndLocal,
+        after: RootAndLocal,
+        dt: f64,
+    ) -> RefFrame {
         let (root, local) = now;
         let pose = skeleton.forward(root, &local);
-        let (pa, pb) = (skeleton.forward(before.0, &before.1), skeleton.forward(after.0, &after.1));
+        let (pa, pb) = (
+            skeleton.forward(before.0, &before.1),
+            skeleton.forward(after.0, &after.1),
+        );
         let mut frame = RefFrame {
             root_pos: root,
             local_rot: local,
@@ -242,11 +303,20 @@ impl RefFrame {
 impl MotionLibrary {
     /// Pick a clip under `strategy` and a start time uniform over its duration (reference state
     /// initialisation); both characters of a pair start from the same frame.
-    pub fn sample(&self, strategy: SamplingStrategy, stats: &[ClipStats], rng: &mut impl Rng) -> Result<(usize, f64)> {
+    pub fn sample(
+        &self,
+        strategy: SamplingStrategy,
+        stats: &[ClipStats],
+        rng: &mut impl Rng,
+    ) -> Result<(usize, f64)> {
         let probs = probabilities(strategy, &self.durations(), stats)?;
         let i = draw(&probs, rng);
         let d = self.clips[i].clip.duration();
-        let t = if d > 0.0 { rng.random_range(0.0..d) } else { 0.0 };
+        let t = if d > 0.0 {
+            rng.random_range(0.0..d)
+        } else {
+            0.0
+        };
         Ok((i, t))
     }
 }
@@ -257,7 +327,13 @@ mod tests {
     use rand::SeedableRng;
 
     fn stats(rewards: &[f64]) -> Vec<ClipStats> {
-        rewards.iter().map(|r| ClipStats { success_rate: None, mean_reward: Some(*r) }).collect()
+        rewards
+            .iter()
+            .map(|r| ClipStats {
+                success_rate: None,
+                mean_reward: Some(*r),
+            })
+            .collect()
     }
 
     #[test]
@@ -275,7 +351,10 @@ mod tests {
         let d = [1.0; 4];
         let s: Vec<ClipStats> = [Some(0.0), Some(0.5), Some(1.0), None]
             .iter()
-            .map(|r| ClipStats { success_rate: *r, mean_reward: None })
+            .map(|r| ClipStats {
+                success_rate: *r,
+                mean_reward: None,
+            })
             .collect();
         let p = probabilities(SamplingStrategy::SuccessRate, &d, &s).unwrap();
         // weights 1, 0.5, 0.01 (floor), 1 (unmeasured = never succeeded)
@@ -289,27 +368,55 @@ mod tests {
     fn softmax_matches_formula_and_temperature_limits() {
         let d = [1.0; 3];
         let r = [0.2, 0.5, 0.9];
-        let p = probabilities(SamplingStrategy::Softmax { temperature: 0.5 }, &d, &stats(&r)).unwrap();
+        let p = probabilities(
+            SamplingStrategy::Softmax { temperature: 0.5 },
+            &d,
+            &stats(&r),
+        )
+        .unwrap();
         let e: Vec<f64> = r.iter().map(|x| (-x / 0.5f64).exp()).collect();
         let z: f64 = e.iter().sum();
         for (a, b) in p.iter().zip(&e) {
             assert!((a - b / z).abs() < 1e-12);
         }
         // T -> 0: all mass on the worst-tracked clip (lowest reward), no NaN from overflow.
-        let p = probabilities(SamplingStrategy::Softmax { temperature: 1e-6 }, &d, &stats(&r)).unwrap();
-        assert!((p[0] - 1.0).abs() < 1e-12 && p[1] < 1e-12 && p[2] < 1e-12, "{p:?}");
+        let p = probabilities(
+            SamplingStrategy::Softmax { temperature: 1e-6 },
+            &d,
+            &stats(&r),
+        )
+        .unwrap();
+        assert!(
+            (p[0] - 1.0).abs() < 1e-12 && p[1] < 1e-12 && p[2] < 1e-12,
+            "{p:?}"
+        );
         // T -> inf: uniform.
-        let p = probabilities(SamplingStrategy::Softmax { temperature: 1e9 }, &d, &stats(&r)).unwrap();
+        let p = probabilities(
+            SamplingStrategy::Softmax { temperature: 1e9 },
+            &d,
+            &stats(&r),
+        )
+        .unwrap();
         assert!(p.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-8), "{p:?}");
         // Lower reward always more likely at finite T.
-        let p = probabilities(SamplingStrategy::Softmax { temperature: 0.1 }, &d, &stats(&r)).unwrap();
+        let p = probabilities(
+            SamplingStrategy::Softmax { temperature: 0.1 },
+            &d,
+            &stats(&r),
+        )
+        .unwrap();
         assert!(p[0] > p[1] && p[1] > p[2]);
     }
 
     #[test]
     fn bad_temperature_and_empty_library_are_errors() {
         for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            let e = probabilities(SamplingStrategy::Softmax { temperature: t }, &[1.0], &stats(&[0.5])).unwrap_err();
+            let e = probabilities(
+                SamplingStrategy::Softmax { temperature: t },
+                &[1.0],
+                &stats(&[0.5]),
+            )
+            .unwrap_err();
             assert!(e.to_string().contains("temperature"), "{e}");
         }
         assert!(probabilities(SamplingStrategy::Uniform, &[], &[]).is_err());
@@ -327,7 +434,10 @@ mod tests {
         for (c, q) in counts.iter().zip(p) {
             let freq = *c as f64 / n as f64;
             // 5 standard deviations of a binomial frequency.
-            assert!((freq - q).abs() < 5.0 * (q * (1.0 - q) / n as f64).sqrt(), "{counts:?}");
+            assert!(
+                (freq - q).abs() < 5.0 * (q * (1.0 - q) / n as f64).sqrt(),
+                "{counts:?}"
+            );
         }
     }
 }

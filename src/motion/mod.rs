@@ -20,4 +20,3 @@ pub mod source;
 pub use clip::{CharacterMotion, Clip, ClipMeta, RetargetStats, CLIP_FPS};
 pub use fk::{BodyPoses, Skeleton};
 pub use library::{ClipStats, MotionLibrary, RefFrame, SamplingStrategy};
-

@@ -34,7 +34,10 @@ pub fn parse_npy(bytes: &[u8], name: &str) -> std::result::Result<Array, String>
     }
     let (header_len, start) = match bytes[6] {
         1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        2 | 3 if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
+        2 | 3 if bytes.len() >= 12 => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
         v => return Err(format!("{name}: unsupported .npy version {v}")),
     };
     let header = bytes
@@ -46,30 +49,48 @@ pub fn parse_npy(bytes: &[u8], name: &str) -> std::result::Result<Array, String>
         let rest = header[i..].trim_start().strip_prefix(':')?.trim_start();
         Some(rest)
     };
-    let descr = field("descr").and_then(|r| r.strip_prefix('\'')).and_then(|r| r.split('\'').next());
+    let descr = field("descr")
+        .and_then(|r| r.strip_prefix('\''))
+        .and_then(|r| r.split('\'').next());
     let descr = descr.ok_or_else(|| format!("{name}: .npy header without descr"))?;
     if field("fortran_order").is_some_and(|r| r.starts_with("True")) {
         return Err(format!("{name}: Fortran-ordered arrays are not supported"));
     }
-    let shape_text = field("shape").and_then(|r| r.strip_prefix('(')).and_then(|r| r.split(')').next());
+    let shape_text = field("shape")
+        .and_then(|r| r.strip_prefix('('))
+        .and_then(|r| r.split(')').next());
     let shape_text = shape_text.ok_or_else(|| format!("{name}: .npy header without shape"))?;
     let shape = shape_text
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .map(|s| s.parse::<usize>().map_err(|_| format!("{name}: bad shape `{shape_text}`")))
+        .map(|s| {
+            s.parse::<usize>()
+                .map_err(|_| format!("{name}: bad shape `{shape_text}`"))
+        })
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let body = &bytes[start + header_len..];
     let width = match descr {
         "<f8" | "<i8" => 8,
         "<f4" | "<i4" => 4,
-        other => return Err(format!("{name}: unsupported dtype `{other}` (need little-endian f4, f8, i4 or i8)")),
+        other => {
+            return Err(format!(
+                "{name}: unsupported dtype `{other}` (need little-endian f4, f8, i4 or i8)"
+            ))
+        }
     };
     // The shape is the header's claim: its product may overflow, and is checked against the bytes there.
-    let count = shape.iter().try_fold(1usize, |n, &d| n.checked_mul(d)).filter(|n| n.checked_mul(width).is_some());
-    let count = count.ok_or_else(|| format!("{name}: shape `{shape_text}` holds more values than memory can"))?;
+    let count = shape
+        .iter()
+        .try_fold(1usize, |n, &d| n.checked_mul(d))
+        .filter(|n| n.checked_mul(width).is_some());
+    let count = count
+        .ok_or_else(|| format!("{name}: shape `{shape_text}` holds more values than memory can"))?;
     if body.len() < count * width {
-        return Err(format!("{name}: truncated data ({} bytes for {count} values of {width} bytes)", body.len()));
+        return Err(format!(
+            "{name}: truncated data ({} bytes for {count} values of {width} bytes)",
+            body.len()
+        ));
     }
     let data = body[..count * width]
         .chunks_exact(width)
@@ -88,7 +109,14 @@ pub fn write_npy(a: &Array) -> Vec<u8> {
     let shape = match a.shape.len() {
         0 => "()".to_string(),
         1 => format!("({},)", a.shape[0]),
-        _ => format!("({})", a.shape.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")),
+        _ => format!(
+            "({})",
+            a.shape
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     };
     let mut header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
     while (10 + header.len() + 1) % 64 != 0 {
@@ -109,12 +137,19 @@ pub fn write_npz(path: &Path, arrays: &[(&str, Array)]) -> Result<()> {
 }
 
 /// [`write_npz`] to any seekable writer (a file, or a `Cursor<Vec<u8>>`).
-pub fn write_npz_to<W: Write + std::io::Seek>(writer: W, arrays: &[(&str, Array)], path: &Path) -> Result<()> {
+pub fn write_npz_to<W: Write + std::io::Seek>(
+    writer: W,
+    arrays: &[(&str, Array)],
+    path: &Path,
+) -> Result<()> {
     let mut zip = zip::ZipWriter::new(writer);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    let opts =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, a) in arrays {
-        zip.start_file(format!("{name}.npy"), opts).map_err(|e| Error::encode(path, "npz", e))?;
-        zip.write_all(&write_npy(a)).map_err(|e| Error::io(path, e))?;
+        zip.start_file(format!("{name}.npy"), opts)
+            .map_err(|e| Error::encode(path, "npz", e))?;
+        zip.write_all(&write_npy(a))
+            .map_err(|e| Error::io(path, e))?;
     }
     zip.finish().map_err(|e| Error::encode(path, "npz", e))?;
     Ok(())
@@ -127,19 +162,34 @@ pub fn read_npz(path: &Path) -> Result<HashMap<String, Array>> {
 }
 
 /// [`read_npz`] on any seekable reader (a file, or bytes in memory); `file` names it in errors.
-pub fn read_npz_from<R: Read + std::io::Seek>(reader: R, file: &str) -> Result<HashMap<String, Array>> {
-    let parse = |msg: String| Error::Parse { file: file.to_string(), msg };
-    let mut zip = zip::ZipArchive::new(reader).map_err(|e| parse(format!("not an .npz (zip) archive: {e}")))?;
+pub fn read_npz_from<R: Read + std::io::Seek>(
+    reader: R,
+    file: &str,
+) -> Result<HashMap<String, Array>> {
+    let parse = |msg: String| Error::Parse {
+        file: file.to_string(),
+        msg,
+    };
+    let mut zip = zip::ZipArchive::new(reader)
+        .map_err(|e| parse(format!("not an .npz (zip) archive: {e}")))?;
     let mut out = HashMap::new();
     for i in 0..zip.len() {
-        let member = zip.by_index(i).map_err(|e| parse(format!("member {i}: {e}")))?;
+        let member = zip
+            .by_index(i)
+            .map_err(|e| parse(format!("member {i}: {e}")))?;
         let name = member.name().trim_end_matches(".npy").to_string();
         // A member's declared size is the archive's word, not a fact: read at most what an array of
         // MAX_NPY_BYTES can need, so a forged header cannot make us allocate without bound.
         let mut bytes = Vec::new();
-        member.take(MAX_NPY_BYTES + 1).read_to_end(&mut bytes).map_err(|e| parse(format!("array `{name}`: {e}")))?;
+        member
+            .take(MAX_NPY_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| parse(format!("array `{name}`: {e}")))?;
         if bytes.len() as u64 > MAX_NPY_BYTES {
-            return Err(parse(format!("array `{name}`: larger than {} MB", MAX_NPY_BYTES >> 20)));
+            return Err(parse(format!(
+                "array `{name}`: larger than {} MB",
+                MAX_NPY_BYTES >> 20
+            )));
         }
         let array = parse_npy(&bytes, &format!("array `{name}`")).map_err(parse)?;
         out.insert(name, array);
@@ -154,7 +204,9 @@ const MAX_NPY_BYTES: u64 = 1 << 30;
 /// 4 L knee, 5 R knee, 6 spine2, 7 L ankle, 8 R ankle, 9 spine3, 10 L foot, 11 R foot, 12 neck,
 /// 13 L collar, 14 R collar, 15 head, 16 L shoulder, 17 R shoulder, 18 L elbow, 19 R elbow,
 /// 20 L wrist, 21 R wrist, 22 L hand, 23 R hand.
-pub const SMPL_OF_BODY: [usize; NUM_BODIES] = [0, 1, 4, 7, 10, 2, 5, 8, 11, 3, 6, 9, 12, 15, 13, 16, 18, 20, 22, 14, 17, 19, 21, 23];
+pub const SMPL_OF_BODY: [usize; NUM_BODIES] = [
+    0, 1, 4, 7, 10, 2, 5, 8, 11, 3, 6, 9, 12, 15, 13, 16, 18, 20, 22, 14, 17, 19, 21, 23,
+];
 
 /// Which way is up in the source's world frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -171,22 +223,38 @@ pub struct SmplSequence {
     pub trans: Vec<Vector3<f64>>,
 }
 
-fn get<'a>(arrays: &'a HashMap<String, Array>, names: &[&str], file: &str, needs: &str) -> Result<&'a Array> {
-    names.iter().find_map(|n| arrays.get(*n)).ok_or_else(|| Error::Invalid {
-        file: file.into(),
-        field: format!("array `{}`", names[0]),
-        msg: format!("missing ({needs})"),
-    })
+fn get<'a>(
+    arrays: &'a HashMap<String, Array>,
+    names: &[&str],
+    file: &str,
+    needs: &str,
+) -> Result<&'a Array> {
+    names
+        .iter()
+        .find_map(|n| arrays.get(*n))
+        .ok_or_else(|| Error::Invalid {
+            file: file.into(),
+            field: format!("array `{}`", names[0]),
+            msg: format!("missing ({needs})"),
+        })
 }
 
 /// Check an array is [T, cols] with finite values, naming the field otherwise.
 fn rows<'a>(a: &'a Array, name: &str, cols: usize, file: &str) -> Result<Vec<&'a [f64]>> {
-    let bad = |msg: String| Error::Invalid { file: file.into(), field: format!("array `{name}`"), msg };
+    let bad = |msg: String| Error::Invalid {
+        file: file.into(),
+        field: format!("array `{name}`"),
+        msg,
+    };
     if a.shape.len() != 2 || a.shape[1] < cols {
         return Err(bad(format!("shape {:?}, expected [T, {cols}]", a.shape)));
     }
     if let Some(i) = a.data.iter().position(|v| !v.is_finite()) {
-        return Err(bad(format!("non-finite value at row {}, column {}", i / a.shape[1], i % a.shape[1])));
+        return Err(bad(format!(
+            "non-finite value at row {}, column {}",
+            i / a.shape[1],
+            i % a.shape[1]
+        )));
     }
     Ok(a.data.chunks_exact(a.shape[1]).collect())
 }
@@ -201,26 +269,55 @@ pub fn load_amass(path: &Path, skeleton: &Skeleton, up: UpAxis) -> Result<Source
 }
 
 /// An AMASS record from its arrays; `file` names it in errors.
-pub fn amass_motion(arrays: &HashMap<String, Array>, file: &str, skeleton: &Skeleton, up: UpAxis) -> Result<SourceMotion> {
+pub fn amass_motion(
+    arrays: &HashMap<String, Array>,
+    file: &str,
+    skeleton: &Skeleton,
+    up: UpAxis,
+) -> Result<SourceMotion> {
     let file = file.to_string();
     const NEEDS: &str = "AMASS needs poses, trans, mocap_framerate";
     let poses = rows(get(&arrays, &["poses"], &file, NEEDS)?, "poses", 66, &file)?;
     let trans = rows(get(&arrays, &["trans"], &file, NEEDS)?, "trans", 3, &file)?;
-    let rate = get(&arrays, &["mocap_framerate", "mocap_frame_rate"], &file, NEEDS)?;
-    let fps = rate.data.first().copied().filter(|v| v.is_finite() && *v > 0.0).ok_or_else(|| Error::Invalid {
-        file: file.clone(),
-        field: "array `mocap_framerate`".into(),
-        msg: format!("expected one positive number, got {:?}", rate.data),
-    })?;
+    let rate = get(
+        &arrays,
+        &["mocap_framerate", "mocap_frame_rate"],
+        &file,
+        NEEDS,
+    )?;
+    let fps = rate
+        .data
+        .first()
+        .copied()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .ok_or_else(|| Error::Invalid {
+            file: file.clone(),
+            field: "array `mocap_framerate`".into(),
+            msg: format!("expected one positive number, got {:?}", rate.data),
+        })?;
     if poses.len() != trans.len() {
-        return Err(Error::Invalid { file, field: "array `trans`".into(), msg: format!("{} rows, `poses` has {}", trans.len(), poses.len()) });
+        return Err(Error::Invalid {
+            file,
+            field: "array `trans`".into(),
+            msg: format!("{} rows, `poses` has {}", trans.len(), poses.len()),
+        });
     }
     let seq = SmplSequence {
         root_orient: poses.iter().map(|r| aa(&r[0..3])).collect(),
-        pose_body: poses.iter().map(|r| std::array::from_fn(|j| aa(&r[3 + 3 * j..6 + 3 * j]))).collect(),
+        pose_body: poses
+            .iter()
+            .map(|r| std::array::from_fn(|j| aa(&r[3 + 3 * j..6 + 3 * j])))
+            .collect(),
         trans: trans.iter().map(|r| aa(r)).collect(),
     };
-    smpl_motion(&seq, fps, skeleton, up, &file, vec![format!("AMASS SMPL-H, {fps} Hz")])
+    smpl_motion(
+        &seq,
+        fps,
+        skeleton,
+        up,
+        &file,
+        vec![format!("AMASS SMPL-H, {fps} Hz")],
+    )
 }
 
 /// InterHuman record as `.npz`: both persons.
@@ -229,20 +326,36 @@ pub fn load_interhuman(path: &Path, skeleton: &Skeleton, up: UpAxis) -> Result<[
 }
 
 /// Both persons of an InterHuman record from its arrays; `file` names it in errors.
-pub fn interhuman_motions(arrays: &HashMap<String, Array>, file: &str, skeleton: &Skeleton, up: UpAxis)
-    -> Result<[SourceMotion; 2]> {
+pub fn interhuman_motions(
+    arrays: &HashMap<String, Array>,
+    file: &str,
+    skeleton: &Skeleton,
+    up: UpAxis,
+) -> Result<[SourceMotion; 2]> {
     let file = file.to_string();
     let fps = match arrays.get("mocap_framerate") {
         None => 30.0,
-        Some(rate) => rate.data.first().copied().filter(|v| v.is_finite() && *v > 0.0).ok_or_else(|| Error::Invalid {
-            file: file.clone(),
-            field: "array `mocap_framerate`".into(),
-            msg: format!("expected one positive number, got {:?}", rate.data),
-        })?,
+        Some(rate) => rate
+            .data
+            .first()
+            .copied()
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .ok_or_else(|| Error::Invalid {
+                file: file.clone(),
+                field: "array `mocap_framerate`".into(),
+                msg: format!("expected one positive number, got {:?}", rate.data),
+            })?,
     };
     let person = |p: &str| -> Result<SourceMotion> {
         let needs = format!("an InterHuman record needs {p}/trans, {p}/root_orient, {p}/pose_body");
-        let arr = |k: &str| get(&arrays, &[&format!("{p}/{k}"), &format!("{p}_{k}")], &file, &needs);
+        let arr = |k: &str| {
+            get(
+                &arrays,
+                &[&format!("{p}/{k}"), &format!("{p}_{k}")],
+                &file,
+                &needs,
+            )
+        };
         let trans = rows(arr("trans")?, &format!("{p}/trans"), 3, &file)?;
         let root = rows(arr("root_orient")?, &format!("{p}/root_orient"), 3, &file)?;
         let body = rows(arr("pose_body")?, &format!("{p}/pose_body"), 63, &file)?;
@@ -250,21 +363,43 @@ pub fn interhuman_motions(arrays: &HashMap<String, Array>, file: &str, skeleton:
             return Err(Error::Invalid {
                 file: file.clone(),
                 field: format!("array `{p}/trans`"),
-                msg: format!("frame counts differ: trans {}, root_orient {}, pose_body {}", trans.len(), root.len(), body.len()),
+                msg: format!(
+                    "frame counts differ: trans {}, root_orient {}, pose_body {}",
+                    trans.len(),
+                    root.len(),
+                    body.len()
+                ),
             });
         }
         let seq = SmplSequence {
             root_orient: root.iter().map(|r| aa(r)).collect(),
-            pose_body: body.iter().map(|r| std::array::from_fn(|j| aa(&r[3 * j..3 * j + 3]))).collect(),
+            pose_body: body
+                .iter()
+                .map(|r| std::array::from_fn(|j| aa(&r[3 * j..3 * j + 3])))
+                .collect(),
             trans: trans.iter().map(|r| aa(r)).collect(),
         };
-        smpl_motion(&seq, fps, skeleton, up, &format!("{file}:{p}"), vec![format!("InterHuman {p}, {fps} Hz")])
+        smpl_motion(
+            &seq,
+            fps,
+            skeleton,
+            up,
+            &format!("{file}:{p}"),
+            vec![format!("InterHuman {p}, {fps} Hz")],
+        )
     };
     Ok([person("person1")?, person("person2")?])
 }
 
 /// SMPL parameters -> a source motion on our skeleton (rotations re-expressed in our axes).
-pub fn smpl_motion(seq: &SmplSequence, fps: f64, skeleton: &Skeleton, up: UpAxis, file: &str, notes: Vec<String>) -> Result<SourceMotion> {
+pub fn smpl_motion(
+    seq: &SmplSequence,
+    fps: f64,
+    skeleton: &Skeleton,
+    up: UpAxis,
+    file: &str,
+    notes: Vec<String>,
+) -> Result<SourceMotion> {
     let body_axes = AxisMap::y_up_z_forward();
     let world_axes = match up {
         UpAxis::Y => AxisMap::y_up_z_forward(),

@@ -56,7 +56,13 @@ struct RigTable {
     /// (our from, our to, source from, source to, fitted or only measured).
     bones: &'static [(&'static str, &'static str, &'static str, &'static str, bool)],
     /// (our body, our from, our to, source from, source to): see [`Rig::leaf_align`].
-    leaf_align: &'static [(&'static str, &'static str, &'static str, &'static str, &'static str)],
+    leaf_align: &'static [(
+        &'static str,
+        &'static str,
+        &'static str,
+        &'static str,
+        &'static str,
+    )],
     legs: [[&'static str; 3]; 2],
     hands: Option<[&'static str; 2]>,
 }
@@ -71,10 +77,39 @@ const MEASURE: bool = false;
 const CMU_MB: RigTable = RigTable {
     kind: "CMU BVH (MotionBuilder names)",
     known: &[
-        "Hips", "LHipJoint", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RHipJoint", "RightUpLeg", "RightLeg",
-        "RightFoot", "RightToeBase", "LowerBack", "Spine", "Spine1", "Neck", "Neck1", "Head", "LeftShoulder", "LeftArm",
-        "LeftForeArm", "LeftHand", "LeftFingerBase", "LeftHandIndex1", "LFingers", "LThumb", "RightShoulder", "RightArm",
-        "RightForeArm", "RightHand", "RightFingerBase", "RightHandIndex1", "RFingers", "RThumb",
+        "Hips",
+        "LHipJoint",
+        "LeftUpLeg",
+        "LeftLeg",
+        "LeftFoot",
+        "LeftToeBase",
+        "RHipJoint",
+        "RightUpLeg",
+        "RightLeg",
+        "RightFoot",
+        "RightToeBase",
+        "LowerBack",
+        "Spine",
+        "Spine1",
+        "Neck",
+        "Neck1",
+        "Head",
+        "LeftShoulder",
+        "LeftArm",
+        "LeftForeArm",
+        "LeftHand",
+        "LeftFingerBase",
+        "LeftHandIndex1",
+        "LFingers",
+        "LThumb",
+        "RightShoulder",
+        "RightArm",
+        "RightForeArm",
+        "RightHand",
+        "RightFingerBase",
+        "RightHandIndex1",
+        "RFingers",
+        "RThumb",
     ],
     drive: [
         ("Pelvis", Some("Hips")),
@@ -125,9 +160,18 @@ const CMU_MB: RigTable = RigTable {
     ],
     leaf_align: &[
         ("L_Hand", "L_Wrist", "L_Hand", "LeftHand", "LeftHandIndex1"),
-        ("R_Hand", "R_Wrist", "R_Hand", "RightHand", "RightHandIndex1"),
+        (
+            "R_Hand",
+            "R_Wrist",
+            "R_Hand",
+            "RightHand",
+            "RightHandIndex1",
+        ),
     ],
-    legs: [["LeftUpLeg", "LeftLeg", "LeftFoot"], ["RightUpLeg", "RightLeg", "RightFoot"]],
+    legs: [
+        ["LeftUpLeg", "LeftLeg", "LeftFoot"],
+        ["RightUpLeg", "RightLeg", "RightFoot"],
+    ],
     hands: Some(["LeftHandIndex1", "RightHandIndex1"]),
 };
 
@@ -135,10 +179,37 @@ const CMU_MB: RigTable = RigTable {
 const CMU_MAX: RigTable = RigTable {
     kind: "CMU BVH (3dsMax names)",
     known: &[
-        "Hips", "LHipJoint", "LeftHip", "LeftKnee", "LeftAnkle", "LeftToe", "RHipJoint", "RightHip", "RightKnee",
-        "RightAnkle", "RightToe", "lowerback", "Chest", "Chest2", "lowerneck", "Neck", "Head", "LeftCollar",
-        "LeftShoulder", "LeftElbow", "LeftWrist", "lhand", "LFingers", "LThumb", "RightCollar", "RightShoulder",
-        "RightElbow", "RightWrist", "rhand", "RFingers", "RThumb",
+        "Hips",
+        "LHipJoint",
+        "LeftHip",
+        "LeftKnee",
+        "LeftAnkle",
+        "LeftToe",
+        "RHipJoint",
+        "RightHip",
+        "RightKnee",
+        "RightAnkle",
+        "RightToe",
+        "lowerback",
+        "Chest",
+        "Chest2",
+        "lowerneck",
+        "Neck",
+        "Head",
+        "LeftCollar",
+        "LeftShoulder",
+        "LeftElbow",
+        "LeftWrist",
+        "lhand",
+        "LFingers",
+        "LThumb",
+        "RightCollar",
+        "RightShoulder",
+        "RightElbow",
+        "RightWrist",
+        "rhand",
+        "RFingers",
+        "RThumb",
     ],
     drive: [
         ("Pelvis", Some("Hips")),
@@ -191,7 +262,10 @@ const CMU_MAX: RigTable = RigTable {
         ("L_Hand", "L_Wrist", "L_Hand", "LeftWrist", "LFingers"),
         ("R_Hand", "R_Wrist", "R_Hand", "RightWrist", "RFingers"),
     ],
-    legs: [["LeftHip", "LeftKnee", "LeftAnkle"], ["RightHip", "RightKnee", "RightAnkle"]],
+    legs: [
+        ["LeftHip", "LeftKnee", "LeftAnkle"],
+        ["RightHip", "RightKnee", "RightAnkle"],
+    ],
     hands: Some(["LFingers", "RFingers"]),
 };
 
@@ -200,8 +274,21 @@ const CMU_MAX: RigTable = RigTable {
 const DEEPMIMIC: RigTable = RigTable {
     kind: "DeepMimic humanoid3d",
     known: &[
-        "root", "chest", "neck", "right_hip", "right_knee", "right_ankle", "right_shoulder", "right_elbow",
-        "right_wrist", "left_hip", "left_knee", "left_ankle", "left_shoulder", "left_elbow", "left_wrist",
+        "root",
+        "chest",
+        "neck",
+        "right_hip",
+        "right_knee",
+        "right_ankle",
+        "right_shoulder",
+        "right_elbow",
+        "right_wrist",
+        "left_hip",
+        "left_knee",
+        "left_ankle",
+        "left_shoulder",
+        "left_elbow",
+        "left_wrist",
     ],
     drive: [
         ("Pelvis", Some("root")),
@@ -240,14 +327,29 @@ const DEEPMIMIC: RigTable = RigTable {
         ("Chest", "R_Shoulder", "chest", "right_shoulder", MEASURE),
         ("L_Shoulder", "L_Elbow", "left_shoulder", "left_elbow", FIT),
         ("L_Elbow", "L_Wrist", "left_elbow", "left_wrist", FIT),
-        ("R_Shoulder", "R_Elbow", "right_shoulder", "right_elbow", FIT),
+        (
+            "R_Shoulder",
+            "R_Elbow",
+            "right_shoulder",
+            "right_elbow",
+            FIT,
+        ),
         ("R_Elbow", "R_Wrist", "right_elbow", "right_wrist", FIT),
     ],
     leaf_align: &[
         ("L_Wrist", "L_Elbow", "L_Wrist", "left_elbow", "left_wrist"),
-        ("R_Wrist", "R_Elbow", "R_Wrist", "right_elbow", "right_wrist"),
+        (
+            "R_Wrist",
+            "R_Elbow",
+            "R_Wrist",
+            "right_elbow",
+            "right_wrist",
+        ),
     ],
-    legs: [["left_hip", "left_knee", "left_ankle"], ["right_hip", "right_knee", "right_ankle"]],
+    legs: [
+        ["left_hip", "left_knee", "left_ankle"],
+        ["right_hip", "right_knee", "right_ankle"],
+    ],
     hands: Some(["left_wrist", "right_wrist"]),
 };
 
@@ -275,7 +377,11 @@ impl Rig {
                 return Err(Error::Invalid {
                     file: m.file.clone(),
                     field: format!("joint `{name}`{at}"),
-                    msg: format!("unknown joint name for the {} skeleton; known joints: {}", table.kind, table.known.join(", ")),
+                    msg: format!(
+                        "unknown joint name for the {} skeleton; known joints: {}",
+                        table.kind,
+                        table.known.join(", ")
+                    ),
                 });
             }
         }
@@ -293,7 +399,11 @@ impl Rig {
                     msg: format!("missing: the {} skeleton needs it", table.kind),
                 })
         };
-        let body = |name: &str| BodyId::from_name(name).expect("rig tables use canonical body names").0;
+        let body = |name: &str| {
+            BodyId::from_name(name)
+                .expect("rig tables use canonical body names")
+                .0
+        };
         let mut drive = [None; NUM_BODIES];
         for (i, (ours, src)) in table.drive.iter().enumerate() {
             debug_assert_eq!(body(ours), i);
@@ -302,17 +412,43 @@ impl Rig {
         let bones = table
             .bones
             .iter()
-            .map(|(of, ot, sf, st, fit)| Ok(BoneMap { ours: (body(of), body(ot)), source: (find(sf)?, find(st)?), fit: *fit }))
+            .map(|(of, ot, sf, st, fit)| {
+                Ok(BoneMap {
+                    ours: (body(of), body(ot)),
+                    source: (find(sf)?, find(st)?),
+                    fit: *fit,
+                })
+            })
             .collect::<Result<Vec<_>>>()?;
         let leaf_align = table
             .leaf_align
             .iter()
-            .map(|(j, of, ot, sf, st)| Ok((body(j), BoneMap { ours: (body(of), body(ot)), source: (find(sf)?, find(st)?), fit: false })))
+            .map(|(j, of, ot, sf, st)| {
+                Ok((
+                    body(j),
+                    BoneMap {
+                        ours: (body(of), body(ot)),
+                        source: (find(sf)?, find(st)?),
+                        fit: false,
+                    },
+                ))
+            })
             .collect::<Result<Vec<_>>>()?;
-        let leg = |l: &[&str; 3]| -> Result<[usize; 3]> { Ok([find(l[0])?, find(l[1])?, find(l[2])?]) };
+        let leg =
+            |l: &[&str; 3]| -> Result<[usize; 3]> { Ok([find(l[0])?, find(l[1])?, find(l[2])?]) };
         let legs = [leg(&table.legs[0])?, leg(&table.legs[1])?];
-        let hands = table.hands.map(|h| Ok::<_, Error>([find(h[0])?, find(h[1])?])).transpose()?;
-        Ok(Rig { kind: table.kind, drive, bones, leaf_align, legs, hands })
+        let hands = table
+            .hands
+            .map(|h| Ok::<_, Error>([find(h[0])?, find(h[1])?]))
+            .transpose()?;
+        Ok(Rig {
+            kind: table.kind,
+            drive,
+            bones,
+            leaf_align,
+            legs,
+            hands,
+        })
     }
 
     /// SMPL topology (AMASS, InterHuman): joint j drives body j, no bone fitting (the source's bone
@@ -334,7 +470,12 @@ pub fn resample(m: &SourceMotion, fps: f64) -> SourceMotion {
     let t0 = m.times[0];
     let duration = m.times[m.frames() - 1] - t0;
     let n = (duration * fps + 1e-6).floor() as usize + 1;
-    let mut out = SourceMotion { times: Vec::with_capacity(n), root_pos: Vec::new(), local_rot: Vec::new(), ..m.clone() };
+    let mut out = SourceMotion {
+        times: Vec::with_capacity(n),
+        root_pos: Vec::new(),
+        local_rot: Vec::new(),
+        ..m.clone()
+    };
     let mut k = 0;
     for i in 0..n {
         let t = t0 + i as f64 / fps;
@@ -345,14 +486,24 @@ pub fn resample(m: &SourceMotion, fps: f64) -> SourceMotion {
         let u = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
         out.times.push(i as f64 / fps);
         out.root_pos.push(m.root_pos[k].lerp(&m.root_pos[k + 1], u));
-        out.local_rot.push(m.local_rot[k].iter().zip(&m.local_rot[k + 1]).map(|(a, b)| slerp(a, b, u)).collect());
+        out.local_rot.push(
+            m.local_rot[k]
+                .iter()
+                .zip(&m.local_rot[k + 1])
+                .map(|(a, b)| slerp(a, b, u))
+                .collect(),
+        );
     }
     out
 }
 
 /// Shortest-path slerp (q and -q are the same rotation).
 pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, u: f64) -> UnitQuaternion<f64> {
-    let b = if a.coords.dot(&b.coords) < 0.0 { UnitQuaternion::new_unchecked(-b.into_inner()) } else { *b };
+    let b = if a.coords.dot(&b.coords) < 0.0 {
+        UnitQuaternion::new_unchecked(-b.into_inner())
+    } else {
+        *b
+    };
     a.try_slerp(&b, u, 1e-9).unwrap_or_else(|| a.nlerp(&b, u))
 }
 
@@ -376,7 +527,11 @@ const DRIVE_WEIGHT: f64 = 1e-3;
 /// Per-body rest alignment: the rotation taking our rest bone directions to the source's rest bone
 /// directions (every source rotation at identity), relative to the driving joint. Identity for bodies
 /// with no fitted bone (their source frame at rest already matches ours: upright, facing forward).
-pub fn rest_alignment(rig: &Rig, m: &SourceMotion, ours: &Skeleton) -> [UnitQuaternion<f64>; NUM_BODIES] {
+pub fn rest_alignment(
+    rig: &Rig,
+    m: &SourceMotion,
+    ours: &Skeleton,
+) -> [UnitQuaternion<f64>; NUM_BODIES] {
     let (src_pos, _) = rest_pose(m).fk(0);
     let our_rest = ours.rest_positions();
     std::array::from_fn(|j| {
@@ -396,19 +551,29 @@ pub fn rest_alignment(rig: &Rig, m: &SourceMotion, ours: &Skeleton) -> [UnitQuat
 /// The world rotation of a body: `base` (the driving joint's rotation with the rest alignment) turned so
 /// our bones point along the source's. One bone: the smallest such turn, exact. Several: Wahba's best fit
 /// with a weak pull towards `base`.
-fn fit(base: UnitQuaternion<f64>, pairs: Vec<(Vector3<f64>, Vector3<f64>, f64)>) -> UnitQuaternion<f64> {
+fn fit(
+    base: UnitQuaternion<f64>,
+    pairs: Vec<(Vector3<f64>, Vector3<f64>, f64)>,
+) -> UnitQuaternion<f64> {
     match pairs.as_slice() {
         [] => base,
         [(u, v, _)] => {
             let swing = UnitQuaternion::rotation_between(&(base * u), v).unwrap_or_else(|| {
                 // Opposite directions: half a turn about any axis perpendicular to the bone.
-                let axis = (base * u).cross(&Vector3::x()).try_normalize(1e-6).unwrap_or_else(Vector3::y);
-                UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), std::f64::consts::PI)
+                let axis = (base * u)
+                    .cross(&Vector3::x())
+                    .try_normalize(1e-6)
+                    .unwrap_or_else(Vector3::y);
+                UnitQuaternion::from_axis_angle(
+                    &nalgebra::Unit::new_unchecked(axis),
+                    std::f64::consts::PI,
+                )
             });
             swing * base
         }
         _ => {
-            let prior = [Vector3::x(), Vector3::y(), Vector3::z()].map(|e| (e, base * e, DRIVE_WEIGHT));
+            let prior =
+                [Vector3::x(), Vector3::y(), Vector3::z()].map(|e| (e, base * e, DRIVE_WEIGHT));
             wahba(&pairs.into_iter().chain(prior).collect::<Vec<_>>())
         }
     }
@@ -421,11 +586,14 @@ fn fitted_pairs<'a>(
     our_rest: &'a [nalgebra::Point3<f64>; NUM_BODIES],
     src_pos: &'a [nalgebra::Point3<f64>],
 ) -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>, f64)> + 'a {
-    rig.bones.iter().filter(move |b| b.fit && b.ours.0 == j).filter_map(|b| {
-        let u = (our_rest[b.ours.1] - our_rest[b.ours.0]).try_normalize(1e-9)?;
-        let v = (src_pos[b.source.1] - src_pos[b.source.0]).try_normalize(1e-9)?;
-        Some((u, v, 1.0))
-    })
+    rig.bones
+        .iter()
+        .filter(move |b| b.fit && b.ours.0 == j)
+        .filter_map(|b| {
+            let u = (our_rest[b.ours.1] - our_rest[b.ours.0]).try_normalize(1e-9)?;
+            let v = (src_pos[b.source.1] - src_pos[b.source.0]).try_normalize(1e-9)?;
+            Some((u, v, 1.0))
+        })
 }
 
 /// The source skeleton with every rotation at identity, root at the origin.
@@ -441,7 +609,11 @@ fn rest_pose(m: &SourceMotion) -> SourceMotion {
 /// Leg length (thigh + shin, mean of both legs) of the source skeleton, m.
 pub fn source_leg_length(rig: &Rig, m: &SourceMotion) -> f64 {
     let (p, _) = rest_pose(m).fk(0);
-    rig.legs.iter().map(|[h, k, a]| (p[*k] - p[*h]).norm() + (p[*a] - p[*k]).norm()).sum::<f64>() / 2.0
+    rig.legs
+        .iter()
+        .map(|[h, k, a]| (p[*k] - p[*h]).norm() + (p[*a] - p[*k]).norm())
+        .sum::<f64>()
+        / 2.0
 }
 
 /// Retarget one character frame by frame. `m` must already be at the output rate (see [`resample`]);
@@ -486,7 +658,12 @@ fn to_local(world: &[UnitQuaternion<f64>; NUM_BODIES]) -> [UnitQuaternion<f64>; 
 
 /// Bone-direction error of a retargeted character against its (same-rate) source: mean and max over
 /// frames and measured bones, and the mean per bone, degrees. None when the rig measures no bone.
-pub fn bone_errors(motion: &CharacterMotion, m: &SourceMotion, rig: &Rig, ours: &Skeleton) -> Option<(f64, f64, Vec<f64>)> {
+pub fn bone_errors(
+    motion: &CharacterMotion,
+    m: &SourceMotion,
+    rig: &Rig,
+    ours: &Skeleton,
+) -> Option<(f64, f64, Vec<f64>)> {
     if rig.bones.is_empty() {
         return None;
     }
@@ -511,7 +688,10 @@ pub fn bone_errors(motion: &CharacterMotion, m: &SourceMotion, rig: &Rig, ours: 
 /// Root-translation scale for one character or a pair: our leg length over the source's (mean over the
 /// characters of a pair, so both scale alike about the shared origin and keep their placement).
 pub fn pair_scale(ours: &Skeleton, sources: &[(&SourceMotion, &Rig)]) -> f64 {
-    let sum: f64 = sources.iter().map(|(m, r)| ours.leg_length / source_leg_length(r, m)).sum();
+    let sum: f64 = sources
+        .iter()
+        .map(|(m, r)| ours.leg_length / source_leg_length(r, m))
+        .sum();
     sum / sources.len() as f64
 }
 
@@ -530,7 +710,10 @@ pub fn ground_align(motion: &mut CharacterMotion, ours: &Skeleton) -> f64 {
 pub fn closest_hand_distance(a: &[[Vector3<f64>; 2]], b: &[[Vector3<f64>; 2]]) -> f64 {
     a.iter()
         .zip(b)
-        .flat_map(|(ha, hb)| ha.iter().flat_map(move |x| hb.iter().map(move |y| (x - y).norm())))
+        .flat_map(|(ha, hb)| {
+            ha.iter()
+                .flat_map(move |x| hb.iter().map(move |y| (x - y).norm()))
+        })
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -548,10 +731,14 @@ pub fn our_hands(motion: &CharacterMotion, ours: &Skeleton) -> Vec<[Vector3<f64>
 /// Source hand points (L, R) per frame, scaled like the root translation.
 fn source_hands(m: &SourceMotion, rig: &Rig, scale: f64) -> Option<Vec<[Vector3<f64>; 2]>> {
     let [l, r] = rig.hands?;
-    Some((0..m.frames()).map(|f| {
-        let (p, _) = m.fk(f);
-        [p[l].coords * scale, p[r].coords * scale]
-    }).collect())
+    Some(
+        (0..m.frames())
+            .map(|f| {
+                let (p, _) = m.fk(f);
+                [p[l].coords * scale, p[r].coords * scale]
+            })
+            .collect(),
+    )
 }
 
 /// Hands of the two characters closer than this in the source are brought to the source's relative
@@ -568,17 +755,24 @@ pub fn preserve_hand_contacts(
     src_hands: [&[[Vector3<f64>; 2]]; 2],
     ours: &Skeleton,
 ) {
-    const ARMS: [[&str; 4]; 2] = [["L_Shoulder", "L_Elbow", "L_Wrist", "L_Hand"], ["R_Shoulder", "R_Elbow", "R_Wrist", "R_Hand"]];
+    const ARMS: [[&str; 4]; 2] = [
+        ["L_Shoulder", "L_Elbow", "L_Wrist", "L_Hand"],
+        ["R_Shoulder", "R_Elbow", "R_Wrist", "R_Hand"],
+    ];
     for f in 0..motions[0].frames() {
         let poses = [0, 1].map(|c| ours.forward(motions[c].root(f), &motions[c].rots(f)));
         let mut shift = [[Vector3::zeros(); 2]; 2];
         for (ha, hb) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
             let (sa, sb) = (src_hands[0][f][ha], src_hands[1][f][hb]);
-            let w = ((CONTACT_FADE_M - (sb - sa).norm()) / (CONTACT_FADE_M - CONTACT_FULL_M)).clamp(0.0, 1.0);
+            let w = ((CONTACT_FADE_M - (sb - sa).norm()) / (CONTACT_FADE_M - CONTACT_FULL_M))
+                .clamp(0.0, 1.0);
             if w == 0.0 {
                 continue;
             }
-            let (pa, pb) = (poses[0].pos[body_index(ARMS[ha][3])], poses[1].pos[body_index(ARMS[hb][3])]);
+            let (pa, pb) = (
+                poses[0].pos[body_index(ARMS[ha][3])],
+                poses[1].pos[body_index(ARMS[hb][3])],
+            );
             let correction = w * ((sb - sa) - (pb - pa));
             shift[0][ha] -= correction / 2.0;
             shift[1][hb] += correction / 2.0;
@@ -592,7 +786,11 @@ pub fn preserve_hand_contacts(
                 }
                 let [s, e, w, _] = arm.map(body_index);
                 let target = poses[c].pos[w] + shift[c][side];
-                let fallback_axis = if side == 0 { Vector3::z() } else { -Vector3::z() };
+                let fallback_axis = if side == 0 {
+                    Vector3::z()
+                } else {
+                    -Vector3::z()
+                };
                 let (r_shoulder, r_elbow) = two_bone_ik(
                     poses[c].pos[s].coords,
                     poses[c].pos[e].coords,
@@ -615,7 +813,9 @@ pub fn preserve_hand_contacts(
                 }
                 let root = motions[c].root(f);
                 let q = local.map(|q| q.quaternion().coords);
-                motions[c].local_rot[f] = std::array::from_fn(|j| [q[j].x as f32, q[j].y as f32, q[j].z as f32, q[j].w as f32]);
+                motions[c].local_rot[f] = std::array::from_fn(|j| {
+                    [q[j].x as f32, q[j].y as f32, q[j].z as f32, q[j].w as f32]
+                });
                 motions[c].root_pos[f] = [root.x as f32, root.y as f32, root.z as f32];
             }
         }
@@ -634,14 +834,24 @@ pub fn two_bone_ik(
 ) -> (UnitQuaternion<f64>, UnitQuaternion<f64>) {
     let (l1, l2) = ((e - s).norm(), (w - e).norm());
     // max/min, not clamp: clamp panics on a bone shorter than 0.05 mm (lower bound above the upper).
-    let d = (target - s).norm().max((l1 - l2).abs() + 1e-4).min(l1 + l2 - 1e-4);
+    let d = (target - s)
+        .norm()
+        .max((l1 - l2).abs() + 1e-4)
+        .min(l1 + l2 - 1e-4);
     let (a, b) = (s - e, w - e);
     let current = a.angle(&b);
-    let desired = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2)).clamp(-1.0, 1.0).acos();
-    let axis = a.cross(&b).try_normalize(1e-9).unwrap_or_else(|| bend_axis.normalize());
-    let r_elbow = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), desired - current);
+    let desired = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))
+        .clamp(-1.0, 1.0)
+        .acos();
+    let axis = a
+        .cross(&b)
+        .try_normalize(1e-9)
+        .unwrap_or_else(|| bend_axis.normalize());
+    let r_elbow =
+        UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), desired - current);
     let w_bent = e + r_elbow * b;
-    let r_shoulder = UnitQuaternion::rotation_between(&(w_bent - s), &(target - s)).unwrap_or_else(UnitQuaternion::identity);
+    let r_shoulder = UnitQuaternion::rotation_between(&(w_bent - s), &(target - s))
+        .unwrap_or_else(UnitQuaternion::identity);
     (r_shoulder, r_elbow)
 }
 
@@ -659,15 +869,23 @@ pub const MAX_FRAME_GAP_S: f64 = 1.0;
 pub const MAX_ROOT_M: f64 = 1e5;
 
 /// Retarget one or two source motions into clip characters at 30 Hz, with the stats for the metadata.
-pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<CharacterMotion>, RetargetStats)> {
+pub fn retarget_all(
+    sources: &[SourceMotion],
+    ours: &Skeleton,
+) -> Result<(Vec<CharacterMotion>, RetargetStats)> {
     for m in sources {
-        let duration = m.times.last().copied().unwrap_or(0.0) - m.times.first().copied().unwrap_or(0.0);
+        let duration =
+            m.times.last().copied().unwrap_or(0.0) - m.times.first().copied().unwrap_or(0.0);
         if !(duration >= 0.0 && duration <= MAX_SOURCE_S) {
             return Err(Error::Invalid { file: m.file.clone(), field: "frame times".into(), msg: format!(
                 "{} frames spanning {duration} s (from the file's frame rate or frame durations); an import takes 0 to {MAX_SOURCE_S} s",
                 m.frames()) });
         }
-        if let Some(f) = m.times.windows(2).position(|w| !(w[1] - w[0] <= MAX_FRAME_GAP_S)) {
+        if let Some(f) = m
+            .times
+            .windows(2)
+            .position(|w| !(w[1] - w[0] <= MAX_FRAME_GAP_S))
+        {
             return Err(Error::Invalid { file: m.file.clone(), field: "frame times".into(), msg: format!(
                 "frames {f} and {} lie {} s apart (from the file's frame rate or frame durations); at most {MAX_FRAME_GAP_S} s",
                 f + 1, m.times[f + 1] - m.times[f]) });
@@ -676,16 +894,30 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
         // axis-angles: fuzzing found NaN reaching the hand IK's clamp).
         let bad_frame = (0..m.frames()).find(|&f| {
             !m.root_pos[f].iter().all(|v| v.abs() <= MAX_ROOT_M)
-                || m.local_rot[f].iter().any(|q| !q.coords.iter().all(|v| v.is_finite()))
+                || m.local_rot[f]
+                    .iter()
+                    .any(|q| !q.coords.iter().all(|v| v.is_finite()))
         });
         if let Some(f) = bad_frame {
-            return Err(Error::Invalid { file: m.file.clone(), field: format!("frame {f}"), msg: format!(
-                "root position {:?} m (more than {MAX_ROOT_M} m out) or a non-finite rotation", m.root_pos[f].as_slice()) });
+            return Err(Error::Invalid {
+                file: m.file.clone(),
+                field: format!("frame {f}"),
+                msg: format!(
+                    "root position {:?} m (more than {MAX_ROOT_M} m out) or a non-finite rotation",
+                    m.root_pos[f].as_slice()
+                ),
+            });
         }
     }
-    let rigs = sources.iter().map(Rig::for_source).collect::<Result<Vec<_>>>()?;
+    let rigs = sources
+        .iter()
+        .map(Rig::for_source)
+        .collect::<Result<Vec<_>>>()?;
     if sources.len() == 2 {
-        let (ta, tb) = (sources[0].times.last().copied(), sources[1].times.last().copied());
+        let (ta, tb) = (
+            sources[0].times.last().copied(),
+            sources[1].times.last().copied(),
+        );
         if ta != tb {
             return Err(Error::motion(
                 format!("{} and {}", sources[0].file, sources[1].file),
@@ -696,11 +928,15 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
     let pairs: Vec<_> = sources.iter().zip(&rigs).collect();
     let scale = pair_scale(ours, &pairs);
     let resampled: Vec<SourceMotion> = sources.iter().map(|m| resample(m, CLIP_FPS)).collect();
-    let mut motions: Vec<CharacterMotion> = resampled.iter().zip(&rigs).map(|(m, rig)| {
-        let mut c = retarget(m, rig, ours, scale);
-        ground_align(&mut c, ours);
-        c
-    }).collect();
+    let mut motions: Vec<CharacterMotion> = resampled
+        .iter()
+        .zip(&rigs)
+        .map(|(m, rig)| {
+            let mut c = retarget(m, rig, ours, scale);
+            ground_align(&mut c, ours);
+            c
+        })
+        .collect();
     let mut stats = RetargetStats {
         bone_dir_err_deg_mean: Vec::new(),
         bone_dir_err_deg_max: Vec::new(),
@@ -710,21 +946,41 @@ pub fn retarget_all(sources: &[SourceMotion], ours: &Skeleton) -> Result<(Vec<Ch
         hand_dist_min_m: None,
     };
     if motions.len() == 2 {
-        let hands: Vec<_> = resampled.iter().zip(&rigs).filter_map(|(m, r)| source_hands(m, r, scale)).collect();
+        let hands: Vec<_> = resampled
+            .iter()
+            .zip(&rigs)
+            .filter_map(|(m, r)| source_hands(m, r, scale))
+            .collect();
         if hands.len() == 2 {
             let mut pair: [CharacterMotion; 2] = [motions[0].clone(), motions[1].clone()];
             preserve_hand_contacts(&mut pair, [&hands[0], &hands[1]], ours);
             motions = pair.to_vec();
-            stats.source_hand_dist_min_m = Some(closest_hand_distance(&hands[0], &hands[1]) / scale);
-            stats.hand_dist_min_m = Some(closest_hand_distance(&our_hands(&motions[0], ours), &our_hands(&motions[1], ours)));
+            stats.source_hand_dist_min_m =
+                Some(closest_hand_distance(&hands[0], &hands[1]) / scale);
+            stats.hand_dist_min_m = Some(closest_hand_distance(
+                &our_hands(&motions[0], ours),
+                &our_hands(&motions[1], ours),
+            ));
         }
     }
     for ((motion, m), rig) in motions.iter().zip(&resampled).zip(&rigs) {
         if let Some((mean, max, per_bone)) = bone_errors(motion, m, rig, ours) {
             stats.bone_dir_err_deg_mean.push(mean);
             stats.bone_dir_err_deg_max.push(max);
-            let names = |b: &BoneMap| format!("{}->{}", crate::humanoid::BODY_NAMES[b.ours.0], crate::humanoid::BODY_NAMES[b.ours.1]);
-            stats.bone_dir_err_deg_per_bone.push(rig.bones.iter().zip(per_bone).map(|(b, e)| (names(b), e)).collect());
+            let names = |b: &BoneMap| {
+                format!(
+                    "{}->{}",
+                    crate::humanoid::BODY_NAMES[b.ours.0],
+                    crate::humanoid::BODY_NAMES[b.ours.1]
+                )
+            };
+            stats.bone_dir_err_deg_per_bone.push(
+                rig.bones
+                    .iter()
+                    .zip(per_bone)
+                    .map(|(b, e)| (names(b), e))
+                    .collect(),
+            );
         }
     }
     Ok((motions, stats))

@@ -73,29 +73,51 @@ impl SourceMotion {
 
     /// Check the motion is well formed: equal lengths, finite values, increasing times.
     pub fn validate(&self) -> Result<()> {
-        let invalid = |field: String, msg: String| Error::Invalid { file: self.file.clone(), field, msg };
+        let invalid = |field: String, msg: String| Error::Invalid {
+            file: self.file.clone(),
+            field,
+            msg,
+        };
         if self.times.len() < 2 {
-            return Err(invalid("frames".into(), format!("need at least 2 frames, got {}", self.times.len())));
+            return Err(invalid(
+                "frames".into(),
+                format!("need at least 2 frames, got {}", self.times.len()),
+            ));
         }
         if self.root_pos.len() != self.times.len() || self.local_rot.len() != self.times.len() {
             return Err(invalid("frames".into(), "inconsistent frame counts".into()));
         }
         for f in 1..self.times.len() {
             if !(self.times[f] > self.times[f - 1]) {
-                return Err(invalid(format!("frame {f}"), "time stamps must increase".into()));
+                return Err(invalid(
+                    format!("frame {f}"),
+                    "time stamps must increase".into(),
+                ));
             }
         }
         for (f, p) in self.root_pos.iter().enumerate() {
             if !p.iter().all(|v| v.is_finite()) {
-                return Err(invalid(format!("frame {f} root position"), "non-finite value".into()));
+                return Err(invalid(
+                    format!("frame {f} root position"),
+                    "non-finite value".into(),
+                ));
             }
         }
         for (f, rots) in self.local_rot.iter().enumerate() {
             if rots.len() != self.skeleton.len() {
-                return Err(invalid(format!("frame {f}"), "wrong number of joint rotations".into()));
+                return Err(invalid(
+                    format!("frame {f}"),
+                    "wrong number of joint rotations".into(),
+                ));
             }
-            if let Some(j) = rots.iter().position(|q| !q.coords.iter().all(|v| v.is_finite())) {
-                return Err(invalid(format!("frame {f} joint {}", self.skeleton.names[j]), "non-finite rotation".into()));
+            if let Some(j) = rots
+                .iter()
+                .position(|q| !q.coords.iter().all(|v| v.is_finite()))
+            {
+                return Err(invalid(
+                    format!("frame {f} joint {}", self.skeleton.names[j]),
+                    "non-finite rotation".into(),
+                ));
             }
         }
         Ok(())
@@ -112,7 +134,9 @@ impl AxisMap {
     /// Rows: our x, y, z as signed source axes. Must be a proper rotation.
     pub fn from_matrix(m: Matrix3<f64>) -> AxisMap {
         debug_assert!((m.determinant() - 1.0).abs() < 1e-9);
-        AxisMap { q: UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m)) }
+        AxisMap {
+            q: UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m)),
+        }
     }
 
     /// y-up sources facing +z with +x on the character's left (BVH from CMU, SMPL's body frame):
@@ -127,7 +151,9 @@ impl AxisMap {
     }
 
     pub fn identity() -> AxisMap {
-        AxisMap { q: UnitQuaternion::identity() }
+        AxisMap {
+            q: UnitQuaternion::identity(),
+        }
     }
 
     pub fn vector(&self, v: Vector3<f64>) -> Vector3<f64> {

@@ -37,7 +37,9 @@ impl std::str::FromStr for Arch {
             "moe" => Ok(Arch::Moe),
             "pnn" => Ok(Arch::Pnn),
             "progressive" => Ok(Arch::Progressive),
-            other => Err(format!("unknown architecture `{other}`, expected mlp | moe | pnn | progressive")),
+            other => Err(format!(
+                "unknown architecture `{other}`, expected mlp | moe | pnn | progressive"
+            )),
         }
     }
 }
@@ -89,7 +91,10 @@ pub struct MoeConfig {
 
 impl Default for MoeConfig {
     fn default() -> MoeConfig {
-        MoeConfig { experts: 4, gate_hidden: [128, 128] }
+        MoeConfig {
+            experts: 4,
+            gate_hidden: [128, 128],
+        }
     }
 }
 
@@ -112,7 +117,12 @@ pub struct PnnConfig {
 
 impl Default for PnnConfig {
     fn default() -> PnnConfig {
-        PnnConfig { columns: 4, composer: true, composer_share: 0.2, composer_hidden: [128, 128] }
+        PnnConfig {
+            columns: 4,
+            composer: true,
+            composer_share: 0.2,
+            composer_hidden: [128, 128],
+        }
     }
 }
 
@@ -120,7 +130,11 @@ impl PnnConfig {
     /// Samples after which column `stage` (0-based) has had its share of `total` and the next stage
     /// (column `stage + 1`, or the composer after the last column) begins.
     pub fn stage_end(&self, total: u64, stage: usize) -> u64 {
-        let columns_budget = if self.composer { (total as f64 * (1.0 - self.composer_share)) as u64 } else { total };
+        let columns_budget = if self.composer {
+            (total as f64 * (1.0 - self.composer_share)) as u64
+        } else {
+            total
+        };
         columns_budget / self.columns as u64 * (stage as u64 + 1)
     }
 }

@@ -62,24 +62,42 @@ impl ExpertStack {
             if use_adapters {
                 for (layer, width) in hidden.iter().enumerate() {
                     for j in 0..i {
-                        adapters[layer].push(Linear::new(*width, *width, 1.0, vbi.pp("adapters").pp(layer).pp(j))?);
+                        adapters[layer].push(Linear::new(
+                            *width,
+                            *width,
+                            1.0,
+                            vbi.pp("adapters").pp(layer).pp(j),
+                        )?);
                     }
                 }
             }
             experts.push(Expert { mlp, adapters });
         }
-        Ok(ExpertStack { experts, combine, use_adapters })
+        Ok(ExpertStack {
+            experts,
+            combine,
+            use_adapters,
+        })
     }
 
     /// Outputs of experts 0..=last, `[N, out]` each; experts before `trained` are frozen, `trained`
     /// (and its adapters) tracks gradients. `trained > last` freezes all.
-    pub fn outputs(&self, x: &Tensor, last: usize, trained: usize) -> candle_core::Result<Vec<Tensor>> {
+    pub fn outputs(
+        &self,
+        x: &Tensor,
+        last: usize,
+        trained: usize,
+    ) -> candle_core::Result<Vec<Tensor>> {
         let mut h0s: Vec<Tensor> = Vec::with_capacity(last + 1);
         let mut h1s: Vec<Tensor> = Vec::with_capacity(last + 1);
         let mut outs = Vec::with_capacity(last + 1);
         for i in 0..=last {
             let e = &self.experts[i];
-            let grad = if i == trained { Grad::Track } else { Grad::Frozen };
+            let grad = if i == trained {
+                Grad::Track
+            } else {
+                Grad::Frozen
+            };
             let (slope, fused) = (e.mlp.slope, e.mlp.fused);
             let h0 = leaky_relu(&e.mlp.layers[0].forward(x, grad)?, slope, fused)?;
             let mut in1 = h0.clone();
@@ -100,7 +118,13 @@ impl ExpertStack {
 
     /// The action mean with experts 0..=active; under [`Combine::Sum`] the active expert's residual is
     /// added only on rows where `route` ([N, 1], 0 or 1) is 1.
-    pub fn mean(&self, x: &Tensor, active: usize, route: &Tensor, trained: usize) -> candle_core::Result<Tensor> {
+    pub fn mean(
+        &self,
+        x: &Tensor,
+        active: usize,
+        route: &Tensor,
+        trained: usize,
+    ) -> candle_core::Result<Tensor> {
         let outs = self.outputs(x, active, trained)?;
         match self.combine {
             Combine::Last => Ok(outs[active].clone()),
@@ -181,8 +205,16 @@ pub struct Gating {
 }
 
 impl Gating {
-    pub fn new(in_dim: usize, hidden: [usize; 2], slots: usize, slope: f64, vb: VarBuilder) -> candle_core::Result<Gating> {
-        Ok(Gating { mlp: Mlp::new(in_dim, hidden, slots, slope, 1.0, vb)? })
+    pub fn new(
+        in_dim: usize,
+        hidden: [usize; 2],
+        slots: usize,
+        slope: f64,
+        vb: VarBuilder,
+    ) -> candle_core::Result<Gating> {
+        Ok(Gating {
+            mlp: Mlp::new(in_dim, hidden, slots, slope, 1.0, vb)?,
+        })
     }
 
     /// Predicted rewards r~ [N, slots] in (0, 1).
@@ -199,17 +231,33 @@ impl Gating {
 
     /// The loss before its square root, with the samples per expert given: a data-parallel run sums
     /// each rank's share over the ranks' own samples with the counts of all of them.
-    pub fn squared_loss(pred: &Tensor, reward: &Tensor, chain: &Tensor, counts: &Tensor) -> candle_core::Result<Tensor> {
-        let err = pred.broadcast_sub(&reward.unsqueeze(1)?)?.sqr()?.mul(chain)?;
+    pub fn squared_loss(
+        pred: &Tensor,
+        reward: &Tensor,
+        chain: &Tensor,
+        counts: &Tensor,
+    ) -> candle_core::Result<Tensor> {
+        let err = pred
+            .broadcast_sub(&reward.unsqueeze(1)?)?
+            .sqr()?
+            .mul(chain)?;
         let per_expert = (err.sum(0)? / counts.maximum(1.0)?)?;
         per_expert.sum_all()
     }
 }
 
 /// The routed fraction beta_k from the batch means of the predicted rewards of experts k and k-1.
-pub fn routed_fraction(mean_new: f64, mean_prev: f64, rule: crate::policy::config::RatioRule) -> f64 {
+pub fn routed_fraction(
+    mean_new: f64,
+    mean_prev: f64,
+    rule: crate::policy::config::RatioRule,
+) -> f64 {
     use crate::policy::config::RatioRule;
-    let ratio = if mean_prev > 0.0 { mean_new / mean_prev } else { 1.0 };
+    let ratio = if mean_prev > 0.0 {
+        mean_new / mean_prev
+    } else {
+        1.0
+    };
     match rule {
         RatioRule::Min => ratio.min(1.0).max(0.0),
         // The printed max(1, .) is >= 1; as a fraction of samples it means all of them.
@@ -250,8 +298,16 @@ pub struct Composer {
 }
 
 impl Composer {
-    pub fn new(in_dim: usize, hidden: [usize; 2], columns: usize, slope: f64, vb: VarBuilder) -> candle_core::Result<Composer> {
-        Ok(Composer { mlp: Mlp::new(in_dim, hidden, columns, slope, 1.0, vb)? })
+    pub fn new(
+        in_dim: usize,
+        hidden: [usize; 2],
+        columns: usize,
+        slope: f64,
+        vb: VarBuilder,
+    ) -> candle_core::Result<Composer> {
+        Ok(Composer {
+            mlp: Mlp::new(in_dim, hidden, columns, slope, 1.0, vb)?,
+        })
     }
 
     /// Weights [N, columns], rows summing to 1.
@@ -293,8 +349,18 @@ impl SoftMoe {
         out_scale: f64,
         vb: VarBuilder,
     ) -> candle_core::Result<SoftMoe> {
-        let experts =
-            (0..n).map(|i| Mlp::new(in_dim, hidden, out_dim, slope, out_scale, vb.pp("experts").pp(i))).collect::<candle_core::Result<_>>()?;
+        let experts = (0..n)
+            .map(|i| {
+                Mlp::new(
+                    in_dim,
+                    hidden,
+                    out_dim,
+                    slope,
+                    out_scale,
+                    vb.pp("experts").pp(i),
+                )
+            })
+            .collect::<candle_core::Result<_>>()?;
         let gate = Mlp::new(in_dim, gate_hidden, n, slope, 1.0, vb.pp("gate"))?;
         Ok(SoftMoe { experts, gate })
     }
@@ -304,7 +370,11 @@ impl SoftMoe {
     }
 
     pub fn mean(&self, x: &Tensor, grad: Grad) -> candle_core::Result<Tensor> {
-        let outs = self.experts.iter().map(|e| e.forward(x, grad)).collect::<candle_core::Result<Vec<_>>>()?;
+        let outs = self
+            .experts
+            .iter()
+            .map(|e| e.forward(x, grad))
+            .collect::<candle_core::Result<Vec<_>>>()?;
         mix(&outs, &self.weights(x, grad)?)
     }
 

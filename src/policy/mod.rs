@@ -20,8 +20,8 @@ use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::VarMap;
 use serde::{Deserialize, Serialize};
 
-use config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig};
 use crate::{Error, Result};
+use config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig};
 use experts::{route_lowest, routed_fraction, Combine, Composer, ExpertStack, Gating, SoftMoe};
 use layers::{seeded_builder, Grad, Mlp};
 use normalizer::ObsNormalizer;
@@ -63,24 +63,71 @@ impl PolicySpec {
         let mut fields = vec![
             ("obs_dim", a.obs_dim.to_string(), b.obs_dim.to_string()),
             ("act_dim", a.act_dim.to_string(), b.act_dim.to_string()),
-            ("network.arch", a.arch().name().to_string(), b.arch().name().to_string()),
-            ("network.hidden", format!("{:?}", a.network.hidden), format!("{:?}", b.network.hidden)),
-            ("network.critic_hidden", format!("{:?}", a.network.critic_hidden), format!("{:?}", b.network.critic_hidden)),
-            ("network.leaky_slope", a.network.leaky_slope.to_string(), b.network.leaky_slope.to_string()),
-            ("network.obs_clip", a.network.obs_clip.to_string(), b.network.obs_clip.to_string()),
-            ("network.actor_out_scale", a.network.actor_out_scale.to_string(), b.network.actor_out_scale.to_string()),
-            ("expert_slots", a.expert_slots.to_string(), b.expert_slots.to_string()),
+            (
+                "network.arch",
+                a.arch().name().to_string(),
+                b.arch().name().to_string(),
+            ),
+            (
+                "network.hidden",
+                format!("{:?}", a.network.hidden),
+                format!("{:?}", b.network.hidden),
+            ),
+            (
+                "network.critic_hidden",
+                format!("{:?}", a.network.critic_hidden),
+                format!("{:?}", b.network.critic_hidden),
+            ),
+            (
+                "network.leaky_slope",
+                a.network.leaky_slope.to_string(),
+                b.network.leaky_slope.to_string(),
+            ),
+            (
+                "network.obs_clip",
+                a.network.obs_clip.to_string(),
+                b.network.obs_clip.to_string(),
+            ),
+            (
+                "network.actor_out_scale",
+                a.network.actor_out_scale.to_string(),
+                b.network.actor_out_scale.to_string(),
+            ),
+            (
+                "expert_slots",
+                a.expert_slots.to_string(),
+                b.expert_slots.to_string(),
+            ),
         ];
         match a.arch() {
-            Arch::Moe => fields.push(("moe.gate_hidden", format!("{:?}", a.moe.gate_hidden), format!("{:?}", b.moe.gate_hidden))),
-            Arch::Pnn => fields.push(("pnn.composer_hidden", format!("{:?}", a.pnn.composer_hidden), format!("{:?}", b.pnn.composer_hidden))),
+            Arch::Moe => fields.push((
+                "moe.gate_hidden",
+                format!("{:?}", a.moe.gate_hidden),
+                format!("{:?}", b.moe.gate_hidden),
+            )),
+            Arch::Pnn => fields.push((
+                "pnn.composer_hidden",
+                format!("{:?}", a.pnn.composer_hidden),
+                format!("{:?}", b.pnn.composer_hidden),
+            )),
             Arch::Progressive => {
-                fields.push(("progressive.adapters", a.progressive.adapters.to_string(), b.progressive.adapters.to_string()));
-                fields.push(("progressive.gating_hidden", format!("{:?}", a.progressive.gating_hidden), format!("{:?}", b.progressive.gating_hidden)));
+                fields.push((
+                    "progressive.adapters",
+                    a.progressive.adapters.to_string(),
+                    b.progressive.adapters.to_string(),
+                ));
+                fields.push((
+                    "progressive.gating_hidden",
+                    format!("{:?}", a.progressive.gating_hidden),
+                    format!("{:?}", b.progressive.gating_hidden),
+                ));
             }
             Arch::Mlp => {}
         }
-        fields.into_iter().find(|(_, x, y)| x != y).map(|(name, x, y)| (name.to_string(), x, y))
+        fields
+            .into_iter()
+            .find(|(_, x, y)| x != y)
+            .map(|(name, x, y)| (name.to_string(), x, y))
     }
 }
 
@@ -112,7 +159,11 @@ impl TryFrom<SpecFile> for PolicySpec {
     type Error = String;
     fn try_from(f: SpecFile) -> std::result::Result<PolicySpec, String> {
         if let Some(arch) = f.arch.filter(|a| *a != f.network.arch) {
-            return Err(format!("arch `{}` differs from network.arch `{}`", arch.name(), f.network.arch.name()));
+            return Err(format!(
+                "arch `{}` differs from network.arch `{}`",
+                arch.name(),
+                f.network.arch.name()
+            ));
         }
         Ok(PolicySpec {
             obs_dim: f.obs_dim,
@@ -142,7 +193,12 @@ pub enum Actor {
 /// The device a network runs on, by name: `cpu`, `cuda` (GPU 0) or `cuda:N`. CUDA needs the `cuda`
 /// cargo feature (candle's error says so otherwise).
 pub fn device_named(name: &str) -> Result<Device> {
-    let bad = || crate::Error::usage("--device", format!("`{name}`: expected cpu, cuda or cuda:N"));
+    let bad = || {
+        crate::Error::usage(
+            "--device",
+            format!("`{name}`: expected cpu, cuda or cuda:N"),
+        )
+    };
     match name {
         "cpu" => Ok(Device::Cpu),
         "cuda" => Ok(Device::new_cuda(0)?),
@@ -195,9 +251,35 @@ impl Policy {
         let (obs, act, slope) = (spec.obs_dim, spec.act_dim, n.leaky_slope);
         let actor_vb = vb.pp("actor");
         let actor = match spec.arch() {
-            Arch::Mlp => Actor::Mlp(Mlp::new(obs, n.hidden, act, slope, n.actor_out_scale, actor_vb.pp("experts").pp(0))?),
-            Arch::Moe => Actor::Moe(SoftMoe::new(spec.expert_slots, obs, n.hidden, spec.moe.gate_hidden, act, slope, n.actor_out_scale, actor_vb.clone())?),
-            Arch::Pnn => Actor::Stack(ExpertStack::new(spec.expert_slots, obs, n.hidden, act, slope, n.actor_out_scale, Combine::Last, true, actor_vb.clone())?),
+            Arch::Mlp => Actor::Mlp(Mlp::new(
+                obs,
+                n.hidden,
+                act,
+                slope,
+                n.actor_out_scale,
+                actor_vb.pp("experts").pp(0),
+            )?),
+            Arch::Moe => Actor::Moe(SoftMoe::new(
+                spec.expert_slots,
+                obs,
+                n.hidden,
+                spec.moe.gate_hidden,
+                act,
+                slope,
+                n.actor_out_scale,
+                actor_vb.clone(),
+            )?),
+            Arch::Pnn => Actor::Stack(ExpertStack::new(
+                spec.expert_slots,
+                obs,
+                n.hidden,
+                act,
+                slope,
+                n.actor_out_scale,
+                Combine::Last,
+                true,
+                actor_vb.clone(),
+            )?),
             Arch::Progressive => Actor::Stack(ExpertStack::new(
                 spec.expert_slots,
                 obs,
@@ -211,7 +293,13 @@ impl Policy {
             )?),
         };
         let composer = match spec.arch() {
-            Arch::Pnn if spec.pnn.composer => Some(Composer::new(obs, spec.pnn.composer_hidden, spec.expert_slots, slope, actor_vb.pp("composer"))?),
+            Arch::Pnn if spec.pnn.composer => Some(Composer::new(
+                obs,
+                spec.pnn.composer_hidden,
+                spec.expert_slots,
+                slope,
+                actor_vb.pp("composer"),
+            )?),
             _ => None,
         };
         // One log sigma per expert (column), and the composer's own after them.
@@ -220,16 +308,39 @@ impl Policy {
             Arch::Mlp | Arch::Moe => 1,
         };
         let log_std = (0..sigma_slots)
-            .map(|i| layers::var_of(actor_vb.pp("log_std").get_with_hints(act, &i.to_string(), candle_nn::Init::Const(n.init_log_std))?))
+            .map(|i| {
+                layers::var_of(actor_vb.pp("log_std").get_with_hints(
+                    act,
+                    &i.to_string(),
+                    candle_nn::Init::Const(n.init_log_std),
+                )?)
+            })
             .collect::<candle_core::Result<Vec<_>>>()?;
         let critic = Mlp::new(obs, n.critic_hidden, 1, slope, 1.0, vb.pp("critic"))?;
         let gating = match spec.arch() {
-            Arch::Progressive => Some(Gating::new(obs, spec.progressive.gating_hidden, spec.expert_slots, slope, vb.pp("gating"))?),
+            Arch::Progressive => Some(Gating::new(
+                obs,
+                spec.progressive.gating_hidden,
+                spec.expert_slots,
+                slope,
+                vb.pp("gating"),
+            )?),
             _ => None,
         };
         let normalizer = ObsNormalizer::new(obs, n.obs_clip);
         let norm_tensors = normalizer.tensors(device)?;
-        Ok(Policy { spec, device: device.clone(), varmap, normalizer, norm_tensors, actor, log_std, critic, gating, composer })
+        Ok(Policy {
+            spec,
+            device: device.clone(),
+            varmap,
+            normalizer,
+            norm_tensors,
+            actor,
+            log_std,
+            critic,
+            gating,
+            composer,
+        })
     }
 
     pub fn device(&self) -> &Device {
@@ -281,7 +392,10 @@ impl Policy {
     pub fn normalize(&self, obs: &Tensor) -> Result<Tensor> {
         let (mean, inv_std) = &self.norm_tensors;
         let c = self.normalizer.clip;
-        Ok(obs.broadcast_sub(mean)?.broadcast_mul(inv_std)?.clamp(-c, c)?)
+        Ok(obs
+            .broadcast_sub(mean)?
+            .broadcast_mul(inv_std)?
+            .clamp(-c, c)?)
     }
 
     /// The action mean [N, act_dim] for normalised observations. `route` [N, 1] selects the rows the
@@ -293,7 +407,16 @@ impl Policy {
             (Actor::Stack(s), Some(c)) => c.mean(s, obs_n, grad)?,
             (Actor::Mlp(m), _) => m.forward(obs_n, grad)?,
             (Actor::Moe(m), _) => m.mean(obs_n, grad)?,
-            (Actor::Stack(s), None) => s.mean(obs_n, active, route, if grad == Grad::Track { active } else { usize::MAX })?,
+            (Actor::Stack(s), None) => s.mean(
+                obs_n,
+                active,
+                route,
+                if grad == Grad::Track {
+                    active
+                } else {
+                    usize::MAX
+                },
+            )?,
         })
     }
 
@@ -342,7 +465,11 @@ impl Policy {
         let n = obs_n.dim(0)?;
         match self.gating_predictions(obs_n)? {
             Some(pred) => Ok(self.route_predicted(&pred)),
-            None => Ok(Route { mask: vec![1.0; n], beta: 1.0, predicted_active: None }),
+            None => Ok(Route {
+                mask: vec![1.0; n],
+                beta: 1.0,
+                predicted_active: None,
+            }),
         }
     }
 
@@ -359,14 +486,27 @@ impl Policy {
     pub fn route_predicted(&self, pred: &[Vec<f32>]) -> Route {
         let n = pred.len();
         let k = self.active();
-        let column_mean = |c: usize| pred.iter().map(|r| r[c] as f64).sum::<f64>() / n.max(1) as f64;
+        let column_mean =
+            |c: usize| pred.iter().map(|r| r[c] as f64).sum::<f64>() / n.max(1) as f64;
         let predicted_active = Some(column_mean(k));
         if k == 0 || !self.spec.progressive.progressive_sampling {
-            return Route { mask: vec![1.0; n], beta: 1.0, predicted_active };
+            return Route {
+                mask: vec![1.0; n],
+                beta: 1.0,
+                predicted_active,
+            };
         }
-        let beta = routed_fraction(column_mean(k), column_mean(k - 1), self.spec.progressive.ratio_rule);
+        let beta = routed_fraction(
+            column_mean(k),
+            column_mean(k - 1),
+            self.spec.progressive.ratio_rule,
+        );
         let prev: Vec<f32> = pred.iter().map(|r| r[k - 1]).collect();
-        Route { mask: route_lowest(&prev, beta), beta, predicted_active }
+        Route {
+            mask: route_lowest(&prev, beta),
+            beta,
+            predicted_active,
+        }
     }
 
     /// Deterministic action (the mean) for raw observations, `rows x obs_dim`.
@@ -377,7 +517,11 @@ impl Policy {
     /// [`Policy::act`] and, per row, how it was routed: what the node runs and reports in `/duet/status`.
     pub fn act_with_routing(&self, obs: &[f32]) -> Result<(Vec<f32>, Vec<RowRouting>)> {
         let rows = obs.len() / self.spec.obs_dim;
-        let x = self.normalize(&Tensor::from_slice(obs, (rows, self.spec.obs_dim), &self.device)?)?;
+        let x = self.normalize(&Tensor::from_slice(
+            obs,
+            (rows, self.spec.obs_dim),
+            &self.device,
+        )?)?;
         let route = self.route(&x)?;
         let k = self.active();
         let predicted: Vec<Vec<f64>> = match (&self.gating, self.spec.arch()) {
@@ -385,13 +529,24 @@ impl Policy {
                 .predict(&x, Grad::Frozen)?
                 .to_vec2::<f32>()?
                 .into_iter()
-                .map(|r| r.into_iter().take(self.spec.experts_in_use).map(f64::from).collect())
+                .map(|r| {
+                    r.into_iter()
+                        .take(self.spec.experts_in_use)
+                        .map(f64::from)
+                        .collect()
+                })
                 .collect(),
             _ => vec![Vec::new(); rows],
         };
         // Under the PNN composer, a row's expert is the column it weights most.
         let heaviest: Option<Vec<usize>> = match self.composer_weights(&x)? {
-            Some(w) => Some(w.argmax(1)?.to_vec1::<u32>()?.into_iter().map(|i| i as usize).collect()),
+            Some(w) => Some(
+                w.argmax(1)?
+                    .to_vec1::<u32>()?
+                    .into_iter()
+                    .map(|i| i as usize)
+                    .collect(),
+            ),
             None => None,
         };
         let routing = predicted
@@ -408,7 +563,12 @@ impl Policy {
             })
             .collect();
         let mask = Tensor::from_vec(route.mask, (rows, 1), &self.device)?;
-        Ok((self.mean(&x, &mask, Grad::Frozen)?.flatten_all()?.to_vec1()?, routing))
+        Ok((
+            self.mean(&x, &mask, Grad::Frozen)?
+                .flatten_all()?
+                .to_vec1()?,
+            routing,
+        ))
     }
 
     /// Parameters the PPO step updates now, as two groups clipped separately: the actor's trained part
@@ -427,25 +587,50 @@ impl Policy {
 
     /// The parameter called `name` (see the module doc for the naming scheme).
     pub fn var(&self, name: &str) -> Option<Var> {
-        self.varmap.data().lock().expect("var map lock").get(name).cloned()
+        self.varmap
+            .data()
+            .lock()
+            .expect("var map lock")
+            .get(name)
+            .cloned()
     }
 
     /// Attaches each variable's name in the var map (names key the optimiser state in checkpoints).
     pub fn named(&self, vars: Vec<Var>) -> Vec<(String, Var)> {
         let data = self.varmap.data().lock().expect("var map lock");
-        let names: HashMap<candle_core::TensorId, &String> = data.iter().map(|(k, v)| (v.as_tensor().id(), k)).collect();
-        vars.into_iter().map(|v| (names.get(&v.as_tensor().id()).map(|s| s.to_string()).unwrap_or_default(), v)).collect()
+        let names: HashMap<candle_core::TensorId, &String> =
+            data.iter().map(|(k, v)| (v.as_tensor().id(), k)).collect();
+        vars.into_iter()
+            .map(|v| {
+                (
+                    names
+                        .get(&v.as_tensor().id())
+                        .map(|s| s.to_string())
+                        .unwrap_or_default(),
+                    v,
+                )
+            })
+            .collect()
     }
 
     /// Parameters of the gating network (its own optimiser and loss).
     pub fn gating_vars(&self) -> Vec<(String, Var)> {
-        self.named(self.gating.as_ref().map(|g| g.mlp.vars()).unwrap_or_default())
+        self.named(
+            self.gating
+                .as_ref()
+                .map(|g| g.mlp.vars())
+                .unwrap_or_default(),
+        )
     }
 
     /// The adapter-usage loss of the active expert, if the architecture and config use it.
     pub fn adapter_loss(&self) -> Result<Option<Tensor>> {
         match (&self.actor, self.spec.arch()) {
-            (Actor::Stack(s), Arch::Progressive) if self.spec.progressive.adapter_loss_weight > 0.0 => Ok(s.adapter_loss(self.active())?),
+            (Actor::Stack(s), Arch::Progressive)
+                if self.spec.progressive.adapter_loss_weight > 0.0 =>
+            {
+                Ok(s.adapter_loss(self.active())?)
+            }
             _ => Ok(None),
         }
     }
@@ -455,7 +640,9 @@ impl Policy {
     /// previous one. Returns false when all slots are in use or the architecture has no experts to add.
     pub fn activate_next_expert(&mut self) -> Result<bool> {
         let k = self.spec.experts_in_use;
-        let Actor::Stack(stack) = &self.actor else { return Ok(false) };
+        let Actor::Stack(stack) = &self.actor else {
+            return Ok(false);
+        };
         if k >= self.spec.expert_slots {
             return Ok(false);
         }
@@ -471,7 +658,10 @@ impl Policy {
     /// frozen), its log sigma starting from the last column's. Returns false without a composer, or
     /// before every column is in use.
     pub fn start_composer(&mut self) -> Result<bool> {
-        if self.composer.is_none() || self.spec.composing || self.spec.experts_in_use < self.spec.expert_slots {
+        if self.composer.is_none()
+            || self.spec.composing
+            || self.spec.experts_in_use < self.spec.expert_slots
+        {
             return Ok(false);
         }
         let last = self.log_std.len() - 1;
@@ -485,10 +675,22 @@ impl Policy {
     /// have trained since). The expert-contribution table evaluates each `k` this way.
     pub fn limit_experts(&mut self, k: usize) -> Result<()> {
         if !matches!(self.actor, Actor::Stack(_)) {
-            return Err(Error::usage("--experts", format!("a {} policy has no experts to leave out", self.spec.arch().name())));
+            return Err(Error::usage(
+                "--experts",
+                format!(
+                    "a {} policy has no experts to leave out",
+                    self.spec.arch().name()
+                ),
+            ));
         }
         if k == 0 || k > self.spec.experts_in_use {
-            return Err(Error::usage(format!("--experts {k}"), format!("the policy has {} expert(s) in use", self.spec.experts_in_use)));
+            return Err(Error::usage(
+                format!("--experts {k}"),
+                format!(
+                    "the policy has {} expert(s) in use",
+                    self.spec.experts_in_use
+                ),
+            ));
         }
         self.spec.experts_in_use = k;
         // As the policy was before the next stage began: for the PNN, before its composer took over
@@ -499,26 +701,58 @@ impl Policy {
 
     /// Every tensor of the policy by name, sorted (the parameters, then the normaliser in f64).
     pub fn named_tensors(&self) -> Result<Vec<(String, Tensor)>> {
-        let mut out: Vec<(String, Tensor)> =
-            self.varmap.data().lock().expect("var map lock").iter().map(|(k, v)| (k.clone(), v.as_tensor().copy())).map(|(k, t)| t.map(|t| (k, t))).collect::<candle_core::Result<_>>()?;
+        let mut out: Vec<(String, Tensor)> = self
+            .varmap
+            .data()
+            .lock()
+            .expect("var map lock")
+            .iter()
+            .map(|(k, v)| (k.clone(), v.as_tensor().copy()))
+            .map(|(k, t)| t.map(|t| (k, t)))
+            .collect::<candle_core::Result<_>>()?;
         let d = self.normalizer.dim();
-        out.push(("obs_norm.mean".into(), Tensor::from_slice(&self.normalizer.mean, d, &Device::Cpu)?));
-        out.push(("obs_norm.var".into(), Tensor::from_slice(&self.normalizer.var, d, &Device::Cpu)?));
-        out.push(("obs_norm.count".into(), Tensor::from_slice(&[self.normalizer.count], 1, &Device::Cpu)?));
+        out.push((
+            "obs_norm.mean".into(),
+            Tensor::from_slice(&self.normalizer.mean, d, &Device::Cpu)?,
+        ));
+        out.push((
+            "obs_norm.var".into(),
+            Tensor::from_slice(&self.normalizer.var, d, &Device::Cpu)?,
+        ));
+        out.push((
+            "obs_norm.count".into(),
+            Tensor::from_slice(&[self.normalizer.count], 1, &Device::Cpu)?,
+        ));
         out.sort_by(|a, b| a.0.cmp(&b.0));
         Ok(out)
     }
 
     /// Sets every tensor from `tensors` (as written by [`Policy::named_tensors`]); `file` names the
     /// source in errors. Missing or mis-shaped tensors are refused.
-    pub fn load_tensors(&mut self, tensors: &mut HashMap<String, Tensor>, file: &Path) -> Result<()> {
-        let bad = |name: &str, msg: String| Error::Invalid { file: file.display().to_string(), field: name.to_string(), msg };
+    pub fn load_tensors(
+        &mut self,
+        tensors: &mut HashMap<String, Tensor>,
+        file: &Path,
+    ) -> Result<()> {
+        let bad = |name: &str, msg: String| Error::Invalid {
+            file: file.display().to_string(),
+            field: name.to_string(),
+            msg,
+        };
         {
             let data = self.varmap.data().lock().expect("var map lock");
             for (name, var) in data.iter() {
                 let t = store::take(tensors, name, file)?;
                 if t.shape() != var.shape() || t.dtype() != DType::F32 {
-                    return Err(bad(name, format!("shape {:?} {:?}, expected {:?} f32", t.shape(), t.dtype(), var.shape())));
+                    return Err(bad(
+                        name,
+                        format!(
+                            "shape {:?} {:?}, expected {:?} f32",
+                            t.shape(),
+                            t.dtype(),
+                            var.shape()
+                        ),
+                    ));
                 }
                 var.set(&t.to_device(&self.device)?)?;
             }
@@ -543,41 +777,70 @@ impl Policy {
     pub fn save_dir(&self, dir: &Path) -> Result<()> {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let meta = HashMap::from([("format".to_string(), "duet-policy-1".to_string())]);
-        store::write_atomic(&dir.join("policy.safetensors"), &self.named_tensors()?, meta)?;
+        store::write_atomic(
+            &dir.join("policy.safetensors"),
+            &self.named_tensors()?,
+            meta,
+        )?;
         let yaml = serde_yaml::to_string(&self.spec)?;
         store::write_bytes_atomic(&dir.join("policy.yaml"), yaml.as_bytes())
     }
 
     /// Loads a policy directory and checks it fits: the humanoid and the observation layout the caller
     /// runs must be the ones it was trained with, else an error says which differs.
-    pub fn load_dir(dir: &Path, humanoid_hash: &str, obs_layout_hash: &str, device: &Device) -> Result<Policy> {
+    pub fn load_dir(
+        dir: &Path,
+        humanoid_hash: &str,
+        obs_layout_hash: &str,
+        device: &Device,
+    ) -> Result<Policy> {
         let yaml_path = dir.join("policy.yaml");
         let text = std::fs::read_to_string(&yaml_path).map_err(|e| Error::io(&yaml_path, e))?;
-        let spec: PolicySpec =
-            serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: yaml_path.display().to_string(), msg: e.to_string() })?;
+        let spec: PolicySpec = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
+            file: yaml_path.display().to_string(),
+            msg: e.to_string(),
+        })?;
         let mismatch = |field: &str, have: &str, want: &str, what: &str| Error::Invalid {
             file: yaml_path.display().to_string(),
             field: field.to_string(),
             msg: format!("policy was trained for {what} {have}, this run uses {want}"),
         };
         if spec.humanoid_hash != humanoid_hash {
-            return Err(mismatch("humanoid_hash", &spec.humanoid_hash, humanoid_hash, "humanoid"));
+            return Err(mismatch(
+                "humanoid_hash",
+                &spec.humanoid_hash,
+                humanoid_hash,
+                "humanoid",
+            ));
         }
         if spec.obs_layout_hash != obs_layout_hash {
-            return Err(mismatch("obs_layout_hash", &spec.obs_layout_hash, obs_layout_hash, "observation layout"));
+            return Err(mismatch(
+                "obs_layout_hash",
+                &spec.obs_layout_hash,
+                obs_layout_hash,
+                "observation layout",
+            ));
         }
-        if spec.composing && !(spec.arch() == Arch::Pnn && spec.pnn.composer && spec.experts_in_use == spec.expert_slots) {
+        if spec.composing
+            && !(spec.arch() == Arch::Pnn
+                && spec.pnn.composer
+                && spec.experts_in_use == spec.expert_slots)
+        {
             return Err(Error::Invalid {
                 file: yaml_path.display().to_string(),
                 field: "composing".into(),
-                msg: "only a PNN with pnn.composer and every column in use has a composer acting".into(),
+                msg: "only a PNN with pnn.composer and every column in use has a composer acting"
+                    .into(),
             });
         }
         if spec.experts_in_use == 0 || spec.experts_in_use > spec.expert_slots {
             return Err(Error::Invalid {
                 file: yaml_path.display().to_string(),
                 field: "experts_in_use".into(),
-                msg: format!("must be in 1..={}, got {}", spec.expert_slots, spec.experts_in_use),
+                msg: format!(
+                    "must be in 1..={}, got {}",
+                    spec.expert_slots, spec.experts_in_use
+                ),
             });
         }
         let mut policy = Policy::new(spec, 0, device)?;

@@ -30,7 +30,11 @@ impl BatchMoments {
         let mut mean = vec![0.0f64; d];
         let mut var = vec![0.0f64; d];
         if rows == 0 {
-            return BatchMoments { count: 0.0, mean, var };
+            return BatchMoments {
+                count: 0.0,
+                mean,
+                var,
+            };
         }
         for row in obs.chunks_exact(d) {
             for (m, &x) in mean.iter_mut().zip(row) {
@@ -45,7 +49,11 @@ impl BatchMoments {
             }
         }
         var.iter_mut().for_each(|v| *v /= n);
-        BatchMoments { count: n, mean, var }
+        BatchMoments {
+            count: n,
+            mean,
+            var,
+        }
     }
 
     /// Flat `[count, mean.., var..]`, the form ranks exchange.
@@ -62,9 +70,17 @@ impl BatchMoments {
     pub fn combine_flat(flat: &[f64], d: usize) -> BatchMoments {
         let mut acc = ObsNormalizer::new(d, 0.0);
         for part in flat.chunks_exact(1 + 2 * d) {
-            acc.merge(&BatchMoments { count: part[0], mean: part[1..1 + d].to_vec(), var: part[1 + d..].to_vec() });
+            acc.merge(&BatchMoments {
+                count: part[0],
+                mean: part[1..1 + d].to_vec(),
+                var: part[1 + d..].to_vec(),
+            });
         }
-        BatchMoments { count: acc.count, mean: acc.mean, var: acc.var }
+        BatchMoments {
+            count: acc.count,
+            mean: acc.mean,
+            var: acc.var,
+        }
     }
 }
 
@@ -73,7 +89,12 @@ const VAR_EPS: f64 = 1e-5;
 
 impl ObsNormalizer {
     pub fn new(dim: usize, clip: f64) -> ObsNormalizer {
-        ObsNormalizer { mean: vec![0.0; dim], var: vec![1.0; dim], count: 0.0, clip }
+        ObsNormalizer {
+            mean: vec![0.0; dim],
+            var: vec![1.0; dim],
+            count: 0.0,
+            clip,
+        }
     }
 
     pub fn dim(&self) -> usize {
@@ -102,7 +123,9 @@ impl ObsNormalizer {
         let total = self.count + n;
         for i in 0..d {
             let delta = batch.mean[i] - self.mean[i];
-            let m2 = self.var[i] * self.count + batch.var[i] * n + delta * delta * self.count * n / total;
+            let m2 = self.var[i] * self.count
+                + batch.var[i] * n
+                + delta * delta * self.count * n / total;
             self.mean[i] += delta * n / total;
             self.var[i] = m2 / total;
         }
@@ -112,8 +135,15 @@ impl ObsNormalizer {
     /// The affine map as tensors: (x - mean) * inv_std, both [1, dim] f32.
     pub fn tensors(&self, dev: &Device) -> candle_core::Result<(Tensor, Tensor)> {
         let mean: Vec<f32> = self.mean.iter().map(|&m| m as f32).collect();
-        let inv_std: Vec<f32> = self.var.iter().map(|&v| (1.0 / (v + VAR_EPS).sqrt()) as f32).collect();
-        Ok((Tensor::from_vec(mean, (1, self.dim()), dev)?, Tensor::from_vec(inv_std, (1, self.dim()), dev)?))
+        let inv_std: Vec<f32> = self
+            .var
+            .iter()
+            .map(|&v| (1.0 / (v + VAR_EPS).sqrt()) as f32)
+            .collect();
+        Ok((
+            Tensor::from_vec(mean, (1, self.dim()), dev)?,
+            Tensor::from_vec(inv_std, (1, self.dim()), dev)?,
+        ))
     }
 }
 
@@ -123,7 +153,9 @@ mod tests {
 
     #[test]
     fn merged_batches_equal_one_pass_statistics() {
-        let data: Vec<f32> = (0..40).map(|i| ((i * 37 % 11) as f32) * 0.5 - 1.0).collect();
+        let data: Vec<f32> = (0..40)
+            .map(|i| ((i * 37 % 11) as f32) * 0.5 - 1.0)
+            .collect();
         let mut one = ObsNormalizer::new(2, 5.0);
         one.update(&data);
         let mut parts = ObsNormalizer::new(2, 5.0);
@@ -145,13 +177,18 @@ mod tests {
     /// What ranks do: each batch's moments, exchanged flat and combined, then merged once.
     #[test]
     fn combined_rank_moments_equal_the_whole_batch() {
-        let data: Vec<f32> = (0..60).map(|i| ((i * 53 % 17) as f32) * 0.25 - 2.0).collect();
+        let data: Vec<f32> = (0..60)
+            .map(|i| ((i * 53 % 17) as f32) * 0.25 - 2.0)
+            .collect();
         let mut whole = ObsNormalizer::new(3, 5.0);
         whole.update(&data[..12]);
         whole.update(&data[12..]);
         let mut ranks = ObsNormalizer::new(3, 5.0);
         ranks.update(&data[..12]);
-        let flat: Vec<f64> = [&data[12..36], &data[36..]].iter().flat_map(|p| BatchMoments::of(p, 3).to_flat()).collect();
+        let flat: Vec<f64> = [&data[12..36], &data[36..]]
+            .iter()
+            .flat_map(|p| BatchMoments::of(p, 3).to_flat())
+            .collect();
         ranks.merge(&BatchMoments::combine_flat(&flat, 3));
         for i in 0..3 {
             assert!((whole.mean[i] - ranks.mean[i]).abs() < 1e-12, "mean {i}");

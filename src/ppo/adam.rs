@@ -48,14 +48,27 @@ pub struct Adam {
 
 impl Adam {
     pub fn new(beta1: f64, beta2: f64, eps: f64) -> Adam {
-        Adam { beta1, beta2, eps, state: BTreeMap::new() }
+        Adam {
+            beta1,
+            beta2,
+            eps,
+            state: BTreeMap::new(),
+        }
     }
 
     /// One step on `params` with step size `lr`, gradients multiplied by `scale` first (the clip factor).
     /// Parameters without a gradient in `grads` are left alone.
-    pub fn step<G: Gradients + ?Sized>(&mut self, params: &[(String, Var)], grads: &G, lr: f64, scale: f64) -> Result<()> {
+    pub fn step<G: Gradients + ?Sized>(
+        &mut self,
+        params: &[(String, Var)],
+        grads: &G,
+        lr: f64,
+        scale: f64,
+    ) -> Result<()> {
         for (name, var) in params {
-            let Some(g) = grads.grad(var.as_tensor()) else { continue };
+            let Some(g) = grads.grad(var.as_tensor()) else {
+                continue;
+            };
             // Detached: candle's gradients can carry their graph, and a moment built from them would then
             // chain every earlier step's tensors (this leaked ~13 MB per step at [256, 256]).
             let g = (g * scale)?.detach();
@@ -63,7 +76,11 @@ impl Adam {
                 Some(st) => st,
                 None => {
                     let z = var.as_tensor().zeros_like()?;
-                    self.state.entry(name.clone()).or_insert(Moments { m: z.clone(), v: z, steps: 0 })
+                    self.state.entry(name.clone()).or_insert(Moments {
+                        m: z.clone(),
+                        v: z,
+                        steps: 0,
+                    })
                 }
             };
             st.steps += 1;
@@ -79,15 +96,27 @@ impl Adam {
 }
 
 /// The global L2 norm of the gradients of `params` and the factor min(1, max_norm / norm) that clips it.
-pub fn clip_factor<G: Gradients + ?Sized>(params: &[(String, Var)], grads: &G, max_norm: f64) -> Result<(f64, f64)> {
+pub fn clip_factor<G: Gradients + ?Sized>(
+    params: &[(String, Var)],
+    grads: &G,
+    max_norm: f64,
+) -> Result<(f64, f64)> {
     let mut sq = 0.0f64;
     for (_, var) in params {
         if let Some(g) = grads.grad(var.as_tensor()) {
-            sq += g.sqr()?.sum_all()?.to_dtype(candle_core::DType::F64)?.to_scalar::<f64>()?;
+            sq += g
+                .sqr()?
+                .sum_all()?
+                .to_dtype(candle_core::DType::F64)?
+                .to_scalar::<f64>()?;
         }
     }
     let norm = sq.sqrt();
-    let factor = if norm > max_norm { max_norm / (norm + 1e-12) } else { 1.0 };
+    let factor = if norm > max_norm {
+        max_norm / (norm + 1e-12)
+    } else {
+        1.0
+    };
     Ok((norm, factor))
 }
 
@@ -99,17 +128,34 @@ mod tests {
     /// A moment that kept its autograd graph would chain every earlier step: memory grew ~13 MB a step.
     #[test]
     fn moments_keep_no_graph_across_steps() {
-        let w = Var::from_tensor(&Tensor::new(&[1.0f32, -2.0, 3.0], &Device::Cpu).unwrap()).unwrap();
+        let w =
+            Var::from_tensor(&Tensor::new(&[1.0f32, -2.0, 3.0], &Device::Cpu).unwrap()).unwrap();
         let params = vec![("w".to_string(), w.clone())];
         let mut adam = Adam::new(0.9, 0.999, 1e-8);
         for _ in 0..3 {
-            let grads = w.as_tensor().sqr().unwrap().sum_all().unwrap().backward().unwrap();
+            let grads = w
+                .as_tensor()
+                .sqr()
+                .unwrap()
+                .sum_all()
+                .unwrap()
+                .backward()
+                .unwrap();
             adam.step(&params, &grads, 1e-2, 1.0).unwrap();
         }
         let st = &adam.state["w"];
         assert_eq!(st.steps, 3);
-        assert!(!st.m.track_op() && !st.v.track_op(), "Adam moments must be detached");
+        assert!(
+            !st.m.track_op() && !st.v.track_op(),
+            "Adam moments must be detached"
+        );
         let w_now: Vec<f32> = w.as_tensor().to_vec1().unwrap();
-        assert!(w_now.iter().zip([1.0f32, -2.0, 3.0]).all(|(a, b)| a.abs() < b.abs()), "steps move towards 0: {w_now:?}");
+        assert!(
+            w_now
+                .iter()
+                .zip([1.0f32, -2.0, 3.0])
+                .all(|(a, b)| a.abs() < b.abs()),
+            "steps move towards 0: {w_now:?}"
+        );
     }
 }

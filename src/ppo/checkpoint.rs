@@ -12,10 +12,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::adam::{Adam, Moments};
+use super::config::TrainerConfig;
 use super::trainer::{Progress, Trainer};
 use super::RolloutEnv;
 use crate::policy::{store, Policy, PolicySpec};
-use super::config::TrainerConfig;
 use crate::{Error, Result};
 
 const FORMAT: &str = "duet-checkpoint-1";
@@ -50,7 +50,11 @@ pub fn list(dir: &Path) -> Result<Vec<PathBuf>> {
     for entry in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
         let path = entry.map_err(|e| Error::io(dir, e))?.path();
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        if let Some(n) = name.strip_prefix("ckpt-").and_then(|s| s.strip_suffix(".safetensors")).and_then(|s| s.parse().ok()) {
+        if let Some(n) = name
+            .strip_prefix("ckpt-")
+            .and_then(|s| s.strip_suffix(".safetensors"))
+            .and_then(|s| s.parse().ok())
+        {
             found.push((n, path));
         }
     }
@@ -63,14 +67,25 @@ fn hex(bytes: &[u8]) -> String {
 }
 
 fn unhex(s: &str, file: &Path, field: &str) -> Result<Vec<u8>> {
-    let bad = || Error::Invalid { file: file.display().to_string(), field: field.into(), msg: "not a hex string".into() };
+    let bad = || Error::Invalid {
+        file: file.display().to_string(),
+        field: field.into(),
+        msg: "not a hex string".into(),
+    };
     if s.len() % 2 != 0 {
         return Err(bad());
     }
-    (0..s.len()).step_by(2).map(|i| u8::from_str_radix(&s[i..i + 2], 16).map_err(|_| bad())).collect()
+    (0..s.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&s[i..i + 2], 16).map_err(|_| bad()))
+        .collect()
 }
 
-fn adam_tensors(prefix: &str, adam: &Adam, out: &mut Vec<(String, Tensor)>) -> BTreeMap<String, u64> {
+fn adam_tensors(
+    prefix: &str,
+    adam: &Adam,
+    out: &mut Vec<(String, Tensor)>,
+) -> BTreeMap<String, u64> {
     let mut steps = BTreeMap::new();
     for (name, st) in &adam.state {
         out.push((format!("{prefix}.m.{name}"), st.m.clone()));
@@ -80,7 +95,14 @@ fn adam_tensors(prefix: &str, adam: &Adam, out: &mut Vec<(String, Tensor)>) -> B
     steps
 }
 
-fn restore_adam(prefix: &str, adam: &mut Adam, steps: &BTreeMap<String, u64>, tensors: &mut HashMap<String, Tensor>, file: &Path, dev: &Device) -> Result<()> {
+fn restore_adam(
+    prefix: &str,
+    adam: &mut Adam,
+    steps: &BTreeMap<String, u64>,
+    tensors: &mut HashMap<String, Tensor>,
+    file: &Path,
+    dev: &Device,
+) -> Result<()> {
     for (name, &s) in steps {
         let m = store::take(tensors, &format!("{prefix}.m.{name}"), file)?.to_device(dev)?;
         let v = store::take(tensors, &format!("{prefix}.v.{name}"), file)?.to_device(dev)?;
@@ -92,20 +114,37 @@ fn restore_adam(prefix: &str, adam: &mut Adam, steps: &BTreeMap<String, u64>, te
 /// A checkpoint file's tensors and header, refused (naming the file and field) when it is not one.
 fn read_file(path: &Path) -> Result<(HashMap<String, Tensor>, Header)> {
     let (tensors, meta) = store::read(path, &Device::Cpu)?;
-    let bad = |field: &str, msg: String| Error::Invalid { file: path.display().to_string(), field: field.into(), msg };
+    let bad = |field: &str, msg: String| Error::Invalid {
+        file: path.display().to_string(),
+        field: field.into(),
+        msg,
+    };
     if meta.get("format").map(String::as_str) != Some(FORMAT) {
         return Err(bad("format", format!("not a {FORMAT} file")));
     }
-    let header: Header = serde_json::from_str(meta.get("header").ok_or_else(|| bad("header", "missing".into()))?)
-        .map_err(|e| bad("header", e.to_string()))?;
+    let header: Header = serde_json::from_str(
+        meta.get("header")
+            .ok_or_else(|| bad("header", "missing".into()))?,
+    )
+    .map_err(|e| bad("header", e.to_string()))?;
     Ok((tensors, header))
 }
 
 /// The checkpoint's policy, its `policy.*` tensors taken out of `tensors`.
-fn take_policy(header: &Header, seed: u64, tensors: &mut HashMap<String, Tensor>, path: &Path, device: &Device) -> Result<Policy> {
+fn take_policy(
+    header: &Header,
+    seed: u64,
+    tensors: &mut HashMap<String, Tensor>,
+    path: &Path,
+    device: &Device,
+) -> Result<Policy> {
     let mut policy = Policy::new(header.spec.clone(), seed, device)?;
     let mut policy_tensors: HashMap<String, Tensor> = HashMap::new();
-    let names: Vec<String> = tensors.keys().filter(|k| k.starts_with("policy.")).cloned().collect();
+    let names: Vec<String> = tensors
+        .keys()
+        .filter(|k| k.starts_with("policy."))
+        .cloned()
+        .collect();
     for k in names {
         let t = tensors.remove(&k).expect("listed");
         policy_tensors.insert(k["policy.".len()..].to_string(), t);
@@ -118,8 +157,12 @@ impl Trainer {
     /// Writes `dir/ckpt-<update>.safetensors` atomically and deletes all but the newest `keep`.
     pub(crate) fn write_checkpoint(&self, dir: &Path, env_state: &[u8]) -> Result<PathBuf> {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let mut tensors: Vec<(String, Tensor)> =
-            self.policy.named_tensors()?.into_iter().map(|(k, t)| (format!("policy.{k}"), t)).collect();
+        let mut tensors: Vec<(String, Tensor)> = self
+            .policy
+            .named_tensors()?
+            .into_iter()
+            .map(|(k, t)| (format!("policy.{k}"), t))
+            .collect();
         let adam_steps = adam_tensors("adam", &self.adam, &mut tensors);
         let gating_adam_steps = adam_tensors("gating_adam", &self.gating_adam, &mut tensors);
         let header = Header {
@@ -134,7 +177,10 @@ impl Trainer {
             spec: self.policy.spec.clone(),
         };
         let json = serde_json::to_string(&header)?;
-        let meta = HashMap::from([("format".to_string(), FORMAT.to_string()), ("header".to_string(), json)]);
+        let meta = HashMap::from([
+            ("format".to_string(), FORMAT.to_string()),
+            ("header".to_string(), json),
+        ]);
         let path = dir.join(format!("ckpt-{:08}.safetensors", self.progress.updates));
         store::write_atomic(&path, &tensors, meta)?;
         for old in list(dir)?.into_iter().skip(self.cfg.checkpoint.keep) {
@@ -153,7 +199,17 @@ impl Trainer {
                 Err(e) => refused.push(e.to_string()),
             }
         }
-        Err(Error::resume(dir.display().to_string(), format!("no readable checkpoint{}", if refused.is_empty() { String::new() } else { format!(" ({})", refused.join("; ")) })))
+        Err(Error::resume(
+            dir.display().to_string(),
+            format!(
+                "no readable checkpoint{}",
+                if refused.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", refused.join("; "))
+                }
+            ),
+        ))
     }
 
     fn policy_of(path: &Path, device: &Device) -> Result<(Policy, u64)> {
@@ -164,9 +220,17 @@ impl Trainer {
 
     /// Loads one checkpoint file. `cfg` is the config of the resumed run: its network sections must be
     /// the checkpoint's (the weights would not fit otherwise); PPO settings may differ on purpose.
-    pub fn load_checkpoint(path: &Path, cfg: &TrainerConfig, device: &Device) -> Result<(Trainer, Vec<u8>)> {
+    pub fn load_checkpoint(
+        path: &Path,
+        cfg: &TrainerConfig,
+        device: &Device,
+    ) -> Result<(Trainer, Vec<u8>)> {
         let (mut tensors, header) = read_file(path)?;
-        let bad = |field: &str, msg: String| Error::Invalid { file: path.display().to_string(), field: field.into(), msg };
+        let bad = |field: &str, msg: String| Error::Invalid {
+            file: path.display().to_string(),
+            field: field.into(),
+            msg,
+        };
         let saved = &header.config;
         for (field, same) in [
             ("network", saved.network == cfg.network),
@@ -180,33 +244,73 @@ impl Trainer {
         }
         let policy = take_policy(&header, cfg.seed, &mut tensors, path, device)?;
 
-        let seed: [u8; 32] = unhex(&header.rng_seed, path, "rng_seed")?.try_into().map_err(|_| bad("rng_seed", "must be 32 bytes".into()))?;
+        let seed: [u8; 32] = unhex(&header.rng_seed, path, "rng_seed")?
+            .try_into()
+            .map_err(|_| bad("rng_seed", "must be 32 bytes".into()))?;
         let mut rng = ChaCha8Rng::from_seed(seed);
         rng.set_stream(header.rng_stream);
-        rng.set_word_pos(header.rng_word_pos.parse().map_err(|_| bad("rng_word_pos", "not an integer".into()))?);
+        rng.set_word_pos(
+            header
+                .rng_word_pos
+                .parse()
+                .map_err(|_| bad("rng_word_pos", "not an integer".into()))?,
+        );
 
         let mut trainer = Trainer::assemble(cfg.clone(), policy, header.progress.clone(), rng);
-        restore_adam("adam", &mut trainer.adam, &header.adam_steps, &mut tensors, path, device)?;
-        restore_adam("gating_adam", &mut trainer.gating_adam, &header.gating_adam_steps, &mut tensors, path, device)?;
+        restore_adam(
+            "adam",
+            &mut trainer.adam,
+            &header.adam_steps,
+            &mut tensors,
+            path,
+            device,
+        )?;
+        restore_adam(
+            "gating_adam",
+            &mut trainer.gating_adam,
+            &header.gating_adam_steps,
+            &mut tensors,
+            path,
+            device,
+        )?;
         Ok((trainer, unhex(&header.env_state, path, "env_state")?))
     }
 
     /// `--resume`: continues from the newest checkpoint in `dir` that loads, restoring the environment's
     /// saved state and episodes. Refused (e.g. cut-off) newer files are returned with their errors so the
     /// caller can report them; an error if none loads.
-    pub fn resume(dir: &Path, cfg: &TrainerConfig, device: &Device, env: &mut dyn RolloutEnv) -> Result<Resumed> {
+    pub fn resume(
+        dir: &Path,
+        cfg: &TrainerConfig,
+        device: &Device,
+        env: &mut dyn RolloutEnv,
+    ) -> Result<Resumed> {
         let mut refused = Vec::new();
         for path in list(dir)? {
             match Trainer::load_checkpoint(&path, cfg, device) {
                 Ok((mut trainer, env_state)) => {
                     env.load_state(&env_state)?;
                     trainer.apply_env_seed(env)?;
-                    return Ok(Resumed { trainer, path, refused });
+                    return Ok(Resumed {
+                        trainer,
+                        path,
+                        refused,
+                    });
                 }
                 Err(e) => refused.push(e),
             }
         }
         let why: Vec<String> = refused.iter().map(|e| e.to_string()).collect();
-        Err(Error::resume(dir.display().to_string(), format!("no usable checkpoint to resume from{}", if why.is_empty() { String::new() } else { format!(" ({})", why.join("; ")) })))
+        Err(Error::resume(
+            dir.display().to_string(),
+            format!(
+                "no usable checkpoint to resume from{}",
+                if why.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", why.join("; "))
+                }
+            ),
+        ))
     }
 }

@@ -110,6 +110,9 @@ pub struct CheckpointConfig {
 
 impl Default for CheckpointConfig {
     fn default() -> CheckpointConfig {
-        CheckpointConfig { every_updates: 25, keep: 2 }
+        CheckpointConfig {
+            every_updates: 25,
+            keep: 2,
+        }
     }
 }

@@ -137,7 +137,11 @@ pub enum Reduce {
     /// by the whole minibatch's size `n`, advantages normalised by the whole minibatch's moments, and
     /// the parameter-only terms (entropy, adapter loss) weighted by this rank's share of the samples,
     /// so the ranks' shares add up to the one-process loss (src/ppo/shard.rs).
-    Shard { adv_mean: f64, adv_std: f64, n: usize },
+    Shard {
+        adv_mean: f64,
+        adv_std: f64,
+        n: usize,
+    },
 }
 
 /// The PPO loss on a minibatch: clipped surrogate on per-minibatch normalised advantages, squared
@@ -147,7 +151,12 @@ pub fn loss(policy: &Policy, mb: &Minibatch, w: LossWeights) -> Result<Losses> {
 }
 
 /// [`loss`] with the reduction given.
-pub fn loss_reduced(policy: &Policy, mb: &Minibatch, w: LossWeights, reduce: Reduce) -> Result<Losses> {
+pub fn loss_reduced(
+    policy: &Policy,
+    mb: &Minibatch,
+    w: LossWeights,
+    reduce: Reduce,
+) -> Result<Losses> {
     let mean = policy.mean(&mb.obs, &mb.route, Grad::Track)?;
     let log_std = policy.log_std(Grad::Track);
     let d = mean.dim(1)? as f64;
@@ -171,9 +180,12 @@ pub fn loss_reduced(policy: &Policy, mb: &Minibatch, w: LossWeights, reduce: Red
         Reduce::Mean => {
             let adv_mean = adv.mean_all()?;
             let adv_std = adv.broadcast_sub(&adv_mean)?.sqr()?.mean_all()?.sqrt()?;
-            adv.broadcast_sub(&adv_mean)?.broadcast_div(&(adv_std + 1e-8)?)?
+            adv.broadcast_sub(&adv_mean)?
+                .broadcast_div(&(adv_std + 1e-8)?)?
         }
-        Reduce::Shard { adv_mean, adv_std, .. } => adv.affine(1.0 / (adv_std + 1e-8), -adv_mean / (adv_std + 1e-8))?,
+        Reduce::Shard {
+            adv_mean, adv_std, ..
+        } => adv.affine(1.0 / (adv_std + 1e-8), -adv_mean / (adv_std + 1e-8))?,
     };
     let unclipped = (&ratio * &adv)?;
     let clipped = (ratio.clamp(1.0 - w.clip, 1.0 + w.clip)? * &adv)?;
@@ -209,7 +221,14 @@ pub fn loss_reduced(policy: &Policy, mb: &Minibatch, w: LossWeights, reduce: Red
 
     // Diagnostics (no gradient): KL estimate (ratio - 1) - log ratio, and the clipped share.
     let kl = average(&((ratio.detach() - 1.0)? - log_ratio.detach())?)?.to_scalar::<f32>()? as f64;
-    let outside = average(&ratio.detach().affine(1.0, -1.0)?.abs()?.gt(w.clip)?.to_dtype(candle_core::DType::F32)?)?;
+    let outside = average(
+        &ratio
+            .detach()
+            .affine(1.0, -1.0)?
+            .abs()?
+            .gt(w.clip)?
+            .to_dtype(candle_core::DType::F32)?,
+    )?;
     Ok(Losses {
         total,
         policy: policy_loss.to_scalar::<f32>()? as f64,

@@ -25,7 +25,11 @@ pub struct Layout {
 
 impl Layout {
     pub fn of(comm: &dyn Collective, rows: usize) -> Layout {
-        Layout { rows, rank: comm.rank(), size: comm.size() }
+        Layout {
+            rows,
+            rank: comm.rank(),
+            size: comm.size(),
+        }
     }
 
     /// This rank's local indices of a minibatch of global sample indices, in the minibatch's order.
@@ -44,15 +48,27 @@ impl Layout {
 /// Mean and (population) standard deviation of a minibatch's advantages spread over the ranks, in two
 /// passes as the single process computes them. `local` is this rank's share (`None`: no sample here),
 /// `n` the whole minibatch's size.
-pub fn advantage_moments(local: Option<&Tensor>, n: usize, comm: &dyn Collective) -> Result<(f64, f64)> {
+pub fn advantage_moments(
+    local: Option<&Tensor>,
+    n: usize,
+    comm: &dyn Collective,
+) -> Result<(f64, f64)> {
     let mut sum = [match local {
-        Some(a) => a.sum_all()?.to_dtype(candle_core::DType::F64)?.to_scalar::<f64>()?,
+        Some(a) => a
+            .sum_all()?
+            .to_dtype(candle_core::DType::F64)?
+            .to_scalar::<f64>()?,
         None => 0.0,
     }];
     comm.sum_f64(&mut sum);
     let mean = sum[0] / n as f64;
     let mut sq = [match local {
-        Some(a) => a.to_dtype(candle_core::DType::F64)?.affine(1.0, -mean)?.sqr()?.sum_all()?.to_scalar::<f64>()?,
+        Some(a) => a
+            .to_dtype(candle_core::DType::F64)?
+            .affine(1.0, -mean)?
+            .sqr()?
+            .sum_all()?
+            .to_scalar::<f64>()?,
         None => 0.0,
     }];
     comm.sum_f64(&mut sq);
@@ -63,8 +79,16 @@ pub fn advantage_moments(local: Option<&Tensor>, n: usize, comm: &dyn Collective
 /// them, e.g. the loss terms), in one all-reduce. `local` is `None` on a rank without a sample in this
 /// minibatch (it adds zeros). A parameter no rank has a gradient for stays without one, as with one
 /// process.
-pub fn sum_gradients(params: &[(String, Var)], local: Option<&GradStore>, extra: &mut [f64], comm: &dyn Collective) -> Result<SummedGrads> {
-    let sizes: Vec<usize> = params.iter().map(|(_, v)| v.as_tensor().elem_count()).collect();
+pub fn sum_gradients(
+    params: &[(String, Var)],
+    local: Option<&GradStore>,
+    extra: &mut [f64],
+    comm: &dyn Collective,
+) -> Result<SummedGrads> {
+    let sizes: Vec<usize> = params
+        .iter()
+        .map(|(_, v)| v.as_tensor().elem_count())
+        .collect();
     let total: usize = sizes.iter().sum();
     // [gradients.., one presence count per parameter.., extra..], all f32 but `extra` (f64 apart).
     let mut flat = vec![0.0f32; total + params.len()];
@@ -98,7 +122,10 @@ pub fn weights_hash(tensors: &[(String, Tensor)]) -> Result<u64> {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for (name, t) in tensors {
         let bytes = name.as_bytes().iter().copied();
-        let values: Vec<f32> = t.flatten_all()?.to_dtype(candle_core::DType::F32)?.to_vec1()?;
+        let values: Vec<f32> = t
+            .flatten_all()?
+            .to_dtype(candle_core::DType::F32)?
+            .to_vec1()?;
         for b in bytes.chain(values.iter().flat_map(|v| v.to_le_bytes())) {
             h ^= b as u64;
             h = h.wrapping_mul(0x0100_0000_01b3);
@@ -116,9 +143,33 @@ mod tests {
     #[test]
     fn local_indices_find_each_rank_its_samples() {
         let minibatch = [7, 0, 5, 2, 4];
-        assert_eq!(Layout { rows: 2, rank: 0, size: 2 }.local_indices(&minibatch), vec![0, 3, 2]);
-        assert_eq!(Layout { rows: 2, rank: 1, size: 2 }.local_indices(&minibatch), vec![3, 0]);
+        assert_eq!(
+            Layout {
+                rows: 2,
+                rank: 0,
+                size: 2
+            }
+            .local_indices(&minibatch),
+            vec![0, 3, 2]
+        );
+        assert_eq!(
+            Layout {
+                rows: 2,
+                rank: 1,
+                size: 2
+            }
+            .local_indices(&minibatch),
+            vec![3, 0]
+        );
         // One rank: the identity.
-        assert_eq!(Layout { rows: 4, rank: 0, size: 1 }.local_indices(&minibatch), minibatch.to_vec());
+        assert_eq!(
+            Layout {
+                rows: 4,
+                rank: 0,
+                size: 1
+            }
+            .local_indices(&minibatch),
+            minibatch.to_vec()
+        );
     }
 }

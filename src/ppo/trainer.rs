@@ -15,14 +15,16 @@ use rand_distr::StandardNormal;
 use serde::Serialize;
 
 use super::adam::{clip_factor, Adam, Gradients};
-use super::shard::{self, Layout};
-use super::{gae, gaussian_log_prob, loss_reduced, LossWeights, Minibatch, Reduce, RolloutEnv, StepOutput};
-use crate::collective::{Collective, Single};
-use crate::policy::normalizer::BatchMoments;
-use crate::policy::experts::{stagnated, Gating};
-use crate::policy::{layers::Grad, Policy, PolicySpec};
-use crate::policy::config::Arch;
 use super::config::TrainerConfig;
+use super::shard::{self, Layout};
+use super::{
+    gae, gaussian_log_prob, loss_reduced, LossWeights, Minibatch, Reduce, RolloutEnv, StepOutput,
+};
+use crate::collective::{Collective, Single};
+use crate::policy::config::Arch;
+use crate::policy::experts::{stagnated, Gating};
+use crate::policy::normalizer::BatchMoments;
+use crate::policy::{layers::Grad, Policy, PolicySpec};
 use crate::{Error, Result};
 
 /// Figures of one update, for the progress display, the metrics CSV and the curves.
@@ -120,11 +122,26 @@ impl Trainer {
         Ok(Trainer::assemble(cfg, policy, Progress::default(), rng))
     }
 
-    pub(crate) fn assemble(cfg: TrainerConfig, policy: Policy, progress: Progress, rng: ChaCha8Rng) -> Trainer {
+    pub(crate) fn assemble(
+        cfg: TrainerConfig,
+        policy: Policy,
+        progress: Progress,
+        rng: ChaCha8Rng,
+    ) -> Trainer {
         let p = &cfg.ppo;
         let adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
         let gating_adam = Adam::new(p.adam_beta1, p.adam_beta2, p.adam_eps);
-        Trainer { cfg, policy, progress, adam, gating_adam, rng, step_out: StepOutput::default(), obs_buf: Vec::new(), comm: Arc::new(Single) }
+        Trainer {
+            cfg,
+            policy,
+            progress,
+            adam,
+            gating_adam,
+            rng,
+            step_out: StepOutput::default(),
+            obs_buf: Vec::new(),
+            comm: Arc::new(Single),
+        }
     }
 
     /// Trains as one rank of a data-parallel run (src/ppo/shard.rs). Every rank must be built with the
@@ -132,7 +149,13 @@ impl Trainer {
     pub fn with_collective(mut self, comm: Arc<dyn Collective>) -> Result<Trainer> {
         let had = self.progress.ranks.max(1);
         if self.progress.updates > 0 && had != comm.size() {
-            return Err(Error::resume("--resume", format!("the run was trained on {had} rank(s); resume it with as many, not {}", comm.size())));
+            return Err(Error::resume(
+                "--resume",
+                format!(
+                    "the run was trained on {had} rank(s); resume it with as many, not {}",
+                    comm.size()
+                ),
+            ));
         }
         self.progress.ranks = comm.size();
         self.comm = comm;
@@ -199,8 +222,15 @@ impl Trainer {
 
     /// Every rank's weights hash against rank 0's: an error on every rank, naming those that differ.
     fn check_ranks_agree(&self) -> Result<()> {
-        let hashes = self.comm.gather_u64(&[shard::weights_hash(&self.policy.named_tensors()?)?]);
-        let differ: Vec<String> = hashes.iter().enumerate().filter(|(_, h)| **h != hashes[0]).map(|(r, _)| r.to_string()).collect();
+        let hashes = self
+            .comm
+            .gather_u64(&[shard::weights_hash(&self.policy.named_tensors()?)?]);
+        let differ: Vec<String> = hashes
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| **h != hashes[0])
+            .map(|(r, _)| r.to_string())
+            .collect();
         if differ.is_empty() {
             Ok(())
         } else {
@@ -220,7 +250,10 @@ impl Trainer {
         if obs_dim != spec.obs_dim || act_dim != spec.act_dim {
             return Err(Error::setup(
                 "environment",
-                format!("{obs_dim} observations and {act_dim} actions, the policy {} and {}", spec.obs_dim, spec.act_dim),
+                format!(
+                    "{obs_dim} observations and {act_dim} actions, the policy {} and {}",
+                    spec.obs_dim, spec.act_dim
+                ),
             ));
         }
         let horizon = self.cfg.ppo.horizon;
@@ -230,12 +263,22 @@ impl Trainer {
 
         let last = self.observe_normalized(env, rows)?;
         let last_values: Vec<f32> = self.policy.value(&last, Grad::Frozen)?.to_vec1()?;
-        let (adv, ret) = gae(&ro.rewards, &ro.values, &ro.dones, &last_values, self.cfg.ppo.gamma, self.cfg.ppo.gae_lambda);
+        let (adv, ret) = gae(
+            &ro.rewards,
+            &ro.values,
+            &ro.dones,
+            &last_values,
+            self.cfg.ppo.gamma,
+            self.cfg.ppo.gae_lambda,
+        );
         if self.comm.size() == 1 {
             self.policy.update_normalizer(&ro.raw_obs)?;
         } else {
-            let flat = self.comm.gather_f64(&BatchMoments::of(&ro.raw_obs, obs_dim).to_flat());
-            self.policy.merge_normalizer(&BatchMoments::combine_flat(&flat, obs_dim))?;
+            let flat = self
+                .comm
+                .gather_f64(&BatchMoments::of(&ro.raw_obs, obs_dim).to_flat());
+            self.policy
+                .merge_normalizer(&BatchMoments::combine_flat(&flat, obs_dim))?;
         }
         stats.rollout_s = t0.elapsed().as_secs_f64();
 
@@ -259,7 +302,12 @@ impl Trainer {
         }
         stats.update_s = t1.elapsed().as_secs_f64();
         stats.learning_rate = self.step_size();
-        stats.action_std = self.policy.log_std(Grad::Frozen).exp()?.mean_all()?.to_scalar::<f32>()? as f64;
+        stats.action_std = self
+            .policy
+            .log_std(Grad::Frozen)
+            .exp()?
+            .mean_all()?
+            .to_scalar::<f32>()? as f64;
 
         self.progress.updates += 1;
         self.progress.samples += (m * layout.size) as u64;
@@ -278,7 +326,13 @@ impl Trainer {
     }
 
     /// Steps the environment `horizon` times with actions sampled from the current policy.
-    fn collect(&mut self, env: &mut dyn RolloutEnv, rows: usize, horizon: usize, stats: &mut UpdateStats) -> Result<Rollout> {
+    fn collect(
+        &mut self,
+        env: &mut dyn RolloutEnv,
+        rows: usize,
+        horizon: usize,
+        stats: &mut UpdateStats,
+    ) -> Result<Rollout> {
         let (obs_dim, act_dim) = (env.obs_dim(), env.act_dim());
         let dev = self.policy.device().clone();
         let gamma = self.cfg.ppo.gamma as f32;
@@ -298,7 +352,11 @@ impl Trainer {
         for _ in 0..horizon {
             let x = self.observe_normalized(env, rows)?;
             ro.raw_obs.extend_from_slice(&self.obs_buf);
-            let route = if size == 1 { self.policy.route(&x)? } else { self.route_all_ranks(&x, rows)? };
+            let route = if size == 1 {
+                self.policy.route(&x)?
+            } else {
+                self.route_all_ranks(&x, rows)?
+            };
             beta_sum += route.beta;
             pred_sum += route.predicted_active.unwrap_or(0.0);
             let route_t = Tensor::from_slice(&route.mask, (rows, 1), &dev)?;
@@ -312,21 +370,36 @@ impl Trainer {
                 }
             }
             let a_t = Tensor::from_slice(&actions, (rows, act_dim), &dev)?;
-            ro.logp.extend(gaussian_log_prob(&a_t, &mean, &log_std)?.to_vec1::<f32>()?);
-            ro.values.extend(self.policy.value(&x, Grad::Frozen)?.to_vec1::<f32>()?);
+            ro.logp
+                .extend(gaussian_log_prob(&a_t, &mean, &log_std)?.to_vec1::<f32>()?);
+            ro.values
+                .extend(self.policy.value(&x, Grad::Frozen)?.to_vec1::<f32>()?);
             ro.actions.extend_from_slice(&actions);
             ro.obs.push(x);
 
             env.step(&actions, &mut self.step_out)?;
             let out = &self.step_out;
             let mut reward = out.reward.clone();
-            let cut: Vec<usize> = (0..rows).filter(|&r| out.truncated[r] && !out.terminated[r]).collect();
+            let cut: Vec<usize> = (0..rows)
+                .filter(|&r| out.truncated[r] && !out.terminated[r])
+                .collect();
             if !cut.is_empty() {
                 // A time-out is not a failure: bootstrap the reward with the value of where it stopped.
-                let fin: Vec<f32> = cut.iter().flat_map(|&r| out.final_obs[r * obs_dim..(r + 1) * obs_dim].iter().copied()).collect();
-                let fin = self.policy.normalize(&Tensor::from_vec(fin, (cut.len(), obs_dim), &dev)?)?;
+                let fin: Vec<f32> = cut
+                    .iter()
+                    .flat_map(|&r| {
+                        out.final_obs[r * obs_dim..(r + 1) * obs_dim]
+                            .iter()
+                            .copied()
+                    })
+                    .collect();
+                let fin =
+                    self.policy
+                        .normalize(&Tensor::from_vec(fin, (cut.len(), obs_dim), &dev)?)?;
                 let v: Vec<f32> = self.policy.value(&fin, Grad::Frozen)?.to_vec1()?;
-                let cap = env.max_reward().map_or(f32::INFINITY, |m| m / (1.0 - gamma));
+                let cap = env
+                    .max_reward()
+                    .map_or(f32::INFINITY, |m| m / (1.0 - gamma));
                 for (&r, v) in cut.iter().zip(v) {
                     stats.bootstrap_max = stats.bootstrap_max.max(v as f64);
                     reward[r] += gamma * v.min(cap);
@@ -339,18 +412,31 @@ impl Trainer {
                 stats.mean_reward += out.reward[r] as f64;
                 stats.mean_track_reward += out.track_reward[r] as f64;
                 ro.dones.push(done);
-                ro.chain.push(if route.mask[r] > 0.5 || active == 0 { active } else { active - 1 });
+                ro.chain.push(if route.mask[r] > 0.5 || active == 0 {
+                    active
+                } else {
+                    active - 1
+                });
             }
             ro.rewards.extend(reward);
             ro.track.extend_from_slice(&out.track_reward);
             ro.route.extend_from_slice(&route.mask);
         }
         if size > 1 {
-            let mut sums = [stats.mean_reward, stats.mean_track_reward, stats.episodes_ended as f64, stats.terminated as f64];
+            let mut sums = [
+                stats.mean_reward,
+                stats.mean_track_reward,
+                stats.episodes_ended as f64,
+                stats.terminated as f64,
+            ];
             self.comm.sum_f64(&mut sums);
             [stats.mean_reward, stats.mean_track_reward] = [sums[0], sums[1]];
             [stats.episodes_ended, stats.terminated] = [sums[2] as usize, sums[3] as usize];
-            stats.bootstrap_max = self.comm.gather_f64(&[stats.bootstrap_max]).into_iter().fold(f64::NAN, f64::max);
+            stats.bootstrap_max = self
+                .comm
+                .gather_f64(&[stats.bootstrap_max])
+                .into_iter()
+                .fold(f64::NAN, f64::max);
         }
         let n = (size * rows * horizon) as f64;
         stats.mean_reward /= n;
@@ -367,7 +453,12 @@ impl Trainer {
         };
         let slots = pred.first().map_or(0, Vec::len);
         let flat: Vec<f32> = pred.into_iter().flatten().collect();
-        let everyone: Vec<Vec<f32>> = self.comm.gather_f32(&flat).chunks(slots).map(<[f32]>::to_vec).collect();
+        let everyone: Vec<Vec<f32>> = self
+            .comm
+            .gather_f32(&flat)
+            .chunks(slots)
+            .map(<[f32]>::to_vec)
+            .collect();
         let mut route = self.policy.route_predicted(&everyone);
         let start = self.comm.rank() * rows;
         route.mask = route.mask[start..start + rows].to_vec();
@@ -376,17 +467,50 @@ impl Trainer {
 
     /// The loss of one minibatch of global sample indices and its gradients: on one process as always;
     /// over several ranks, each rank's share summed (src/ppo/shard.rs). `None`: no minibatch.
-    fn minibatch_gradients(&self, all: &Batch, layout: Layout, chunk: &[u32], weights: LossWeights, params: &[(String, candle_core::Var)]) -> Result<(Box<dyn Gradients>, [f64; 6])> {
+    fn minibatch_gradients(
+        &self,
+        all: &Batch,
+        layout: Layout,
+        chunk: &[u32],
+        weights: LossWeights,
+        params: &[(String, candle_core::Var)],
+    ) -> Result<(Box<dyn Gradients>, [f64; 6])> {
         let dev = self.policy.device();
-        let terms = |l: &super::Losses| [l.policy, l.value, l.entropy, l.adapter, l.approx_kl, l.clip_fraction];
+        let terms = |l: &super::Losses| {
+            [
+                l.policy,
+                l.value,
+                l.entropy,
+                l.adapter,
+                l.approx_kl,
+                l.clip_fraction,
+            ]
+        };
         if layout.size == 1 {
-            let l = loss_reduced(&self.policy, &all.select(chunk, dev)?, weights, Reduce::Mean)?;
+            let l = loss_reduced(
+                &self.policy,
+                &all.select(chunk, dev)?,
+                weights,
+                Reduce::Mean,
+            )?;
             return Ok((Box::new(l.total.backward()?), terms(&l)));
         }
         let local = layout.local_indices(chunk);
-        let mb = if local.is_empty() { None } else { Some(all.select(&local, dev)?) };
-        let (adv_mean, adv_std) = shard::advantage_moments(mb.as_ref().map(|m| &m.advantages), chunk.len(), self.comm.as_ref())?;
-        let reduce = Reduce::Shard { adv_mean, adv_std, n: chunk.len() };
+        let mb = if local.is_empty() {
+            None
+        } else {
+            Some(all.select(&local, dev)?)
+        };
+        let (adv_mean, adv_std) = shard::advantage_moments(
+            mb.as_ref().map(|m| &m.advantages),
+            chunk.len(),
+            self.comm.as_ref(),
+        )?;
+        let reduce = Reduce::Shard {
+            adv_mean,
+            adv_std,
+            n: chunk.len(),
+        };
         let (grads, mut sums) = match mb {
             Some(mb) => {
                 let l = loss_reduced(&self.policy, &mb, weights, reduce)?;
@@ -399,9 +523,21 @@ impl Trainer {
     }
 
     /// `ppo.epochs` passes over the rollout in shuffled minibatches (`m` samples over all ranks).
-    fn ppo_epochs(&mut self, all: &Batch, layout: Layout, m: usize, stats: &mut UpdateStats) -> Result<()> {
+    fn ppo_epochs(
+        &mut self,
+        all: &Batch,
+        layout: Layout,
+        m: usize,
+        stats: &mut UpdateStats,
+    ) -> Result<()> {
         let p = self.cfg.ppo.clone();
-        let weights = LossWeights { clip: p.clip, value_clip: p.value_clip, value: p.value_coef, entropy: p.entropy_coef, adapter: self.cfg.progressive.adapter_loss_weight };
+        let weights = LossWeights {
+            clip: p.clip,
+            value_clip: p.value_clip,
+            value: p.value_coef,
+            entropy: p.entropy_coef,
+            adapter: self.cfg.progressive.adapter_loss_weight,
+        };
         let groups = self.policy.trainable_groups();
         let params: Vec<(String, candle_core::Var)> = groups.iter().flatten().cloned().collect();
         // Critic warm-up (`ppo.critic_warmup_updates`): the actor stays as it is, only the critic steps.
@@ -411,16 +547,29 @@ impl Trainer {
         for _ in 0..p.epochs {
             order.shuffle(&mut self.rng);
             for chunk in order.chunks(p.minibatch_size.min(m)) {
-                let (grads, [policy, value, entropy, adapter, approx_kl, clip_fraction]) = self.minibatch_gradients(all, layout, chunk, weights, &params)?;
+                let (grads, [policy, value, entropy, adapter, approx_kl, clip_fraction]) =
+                    self.minibatch_gradients(all, layout, chunk, weights, &params)?;
                 let grads = grads.as_ref();
-                let clips = [clip_factor(&groups[0], grads, p.max_grad_norm)?, clip_factor(&groups[1], grads, p.max_grad_norm)?];
+                let clips = [
+                    clip_factor(&groups[0], grads, p.max_grad_norm)?,
+                    clip_factor(&groups[1], grads, p.max_grad_norm)?,
+                ];
                 if clips.iter().any(|(norm, _)| !norm.is_finite()) {
                     stats.skipped_minibatches += 1;
                     continue;
                 }
                 let actor_lr = self.step_size();
-                let critic_lr = if p.critic_learning_rate > 0.0 { p.critic_learning_rate } else { actor_lr };
-                for ((group, (_, factor)), lr) in groups.iter().zip(clips).zip([actor_lr, critic_lr]).skip(warming as usize) {
+                let critic_lr = if p.critic_learning_rate > 0.0 {
+                    p.critic_learning_rate
+                } else {
+                    actor_lr
+                };
+                for ((group, (_, factor)), lr) in groups
+                    .iter()
+                    .zip(clips)
+                    .zip([actor_lr, critic_lr])
+                    .skip(warming as usize)
+                {
                     self.adam.step(group, grads, lr, factor)?;
                 }
                 n += 1.0;
@@ -503,13 +652,26 @@ impl Trainer {
     /// The gating loss of one minibatch and its gradients, over all ranks as in [`Trainer::minibatch_gradients`].
     /// The loss is the root of a sum, so each rank's share of the sum is differentiated, the shares'
     /// gradients summed, and the chain rule's 1 / (2 L) applied to the sum.
-    fn gating_gradients(&self, all: &Batch, layout: Layout, chunk: &[u32], vars: &[(String, candle_core::Var)]) -> Result<(Box<dyn Gradients>, f64)> {
+    fn gating_gradients(
+        &self,
+        all: &Batch,
+        layout: Layout,
+        chunk: &[u32],
+        vars: &[(String, candle_core::Var)],
+    ) -> Result<(Box<dyn Gradients>, f64)> {
         let dev = self.policy.device();
-        let gating = self.policy.gating().expect("progressive policy has a gating network");
+        let gating = self
+            .policy
+            .gating()
+            .expect("progressive policy has a gating network");
         let select = |idx: &[u32]| -> Result<(Tensor, Tensor, Tensor)> {
             let idx = Tensor::from_slice(idx, idx.len(), dev)?;
             let pred = gating.predict(&all.obs.index_select(&idx, 0)?, Grad::Track)?;
-            Ok((pred, all.track.index_select(&idx, 0)?, all.chain.index_select(&idx, 0)?))
+            Ok((
+                pred,
+                all.track.index_select(&idx, 0)?,
+                all.chain.index_select(&idx, 0)?,
+            ))
         };
         if layout.size == 1 {
             let (pred, track, chain) = select(chunk)?;
@@ -518,7 +680,11 @@ impl Trainer {
         }
         let local = layout.local_indices(chunk);
         let slots = self.policy.spec.expert_slots;
-        let picked = if local.is_empty() { None } else { Some(select(&local)?) };
+        let picked = if local.is_empty() {
+            None
+        } else {
+            Some(select(&local)?)
+        };
         let mut counts = match &picked {
             Some((_, _, chain)) => chain.sum(0)?.to_vec1::<f32>()?,
             None => vec![0.0; slots],
@@ -545,19 +711,35 @@ impl Trainer {
     /// Progressive: activate the next expert when the active one's predicted reward stagnates.
     /// PNN: the next column and data subset after each equal share of the columns' budget, then the
     /// composer on the whole data.
-    fn schedule_experts(&mut self, env: &mut dyn RolloutEnv, predicted_active: f64) -> Result<bool> {
+    fn schedule_experts(
+        &mut self,
+        env: &mut dyn RolloutEnv,
+        predicted_active: f64,
+    ) -> Result<bool> {
         let activated = match self.cfg.network.arch {
             Arch::Progressive => {
                 self.progress.predicted_history.push(predicted_active);
                 let g = &self.cfg.progressive;
-                stagnated(&self.progress.predicted_history, g.stagnation_window, g.stagnation_threshold)
-                    && self.policy.activate_next_expert()?
+                stagnated(
+                    &self.progress.predicted_history,
+                    g.stagnation_window,
+                    g.stagnation_threshold,
+                ) && self.policy.activate_next_expert()?
             }
             Arch::Pnn => {
                 // Each column gets its share; then the composer (stage `columns`), if configured.
-                let due = self.progress.samples >= self.cfg.pnn.stage_end(self.cfg.ppo.total_samples, self.progress.stage);
-                let next = due && self.progress.stage + 1 < self.cfg.pnn.columns && self.policy.activate_next_expert()?;
-                let composer = due && !next && self.progress.stage + 1 == self.cfg.pnn.columns && self.policy.start_composer()?;
+                let due = self.progress.samples
+                    >= self
+                        .cfg
+                        .pnn
+                        .stage_end(self.cfg.ppo.total_samples, self.progress.stage);
+                let next = due
+                    && self.progress.stage + 1 < self.cfg.pnn.columns
+                    && self.policy.activate_next_expert()?;
+                let composer = due
+                    && !next
+                    && self.progress.stage + 1 == self.cfg.pnn.columns
+                    && self.policy.start_composer()?;
                 if next || composer {
                     self.progress.stage += 1;
                     env.set_stage(self.progress.stage)?;

@@ -52,9 +52,15 @@ impl CameraKind {
 impl FromStr for CameraKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<CameraKind> {
-        CameraKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            Error::usage("--camera", format!("unknown camera `{s}`; expected one of: side, front, follow"))
-        })
+        CameraKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                Error::usage(
+                    "--camera",
+                    format!("unknown camera `{s}`; expected one of: side, front, follow"),
+                )
+            })
     }
 }
 
@@ -86,18 +92,30 @@ impl Camera {
         if z < NEAR {
             return None;
         }
-        Some([self.cx + self.focal * q.dot(&self.right) / z, self.cy - self.focal * q.dot(&self.up) / z, z])
+        Some([
+            self.cx + self.focal * q.dot(&self.right) / z,
+            self.cy - self.focal * q.dot(&self.up) / z,
+            z,
+        ])
     }
 
     /// The same camera for an image `factor` times larger in each direction.
     pub fn scaled(&self, factor: usize) -> Camera {
         let f = factor as f64;
-        Camera { focal: self.focal * f, cx: self.cx * f, cy: self.cy * f, width: self.width * factor, height: self.height * factor, ..*self }
+        Camera {
+            focal: self.focal * f,
+            cx: self.cx * f,
+            cy: self.cy * f,
+            width: self.width * factor,
+            height: self.height * factor,
+            ..*self
+        }
     }
 
     /// Unnormalised ray direction through pixel coordinates (x, y), scaled so its forward component is 1.
     pub fn ray(&self, x: f64, y: f64) -> Vector3<f64> {
-        self.forward + self.right * ((x - self.cx) / self.focal) - self.up * ((y - self.cy) / self.focal)
+        self.forward + self.right * ((x - self.cx) / self.focal)
+            - self.up * ((y - self.cy) / self.focal)
     }
 }
 
@@ -114,9 +132,18 @@ pub struct CameraRig {
 impl CameraRig {
     /// Fit a rig to `frames` for an image of `width` x `height` whose top `top_band` pixels hold the
     /// caption (the characters are framed in the rest).
-    pub fn fit(kind: CameraKind, frames: &[Frame], width: usize, height: usize, top_band: usize) -> Result<CameraRig> {
+    pub fn fit(
+        kind: CameraKind,
+        frames: &[Frame],
+        width: usize,
+        height: usize,
+        top_band: usize,
+    ) -> Result<CameraRig> {
         if frames.is_empty() {
-            return Err(Error::motion("camera", "cannot fit a camera to a clip with no frames"));
+            return Err(Error::motion(
+                "camera",
+                "cannot fit a camera to a clip with no frames",
+            ));
         }
         let forward = kind.forward();
         let right = forward.cross(&Vector3::z()).normalize();
@@ -135,13 +162,18 @@ impl CameraRig {
             .iter()
             .map(|f| match kind {
                 CameraKind::Follow => {
-                    let pelvises: Vec<&Point3<f64>> = if f.characters.is_empty() { f.ghosts.iter() } else { f.characters.iter() }
-                        .map(|c| &c.pos[0])
-                        .collect();
+                    let pelvises: Vec<&Point3<f64>> = if f.characters.is_empty() {
+                        f.ghosts.iter()
+                    } else {
+                        f.characters.iter()
+                    }
+                    .map(|c| &c.pos[0])
+                    .collect();
                     match pelvises.len() {
                         0 => middle,
                         n => {
-                            let mean = pelvises.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / n as f64;
+                            let mean = pelvises.iter().fold(Vector3::zeros(), |s, p| s + p.coords)
+                                / n as f64;
                             Point3::new(mean.x, mean.y, mid_z)
                         }
                     }
@@ -158,12 +190,33 @@ impl CameraRig {
             let ground = Point3::new(target.x, target.y, 0.0);
             for p in f.body_positions().chain(std::iter::once(&ground)) {
                 let q = p - target;
-                let (x, y, z) = (q.dot(&right).abs() + BODY_MARGIN, q.dot(&up).abs() + BODY_MARGIN, q.dot(&forward));
-                distance = distance.max(x * focal / half_w - z).max(y * focal / half_h - z);
+                let (x, y, z) = (
+                    q.dot(&right).abs() + BODY_MARGIN,
+                    q.dot(&up).abs() + BODY_MARGIN,
+                    q.dot(&forward),
+                );
+                distance = distance
+                    .max(x * focal / half_w - z)
+                    .max(y * focal / half_h - z);
             }
         }
-        let base = Camera { eye: targets[0] - forward * distance, forward, right, up, focal, cx, cy, width, height };
-        Ok(CameraRig { kind, base, targets, distance })
+        let base = Camera {
+            eye: targets[0] - forward * distance,
+            forward,
+            right,
+            up,
+            focal,
+            cx,
+            cy,
+            width,
+            height,
+        };
+        Ok(CameraRig {
+            kind,
+            base,
+            targets,
+            distance,
+        })
     }
 
     pub fn kind(&self) -> CameraKind {
@@ -173,7 +226,10 @@ impl CameraRig {
     /// The camera of frame `i` (clamped to the clip).
     pub fn camera(&self, i: usize) -> Camera {
         let target = self.targets[i.min(self.targets.len() - 1)];
-        Camera { eye: target - self.base.forward * self.distance, ..self.base }
+        Camera {
+            eye: target - self.base.forward * self.distance,
+            ..self.base
+        }
     }
 }
 
@@ -202,7 +258,10 @@ mod tests {
     #[test]
     fn unknown_camera_names_the_choices() {
         let err = "top".parse::<CameraKind>().unwrap_err().to_string();
-        assert!(err.contains("unknown camera `top`") && err.contains("side, front, follow"), "{err}");
+        assert!(
+            err.contains("unknown camera `top`") && err.contains("side, front, follow"),
+            "{err}"
+        );
         for k in CameraKind::ALL {
             assert_eq!(k.name().parse::<CameraKind>().unwrap(), k);
         }
@@ -215,9 +274,13 @@ mod tests {
         let cam = rig.camera(0);
         let target = cam.eye + cam.forward * rig.distance;
         let [x, y, z] = cam.project(&target).unwrap();
-        assert!((x - 320.0).abs() < 1e-9 && (y - 200.0).abs() < 1e-9 && (z - rig.distance).abs() < 1e-9);
+        assert!(
+            (x - 320.0).abs() < 1e-9 && (y - 200.0).abs() < 1e-9 && (z - rig.distance).abs() < 1e-9
+        );
         // World +x is to the right and +z up in the side view.
-        let [x2, y2, _] = cam.project(&(target + Vector3::new(0.1, 0.0, 0.1))).unwrap();
+        let [x2, y2, _] = cam
+            .project(&(target + Vector3::new(0.1, 0.0, 0.1)))
+            .unwrap();
         assert!(x2 > x && y2 < y);
         assert!(cam.project(&(cam.eye - cam.forward)).is_none());
     }

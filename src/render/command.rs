@@ -4,13 +4,15 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::rollout::{reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, Throw};
-use crate::task::Agent;
+use super::rollout::{
+    reaching_reference, reference_frames, scene_frames, tracked_frames, Reference, Throw,
+};
 use super::{render_clip, CameraKind, Output, RenderOptions, RenderReport};
 use crate::error::{Error, Result};
 use crate::humanoid::Humanoid;
 use crate::motion::Clip;
 use crate::sim::{scenes, SimConfig};
+use crate::task::Agent;
 
 /// What to show.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,7 +60,10 @@ impl RenderCommand {
         output.check_writable()?;
         self.options.validate()?;
         if !(self.at.is_finite() && self.at >= 0.0) {
-            return Err(Error::usage("--at", format!("must be a time >= 0 s, got {}", self.at)));
+            return Err(Error::usage(
+                "--at",
+                format!("must be a time >= 0 s, got {}", self.at),
+            ));
         }
         let t = Instant::now();
         let (frames, fps) = match &self.source {
@@ -68,27 +73,49 @@ impl RenderCommand {
             }
             Source::Scene { name, seconds } => {
                 if self.policy.is_some() || self.pd {
-                    return Err(Error::usage("--scene", format!("`{name}` has no reference to track; --policy and --pd need --motion")));
+                    return Err(Error::usage(
+                        "--scene",
+                        format!(
+                            "`{name}` has no reference to track; --policy and --pd need --motion"
+                        ),
+                    ));
                 }
                 let plan = match name.as_str() {
                     "stand" => scenes::stand(humanoid, *seconds),
                     "push" => scenes::push(humanoid, *seconds),
                     "fall" => scenes::fall(humanoid),
                     "swing" => scenes::swing(humanoid),
-                    other => return Err(Error::usage("--scene", format!("unknown scene `{other}`; expected one of: {}", SCENES.join(", ")))),
+                    other => {
+                        return Err(Error::usage(
+                            "--scene",
+                            format!(
+                                "unknown scene `{other}`; expected one of: {}",
+                                SCENES.join(", ")
+                            ),
+                        ))
+                    }
                 };
-                (scene_frames(humanoid, sim, &plan, &self.throws)?, sim.control_hz)
+                (
+                    scene_frames(humanoid, sim, &plan, &self.throws)?,
+                    sim.control_hz,
+                )
             }
             Source::Motion(path) => {
                 let reference = load_reference(path)?;
                 if let Some(dir) = &self.policy {
                     if self.pd {
-                        return Err(Error::usage("--policy", "give either --policy or --pd, not both"));
+                        return Err(Error::usage(
+                            "--policy",
+                            "give either --policy or --pd, not both",
+                        ));
                     }
                     // The policy is refused here, before any simulation, when its humanoid is not the
                     // one the clip is rendered and simulated with.
                     let mut agent = crate::train_config::load_agent(dir, humanoid)?;
-                    (tracked_frames(humanoid, sim, &reference, &mut agent, &self.throws)?, reference.fps)
+                    (
+                        tracked_frames(humanoid, sim, &reference, &mut agent, &self.throws)?,
+                        reference.fps,
+                    )
                 } else {
                     (self.frames_of(humanoid, sim, &reference)?, reference.fps)
                 }
@@ -96,20 +123,46 @@ impl RenderCommand {
         };
         let produce_s = t.elapsed().as_secs_f64();
         let single = ((self.at * fps).round() as usize).min(frames.len().saturating_sub(1));
-        let render = render_clip(humanoid, &frames, fps, camera, self.options, &output, single)?;
+        let render = render_clip(
+            humanoid,
+            &frames,
+            fps,
+            camera,
+            self.options,
+            &output,
+            single,
+        )?;
         Ok(CommandReport { produce_s, render })
     }
 
     /// A reference shown kinematic or tracked by PD servos.
-    fn frames_of(&self, humanoid: &Humanoid, sim: &SimConfig, reference: &Reference) -> Result<Vec<super::Frame>> {
+    fn frames_of(
+        &self,
+        humanoid: &Humanoid,
+        sim: &SimConfig,
+        reference: &Reference,
+    ) -> Result<Vec<super::Frame>> {
         if self.policy.is_some() {
-            return Err(Error::usage("--policy", format!("needs a clip (--motion), not {}", reference.clip)));
+            return Err(Error::usage(
+                "--policy",
+                format!("needs a clip (--motion), not {}", reference.clip),
+            ));
         }
         match self.pd {
-            true => tracked_frames(humanoid, sim, reference, &mut Agent::reference_pose(), &self.throws),
-            false if !self.throws.is_empty() => {
-                Err(Error::usage("--throw", format!("{}: throws need the simulation; add --pd or --policy", reference.clip)))
-            }
+            true => tracked_frames(
+                humanoid,
+                sim,
+                reference,
+                &mut Agent::reference_pose(),
+                &self.throws,
+            ),
+            false if !self.throws.is_empty() => Err(Error::usage(
+                "--throw",
+                format!(
+                    "{}: throws need the simulation; add --pd or --policy",
+                    reference.clip
+                ),
+            )),
             false => reference_frames(humanoid, reference),
         }
     }
@@ -120,6 +173,9 @@ impl RenderCommand {
 pub fn load_reference(path: &std::path::Path) -> Result<Reference> {
     let clip = Clip::load(path)?;
     clip.validate(&path.display().to_string())?;
-    let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().to_string());
+    let name = path.file_stem().map_or_else(
+        || path.display().to_string(),
+        |s| s.to_string_lossy().to_string(),
+    );
     Ok(Reference::from_clip(&name, clip))
 }

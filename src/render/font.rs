@@ -115,7 +115,13 @@ const GLYPHS: [(char, [&str; GLYPH_H]); 95] = [
 pub fn glyph(c: char) -> [u8; GLYPH_H] {
     let rows = match GLYPHS.iter().find(|(g, _)| *g == c) {
         Some((_, rows)) => rows,
-        None => &GLYPHS.iter().find(|(g, _)| *g == '?').expect("the table has `?`").1,
+        None => {
+            &GLYPHS
+                .iter()
+                .find(|(g, _)| *g == '?')
+                .expect("the table has `?`")
+                .1
+        }
     };
     let mut bits = [0u8; GLYPH_H];
     for (r, row) in rows.iter().enumerate() {
@@ -141,7 +147,13 @@ pub fn draw_text(img: &mut Image, x: i64, y: i64, text: &str, scale: usize, colo
         for (r, row) in bits.iter().enumerate() {
             for col in 0..GLYPH_W {
                 if row & (1 << (GLYPH_W - 1 - col)) != 0 {
-                    img.fill_rect(gx + (col * scale) as i64, y + (r * scale) as i64, scale, scale, colour);
+                    img.fill_rect(
+                        gx + (col * scale) as i64,
+                        y + (r * scale) as i64,
+                        scale,
+                        scale,
+                        colour,
+                    );
                 }
             }
         }
@@ -162,7 +174,10 @@ mod tests {
         for (c, rows) in GLYPHS.iter() {
             for row in rows {
                 assert_eq!(row.len(), GLYPH_W, "glyph {c:?} row {row:?}");
-                assert!(row.bytes().all(|b| b == b'#' || b == b'.'), "glyph {c:?} row {row:?}");
+                assert!(
+                    row.bytes().all(|b| b == b'#' || b == b'.'),
+                    "glyph {c:?} row {row:?}"
+                );
             }
             if *c != ' ' {
                 assert!(glyph(*c).iter().any(|r| *r != 0), "glyph {c:?} is empty");
@@ -174,7 +189,13 @@ mod tests {
     fn distinct_characters_have_distinct_glyphs() {
         for a in 33u8..=126 {
             for b in (a + 1)..=126 {
-                assert_ne!(glyph(a as char), glyph(b as char), "{:?} and {:?} look alike", a as char, b as char);
+                assert_ne!(
+                    glyph(a as char),
+                    glyph(b as char),
+                    "{:?} and {:?} look alike",
+                    a as char,
+                    b as char
+                );
             }
         }
     }

@@ -36,8 +36,13 @@ impl Mesh {
     pub fn add_shape(&mut self, shape: &Shape) {
         match *shape {
             Shape::Capsule { from, to, radius } => self.add_capsule(v(from), v(to), radius as f32),
-            Shape::Sphere { center, radius } => self.add_capsule(v(center), v(center), radius as f32),
-            Shape::Box { center, half_extents } => self.add_box(v(center), v(half_extents)),
+            Shape::Sphere { center, radius } => {
+                self.add_capsule(v(center), v(center), radius as f32)
+            }
+            Shape::Box {
+                center,
+                half_extents,
+            } => self.add_box(v(center), v(half_extents)),
         }
     }
 
@@ -45,8 +50,16 @@ impl Mesh {
     /// pole beyond `p1`; the band between the two equators is the cylinder.
     fn add_capsule(&mut self, p0: Vector3<f32>, p1: Vector3<f32>, r: f32) {
         let axis = p1 - p0;
-        let d = if axis.norm() > 1e-9 { axis.normalize() } else { Vector3::z() };
-        let helper = if d.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+        let d = if axis.norm() > 1e-9 {
+            axis.normalize()
+        } else {
+            Vector3::z()
+        };
+        let helper = if d.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
         let u = d.cross(&helper).normalize();
         let w = d.cross(&u);
         let base = self.positions.len() as u32;
@@ -54,9 +67,16 @@ impl Mesh {
         for ring in 0..rings {
             // Latitude from -90 deg (pole at p0) through the equators to +90 deg (pole at p1).
             let (centre, lat) = if ring <= HEMI_RINGS {
-                (p0, -std::f32::consts::FRAC_PI_2 * (1.0 - ring as f32 / HEMI_RINGS as f32))
+                (
+                    p0,
+                    -std::f32::consts::FRAC_PI_2 * (1.0 - ring as f32 / HEMI_RINGS as f32),
+                )
             } else {
-                (p1, std::f32::consts::FRAC_PI_2 * ((ring - HEMI_RINGS - 1) as f32 / HEMI_RINGS as f32))
+                (
+                    p1,
+                    std::f32::consts::FRAC_PI_2
+                        * ((ring - HEMI_RINGS - 1) as f32 / HEMI_RINGS as f32),
+                )
             };
             for s in 0..SEGMENTS {
                 let lon = std::f32::consts::TAU * s as f32 / SEGMENTS as f32;
@@ -110,7 +130,11 @@ mod tests {
     #[test]
     fn capsule_vertices_lie_on_its_surface_with_outward_normals() {
         let mut m = Mesh::default();
-        m.add_shape(&Shape::Capsule { from: [0.0, 0.0, -0.2], to: [0.0, 0.0, 0.3], radius: 0.1 });
+        m.add_shape(&Shape::Capsule {
+            from: [0.0, 0.0, -0.2],
+            to: [0.0, 0.0, 0.3],
+            radius: 0.1,
+        });
         for (p, n) in m.positions.iter().zip(&m.normals) {
             // Distance to the segment equals the radius.
             let z = p.z.clamp(-0.2, 0.3);

@@ -56,10 +56,16 @@ pub fn render_clip(
     single: usize,
 ) -> Result<RenderReport> {
     if frames.is_empty() {
-        return Err(Error::motion("render", "nothing to render: the clip has no frames"));
+        return Err(Error::motion(
+            "render",
+            "nothing to render: the clip has no frames",
+        ));
     }
     if !(fps.is_finite() && fps > 0.0) {
-        return Err(Error::motion("render", format!("frame rate must be positive, got {fps}")));
+        return Err(Error::motion(
+            "render",
+            format!("frame rate must be positive, got {fps}"),
+        ));
     }
     for f in frames {
         for c in f.characters.iter().chain(&f.ghosts) {
@@ -69,7 +75,13 @@ pub fn render_clip(
     output.check_writable()?;
     let mut renderer = Renderer::new(humanoid, opts)?;
     let lines = frames[0].caption.lines().len();
-    let rig = CameraRig::fit(camera, frames, opts.width, opts.height, opts.caption_height(lines))?;
+    let rig = CameraRig::fit(
+        camera,
+        frames,
+        opts.width,
+        opts.height,
+        opts.caption_height(lines),
+    )?;
     let (mut render_s, mut encode_s) = (0.0, 0.0);
     let mut files = Vec::new();
     let mut timed_render = |renderer: &mut Renderer, i: usize| -> Result<Image> {
@@ -100,7 +112,13 @@ pub fn render_clip(
         }
         Output::Gif(path) => {
             let mut gif = output::GifWriter::create(path, fps)?;
-            let fixed = [renderer::CONTACT, [255, 255, 255], [0, 0, 0], renderer::COLOUR_A, renderer::COLOUR_B];
+            let fixed = [
+                renderer::CONTACT,
+                [255, 255, 255],
+                [0, 0, 0],
+                renderer::COLOUR_A,
+                renderer::COLOUR_B,
+            ];
             for i in 0..frames.len() {
                 let img = timed_render(&mut renderer, i)?;
                 let t = Instant::now();
@@ -125,5 +143,12 @@ pub fn render_clip(
             frames.len()
         }
     };
-    Ok(RenderReport { frames_rendered, render_s, encode_s, clip_s: frames.len() as f64 / fps, frames_in_clip: frames.len(), files })
+    Ok(RenderReport {
+        frames_rendered,
+        render_s,
+        encode_s,
+        clip_s: frames.len() as f64 / fps,
+        frames_in_clip: frames.len(),
+        files,
+    })
 }

@@ -27,7 +27,8 @@ impl Output {
         let text = path.to_string_lossy();
         let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
         // `x.png` names a file even where a directory of that name is in the way (refused later).
-        let is_dir = text.ends_with('/') || (path.is_dir() && !matches!(ext.as_deref(), Some("png" | "gif")));
+        let is_dir = text.ends_with('/')
+            || (path.is_dir() && !matches!(ext.as_deref(), Some("png" | "gif")));
         let out = match (is_dir, ext.as_deref(), filmstrip) {
             (_, _, Some(0)) => return Err(Error::usage("--filmstrip", "needs at least 1 frame")),
             (true, _, Some(_)) => {
@@ -56,7 +57,10 @@ impl Output {
         let probe = match self {
             Output::Png(p) | Output::Filmstrip { path: p, .. } | Output::Gif(p) => {
                 if p.is_dir() {
-                    return Err(Error::usage(format!("--out {}", p.display()), "is a directory; expected a file to write"));
+                    return Err(Error::usage(
+                        format!("--out {}", p.display()),
+                        "is a directory; expected a file to write",
+                    ));
                 }
                 partial_path(p)
             }
@@ -73,7 +77,10 @@ impl Output {
 
 /// `dir/.name.partial` beside `path`.
 fn partial_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.partial"))
 }
 
@@ -119,7 +126,9 @@ pub fn filmstrip_indices(len: usize, n: usize) -> Vec<usize> {
     if n <= 1 {
         return vec![0];
     }
-    (0..n).map(|k| ((k * (len - 1)) as f64 / (n - 1) as f64).round() as usize).collect()
+    (0..n)
+        .map(|k| ((k * (len - 1)) as f64 / (n - 1) as f64).round() as usize)
+        .collect()
 }
 
 /// An animated GIF written frame by frame. The palette is learnt once, from the first frame (NeuQuant),
@@ -143,7 +152,11 @@ const LUT_EMPTY: u16 = u16::MAX;
 impl GifWriter {
     pub fn create(path: &Path, fps: f64) -> Result<GifWriter> {
         if !(fps.is_finite() && fps > 0.0) {
-            return Err(Error::encode(path, "GIF", format!("frame rate must be positive, got {fps}")));
+            return Err(Error::encode(
+                path,
+                "GIF",
+                format!("frame rate must be positive, got {fps}"),
+            ));
         }
         let tmp = partial_path(path);
         File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
@@ -168,16 +181,23 @@ impl GifWriter {
             self.palette = learn_palette(img, fixed_colours);
             let flat: Vec<u8> = self.palette.iter().flatten().copied().collect();
             let file = File::create(&self.tmp).map_err(|e| Error::io(&self.tmp, e))?;
-            let mut enc = gif::Encoder::new(BufWriter::new(file), self.size.0, self.size.1, &flat).map_err(err)?;
+            let mut enc = gif::Encoder::new(BufWriter::new(file), self.size.0, self.size.1, &flat)
+                .map_err(err)?;
             enc.set_repeat(gif::Repeat::Infinite).map_err(err)?;
             self.encoder = Some(enc);
         }
         if (img.width as u16, img.height as u16) != self.size {
-            return Err(Error::encode(&self.path, "GIF", "frames of one GIF must share one size"));
+            return Err(Error::encode(
+                &self.path,
+                "GIF",
+                "frames of one GIF must share one size",
+            ));
         }
         self.indices.clear();
         for px in img.rgb.chunks_exact(3) {
-            let key = ((px[0] as usize >> 3) << 10) | ((px[1] as usize >> 3) << 5) | (px[2] as usize >> 3);
+            let key = ((px[0] as usize >> 3) << 10)
+                | ((px[1] as usize >> 3) << 5)
+                | (px[2] as usize >> 3);
             if self.lut[key] == LUT_EMPTY {
                 let c = [(px[0] & 0xf8) | 4, (px[1] & 0xf8) | 4, (px[2] & 0xf8) | 4];
                 self.lut[key] = nearest(&self.palette, c) as u16;
@@ -187,15 +207,28 @@ impl GifWriter {
         // Delays in centiseconds, rounded so their running sum stays on the clip's clock.
         let cs = |k: usize| (k as f64 * 100.0 / self.fps).round() as u16;
         let delay = cs(self.frames + 1) - cs(self.frames);
-        let frame = gif::Frame { width: self.size.0, height: self.size.1, delay, buffer: std::borrow::Cow::Borrowed(&self.indices), ..Default::default() };
-        self.encoder.as_mut().expect("created above").write_frame(&frame).map_err(err)?;
+        let frame = gif::Frame {
+            width: self.size.0,
+            height: self.size.1,
+            delay,
+            buffer: std::borrow::Cow::Borrowed(&self.indices),
+            ..Default::default()
+        };
+        self.encoder
+            .as_mut()
+            .expect("created above")
+            .write_frame(&frame)
+            .map_err(err)?;
         self.frames += 1;
         Ok(())
     }
 
     /// Finish the file and move it into place; returns the number of frames written.
     pub fn finish(mut self) -> Result<usize> {
-        let enc = self.encoder.take().ok_or_else(|| Error::encode(&self.path, "GIF", "no frames to write"))?;
+        let enc = self
+            .encoder
+            .take()
+            .ok_or_else(|| Error::encode(&self.path, "GIF", "no frames to write"))?;
         let mut w = enc
             .into_inner()
             .map_err(|e| Error::encode(&self.path, "GIF", e))?;
@@ -218,16 +251,30 @@ impl Drop for GifWriter {
 
 fn learn_palette(img: &Image, fixed: &[[u8; 3]]) -> Vec<[u8; 3]> {
     let learnt = 256 - fixed.len().min(64);
-    let rgba: Vec<u8> = img.rgb.chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+    let rgba: Vec<u8> = img
+        .rgb
+        .chunks_exact(3)
+        .flat_map(|p| [p[0], p[1], p[2], 255])
+        .collect();
     let nq = color_quant::NeuQuant::new(10, learnt, &rgba);
-    let mut palette: Vec<[u8; 3]> = nq.color_map_rgb().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let mut palette: Vec<[u8; 3]> = nq
+        .color_map_rgb()
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
     palette.extend(fixed.iter().take(64));
     palette
 }
 
 fn nearest(palette: &[[u8; 3]], c: [u8; 3]) -> usize {
-    let d = |p: &[u8; 3]| (0..3).map(|k| (p[k] as i32 - c[k] as i32).pow(2)).sum::<i32>();
-    (0..palette.len()).min_by_key(|&i| d(&palette[i])).expect("palette is not empty")
+    let d = |p: &[u8; 3]| {
+        (0..3)
+            .map(|k| (p[k] as i32 - c[k] as i32).pow(2))
+            .sum::<i32>()
+    };
+    (0..palette.len())
+        .min_by_key(|&i| d(&palette[i]))
+        .expect("palette is not empty")
 }
 
 #[cfg(test)]
@@ -236,14 +283,31 @@ mod tests {
 
     #[test]
     fn output_kind_follows_the_path() {
-        assert_eq!(Output::from_path(Path::new("x.gif"), None).unwrap(), Output::Gif("x.gif".into()));
-        assert_eq!(Output::from_path(Path::new("x.PNG"), None).unwrap(), Output::Png("x.PNG".into()));
+        assert_eq!(
+            Output::from_path(Path::new("x.gif"), None).unwrap(),
+            Output::Gif("x.gif".into())
+        );
+        assert_eq!(
+            Output::from_path(Path::new("x.PNG"), None).unwrap(),
+            Output::Png("x.PNG".into())
+        );
         assert_eq!(
             Output::from_path(Path::new("x.png"), Some(6)).unwrap(),
-            Output::Filmstrip { path: "x.png".into(), frames: 6 }
+            Output::Filmstrip {
+                path: "x.png".into(),
+                frames: 6
+            }
         );
-        assert_eq!(Output::from_path(Path::new("frames/"), None).unwrap(), Output::Dir("frames/".into()));
-        for (p, n, want) in [("x.mp4", None, "unknown output kind"), ("x.gif", Some(3), "filmstrip is a PNG"), ("d/", Some(3), "filmstrip is one PNG"), ("x.png", Some(0), "at least 1")] {
+        assert_eq!(
+            Output::from_path(Path::new("frames/"), None).unwrap(),
+            Output::Dir("frames/".into())
+        );
+        for (p, n, want) in [
+            ("x.mp4", None, "unknown output kind"),
+            ("x.gif", Some(3), "filmstrip is a PNG"),
+            ("d/", Some(3), "filmstrip is one PNG"),
+            ("x.png", Some(0), "at least 1"),
+        ] {
             let e = Output::from_path(Path::new(p), n).unwrap_err().to_string();
             assert!(e.contains(want), "{p}: {e}");
         }

@@ -85,7 +85,11 @@ impl Image {
         for y in miny.floor() as i64..=maxy.ceil() as i64 {
             for x in minx.floor() as i64..=maxx.ceil() as i64 {
                 let (px, py) = (x as f64 - x0, y as f64 - y0);
-                let t = if len2 > 0.0 { ((px * dx + py * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let t = if len2 > 0.0 {
+                    ((px * dx + py * dy) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 let d = ((px - t * dx).powi(2) + (py - t * dy).powi(2)).sqrt();
                 let cover = (half + 0.5 - d).clamp(0.0, 1.0) as f32;
                 if cover > 0.0 {
@@ -129,7 +133,13 @@ pub struct Layer {
 impl Layer {
     pub fn new(width: usize, height: usize) -> Layer {
         let n = width * height;
-        Layer { width, height, colour: vec![[0.0; 3]; n], inv_z: vec![0.0; n], tag: vec![0; n] }
+        Layer {
+            width,
+            height,
+            colour: vec![[0.0; 3]; n],
+            inv_z: vec![0.0; n],
+            tag: vec![0; n],
+        }
     }
 
     /// Forget depth and tags (colour is overwritten wherever something is drawn).
@@ -152,7 +162,12 @@ impl Layer {
                         counts[*t as usize] += 1;
                     }
                 }
-                let (best, n) = counts.iter().enumerate().skip(1).max_by_key(|(_, n)| **n).expect("255 tags");
+                let (best, n) = counts
+                    .iter()
+                    .enumerate()
+                    .skip(1)
+                    .max_by_key(|(_, n)| **n)
+                    .expect("255 tags");
                 if 2 * n >= factor * factor {
                     out[y * w + x] = best as u8;
                 }
@@ -163,7 +178,12 @@ impl Layer {
 
     /// Fill one triangle, depth-tested against this layer, tagging its pixels with `tag`; `shade` maps
     /// the interpolated world normal (not normalised) to a colour.
-    pub fn triangle(&mut self, v: [ScreenVertex; 3], tag: u8, shade: &impl Fn([f32; 3]) -> [f32; 3]) {
+    pub fn triangle(
+        &mut self,
+        v: [ScreenVertex; 3],
+        tag: u8,
+        shade: &impl Fn([f32; 3]) -> [f32; 3],
+    ) {
         let [a, b, c] = v;
         let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
         if area.abs() < 1e-12 {
@@ -239,7 +259,12 @@ mod tests {
     use super::*;
 
     fn vert(x: f32, y: f32, z: f32) -> ScreenVertex {
-        ScreenVertex { x, y, inv_z: 1.0 / z, n_over_z: [0.0, 0.0, 1.0 / z] }
+        ScreenVertex {
+            x,
+            y,
+            inv_z: 1.0 / z,
+            n_over_z: [0.0, 0.0, 1.0 / z],
+        }
     }
 
     #[test]
@@ -254,14 +279,34 @@ mod tests {
     fn triangle_covers_its_interior_in_either_winding_and_respects_depth() {
         for flip in [false, true] {
             let mut layer = Layer::new(20, 20);
-            let (p, q) = if flip { (vert(18.0, 2.0, 2.0), vert(2.0, 18.0, 2.0)) } else { (vert(2.0, 18.0, 2.0), vert(18.0, 2.0, 2.0)) };
+            let (p, q) = if flip {
+                (vert(18.0, 2.0, 2.0), vert(2.0, 18.0, 2.0))
+            } else {
+                (vert(2.0, 18.0, 2.0), vert(18.0, 2.0, 2.0))
+            };
             layer.triangle([vert(2.0, 2.0, 2.0), p, q], 1, &|_| [1.0, 0.0, 0.0]);
             assert!(layer.inv_z[5 * 20 + 5] > 0.0);
             assert_eq!(layer.inv_z[17 * 20 + 17], 0.0, "outside the hypotenuse");
             // A farther triangle over the same pixels changes nothing; a nearer one wins.
-            layer.triangle([vert(0.0, 0.0, 5.0), vert(0.0, 19.0, 5.0), vert(19.0, 0.0, 5.0)], 2, &|_| [0.0, 1.0, 0.0]);
+            layer.triangle(
+                [
+                    vert(0.0, 0.0, 5.0),
+                    vert(0.0, 19.0, 5.0),
+                    vert(19.0, 0.0, 5.0),
+                ],
+                2,
+                &|_| [0.0, 1.0, 0.0],
+            );
             assert_eq!(layer.colour[5 * 20 + 5], [1.0, 0.0, 0.0]);
-            layer.triangle([vert(0.0, 0.0, 1.0), vert(0.0, 19.0, 1.0), vert(19.0, 0.0, 1.0)], 3, &|_| [0.0, 0.0, 1.0]);
+            layer.triangle(
+                [
+                    vert(0.0, 0.0, 1.0),
+                    vert(0.0, 19.0, 1.0),
+                    vert(19.0, 0.0, 1.0),
+                ],
+                3,
+                &|_| [0.0, 0.0, 1.0],
+            );
             assert_eq!(layer.colour[5 * 20 + 5], [0.0, 0.0, 1.0]);
             assert_eq!(layer.tag[5 * 20 + 5], 3);
         }

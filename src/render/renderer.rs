@@ -54,28 +54,49 @@ impl Default for RenderOptions {
     fn default() -> RenderOptions {
         // 640 x 400 keeps a two-person scene and a readable caption; 2x supersampling smooths edges and
         // still renders 300 frames well under their 10 s (docs/render.md has the figure).
-        RenderOptions { width: 640, height: 400, supersample: 2 }
+        RenderOptions {
+            width: 640,
+            height: 400,
+            supersample: 2,
+        }
     }
 }
 
 impl RenderOptions {
     pub fn validate(&self) -> Result<()> {
-        let bad = |field: &str, msg: String| Error::Invalid { file: "render options".into(), field: field.into(), msg };
+        let bad = |field: &str, msg: String| Error::Invalid {
+            file: "render options".into(),
+            field: field.into(),
+            msg,
+        };
         if !(64..=4096).contains(&self.width) {
-            return Err(bad("width", format!("must be 64..=4096 pixels, got {}", self.width)));
+            return Err(bad(
+                "width",
+                format!("must be 64..=4096 pixels, got {}", self.width),
+            ));
         }
         if !(64..=4096).contains(&self.height) {
-            return Err(bad("height", format!("must be 64..=4096 pixels, got {}", self.height)));
+            return Err(bad(
+                "height",
+                format!("must be 64..=4096 pixels, got {}", self.height),
+            ));
         }
         if !(1..=4).contains(&self.supersample) {
-            return Err(bad("supersample", format!("must be 1..=4, got {}", self.supersample)));
+            return Err(bad(
+                "supersample",
+                format!("must be 1..=4, got {}", self.supersample),
+            ));
         }
         Ok(())
     }
 
     /// Font scale of the caption: 2 from 400 px wide, else 1.
     pub fn font_scale(&self) -> usize {
-        if self.width >= 400 { 2 } else { 1 }
+        if self.width >= 400 {
+            2
+        } else {
+            1
+        }
     }
 
     /// Height of the caption band holding `lines` lines of text.
@@ -120,13 +141,19 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(humanoid: &Humanoid, opts: RenderOptions) -> Result<Renderer> {
         opts.validate()?;
-        let (w, h) = (opts.width * opts.supersample, opts.height * opts.supersample);
+        let (w, h) = (
+            opts.width * opts.supersample,
+            opts.height * opts.supersample,
+        );
         Ok(Renderer {
             opts,
             meshes: Mesh::for_humanoid(humanoid),
             ball: {
                 let mut m = Mesh::default();
-                m.add_shape(&crate::humanoid::Shape::Sphere { center: [0.0; 3], radius: 1.0 });
+                m.add_shape(&crate::humanoid::Shape::Sphere {
+                    center: [0.0; 3],
+                    radius: 1.0,
+                });
                 m
             },
             solid: Layer::new(w, h),
@@ -149,27 +176,51 @@ impl Renderer {
         if (camera.width, camera.height) != (self.opts.width, self.opts.height) {
             return Err(Error::setup(
                 "camera",
-                format!("made for {}x{} but the renderer draws {}x{}", camera.width, camera.height, self.opts.width, self.opts.height),
+                format!(
+                    "made for {}x{} but the renderer draws {}x{}",
+                    camera.width, camera.height, self.opts.width, self.opts.height
+                ),
             ));
         }
         for c in frame.characters.iter().chain(&frame.ghosts) {
             c.validate(&frame.caption.clip)?;
         }
         let hi = camera.scaled(self.opts.supersample);
-        let shadow_casters = if frame.characters.is_empty() { &frame.ghosts } else { &frame.characters };
+        let shadow_casters = if frame.characters.is_empty() {
+            &frame.ghosts
+        } else {
+            &frame.characters
+        };
         self.ground.factor = self.opts.supersample;
         self.ground.update(&hi);
         // Bodies are depth-tested against the ground; its colours join in `resolve`.
         self.solid.inv_z.copy_from_slice(&self.ground.inv_z);
         self.solid.tag.fill(0);
-        blob_shadows(&mut self.shadow, &self.ground, &hi, self.opts.supersample, shadow_casters);
+        blob_shadows(
+            &mut self.shadow,
+            &self.ground,
+            &hi,
+            self.opts.supersample,
+            shadow_casters,
+        );
         for (k, c) in frame.characters.iter().enumerate() {
             let base = linear(character_colour(&c.name));
             self.draw_character(c, &hi, base, tag(k), false);
         }
         for ball in &frame.objects {
-            let pose = ([nalgebra::Matrix3::identity() * ball.radius as f32], [ball.center.coords.cast::<f32>()]);
-            self.draw_mesh(MeshRef::Ball, &pose.0, &pose.1, &hi, linear(OBJECT_COLOUR), OBJECT_TAG, false);
+            let pose = (
+                [nalgebra::Matrix3::identity() * ball.radius as f32],
+                [ball.center.coords.cast::<f32>()],
+            );
+            self.draw_mesh(
+                MeshRef::Ball,
+                &pose.0,
+                &pose.1,
+                &hi,
+                linear(OBJECT_COLOUR),
+                OBJECT_TAG,
+                false,
+            );
         }
         if self.ghost_drawn || !frame.ghosts.is_empty() {
             self.ghost.clear();
@@ -178,7 +229,14 @@ impl Renderer {
             self.draw_character(g, &hi, linear(GHOST_COLOUR), tag(k), true);
         }
         self.ghost_drawn = !frame.ghosts.is_empty();
-        resolve(&self.solid, self.ghost_drawn.then_some(&self.ghost), &self.ground, &self.shadow, self.opts.supersample, &mut self.image);
+        resolve(
+            &self.solid,
+            self.ghost_drawn.then_some(&self.ghost),
+            &self.ground,
+            &self.shadow,
+            self.opts.supersample,
+            &mut self.image,
+        );
         draw_contacts(&mut self.image, frame, camera);
         draw_caption(&mut self.image, frame, &self.opts);
         Ok(&self.image)
@@ -192,17 +250,39 @@ impl Renderer {
         layer.majority_tags(self.opts.supersample)
     }
 
-    fn draw_character(&mut self, c: &BodyPoses, cam: &Camera, base: [f32; 3], tag: u8, ghost: bool) {
-        let rot: [nalgebra::Matrix3<f32>; NUM_BODIES] = std::array::from_fn(|b| c.rot[b].to_rotation_matrix().matrix().cast::<f32>());
-        let pos: [Vector3<f32>; NUM_BODIES] = std::array::from_fn(|b| c.pos[b].coords.cast::<f32>());
+    fn draw_character(
+        &mut self,
+        c: &BodyPoses,
+        cam: &Camera,
+        base: [f32; 3],
+        tag: u8,
+        ghost: bool,
+    ) {
+        let rot: [nalgebra::Matrix3<f32>; NUM_BODIES] =
+            std::array::from_fn(|b| c.rot[b].to_rotation_matrix().matrix().cast::<f32>());
+        let pos: [Vector3<f32>; NUM_BODIES] =
+            std::array::from_fn(|b| c.pos[b].coords.cast::<f32>());
         self.draw_mesh(MeshRef::Bodies, &rot, &pos, cam, base, tag, ghost);
     }
 
     /// Draw the body meshes (one transform per body) or the ball (one transform) into the solid or
     /// the ghost layer. `transform` is linear (rotation, or rotation times scale for the ball).
     #[allow(clippy::too_many_arguments)]
-    fn draw_mesh(&mut self, which: MeshRef, transform: &[nalgebra::Matrix3<f32>], offset: &[Vector3<f32>], cam: &Camera, base: [f32; 3], tag: u8, ghost: bool) {
-        let target = if ghost { &mut self.ghost } else { &mut self.solid };
+    fn draw_mesh(
+        &mut self,
+        which: MeshRef,
+        transform: &[nalgebra::Matrix3<f32>],
+        offset: &[Vector3<f32>],
+        cam: &Camera,
+        base: [f32; 3],
+        tag: u8,
+        ghost: bool,
+    ) {
+        let target = if ghost {
+            &mut self.ghost
+        } else {
+            &mut self.solid
+        };
         let eye = cam.eye.cast::<f32>();
         let fwd = cam.forward.cast::<f32>();
         let (right, up) = (cam.right.cast::<f32>(), cam.up.cast::<f32>());
@@ -234,7 +314,10 @@ impl Renderer {
                 let q = w - eye.coords;
                 let z = q.dot(&fwd);
                 let sv = if z < NEAR as f32 {
-                    ScreenVertex { inv_z: -1.0, ..Default::default() }
+                    ScreenVertex {
+                        inv_z: -1.0,
+                        ..Default::default()
+                    }
                 } else {
                     let iz = 1.0 / z;
                     ScreenVertex {
@@ -248,12 +331,19 @@ impl Renderer {
                 self.scratch_world.push(Point3::from(w));
             }
             for t in &mesh.triangles {
-                let v = [self.scratch[t[0] as usize], self.scratch[t[1] as usize], self.scratch[t[2] as usize]];
+                let v = [
+                    self.scratch[t[0] as usize],
+                    self.scratch[t[1] as usize],
+                    self.scratch[t[2] as usize],
+                ];
                 if v.iter().any(|v| v.inv_z < 0.0) {
                     continue; // crosses the near plane: the camera is inside the scene there
                 }
                 // Back faces (outward normal pointing away from the eye) are hidden on closed shapes.
-                let n = m * (mesh.normals[t[0] as usize] + mesh.normals[t[1] as usize] + mesh.normals[t[2] as usize]);
+                let n = m
+                    * (mesh.normals[t[0] as usize]
+                        + mesh.normals[t[1] as usize]
+                        + mesh.normals[t[2] as usize]);
                 let to_eye = eye - self.scratch_world[t[0] as usize];
                 if n.dot(&to_eye) < -0.25 * n.norm() * to_eye.norm() {
                     continue;
@@ -274,7 +364,12 @@ mod tests {
         let line = "cmu_18_01_19_01_handshake  t = 0.50 s";
         let short = fit_line(line, 30);
         assert_eq!(short.chars().count(), 30);
-        assert!(short.starts_with("cmu_18_0") && short.contains("..") && short.ends_with("shake  t = 0.50 s"), "{short}");
+        assert!(
+            short.starts_with("cmu_18_0")
+                && short.contains("..")
+                && short.ends_with("shake  t = 0.50 s"),
+            "{short}"
+        );
     }
 }
 
@@ -318,18 +413,30 @@ impl GroundCache {
         if self.colour_of == Some(*cam) {
             return;
         }
-        let slid = |c: &Camera| Camera { eye: nalgebra::Point3::new(0.0, 0.0, c.eye.z), ..*c };
+        let slid = |c: &Camera| Camera {
+            eye: nalgebra::Point3::new(0.0, 0.0, c.eye.z),
+            ..*c
+        };
         let f = self.factor.max(1);
         let (w, h) = (cam.width, cam.height);
         let (ow, oh) = (w / f, h / f);
-        let (sky_h, sky_t, ground, grid) = (linear(SKY_HORIZON), linear(SKY_TOP), linear(GROUND), linear(GRID));
+        let (sky_h, sky_t, ground, grid) = (
+            linear(SKY_HORIZON),
+            linear(SKY_TOP),
+            linear(GROUND),
+            linear(GRID),
+        );
         let above = cam.eye.z > 0.0;
         if self.geometry_of.map(|c| slid(&c)) != Some(slid(cam)) {
             self.inv_z.resize(w * h, 0.0);
             for py in 0..h {
                 for px in 0..w {
                     let d = cam.ray(px as f64 + 0.5, py as f64 + 0.5);
-                    self.inv_z[py * w + px] = if above && d.z < -1e-6 * d.norm() { (-d.z / cam.eye.z) as f32 } else { 0.0 };
+                    self.inv_z[py * w + px] = if above && d.z < -1e-6 * d.norm() {
+                        (-d.z / cam.eye.z) as f32
+                    } else {
+                        0.0
+                    };
                 }
             }
             let n = ow * oh;
@@ -354,7 +461,8 @@ impl GroundCache {
                     let t = -cam.eye.z / d.z; // camera depth, since d's forward component is 1
                     self.offset[i] = [(d.x * t) as f32, (d.y * t) as f32];
                     // Ground footprint of one output pixel (m), to anti-alias and fade the grid.
-                    self.footprint[i] = (t * dn * f as f64 / cam.focal / (-d.z / dn).max(0.15)) as f32;
+                    self.footprint[i] =
+                        (t * dn * f as f64 / cam.focal / (-d.z / dn).max(0.15)) as f32;
                     // Haze towards the horizon: half way to the sky colour at 30 m.
                     self.fog[i] = (t / (t + 30.0)) as f32;
                 }
@@ -394,12 +502,22 @@ impl GroundCache {
 /// Nearest integer, by truncation (cheaper than `f32::round` in unoptimised builds).
 fn round(f: f32) -> f32 {
     let t = (f + 0.5) as i64 as f32;
-    if t > f + 0.5 { t - 1.0 } else { t }
+    if t > f + 0.5 {
+        t - 1.0
+    } else {
+        t
+    }
 }
 
 /// Soft blob shadows under each pelvis and ankle of `casters`, as darkening factors per output pixel,
 /// visiting only the pixels each blob can reach.
-fn blob_shadows(shadow: &mut [f32], ground: &GroundCache, cam: &Camera, factor: usize, casters: &[BodyPoses]) {
+fn blob_shadows(
+    shadow: &mut [f32],
+    ground: &GroundCache,
+    cam: &Camera,
+    factor: usize,
+    casters: &[BodyPoses],
+) {
     shadow.fill(1.0);
     let (w, h) = (cam.width / factor, cam.height / factor);
     for c in casters {
@@ -407,7 +525,8 @@ fn blob_shadows(shadow: &mut [f32], ground: &GroundCache, cam: &Camera, factor: 
             let p = c.pos[body];
             // Wider (and so fainter per area) the higher the body is above the ground.
             let r = radius * (1.0 + 0.3 * p.z.max(0.0));
-            let corners = [(-r, -r), (-r, r), (r, -r), (r, r)].map(|(dx, dy)| cam.project(&Point3::new(p.x + dx, p.y + dy, 0.0)));
+            let corners = [(-r, -r), (-r, r), (r, -r), (r, r)]
+                .map(|(dx, dy)| cam.project(&Point3::new(p.x + dx, p.y + dy, 0.0)));
             let (mut x0, mut y0, mut x1, mut y1) = (0usize, 0usize, w, h);
             if corners.iter().all(|c| c.is_some()) {
                 let f = factor as f64;
@@ -415,9 +534,15 @@ fn blob_shadows(shadow: &mut [f32], ground: &GroundCache, cam: &Camera, factor: 
                 let ys = corners.map(|c| c.expect("checked")[1] / f);
                 let clamp = |v: f64, hi: usize| v.clamp(0.0, hi as f64) as usize;
                 x0 = clamp(xs.iter().cloned().fold(f64::INFINITY, f64::min).floor(), w);
-                x1 = clamp(xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, w);
+                x1 = clamp(
+                    xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0,
+                    w,
+                );
                 y0 = clamp(ys.iter().cloned().fold(f64::INFINITY, f64::min).floor(), h);
-                y1 = clamp(ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0, h);
+                y1 = clamp(
+                    ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil() + 1.0,
+                    h,
+                );
             }
             let (bx, by, inv_r2) = (p.x as f32, p.y as f32, (1.0 / (r * r)) as f32);
             for py in y0..y1 {
@@ -436,7 +561,14 @@ fn blob_shadows(shadow: &mut [f32], ground: &GroundCache, cam: &Camera, factor: 
 /// Each output pixel from its `factor` x `factor` samples: the solid layer where a body was drawn, else
 /// the ground (shadowed); the ghost blended over at [`GHOST_ALPHA`] wherever it is in front of that, or
 /// within [`GHOST_DEPTH_SLACK`] behind it; averaged in linear light, then to 8 bits.
-fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &[f32], factor: usize, out: &mut Image) {
+fn resolve(
+    solid: &Layer,
+    ghost: Option<&Layer>,
+    ground: &GroundCache,
+    shadow: &[f32],
+    factor: usize,
+    out: &mut Image,
+) {
     let (w, h) = (solid.width / factor, solid.height / factor);
     out.width = w;
     out.height = h;
@@ -464,7 +596,11 @@ fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &
             for sy in 0..factor {
                 let row = (y * factor + sy) * solid.width + x * factor;
                 for i in row..row + factor {
-                    let mut c = if solid.tag[i] != 0 { solid.colour[i] } else { [g[0] * sh, g[1] * sh, g[2] * sh] };
+                    let mut c = if solid.tag[i] != 0 {
+                        solid.colour[i]
+                    } else {
+                        [g[0] * sh, g[1] * sh, g[2] * sh]
+                    };
                     if let Some(gl) = ghost {
                         let (g, s) = (gl.inv_z[i], solid.inv_z[i]);
                         if g > 0.0 && (s <= 0.0 || 1.0 / g <= 1.0 / s + GHOST_DEPTH_SLACK) {
@@ -484,12 +620,12 @@ fn resolve(solid: &Layer, ghost: Option<&Layer>, ground: &GroundCache, shadow: &
     }
 }
 
-
-
 /// Contact points as red discs with a white rim, forces as red arrows (drawn over everything).
 fn draw_contacts(img: &mut Image, frame: &Frame, cam: &Camera) {
     for c in &frame.contacts {
-        let Some([x, y, _]) = cam.project(&c.point) else { continue };
+        let Some([x, y, _]) = cam.project(&c.point) else {
+            continue;
+        };
         let mag = c.force.norm();
         if mag > 1e-9 {
             let len = (mag * ARROW_M_PER_N).min(ARROW_MAX_M);
@@ -501,7 +637,10 @@ fn draw_contacts(img: &mut Image, frame: &Frame, cam: &Camera) {
                 let (ux, uy) = (dx / l, dy / l);
                 let head = 8.0f64.min(0.5 * l);
                 for s in [-1.0, 1.0] {
-                    let (hx, hy) = (tx - head * (ux + s * 0.5 * uy), ty - head * (uy - s * 0.5 * ux));
+                    let (hx, hy) = (
+                        tx - head * (ux + s * 0.5 * uy),
+                        ty - head * (uy - s * 0.5 * ux),
+                    );
                     img.line(tx, ty, hx, hy, 2.5, CONTACT);
                 }
             }
@@ -525,7 +664,11 @@ fn fit_line(line: &str, room: usize) -> String {
     }
     let keep_head = (name_len - cut) / 2;
     let tail_from = keep_head + cut;
-    line.chars().take(keep_head).chain("..".chars()).chain(line.chars().skip(tail_from)).collect()
+    line.chars()
+        .take(keep_head)
+        .chain("..".chars())
+        .chain(line.chars().skip(tail_from))
+        .collect()
 }
 
 /// The caption band: clip and time, then per character a colour swatch, MPJPE and routed expert; and
@@ -544,7 +687,13 @@ fn draw_caption(img: &mut Image, frame: &Frame, opts: &RenderOptions) {
         let mut x = pad + s as i64;
         if k > 0 {
             let name = &frame.caption.characters[k - 1].name;
-            img.fill_rect(x, y - 1, swatch as usize, swatch as usize, character_colour(name));
+            img.fill_rect(
+                x,
+                y - 1,
+                swatch as usize,
+                swatch as usize,
+                character_colour(name),
+            );
             x += swatch + 2 * s as i64;
         }
         font::draw_text(img, x, y, line, s, CAPTION_TEXT);
@@ -553,7 +702,14 @@ fn draw_caption(img: &mut Image, frame: &Frame, opts: &RenderOptions) {
         let note = "ghost = reference";
         let x = img.width as i64 - font::text_width(note, s) as i64 - pad;
         let y = img.height as i64 - (font::GLYPH_H * s) as i64 - pad;
-        img.blend_rect(x - pad, y - pad, font::text_width(note, s) + 2 * pad as usize, (font::GLYPH_H * s) + 2 * pad as usize, CAPTION_BAND, 0.6);
+        img.blend_rect(
+            x - pad,
+            y - pad,
+            font::text_width(note, s) + 2 * pad as usize,
+            (font::GLYPH_H * s) + 2 * pad as usize,
+            CAPTION_BAND,
+            0.6,
+        );
         font::draw_text(img, x, y, note, s, CAPTION_TEXT);
     }
 }

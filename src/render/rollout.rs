@@ -33,12 +33,22 @@ impl Reference {
                     .iter()
                     .map(|c| {
                         let local_rot = c.rots(t);
-                        Pose3d { root_pos: c.root(t), root_rot: local_rot[0], local_rot, velocities: None }
+                        Pose3d {
+                            root_pos: c.root(t),
+                            root_rot: local_rot[0],
+                            local_rot,
+                            velocities: None,
+                        }
                     })
                     .collect()
             })
             .collect();
-        Reference { clip: name.to_string(), fps: clip.meta.fps, poses, source: clip }
+        Reference {
+            clip: name.to_string(),
+            fps: clip.meta.fps,
+            poses,
+            source: clip,
+        }
     }
 
     /// Made-up motion (a scene, a test) from poses at `fps`; stored as a clip (single precision) to
@@ -52,30 +62,56 @@ impl Reference {
                 m.push(p.root_pos, &rots);
             }
         }
-        let meta = ClipMeta { fps, source: name.to_string(), licence: String::new(), synthetic: true, description: String::new(), retarget: None };
-        Reference { clip: name.to_string(), fps, poses, source: Clip { meta, characters } }
+        let meta = ClipMeta {
+            fps,
+            source: name.to_string(),
+            licence: String::new(),
+            synthetic: true,
+            description: String::new(),
+            retarget: None,
+        };
+        Reference {
+            clip: name.to_string(),
+            fps,
+            poses,
+            source: Clip { meta, characters },
+        }
     }
 
     /// Frame count > 0, 1 or 2 characters in every frame, positive fps, finite poses.
     pub fn validate(&self) -> Result<()> {
         let err = |msg: String| Error::motion(&self.clip, msg);
         if !(self.fps.is_finite() && self.fps > 0.0) {
-            return Err(err(format!("frame rate must be positive, got {}", self.fps)));
+            return Err(err(format!(
+                "frame rate must be positive, got {}",
+                self.fps
+            )));
         }
         let n = self.characters();
         if self.poses.is_empty() || !(1..=2).contains(&n) {
-            return Err(err(format!("needs at least one frame of 1 or 2 characters, got {} frames of {n}", self.poses.len())));
+            return Err(err(format!(
+                "needs at least one frame of 1 or 2 characters, got {} frames of {n}",
+                self.poses.len()
+            )));
         }
         for (t, frame) in self.poses.iter().enumerate() {
             if frame.len() != n {
-                return Err(err(format!("frame {t} has {} characters, frame 0 has {n}", frame.len())));
+                return Err(err(format!(
+                    "frame {t} has {} characters, frame 0 has {n}",
+                    frame.len()
+                )));
             }
             for (c, p) in frame.iter().enumerate() {
                 let finite = p.root_pos.iter().all(|v| v.is_finite())
                     && p.root_rot.coords.iter().all(|v| v.is_finite())
-                    && p.local_rot.iter().all(|q| q.coords.iter().all(|v| v.is_finite()));
+                    && p.local_rot
+                        .iter()
+                        .all(|q| q.coords.iter().all(|v| v.is_finite()));
                 if !finite {
-                    return Err(err(format!("frame {t}, character `{}`: non-finite pose", Character::ALL[c].name())));
+                    return Err(err(format!(
+                        "frame {t}, character `{}`: non-finite pose",
+                        Character::ALL[c].name()
+                    )));
                 }
             }
         }
@@ -110,7 +146,12 @@ pub struct Throw {
 impl std::str::FromStr for Throw {
     type Err = Error;
     fn from_str(s: &str) -> Result<Throw> {
-        let err = |msg: String| Error::usage(format!("--throw {s}"), format!("{msg} (expected TIME,MASS,SPEED,CHARACTER,BODY, e.g. 1.5,3,6,a,Chest)"));
+        let err = |msg: String| {
+            Error::usage(
+                format!("--throw {s}"),
+                format!("{msg} (expected TIME,MASS,SPEED,CHARACTER,BODY, e.g. 1.5,3,6,a,Chest)"),
+            )
+        };
         let parts: Vec<&str> = s.split(',').map(str::trim).collect();
         let [time, mass, speed, character, body] = parts.as_slice() else {
             return Err(err(format!("{} fields", parts.len())));
@@ -125,9 +166,16 @@ impl std::str::FromStr for Throw {
         if mass <= 0.0 || speed <= 0.0 {
             return Err(err("mass and speed must be positive".into()));
         }
-        let character = Character::from_name(character).ok_or_else(|| err(format!("unknown character `{character}`; expected a or b")))?;
+        let character = Character::from_name(character)
+            .ok_or_else(|| err(format!("unknown character `{character}`; expected a or b")))?;
         let body = BodyId::from_name(body).ok_or_else(|| err(format!("unknown body `{body}`")))?;
-        Ok(Throw { time, mass, speed, character, body })
+        Ok(Throw {
+            time,
+            mass,
+            speed,
+            character,
+            body,
+        })
     }
 }
 
@@ -138,7 +186,10 @@ pub fn ball_radius(mass: f64) -> f64 {
 
 /// Throw what is due at control step `t`, and every object's ball after the step.
 fn throw_due(world: &mut World, throws: &[Throw], t: usize, fps: f64) {
-    for th in throws.iter().filter(|th| (th.time * fps).round() as usize == t) {
+    for th in throws
+        .iter()
+        .filter(|th| (th.time * fps).round() as usize == t)
+    {
         world.throw_object(th.mass, th.speed, th.character, th.body);
     }
 }
@@ -146,7 +197,10 @@ fn throw_due(world: &mut World, throws: &[Throw], t: usize, fps: f64) {
 fn balls(world: &World) -> Vec<Ball> {
     (0..world.objects_thrown())
         .filter_map(|i| world.object(i))
-        .map(|o| Ball { center: o.pos, radius: ball_radius(o.mass) })
+        .map(|o| Ball {
+            center: o.pos,
+            radius: ball_radius(o.mass),
+        })
         .collect()
 }
 
@@ -167,7 +221,8 @@ pub fn reaching_reference(h: &Humanoid, seconds: f64, fps: f64) -> Reference {
             ("L_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
             ("R_Knee", [0.0, 0.3 + 0.1 * s, 0.0]),
         ] {
-            p.local_rot[BodyId::from_name(body).expect("canonical body").0] = hinge_rotation(angles);
+            p.local_rot[BodyId::from_name(body).expect("canonical body").0] =
+                hinge_rotation(angles);
         }
         p
     };
@@ -189,14 +244,28 @@ pub fn reference_frames(h: &Humanoid, reference: &Reference) -> Result<Vec<Frame
         .iter()
         .enumerate()
         .map(|(t, poses)| {
-            let characters: Vec<BodyPoses> =
-                poses.iter().enumerate().map(|(c, p)| BodyPoses::from_pose(Character::ALL[c].name(), h, p)).collect();
+            let characters: Vec<BodyPoses> = poses
+                .iter()
+                .enumerate()
+                .map(|(c, p)| BodyPoses::from_pose(Character::ALL[c].name(), h, p))
+                .collect();
             let contacts = match characters.as_slice() {
                 [a, b] => finder.find(a, b, 0.0),
                 _ => Vec::new(),
             };
-            let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |_| (None, None));
-            Frame { characters, ghosts: Vec::new(), contacts, objects: Vec::new(), caption }
+            let caption = caption(
+                &reference.clip,
+                t as f64 / reference.fps,
+                &characters,
+                |_| (None, None),
+            );
+            Frame {
+                characters,
+                ghosts: Vec::new(),
+                contacts,
+                objects: Vec::new(),
+                caption,
+            }
         })
         .collect())
 }
@@ -206,16 +275,33 @@ pub fn reference_frames(h: &Humanoid, reference: &Reference) -> Result<Vec<Frame
 /// velocities as evaluation starts; the reference is the ghost, the caption carries per-character MPJPE
 /// (simulation vs reference) and the routed expert. A single-character clip leaves `b` pinned far away,
 /// out of the picture. `throws` are thrown at their times.
-pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, agent: &mut Agent, throws: &[Throw]) -> Result<Vec<Frame>> {
+pub fn tracked_frames(
+    h: &Humanoid,
+    cfg: &SimConfig,
+    reference: &Reference,
+    agent: &mut Agent,
+    throws: &[Throw],
+) -> Result<Vec<Frame>> {
     reference.validate()?;
     let n = reference.characters();
     let library = reference.library(h);
     let mut world = World::new(h, cfg);
-    for (c, frame) in Goals::of_clip(&library, 0, 0.0).frames.iter().take(n).enumerate() {
+    for (c, frame) in Goals::of_clip(&library, 0, 0.0)
+        .frames
+        .iter()
+        .take(n)
+        .enumerate()
+    {
         world.set_pose(Character::ALL[c], &frame.sim_pose());
     }
     if n == 1 {
-        world.set_pose(Character::B, &Pose3d::rest(nalgebra::Vector3::new(0.0, 100.0, h.rest_positions()[0].z), 0.0));
+        world.set_pose(
+            Character::B,
+            &Pose3d::rest(
+                nalgebra::Vector3::new(0.0, 100.0, h.rest_positions()[0].z),
+                0.0,
+            ),
+        );
         world.set_root_fixed(Character::B, true);
     }
     let finder = ContactFinder::new(h);
@@ -223,41 +309,89 @@ pub fn tracked_frames(h: &Humanoid, cfg: &SimConfig, reference: &Reference, agen
     for t in 0..reference.poses.len() {
         if t > 0 {
             throw_due(&mut world, throws, t, reference.fps);
-            agent.step(&mut world, &Goals::of_clip(&library, 0, t as f64 / reference.fps))?;
+            agent.step(
+                &mut world,
+                &Goals::of_clip(&library, 0, t as f64 / reference.fps),
+            )?;
             if world.nonfinite() {
                 return Err(Error::NonFinite {
                     what: reference.clip.clone(),
-                    msg: format!("at frame {t} ({:.2} s); nothing was written", t as f64 / reference.fps),
+                    msg: format!(
+                        "at frame {t} ({:.2} s); nothing was written",
+                        t as f64 / reference.fps
+                    ),
                 });
             }
         }
-        let characters: Vec<BodyPoses> =
-            (0..n).map(|c| BodyPoses::from_state(Character::ALL[c].name(), world.state(Character::ALL[c]))).collect();
-        let ghosts: Vec<BodyPoses> =
-            reference.poses[t].iter().enumerate().map(|(c, p)| BodyPoses::from_pose(Character::ALL[c].name(), h, p)).collect();
+        let characters: Vec<BodyPoses> = (0..n)
+            .map(|c| {
+                BodyPoses::from_state(Character::ALL[c].name(), world.state(Character::ALL[c]))
+            })
+            .collect();
+        let ghosts: Vec<BodyPoses> = reference.poses[t]
+            .iter()
+            .enumerate()
+            .map(|(c, p)| BodyPoses::from_pose(Character::ALL[c].name(), h, p))
+            .collect();
         let contacts = match characters.as_slice() {
-            [a, b] => finder.find(a, b, world.state(Character::A).partner_contact_impulse * cfg.control_hz),
+            [a, b] => finder.find(
+                a,
+                b,
+                world.state(Character::A).partner_contact_impulse * cfg.control_hz,
+            ),
             _ => Vec::new(),
         };
         // Routing is shown for progressive experts only (the other architectures have one network).
-        let expert = |c: usize| if agent.has_experts() && t > 0 { agent.routing(Character::ALL[c]).routed_expert } else { None };
-        let caption = caption(&reference.clip, t as f64 / reference.fps, &characters, |c| (Some(characters[c].mpjpe_mm(&ghosts[c])), expert(c)));
-        frames.push(Frame { characters, ghosts, contacts, objects: balls(&world), caption });
+        let expert = |c: usize| {
+            if agent.has_experts() && t > 0 {
+                agent.routing(Character::ALL[c]).routed_expert
+            } else {
+                None
+            }
+        };
+        let caption = caption(
+            &reference.clip,
+            t as f64 / reference.fps,
+            &characters,
+            |c| (Some(characters[c].mpjpe_mm(&ghosts[c])), expert(c)),
+        );
+        frames.push(Frame {
+            characters,
+            ghosts,
+            contacts,
+            objects: balls(&world),
+            caption,
+        });
     }
     Ok(frames)
 }
 
 /// One of the physics core's scene plans (`stand`, `push`, `fall`, ...) run in the simulation; the
 /// pictures of what the physics alone does, with no reference.
-pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan, throws: &[Throw]) -> Result<Vec<Frame>> {
+pub fn scene_frames(
+    h: &Humanoid,
+    cfg: &SimConfig,
+    plan: &ScenePlan,
+    throws: &[Throw],
+) -> Result<Vec<Frame>> {
     let mut world = World::new(h, cfg);
     for c in Character::ALL {
         world.set_pose(c, &plan.initial[c.index()].to_pose());
         world.set_root_fixed(c, plan.pinned);
     }
     for (c, body, kp, kd) in &plan.gains {
-        let ch = Character::from_name(c).ok_or_else(|| Error::motion(format!("scene `{}`", plan.name), format!("unknown character `{c}`")))?;
-        let b = BodyId::from_name(body).ok_or_else(|| Error::motion(format!("scene `{}`", plan.name), format!("unknown body `{body}`")))?;
+        let ch = Character::from_name(c).ok_or_else(|| {
+            Error::motion(
+                format!("scene `{}`", plan.name),
+                format!("unknown character `{c}`"),
+            )
+        })?;
+        let b = BodyId::from_name(body).ok_or_else(|| {
+            Error::motion(
+                format!("scene `{}`", plan.name),
+                format!("unknown body `{body}`"),
+            )
+        })?;
         world.set_joint_gains(ch, b, *kp, *kd);
     }
     let finder = ContactFinder::new(h);
@@ -270,18 +404,39 @@ pub fn scene_frames(h: &Humanoid, cfg: &SimConfig, plan: &ScenePlan, throws: &[T
             throw_due(&mut world, throws, t, cfg.control_hz);
             world.step_control();
             if world.nonfinite() {
-                return Err(Error::NonFinite { what: format!("scene `{}`", plan.name), msg: format!("at step {t}") });
+                return Err(Error::NonFinite {
+                    what: format!("scene `{}`", plan.name),
+                    msg: format!("at step {t}"),
+                });
             }
         }
-        let characters: Vec<BodyPoses> = Character::ALL.iter().map(|c| BodyPoses::from_state(c.name(), world.state(*c))).collect();
-        let contacts = finder.find(&characters[0], &characters[1], world.state(Character::A).partner_contact_impulse * cfg.control_hz);
+        let characters: Vec<BodyPoses> = Character::ALL
+            .iter()
+            .map(|c| BodyPoses::from_state(c.name(), world.state(*c)))
+            .collect();
+        let contacts = finder.find(
+            &characters[0],
+            &characters[1],
+            world.state(Character::A).partner_contact_impulse * cfg.control_hz,
+        );
         let caption = caption(&plan.name, world.time(), &characters, |_| (None, None));
-        frames.push(Frame { characters, ghosts: Vec::new(), contacts, objects: balls(&world), caption });
+        frames.push(Frame {
+            characters,
+            ghosts: Vec::new(),
+            contacts,
+            objects: balls(&world),
+            caption,
+        });
     }
     Ok(frames)
 }
 
-fn caption(clip: &str, time: f64, characters: &[BodyPoses], figures: impl Fn(usize) -> (Option<f64>, Option<usize>)) -> Caption {
+fn caption(
+    clip: &str,
+    time: f64,
+    characters: &[BodyPoses],
+    figures: impl Fn(usize) -> (Option<f64>, Option<usize>),
+) -> Caption {
     Caption {
         clip: clip.to_string(),
         time,
@@ -290,7 +445,11 @@ fn caption(clip: &str, time: f64, characters: &[BodyPoses], figures: impl Fn(usi
             .enumerate()
             .map(|(c, ch)| {
                 let (mpjpe_mm, expert) = figures(c);
-                CaptionCharacter { name: ch.name.clone(), mpjpe_mm, expert }
+                CaptionCharacter {
+                    name: ch.name.clone(),
+                    mpjpe_mm,
+                    expert,
+                }
             })
             .collect(),
     }

@@ -23,17 +23,27 @@ impl BodyPoses {
     /// A kinematic pose (a reference frame) through the humanoid's forward kinematics.
     pub fn from_pose(name: &str, humanoid: &Humanoid, pose: &Pose3d) -> BodyPoses {
         let (pos, rot) = pose.world_frames(humanoid);
-        BodyPoses { name: name.to_string(), pos, rot }
+        BodyPoses {
+            name: name.to_string(),
+            pos,
+            rot,
+        }
     }
 
     /// A simulated character's read-outs.
     pub fn from_state(name: &str, state: &CharacterState) -> BodyPoses {
-        BodyPoses { name: name.to_string(), pos: state.body_pos, rot: state.body_rot }
+        BodyPoses {
+            name: name.to_string(),
+            pos: state.body_pos,
+            rot: state.body_rot,
+        }
     }
 
     /// Mean distance between the bodies of two poses, in millimetres (MPJPE of one frame).
     pub fn mpjpe_mm(&self, other: &BodyPoses) -> f64 {
-        let sum: f64 = (0..NUM_BODIES).map(|b| (self.pos[b] - other.pos[b]).norm()).sum();
+        let sum: f64 = (0..NUM_BODIES)
+            .map(|b| (self.pos[b] - other.pos[b]).norm())
+            .sum();
         1000.0 * sum / NUM_BODIES as f64
     }
 
@@ -45,7 +55,11 @@ impl BodyPoses {
             if !finite {
                 return Err(Error::motion(
                     what,
-                    format!("character `{}` body {} has a non-finite pose", self.name, crate::humanoid::BODY_NAMES[b]),
+                    format!(
+                        "character `{}` body {} has a non-finite pose",
+                        self.name,
+                        crate::humanoid::BODY_NAMES[b]
+                    ),
                 ));
             }
         }
@@ -111,6 +125,9 @@ pub struct Frame {
 impl Frame {
     /// Every body position of the frame (solid and ghost), for fitting cameras.
     pub fn body_positions(&self) -> impl Iterator<Item = &Point3<f64>> {
-        self.characters.iter().chain(&self.ghosts).flat_map(|c| c.pos.iter())
+        self.characters
+            .iter()
+            .chain(&self.ghosts)
+            .flat_map(|c| c.pos.iter())
     }
 }

@@ -89,22 +89,38 @@ pub fn bag_files(path: &Path) -> Result<Vec<PathBuf>> {
     let meta_path = path.join("metadata.yaml");
     let text = std::fs::read_to_string(&meta_path).map_err(|e| Error::io(&meta_path, e))?;
     let file = meta_path.display().to_string();
-    let meta: serde_yaml::Value =
-        serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: file.clone(), msg: e.to_string() })?;
+    let meta: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
+        file: file.clone(),
+        msg: e.to_string(),
+    })?;
     let info = &meta["rosbag2_bagfile_information"];
     let field = |f: &str| format!("rosbag2_bagfile_information.{f}");
-    let storage = info["storage_identifier"].as_str().ok_or_else(|| Error::Invalid {
-        file: file.clone(), field: field("storage_identifier"), msg: "missing".into() })?;
+    let storage = info["storage_identifier"]
+        .as_str()
+        .ok_or_else(|| Error::Invalid {
+            file: file.clone(),
+            field: field("storage_identifier"),
+            msg: "missing".into(),
+        })?;
     if storage != "mcap" {
         return Err(Error::Invalid { file, field: field("storage_identifier"), msg: format!(
             "`{storage}`: only MCAP storage is read (record_bag.py's default; `ros2 bag convert` converts a bag)") });
     }
     let files: Vec<PathBuf> = info["relative_file_paths"]
         .as_sequence()
-        .map(|s| s.iter().filter_map(|v| v.as_str()).map(|f| path.join(f)).collect())
+        .map(|s| {
+            s.iter()
+                .filter_map(|v| v.as_str())
+                .map(|f| path.join(f))
+                .collect()
+        })
         .unwrap_or_default();
     if files.is_empty() {
-        return Err(Error::Invalid { file, field: field("relative_file_paths"), msg: "no files listed".into() });
+        return Err(Error::Invalid {
+            file,
+            field: field("relative_file_paths"),
+            msg: "no files listed".into(),
+        });
     }
     Ok(files)
 }
@@ -142,20 +158,44 @@ fn rest_pair() -> [Pose3d; 2] {
 fn decode<T: DeserializeOwned>(data: &[u8], file: &str, topic: &str, index: usize) -> Result<T> {
     // CDR little endian (what ROS 2 publishers and the node write); a big-endian payload is not read.
     if data.len() < 4 || data[..2] != [0x00, 0x01] {
-        return Err(Error::Parse { file: file.into(), msg: format!(
-            "{topic} message {index}: not a little-endian CDR payload (header {:02x?})", &data[..data.len().min(4)]) });
+        return Err(Error::Parse {
+            file: file.into(),
+            msg: format!(
+                "{topic} message {index}: not a little-endian CDR payload (header {:02x?})",
+                &data[..data.len().min(4)]
+            ),
+        });
     }
     cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(&data[4..])
         .map(|(m, _)| m)
-        .map_err(|e| Error::Parse { file: file.into(), msg: format!("{topic} message {index}: {e}") })
+        .map_err(|e| Error::Parse {
+            file: file.into(),
+            msg: format!("{topic} message {index}: {e}"),
+        })
 }
 
 /// Body positions of both characters from a `/duet/state`; refuses any joint set but duet's 48.
-fn state_positions(msg: &MultiDOFJointState, h: &Humanoid, file: &str, topic: &str, index: usize) -> Result<[Positions; 2]> {
-    let invalid = |msg: String| Error::Invalid { file: file.into(), field: format!("{topic} message {index}: joint_names"), msg };
-    if let Some(name) = msg.joint_names.iter().find(|n| parse_joint_name(n).is_none()) {
-        return Err(invalid(format!("joint `{name}` is not one of duet's humanoid: expected a/<Body> and b/<Body> for \
-            the 24 SMPL bodies (Pelvis, L_Hip, ..., R_Hand); a bag of another robot?")));
+fn state_positions(
+    msg: &MultiDOFJointState,
+    h: &Humanoid,
+    file: &str,
+    topic: &str,
+    index: usize,
+) -> Result<[Positions; 2]> {
+    let invalid = |msg: String| Error::Invalid {
+        file: file.into(),
+        field: format!("{topic} message {index}: joint_names"),
+        msg,
+    };
+    if let Some(name) = msg
+        .joint_names
+        .iter()
+        .find(|n| parse_joint_name(n).is_none())
+    {
+        return Err(invalid(format!(
+            "joint `{name}` is not one of duet's humanoid: expected a/<Body> and b/<Body> for \
+            the 24 SMPL bodies (Pelvis, L_Hip, ..., R_Hand); a bag of another robot?"
+        )));
     }
     let mut buf = ReferenceBuffer::new(rest_pair());
     if let Some(r) = buf.offer(msg, Instant::now()) {
@@ -168,20 +208,41 @@ fn state_positions(msg: &MultiDOFJointState, h: &Humanoid, file: &str, topic: &s
             .flat_map(|c| BodyId::all().map(move |b| joint_name(c.index(), b)))
             .find(|n| !msg.joint_names.contains(n))
             .unwrap_or_default();
-        return Err(invalid(format!("joint `{missing}` missing ({} of {} given)", msg.joint_names.len(), 2 * NUM_BODIES)));
+        return Err(invalid(format!(
+            "joint `{missing}` missing ({} of {} given)",
+            msg.joint_names.len(),
+            2 * NUM_BODIES
+        )));
     }
     Ok(Character::ALL.map(|c| buf.pose[c.index()].world_frames(h).0))
 }
 
 /// The reference ghost of each character in a `/duet/markers` message (namespace `<c>/reference`).
-fn ghost_positions(msg: &MarkerArray, file: &str, topic: &str, index: usize) -> Result<[Option<Positions>; 2]> {
+fn ghost_positions(
+    msg: &MarkerArray,
+    file: &str,
+    topic: &str,
+    index: usize,
+) -> Result<[Option<Positions>; 2]> {
     let mut out = [None, None];
     for c in Character::ALL {
         let ns = format!("{}/reference", c.name());
-        let Some(m) = msg.markers.iter().find(|m| m.ns == ns && m.kind == MARKER_SPHERE_LIST) else { continue };
+        let Some(m) = msg
+            .markers
+            .iter()
+            .find(|m| m.ns == ns && m.kind == MARKER_SPHERE_LIST)
+        else {
+            continue;
+        };
         if m.points.len() != NUM_BODIES {
-            return Err(Error::Invalid { file: file.into(), field: format!("{topic} message {index}: marker `{ns}` points"),
-                msg: format!("{} points, expected {NUM_BODIES} (one per body of duet's humanoid)", m.points.len()) });
+            return Err(Error::Invalid {
+                file: file.into(),
+                field: format!("{topic} message {index}: marker `{ns}` points"),
+                msg: format!(
+                    "{} points, expected {NUM_BODIES} (one per body of duet's humanoid)",
+                    m.points.len()
+                ),
+            });
         }
         let mut p = [Point3::origin(); NUM_BODIES];
         for (dst, src) in p.iter_mut().zip(&m.points) {
@@ -196,9 +257,15 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     if !bytes.starts_with(MCAP_MAGIC) {
-        return Err(Error::Parse { file, msg: "not an MCAP file (no MCAP magic at the start)".into() });
+        return Err(Error::Parse {
+            file,
+            msg: "not an MCAP file (no MCAP magic at the start)".into(),
+        });
     }
-    let stream = mcap::MessageStream::new(&bytes).map_err(|e| Error::Parse { file: file.clone(), msg: e.to_string() })?;
+    let stream = mcap::MessageStream::new(&bytes).map_err(|e| Error::Parse {
+        file: file.clone(),
+        msg: e.to_string(),
+    })?;
     let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
     let mut read = 0usize;
     for m in stream {
@@ -207,12 +274,23 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
         read += 1;
         let topic = m.channel.topic.as_str();
         let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
-        into.topics.entry(topic.to_string()).or_insert_with(|| schema.to_string());
-        let Some(expected) = expected_schema(topics, topic) else { continue };
+        into.topics
+            .entry(topic.to_string())
+            .or_insert_with(|| schema.to_string());
+        let Some(expected) = expected_schema(topics, topic) else {
+            continue;
+        };
         if schema != expected {
-            return Err(Error::Invalid { file, field: topic.into(), msg: format!("type `{schema}`, expected `{expected}`") });
+            return Err(Error::Invalid {
+                file,
+                field: topic.into(),
+                msg: format!("type `{schema}`, expected `{expected}`"),
+            });
         }
-        let index = *per_topic.entry(topic.to_string()).and_modify(|n| *n += 1).or_insert(0);
+        let index = *per_topic
+            .entry(topic.to_string())
+            .and_modify(|n| *n += 1)
+            .or_insert(0);
         if topic == topics.state {
             let msg: MultiDOFJointState = decode(&m.data, &file, topic, index)?;
             let pos = state_positions(&msg, h, &file, topic, index)?;
@@ -224,7 +302,9 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
         } else if topic == topics.markers {
             let msg: MarkerArray = decode(&m.data, &file, topic, index)?;
             let ghost = ghost_positions(&msg, &file, topic, index)?;
-            let Some(stamp) = msg.markers.first().map(|m| m.header.stamp) else { continue };
+            let Some(stamp) = msg.markers.first().map(|m| m.header.stamp) else {
+                continue;
+            };
             into.ghosts.entry(stamp).or_insert(ghost);
         } else {
             let msg: MultiDOFJointState = decode(&m.data, &file, topic, index)?;
@@ -243,8 +323,13 @@ fn read_file(path: &Path, topics: &Topics, h: &Humanoid, into: &mut Collected) -
 /// `source` only those whose status names that reference source (`stream`, `demo`, `hold`, `limp`), and
 /// with `from_stamp_s` only those tracking a reference frame stamped at or after it (a client's warm-up or
 /// reset phase before its clip is left out).
-pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_stamp_s: Option<f64>, h: &Humanoid)
-    -> Result<BagReport> {
+pub fn evaluate_bag(
+    path: &Path,
+    namespace: &str,
+    source: Option<&str>,
+    from_stamp_s: Option<f64>,
+    h: &Humanoid,
+) -> Result<BagReport> {
     let files = bag_files(path)?;
     let topics = Topics::new(namespace);
     let mut c = Collected {
@@ -264,13 +349,23 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_sta
         if c.topics.is_empty() {
             "no messages at all".to_string()
         } else {
-            c.topics.iter().map(|(t, s)| format!("{t} ({s})")).collect::<Vec<_>>().join(", ")
+            c.topics
+                .iter()
+                .map(|(t, s)| format!("{t} ({s})"))
+                .collect::<Vec<_>>()
+                .join(", ")
         }
     };
     let hint = "record with `duet-node --record FILE.mcap` or launch_scripts/record_bag.py";
     if c.states.is_empty() {
-        return Err(Error::Parse { file, msg: format!(
-            "no {} messages: not a recording of duet-node's topics (the bag holds {}); {hint}", topics.state, held()) });
+        return Err(Error::Parse {
+            file,
+            msg: format!(
+                "no {} messages: not a recording of duet-node's topics (the bag holds {}); {hint}",
+                topics.state,
+                held()
+            ),
+        });
     }
     if c.statuses.is_empty() {
         return Err(Error::Parse { file, msg: format!(
@@ -278,27 +373,46 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_sta
             topics.status, held()) });
     }
     if c.ghosts.is_empty() && c.stream.is_empty() {
-        return Err(Error::Parse { file, msg: format!(
-            "no reference: neither {} nor the reference ghost in {}; the bag holds {}; {hint}",
-            topics.reference, topics.markers, held()) });
+        return Err(Error::Parse {
+            file,
+            msg: format!(
+                "no reference: neither {} nor the reference ghost in {}; the bag holds {}; {hint}",
+                topics.reference,
+                topics.markers,
+                held()
+            ),
+        });
     }
 
-    let mut figs: Vec<CharacterFigures> =
-        Character::ALL.iter().map(|ch| CharacterFigures { name: ch.name().into(), success: true, ..Default::default() }).collect();
-    let (mut frames, mut from_stream, mut from_ghost, mut fall_frames) = (0usize, 0usize, 0usize, 0usize);
+    let mut figs: Vec<CharacterFigures> = Character::ALL
+        .iter()
+        .map(|ch| CharacterFigures {
+            name: ch.name().into(),
+            success: true,
+            ..Default::default()
+        })
+        .collect();
+    let (mut frames, mut from_stream, mut from_ghost, mut fall_frames) =
+        (0usize, 0usize, 0usize, 0usize);
     let mut sources: BTreeMap<String, usize> = BTreeMap::new();
     let (mut first, mut last) = (None, 0.0);
     let mut dist_sum = [0.0f64; 2];
     let mut status_sum = [0.0f64; 2];
     for (stamp, pos) in &c.states {
-        let Some(status) = c.statuses.get(stamp) else { continue };
+        let Some(status) = c.statuses.get(stamp) else {
+            continue;
+        };
         if source.is_some_and(|src| status.reference_source != src) {
             continue;
         }
-        if from_stamp_s.is_some_and(|from| status.reference_stamp.is_zero() || status.reference_stamp.as_secs() < from) {
+        if from_stamp_s.is_some_and(|from| {
+            status.reference_stamp.is_zero() || status.reference_stamp.as_secs() < from
+        }) {
             continue;
         }
-        let streamed = (!status.reference_stamp.is_zero()).then(|| c.stream.get(&status.reference_stamp)).flatten();
+        let streamed = (!status.reference_stamp.is_zero())
+            .then(|| c.stream.get(&status.reference_stamp))
+            .flatten();
         let ghost = c.ghosts.get(stamp);
         let mut used_stream = false;
         let mut refs = [None, None];
@@ -315,21 +429,35 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_sta
         let [Some(ra), Some(rb)] = refs else { continue };
         let mut per_char = Vec::with_capacity(2);
         for ch in Character::ALL {
-            let s = status.characters.iter().find(|s| s.name == ch.name()).ok_or_else(|| Error::Invalid {
-                file: file.clone(), field: format!("{} at {:.6} s: characters", topics.status, stamp.as_secs()),
-                msg: format!("no character `{}`", ch.name()) })?;
+            let s = status
+                .characters
+                .iter()
+                .find(|s| s.name == ch.name())
+                .ok_or_else(|| Error::Invalid {
+                    file: file.clone(),
+                    field: format!("{} at {:.6} s: characters", topics.status, stamp.as_secs()),
+                    msg: format!("no character `{}`", ch.name()),
+                })?;
             per_char.push(s);
         }
         let fell = per_char.iter().any(|s| s.fallen);
         frames += 1;
         fall_frames += fell as usize;
-        if used_stream { from_stream += 1 } else { from_ghost += 1 }
+        if used_stream {
+            from_stream += 1
+        } else {
+            from_ghost += 1
+        }
         *sources.entry(status.reference_source.clone()).or_insert(0) += 1;
         first.get_or_insert(stamp.as_secs());
         last = stamp.as_secs();
         for (i, r) in [ra, rb].iter().enumerate() {
             let s = per_char[i];
-            let d = if fell { s.mpjpe_mm / 1000.0 } else { mean_position_distance(&pos[i], r) };
+            let d = if fell {
+                s.mpjpe_mm / 1000.0
+            } else {
+                mean_position_distance(&pos[i], r)
+            };
             let f = &mut figs[i];
             f.frames += 1;
             f.success &= d < SUCCESS_DISTANCE && !s.fallen;
@@ -344,8 +472,12 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_sta
         }
     }
     if frames == 0 {
-        let of_source = source.map(|s| format!(" of reference source `{s}`")).unwrap_or_default()
-            + &from_stamp_s.map(|t| format!(" tracking a frame stamped from {t} s")).unwrap_or_default();
+        let of_source = source
+            .map(|s| format!(" of reference source `{s}`"))
+            .unwrap_or_default()
+            + &from_stamp_s
+                .map(|t| format!(" tracking a frame stamped from {t} s"))
+                .unwrap_or_default();
         return Err(Error::Parse { file, msg: format!(
             "none of its {} {} messages has a {}{of_source} and a reference with the same stamp ({} statuses, {} ghosts, {} streamed frames)",
             c.state_count, topics.state, topics.status, c.statuses.len(), c.ghosts.len(), c.stream.len()) });
@@ -355,7 +487,11 @@ pub fn evaluate_bag(path: &Path, namespace: &str, source: Option<&str>, from_sta
         f.status_mpjpe_mm = status_sum[i] / f.frames as f64;
     }
     let mpjpe_mm = 1000.0 * (dist_sum[0] + dist_sum[1]) / (2 * frames) as f64;
-    let success = if figs.iter().all(|f| f.success) { 1.0 } else { 0.0 };
+    let success = if figs.iter().all(|f| f.success) {
+        1.0
+    } else {
+        0.0
+    };
     Ok(BagReport {
         files,
         states: c.state_count,

@@ -34,7 +34,8 @@ pub struct DemoClip {
 impl DemoClip {
     /// The embedded hand-shake pair.
     pub fn embedded() -> DemoClip {
-        let clip = Clip::from_bytes(HANDSHAKE, HANDSHAKE_NAME).expect("the embedded hand-shake clip is valid");
+        let clip = Clip::from_bytes(HANDSHAKE, HANDSHAKE_NAME)
+            .expect("the embedded hand-shake clip is valid");
         DemoClip::from_clip(clip, HANDSHAKE_NAME).expect("the embedded hand-shake clip is a pair")
     }
 
@@ -46,14 +47,22 @@ impl DemoClip {
 
     pub fn from_clip(clip: Clip, label: &str) -> Result<DemoClip> {
         if !clip.is_pair() {
-            return Err(Error::Invalid { file: label.into(), field: "b.root_pos".into(),
-                msg: "the demo needs a two-character clip (a.* and b.*)".into() });
+            return Err(Error::Invalid {
+                file: label.into(),
+                field: "b.root_pos".into(),
+                msg: "the demo needs a two-character clip (a.* and b.*)".into(),
+            });
         }
         let (fps, frames) = (clip.meta.fps, clip.frames());
         // Poses only: the clip player's skeleton is the default humanoid's, which poses do not use.
         let mut player = MotionLibrary::new(&Humanoid::default_description());
         player.add(label, clip, Split::Test, Vec::new());
-        Ok(DemoClip { label: label.into(), fps, player, frames })
+        Ok(DemoClip {
+            label: label.into(),
+            fps,
+            player,
+            frames,
+        })
     }
 
     /// Both characters' poses `t` seconds into the loop. The loop lasts one period per frame: the last
@@ -65,10 +74,18 @@ impl DemoClip {
         let on_frame = (x - x.round()).abs() < 1e-6;
         Character::ALL.map(|c| {
             let (root_pos, local_rot) = match on_frame {
-                true => self.player.frame_pose(0, c.index(), (x.round() as usize).min(self.frames - 1)),
+                true => {
+                    self.player
+                        .frame_pose(0, c.index(), (x.round() as usize).min(self.frames - 1))
+                }
                 false => self.player.pose_at(0, c.index(), x / self.fps),
             };
-            Pose3d { root_pos, root_rot: local_rot[0], local_rot, velocities: None }
+            Pose3d {
+                root_pos,
+                root_rot: local_rot[0],
+                local_rot,
+                velocities: None,
+            }
         })
     }
 
@@ -76,7 +93,11 @@ impl DemoClip {
     /// same point (the poses are `frame_at`'s).
     pub fn goals_at(&self, t: f64) -> Goals {
         let x = self.loop_position(t);
-        let frame = if (x - x.round()).abs() < 1e-6 { x.round().min((self.frames - 1) as f64) } else { x };
+        let frame = if (x - x.round()).abs() < 1e-6 {
+            x.round().min((self.frames - 1) as f64)
+        } else {
+            x
+        };
         Goals::of_clip(&self.player, 0, frame / self.fps)
     }
 
@@ -124,9 +145,15 @@ mod tests {
         let clip = Clip::from_bytes(HANDSHAKE, "x").unwrap();
         let m = &clip.characters[1];
         let t10 = (0..10).fold(0.0, |t, _| t + 1.0 / 30.0);
-        assert_eq!((d.frame_at(t10)[1].root_pos, d.frame_at(t10)[1].local_rot), (m.root(10), m.rots(10)));
+        assert_eq!(
+            (d.frame_at(t10)[1].root_pos, d.frame_at(t10)[1].local_rot),
+            (m.root(10), m.rots(10))
+        );
         let mid = d.frame_at(10.5 / 30.0)[1].root_pos;
-        assert!((mid - (m.root(10) + m.root(11)) / 2.0).norm() < 1e-9, "{mid:?}");
+        assert!(
+            (mid - (m.root(10) + m.root(11)) / 2.0).norm() < 1e-9,
+            "{mid:?}"
+        );
         assert!(m.root(10) != m.root(11));
         assert_eq!(d.frame_at(75.5 / 30.0)[1].root_pos, m.root(75));
         assert_eq!(d.frame_at(76.0 / 30.0)[1].root_pos, m.root(0));
@@ -138,7 +165,12 @@ mod tests {
     fn the_demos_goals_are_the_clip_players() {
         let d = DemoClip::embedded();
         let mut lib = MotionLibrary::new(&Humanoid::default_description());
-        lib.add("x", Clip::from_bytes(HANDSHAKE, "x").unwrap(), Split::Test, Vec::new());
+        lib.add(
+            "x",
+            Clip::from_bytes(HANDSHAKE, "x").unwrap(),
+            Split::Test,
+            Vec::new(),
+        );
         for k in [0usize, 1, 10, 75] {
             let t = (0..k).fold(0.0, |t, _| t + 1.0 / 30.0);
             let g = d.goals_at(t);
@@ -150,7 +182,10 @@ mod tests {
             }
         }
         let mid = d.goals_at(10.5 / 30.0).frames[0].body_linvel[0];
-        assert_eq!(mid, Goals::of_clip(&lib, 0, 10.5 / 30.0).frames[0].body_linvel[0]);
+        assert_eq!(
+            mid,
+            Goals::of_clip(&lib, 0, 10.5 / 30.0).frames[0].body_linvel[0]
+        );
         assert!(mid.norm() > 0.0, "the hand-shake pair walks in");
     }
 
@@ -158,7 +193,12 @@ mod tests {
     fn single_character_clip_is_refused_with_the_file_named() {
         let mut clip = Clip::from_bytes(HANDSHAKE, "x").unwrap();
         clip.characters.pop();
-        let e = DemoClip::from_clip(clip, "one.safetensors").unwrap_err().to_string();
-        assert!(e.contains("one.safetensors") && e.contains("two-character"), "{e}");
+        let e = DemoClip::from_clip(clip, "one.safetensors")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("one.safetensors") && e.contains("two-character"),
+            "{e}"
+        );
     }
 }

@@ -67,7 +67,10 @@ pub struct DiagnosticsInput<'a> {
 }
 
 fn kv(key: &str, value: impl ToString) -> KeyValue {
-    KeyValue { key: key.into(), value: value.to_string() }
+    KeyValue {
+        key: key.into(),
+        value: value.to_string(),
+    }
 }
 
 pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
@@ -77,12 +80,21 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
         kv("rejected_total", r.rejected_total()),
     ];
     for reason in RejectReason::ALL {
-        ref_values.push(kv(&format!("rejected_{}", reason.key()), r.rejected(reason)));
+        ref_values.push(kv(
+            &format!("rejected_{}", reason.key()),
+            r.rejected(reason),
+        ));
     }
-    ref_values.push(kv("reference_age_s", format!("{:.3}", input.reference_age_s)));
+    ref_values.push(kv(
+        "reference_age_s",
+        format!("{:.3}", input.reference_age_s),
+    ));
     ref_values.push(kv("source", &input.loop_figures.reference_source));
     let (ref_level, ref_message) = match &r.last_rejection {
-        Some(rej) => (DIAG_WARN, format!("last rejected ({}): {}", rej.reason.key(), rej.detail)),
+        Some(rej) => (
+            DIAG_WARN,
+            format!("last rejected ({}): {}", rej.reason.key(), rej.detail),
+        ),
         None => (DIAG_OK, "no rejected frames".to_string()),
     };
 
@@ -99,7 +111,10 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
         kv("nonfinite_resets", l.nonfinite_resets),
         kv("demo_loop_restarts", l.loop_restarts),
         kv("controller", &l.controller),
-        kv("publish_tick_max_ms", format!("{:.3}", l.publish_tick_max_ms)),
+        kv(
+            "publish_tick_max_ms",
+            format!("{:.3}", l.publish_tick_max_ms),
+        ),
         kv("publish_over_1ms", l.publish_over_1ms),
         kv("publish_errors", l.publish_errors),
     ];
@@ -118,7 +133,10 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
         DiagnosticStatus {
             level: if l.overruns > 0 { DIAG_WARN } else { DIAG_OK },
             name: "duet_node: control loop".into(),
-            message: format!("{:.1} Hz, real-time factor {:.2}", l.rate_hz, l.realtime_factor),
+            message: format!(
+                "{:.1} Hz, real-time factor {:.2}",
+                l.rate_hz, l.realtime_factor
+            ),
             hardware_id: "duet".into(),
             values: loop_values,
         },
@@ -128,11 +146,20 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
             kv("mpjpe_mm", format!("{:.2}", c.mpjpe_mm)),
             kv("fallen", c.fallen),
             kv("routed_expert", c.routing.expert_or_minus_one()),
-            kv("partner_contact_impulse", format!("{:.4}", c.partner_contact_impulse)),
-            kv("object_contact_impulse", format!("{:.4}", c.object_contact_impulse)),
+            kv(
+                "partner_contact_impulse",
+                format!("{:.4}", c.partner_contact_impulse),
+            ),
+            kv(
+                "object_contact_impulse",
+                format!("{:.4}", c.object_contact_impulse),
+            ),
         ];
         for (k, p) in c.routing.expert_predicted_reward.iter().enumerate() {
-            values.push(kv(&format!("expert_{k}_predicted_reward"), format!("{p:.4}")));
+            values.push(kv(
+                &format!("expert_{k}_predicted_reward"),
+                format!("{p:.4}"),
+            ));
         }
         status.push(DiagnosticStatus {
             level: if c.fallen { DIAG_WARN } else { DIAG_OK },
@@ -142,7 +169,13 @@ pub fn diagnostics(input: &DiagnosticsInput) -> DiagnosticArray {
             values,
         });
     }
-    DiagnosticArray { header: Header { stamp: input.stamp, frame_id: String::new() }, status }
+    DiagnosticArray {
+        header: Header {
+            stamp: input.stamp,
+            frame_id: String::new(),
+        },
+        status,
+    }
 }
 
 /// Whole-run distribution of a duration in ms, in fixed memory however long the node runs: 10 us bins
@@ -159,13 +192,21 @@ const BINS: usize = 25_000;
 
 impl Default for DurationHistogram {
     fn default() -> DurationHistogram {
-        DurationHistogram { bins: vec![0; BINS + 1], count: 0, max_ms: 0.0 }
+        DurationHistogram {
+            bins: vec![0; BINS + 1],
+            count: 0,
+            max_ms: 0.0,
+        }
     }
 }
 
 impl DurationHistogram {
     pub fn add(&mut self, ms: f64) {
-        let ms = if ms.is_finite() { ms.max(0.0) } else { f64::MAX };
+        let ms = if ms.is_finite() {
+            ms.max(0.0)
+        } else {
+            f64::MAX
+        };
         self.bins[((ms / BIN_MS) as usize).min(BINS)] += 1;
         self.count += 1;
         self.max_ms = self.max_ms.max(ms);
@@ -187,7 +228,11 @@ impl DurationHistogram {
         for (i, n) in self.bins.iter().enumerate() {
             seen += n;
             if seen >= rank {
-                return if i == BINS { self.max_ms } else { ((i + 1) as f64 * BIN_MS).min(self.max_ms) };
+                return if i == BINS {
+                    self.max_ms
+                } else {
+                    ((i + 1) as f64 * BIN_MS).min(self.max_ms)
+                };
             }
         }
         self.max_ms
@@ -213,7 +258,10 @@ mod tests {
 
     #[test]
     fn every_reject_reason_has_a_key_and_counts_show() {
-        let mut buf = ReferenceBuffer::new([Pose3d::rest(Vector3::zeros(), 0.0), Pose3d::rest(Vector3::zeros(), 0.0)]);
+        let mut buf = ReferenceBuffer::new([
+            Pose3d::rest(Vector3::zeros(), 0.0),
+            Pose3d::rest(Vector3::zeros(), 0.0),
+        ]);
         buf.offer(&Default::default(), std::time::Instant::now());
         let lf = LoopFigures::default();
         let chars = [CharacterReport::default(), CharacterReport::default()];
@@ -226,7 +274,12 @@ mod tests {
             recorded: None,
         });
         let r = &d.status[0];
-        let get = |k: &str| r.values.iter().find(|v| v.key == k).map(|v| v.value.clone());
+        let get = |k: &str| {
+            r.values
+                .iter()
+                .find(|v| v.key == k)
+                .map(|v| v.value.clone())
+        };
         assert_eq!(get("rejected_empty").as_deref(), Some("1"));
         assert_eq!(get("rejected_timestamp_backwards").as_deref(), Some("0"));
         assert_eq!(r.level, DIAG_WARN);
@@ -245,7 +298,10 @@ mod tests {
         for p in [0.0, 0.5, 0.9, 0.99, 1.0] {
             let exact = quantile(&s, p);
             let got = h.quantile(p);
-            assert!(got >= exact - 1e-9 && got - exact <= BIN_MS + 1e-9, "p {p}: {got} vs {exact}");
+            assert!(
+                got >= exact - 1e-9 && got - exact <= BIN_MS + 1e-9,
+                "p {p}: {got} vs {exact}"
+            );
         }
         // Beyond the bins: the largest sample seen.
         h.add(900.0);

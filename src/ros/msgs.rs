@@ -17,7 +17,8 @@ pub trait RosType: Serialize {
 }
 
 /// Separator between nested definitions in a `ros2msg` schema (the rosbag2 convention).
-const SEP: &str = "================================================================================\n";
+const SEP: &str =
+    "================================================================================\n";
 
 fn join_defs(main: &str, deps: &[(&str, &str)]) -> String {
     let mut s = String::from(main);
@@ -42,7 +43,8 @@ const POSE_DEF: &str = "Point position\nQuaternion orientation\n";
 const TRANSFORM_DEF: &str = "Vector3 translation\nQuaternion rotation\n";
 const TWIST_DEF: &str = "Vector3 linear\nVector3 angular\n";
 const WRENCH_DEF: &str = "Vector3 force\nVector3 torque\n";
-const TRANSFORM_STAMPED_DEF: &str = "std_msgs/Header header\nstring child_frame_id\nTransform transform\n";
+const TRANSFORM_STAMPED_DEF: &str =
+    "std_msgs/Header header\nstring child_frame_id\nTransform transform\n";
 const COLOR_DEF: &str = "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n";
 const COMPRESSED_IMAGE_DEF: &str = "std_msgs/Header header\nstring format\nuint8[] data\n";
 const UV_DEF: &str = "float32 u\nfloat32 v\n";
@@ -66,7 +68,10 @@ impl Time {
     /// From seconds (non-negative, finite); rounds to the nanosecond.
     pub fn from_secs(t: f64) -> Time {
         let total = (t.max(0.0) * 1e9).round() as i64;
-        Time { sec: (total / 1_000_000_000) as i32, nanosec: (total % 1_000_000_000) as u32 }
+        Time {
+            sec: (total / 1_000_000_000) as i32,
+            nanosec: (total % 1_000_000_000) as u32,
+        }
     }
     pub fn as_secs(&self) -> f64 {
         self.sec as f64 + self.nanosec as f64 * 1e-9
@@ -140,7 +145,12 @@ pub struct Quaternion {
 
 impl Default for Quaternion {
     fn default() -> Self {
-        Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }
+        Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }
     }
 }
 
@@ -374,7 +384,12 @@ macro_rules! ros_type {
     };
 }
 
-ros_type!(Clock, "rosgraph_msgs/msg/Clock", "builtin_interfaces/Time clock\n", [("builtin_interfaces/Time", TIME_DEF)]);
+ros_type!(
+    Clock,
+    "rosgraph_msgs/msg/Clock",
+    "builtin_interfaces/Time clock\n",
+    [("builtin_interfaces/Time", TIME_DEF)]
+);
 ros_type!(StringMsg, "std_msgs/msg/String", "string data\n", []);
 ros_type!(JointState, "sensor_msgs/msg/JointState",
     "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
@@ -385,24 +400,59 @@ ros_type!(MultiDOFJointState, "sensor_msgs/msg/MultiDOFJointState",
      ("geometry_msgs/Transform", TRANSFORM_DEF), ("geometry_msgs/Vector3", VECTOR3_DEF),
      ("geometry_msgs/Quaternion", QUATERNION_DEF), ("geometry_msgs/Twist", TWIST_DEF),
      ("geometry_msgs/Wrench", WRENCH_DEF)]);
-ros_type!(TFMessage, "tf2_msgs/msg/TFMessage", "geometry_msgs/TransformStamped[] transforms\n",
-    [("geometry_msgs/TransformStamped", TRANSFORM_STAMPED_DEF), ("std_msgs/Header", HEADER_DEF),
-     ("builtin_interfaces/Time", TIME_DEF), ("geometry_msgs/Transform", TRANSFORM_DEF),
-     ("geometry_msgs/Vector3", VECTOR3_DEF), ("geometry_msgs/Quaternion", QUATERNION_DEF)]);
-ros_type!(DiagnosticArray, "diagnostic_msgs/msg/DiagnosticArray",
+ros_type!(
+    TFMessage,
+    "tf2_msgs/msg/TFMessage",
+    "geometry_msgs/TransformStamped[] transforms\n",
+    [
+        ("geometry_msgs/TransformStamped", TRANSFORM_STAMPED_DEF),
+        ("std_msgs/Header", HEADER_DEF),
+        ("builtin_interfaces/Time", TIME_DEF),
+        ("geometry_msgs/Transform", TRANSFORM_DEF),
+        ("geometry_msgs/Vector3", VECTOR3_DEF),
+        ("geometry_msgs/Quaternion", QUATERNION_DEF)
+    ]
+);
+ros_type!(
+    DiagnosticArray,
+    "diagnostic_msgs/msg/DiagnosticArray",
     "std_msgs/Header header\nDiagnosticStatus[] status\n",
-    [("std_msgs/Header", HEADER_DEF), ("builtin_interfaces/Time", TIME_DEF),
-     ("diagnostic_msgs/DiagnosticStatus", DIAG_STATUS_DEF), ("diagnostic_msgs/KeyValue", KEY_VALUE_DEF)]);
-ros_type!(MarkerArray, "visualization_msgs/msg/MarkerArray", "Marker[] markers\n",
-    [("visualization_msgs/Marker", MARKER_DEF), ("std_msgs/Header", HEADER_DEF),
-     ("builtin_interfaces/Time", TIME_DEF), ("geometry_msgs/Pose", POSE_DEF),
-     ("geometry_msgs/Point", POINT_DEF), ("geometry_msgs/Quaternion", QUATERNION_DEF),
-     ("geometry_msgs/Vector3", VECTOR3_DEF), ("std_msgs/ColorRGBA", COLOR_DEF),
-     ("builtin_interfaces/Duration", DURATION_DEF), ("sensor_msgs/CompressedImage", COMPRESSED_IMAGE_DEF),
-     ("visualization_msgs/UVCoordinate", UV_DEF), ("visualization_msgs/MeshFile", MESH_FILE_DEF)]);
-ros_type!(TrackingStatus, "duet_msgs/msg/TrackingStatus", TRACKING_STATUS_DEF,
-    [("std_msgs/Header", HEADER_DEF), ("builtin_interfaces/Time", TIME_DEF),
-     ("duet_msgs/CharacterStatus", CHARACTER_STATUS_DEF)]);
+    [
+        ("std_msgs/Header", HEADER_DEF),
+        ("builtin_interfaces/Time", TIME_DEF),
+        ("diagnostic_msgs/DiagnosticStatus", DIAG_STATUS_DEF),
+        ("diagnostic_msgs/KeyValue", KEY_VALUE_DEF)
+    ]
+);
+ros_type!(
+    MarkerArray,
+    "visualization_msgs/msg/MarkerArray",
+    "Marker[] markers\n",
+    [
+        ("visualization_msgs/Marker", MARKER_DEF),
+        ("std_msgs/Header", HEADER_DEF),
+        ("builtin_interfaces/Time", TIME_DEF),
+        ("geometry_msgs/Pose", POSE_DEF),
+        ("geometry_msgs/Point", POINT_DEF),
+        ("geometry_msgs/Quaternion", QUATERNION_DEF),
+        ("geometry_msgs/Vector3", VECTOR3_DEF),
+        ("std_msgs/ColorRGBA", COLOR_DEF),
+        ("builtin_interfaces/Duration", DURATION_DEF),
+        ("sensor_msgs/CompressedImage", COMPRESSED_IMAGE_DEF),
+        ("visualization_msgs/UVCoordinate", UV_DEF),
+        ("visualization_msgs/MeshFile", MESH_FILE_DEF)
+    ]
+);
+ros_type!(
+    TrackingStatus,
+    "duet_msgs/msg/TrackingStatus",
+    TRACKING_STATUS_DEF,
+    [
+        ("std_msgs/Header", HEADER_DEF),
+        ("builtin_interfaces/Time", TIME_DEF),
+        ("duet_msgs/CharacterStatus", CHARACTER_STATUS_DEF)
+    ]
+);
 
 #[cfg(test)]
 mod tests {
@@ -416,7 +466,13 @@ mod tests {
     #[test]
     fn time_round_trips_seconds() {
         let t = Time::from_secs(12.345_678_9);
-        assert_eq!(t, Time { sec: 12, nanosec: 345_678_900 });
+        assert_eq!(
+            t,
+            Time {
+                sec: 12,
+                nanosec: 345_678_900
+            }
+        );
         assert!((t.as_secs() - 12.345_678_9).abs() < 1e-9);
     }
 
@@ -425,7 +481,10 @@ mod tests {
         // Hand-computed CDR for JointState{stamp 1.2s, frame "w", name ["j"], position [0.5]}:
         // sec i32, nanosec u32, string len+bytes+NUL padded to 4, then sequences (len u32, 8-aligned f64s).
         let m = JointState {
-            header: Header { stamp: Time { sec: 1, nanosec: 2 }, frame_id: "w".into() },
+            header: Header {
+                stamp: Time { sec: 1, nanosec: 2 },
+                frame_id: "w".into(),
+            },
             name: vec!["j".into()],
             position: vec![0.5],
             velocity: vec![],
@@ -443,7 +502,10 @@ mod tests {
     #[test]
     fn tracking_status_round_trips_through_cdr() {
         let m = TrackingStatus {
-            header: Header { stamp: Time::from_secs(3.5), frame_id: "world".into() },
+            header: Header {
+                stamp: Time::from_secs(3.5),
+                frame_id: "world".into(),
+            },
             reference_source: "stream".into(),
             reference_stamp: Time { sec: 7, nanosec: 9 },
             reference_age_s: 0.01,
@@ -476,11 +538,20 @@ mod tests {
         assert!(d.contains("MSG: duet_msgs/CharacterStatus\n"));
         assert!(d.contains("MSG: builtin_interfaces/Time\n"));
         // Every field of the Rust struct appears in the .msg text, in order.
-        let fields = ["header", "reference_source", "reference_stamp", "reference_age_s", "controller",
-            "realtime_factor", "characters"];
+        let fields = [
+            "header",
+            "reference_source",
+            "reference_stamp",
+            "reference_age_s",
+            "controller",
+            "realtime_factor",
+            "characters",
+        ];
         let mut at = 0;
         for f in fields {
-            let pos = TRACKING_STATUS_DEF[at..].find(&format!(" {f}\n")).unwrap_or_else(|| panic!("{f}"));
+            let pos = TRACKING_STATUS_DEF[at..]
+                .find(&format!(" {f}\n"))
+                .unwrap_or_else(|| panic!("{f}"));
             at += pos + 1;
         }
     }

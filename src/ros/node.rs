@@ -19,23 +19,25 @@ use futures::StreamExt;
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher, QosProfile, Server,
-    ServiceMapping, ServiceTypeName,
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
+    QosProfile, Server, ServiceMapping, ServiceTypeName,
 };
 
-use crate::task::step::Goals;
-use crate::task::Agent;
 use super::demo::DemoClip;
-use super::diagnostics::{diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures, PublishFigures};
+use super::diagnostics::{
+    diagnostics, quantile, DiagnosticsInput, DurationHistogram, LoopFigures, PublishFigures,
+};
 use super::msgs::*;
 use super::outputs::Outputs;
 use super::params::{NodeParams, OnReferenceLoss, Stepping, NODE_NAME};
 use super::record::Recorder;
 use super::reference::ReferenceBuffer;
-use super::tracker::{CharacterReport, Drive, Tracker};
 use super::topics::Topics;
+use super::tracker::{CharacterReport, Drive, Tracker};
 use crate::humanoid::{BodyId, Humanoid};
 use crate::sim::{Character, Pose3d, SimConfig};
+use crate::task::step::Goals;
+use crate::task::Agent;
 use crate::{Error, Result};
 
 /// How the node is started (the binary fills this from its command line and the environment).
@@ -103,15 +105,19 @@ pub fn domain_id_from_env() -> Result<u16> {
         Ok(s) if s.trim().is_empty() => Ok(0),
         Ok(s) => match s.trim().parse::<u16>() {
             Ok(d) if d <= 232 => Ok(d),
-            _ => Err(Error::Invalid { file: "environment".into(), field: "ROS_DOMAIN_ID".into(),
-                msg: format!("expected an integer 0..=232, got `{s}`") }),
+            _ => Err(Error::Invalid {
+                file: "environment".into(),
+                field: "ROS_DOMAIN_ID".into(),
+                msg: format!("expected an integer 0..=232, got `{s}`"),
+            }),
         },
     }
 }
 
 /// True when ROS 2's discovery range is LOCALHOST (or the older ROS_LOCALHOST_ONLY=1).
 pub fn localhost_only_from_env() -> bool {
-    std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").is_ok_and(|v| v.eq_ignore_ascii_case("LOCALHOST"))
+    std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE")
+        .is_ok_and(|v| v.eq_ignore_ascii_case("LOCALHOST"))
         || std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v == "1")
 }
 
@@ -128,7 +134,9 @@ const REFERENCE_HISTORY: usize = 1000;
 /// The refused sample is counted (`publish_errors`) and the step goes on.
 fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
-        .reliability(Reliability::Reliable { when_full: WhenFull::Fail })
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::Fail,
+        })
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth })
 }
@@ -147,7 +155,9 @@ fn set_realtime(priority: Option<i32>) -> std::io::Result<()> {
         Some(p) => (libc::SCHED_FIFO, p),
         None => (libc::SCHED_OTHER, 0),
     };
-    let param = libc::sched_param { sched_priority: prio };
+    let param = libc::sched_param {
+        sched_priority: prio,
+    };
     // SAFETY: sched_setscheduler only reads `param`; pid 0 is the calling thread.
     let rc = unsafe { libc::sched_setscheduler(0, policy, &param) };
     if rc == 0 {
@@ -158,7 +168,9 @@ fn set_realtime(priority: Option<i32>) -> std::io::Result<()> {
 }
 
 fn wall_ns() -> u64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
 }
 
 /// The node's publishers, one per topic of docs/design.md section 8.
@@ -173,11 +185,20 @@ struct Pubs {
     robot_description: Publisher<StringMsg>,
 }
 
-fn publisher<M: serde::Serialize>(node: &mut Node, ns: &str, name: &str, pkg: &str, ty: &str, qos: QosProfile)
-    -> Result<Publisher<M>> {
+fn publisher<M: serde::Serialize>(
+    node: &mut Node,
+    ns: &str,
+    name: &str,
+    pkg: &str,
+    ty: &str,
+    qos: QosProfile,
+) -> Result<Publisher<M>> {
     let n = Name::new(ns, name).map_err(|e| ros_err(name, e))?;
-    let topic = node.create_topic(&n, MessageTypeName::new(pkg, ty), &qos).map_err(|e| ros_err(name, e))?;
-    node.create_publisher(&topic, Some(qos)).map_err(|e| ros_err(name, e))
+    let topic = node
+        .create_topic(&n, MessageTypeName::new(pkg, ty), &qos)
+        .map_err(|e| ros_err(name, e))?;
+    node.create_publisher(&topic, Some(qos))
+        .map_err(|e| ros_err(name, e))
 }
 
 impl Pubs {
@@ -186,15 +207,64 @@ impl Pubs {
         Ok(Pubs {
             clock: publisher(node, "/", "clock", "rosgraph_msgs", "Clock", best_effort())?,
             joint_states: [
-                publisher(node, &ch("a"), "joint_states", "sensor_msgs", "JointState", reliable(10))?,
-                publisher(node, &ch("b"), "joint_states", "sensor_msgs", "JointState", reliable(10))?,
+                publisher(
+                    node,
+                    &ch("a"),
+                    "joint_states",
+                    "sensor_msgs",
+                    "JointState",
+                    reliable(10),
+                )?,
+                publisher(
+                    node,
+                    &ch("b"),
+                    "joint_states",
+                    "sensor_msgs",
+                    "JointState",
+                    reliable(10),
+                )?,
             ],
-            state: publisher(node, ns, "state", "sensor_msgs", "MultiDOFJointState", reliable(10))?,
-            status: publisher(node, ns, "status", "duet_msgs", "TrackingStatus", reliable(10))?,
-            diagnostics: publisher(node, "/", "diagnostics", "diagnostic_msgs", "DiagnosticArray", reliable(10))?,
-            markers: publisher(node, ns, "markers", "visualization_msgs", "MarkerArray", reliable(10))?,
+            state: publisher(
+                node,
+                ns,
+                "state",
+                "sensor_msgs",
+                "MultiDOFJointState",
+                reliable(10),
+            )?,
+            status: publisher(
+                node,
+                ns,
+                "status",
+                "duet_msgs",
+                "TrackingStatus",
+                reliable(10),
+            )?,
+            diagnostics: publisher(
+                node,
+                "/",
+                "diagnostics",
+                "diagnostic_msgs",
+                "DiagnosticArray",
+                reliable(10),
+            )?,
+            markers: publisher(
+                node,
+                ns,
+                "markers",
+                "visualization_msgs",
+                "MarkerArray",
+                reliable(10),
+            )?,
             tf: publisher(node, "/", "tf", "tf2_msgs", "TFMessage", reliable(100))?,
-            robot_description: publisher(node, ns, "robot_description", "std_msgs", "String", transient_local())?,
+            robot_description: publisher(
+                node,
+                ns,
+                "robot_description",
+                "std_msgs",
+                "String",
+                transient_local(),
+            )?,
         })
     }
 }
@@ -210,7 +280,13 @@ struct Sink {
 }
 
 impl Sink {
-    fn send<M: RosType + Clone>(&mut self, publisher: &Publisher<M>, topic: &str, msg: M, stamp: Time) {
+    fn send<M: RosType + Clone>(
+        &mut self,
+        publisher: &Publisher<M>,
+        topic: &str,
+        msg: M,
+        stamp: Time,
+    ) {
         if let Some(rec) = self.recorder.as_mut() {
             let sim_ns = stamp.sec as u64 * 1_000_000_000 + stamp.nanosec as u64;
             if let Err(e) = rec.write(topic, &msg, wall_ns(), sim_ns) {
@@ -241,7 +317,9 @@ impl Sink {
 
     /// Publications over 1 ms and refused ones, over all topics.
     fn slow_and_refused(&self) -> (u64, u64) {
-        self.published.values().fold((0, 0), |(s, e), f| (s + f.over_1ms, e + f.errors))
+        self.published
+            .values()
+            .fold((0, 0), |(s, e), f| (s + f.over_1ms, e + f.errors))
     }
 
     fn recorded(&self) -> Option<u64> {
@@ -292,8 +370,12 @@ impl SharedParams {
     fn validate(&self, p: &NodeParams, sim: &SimConfig) -> std::result::Result<(), String> {
         let current = self.current.lock().unwrap().clone();
         if p.control_rate_hz != current.control_rate_hz {
-            let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
-            cfg.validate("control_rate_hz").map_err(|e| format!("control_rate_hz {}: {e}", p.control_rate_hz))?;
+            let cfg = SimConfig {
+                control_hz: p.control_rate_hz,
+                ..sim.clone()
+            };
+            cfg.validate("control_rate_hz")
+                .map_err(|e| format!("control_rate_hz {}: {e}", p.control_rate_hz))?;
         }
         if p.policy != current.policy {
             let c = controller(p).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
@@ -301,7 +383,8 @@ impl SharedParams {
             self.validated.lock().unwrap().controller = Some((p.policy.clone(), c));
         } else if p.control_rate_hz != current.control_rate_hz && !p.policy.is_empty() {
             // The running policy's rate, from its run.yaml (the weights are not read again).
-            let trained = crate::train_config::policy_control_hz(std::path::Path::new(&p.policy)).map_err(|e| format!("policy `{}`: {e}", p.policy))?;
+            let trained = crate::train_config::policy_control_hz(std::path::Path::new(&p.policy))
+                .map_err(|e| format!("policy `{}`: {e}", p.policy))?;
             rate_matches(p, trained)?;
         }
         if p.demo_motion != current.demo_motion {
@@ -330,9 +413,20 @@ impl SharedParams {
 
 /// What the start-up parameters name, loaded: the simulation must accept the control rate, and the
 /// policy and demo must load. Else the parameter at fault and why.
-fn load_named(p: &NodeParams, sim: &SimConfig) -> std::result::Result<(Agent, DemoClip), (&'static str, String)> {
-    let cfg = SimConfig { control_hz: p.control_rate_hz, ..sim.clone() };
-    cfg.validate("control_rate_hz").map_err(|e| ("control_rate_hz", format!("control_rate_hz {}: {e}", p.control_rate_hz)))?;
+fn load_named(
+    p: &NodeParams,
+    sim: &SimConfig,
+) -> std::result::Result<(Agent, DemoClip), (&'static str, String)> {
+    let cfg = SimConfig {
+        control_hz: p.control_rate_hz,
+        ..sim.clone()
+    };
+    cfg.validate("control_rate_hz").map_err(|e| {
+        (
+            "control_rate_hz",
+            format!("control_rate_hz {}: {e}", p.control_rate_hz),
+        )
+    })?;
     let c = controller(p).map_err(|e| ("policy", format!("policy `{}`: {e}", p.policy)))?;
     rate_matches(p, c.control_hz()).map_err(|msg| ("control_rate_hz", msg))?;
     let d = demo_clip(p).map_err(|e| ("demo_motion", format!("demo_motion: {e}")))?;
@@ -375,8 +469,12 @@ fn demo_clip(p: &NodeParams) -> Result<DemoClip> {
 /// services, the frame to track) -> one step -> its publications -> the pacer (realtime) or the wait for
 /// the next frame (lockstep).
 pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
-    let (start_controller, demo) = load_named(&opts.params, &opts.sim)
-        .map_err(|(field, msg)| Error::Invalid { file: "parameters".into(), field: field.into(), msg })?;
+    let (start_controller, demo) =
+        load_named(&opts.params, &opts.sim).map_err(|(field, msg)| Error::Invalid {
+            file: "parameters".into(),
+            field: field.into(),
+            msg,
+        })?;
     // Real-time priority first, so the DDS, tokio and reader threads created below inherit it: the
     // latency from a reference frame to the state that used it runs through them. The control loop
     // itself drops back to SCHED_OTHER whenever realtime_factor is 0.
@@ -400,10 +498,17 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         dpb = dpb.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
     }
     let participant = dpb.build().map_err(|e| ros_err("DDS participant", e))?;
-    let context = Context::from_domain_participant(participant).map_err(|e| ros_err("context", e))?;
+    let context =
+        Context::from_domain_participant(participant).map_err(|e| ros_err("context", e))?;
 
-    let shared = Arc::new(SharedParams { current: Mutex::new(opts.params.clone()), changed: AtomicBool::new(false), validated: Mutex::default() });
-    let mut node_options = NodeOptions::new().enable_rosout(true).start_parameter_services(true);
+    let shared = Arc::new(SharedParams {
+        current: Mutex::new(opts.params.clone()),
+        changed: AtomicBool::new(false),
+        validated: Mutex::default(),
+    });
+    let mut node_options = NodeOptions::new()
+        .enable_rosout(true)
+        .start_parameter_services(true);
     for (name, value) in opts.params.to_ros() {
         node_options = node_options.declare_parameter(name, value);
     }
@@ -426,37 +531,59 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     let ns = opts.namespace.trim_end_matches('/').to_string();
     let ns = if ns.is_empty() { "/".to_string() } else { ns };
     let mut node = context
-        .new_node(NodeName::new(&ns, NODE_NAME).map_err(|e| ros_err("node name", e))?, node_options)
+        .new_node(
+            NodeName::new(&ns, NODE_NAME).map_err(|e| ros_err("node name", e))?,
+            node_options,
+        )
         .map_err(|e| ros_err("node", e))?;
 
     let pubs = Pubs::new(&mut node, &ns)?;
     let service_qos = reliable(10);
     let reset_srv: Server<TriggerRequest, TriggerResponse> = node
-        .create_server(ServiceMapping::Enhanced, &Name::new(&ns, "reset").map_err(|e| ros_err("reset", e))?,
-            &ServiceTypeName::new("std_srvs", "Trigger"), service_qos.clone(), service_qos.clone())
+        .create_server(
+            ServiceMapping::Enhanced,
+            &Name::new(&ns, "reset").map_err(|e| ros_err("reset", e))?,
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            service_qos.clone(),
+            service_qos.clone(),
+        )
         .map_err(|e| ros_err("reset service", e))?;
     let throw_srv: Server<ThrowRequest, ThrowResponse> = node
-        .create_server(ServiceMapping::Enhanced, &Name::new(&ns, "throw").map_err(|e| ros_err("throw", e))?,
-            &ServiceTypeName::new("duet_msgs", "Throw"), service_qos.clone(), service_qos)
+        .create_server(
+            ServiceMapping::Enhanced,
+            &Name::new(&ns, "throw").map_err(|e| ros_err("throw", e))?,
+            &ServiceTypeName::new("duet_msgs", "Throw"),
+            service_qos.clone(),
+            service_qos,
+        )
         .map_err(|e| ros_err("throw service", e))?;
     // Reliable like docs/design.md section 8, but a deep reader history (docs/design.md departure 8): history depth is not
     // part of QoS matching, and a burst (a 1 kHz flood, or a reader task woken late on an idle VM)
     // then waits in the cache instead of overwriting frames the publisher sent reliably.
     let ref_qos = reliable(REFERENCE_HISTORY);
     let ref_topic = node
-        .create_topic(&Name::new(&ns, "reference").map_err(|e| ros_err("reference", e))?,
-            MessageTypeName::new("sensor_msgs", "MultiDOFJointState"), &ref_qos)
+        .create_topic(
+            &Name::new(&ns, "reference").map_err(|e| ros_err("reference", e))?,
+            MessageTypeName::new("sensor_msgs", "MultiDOFJointState"),
+            &ref_qos,
+        )
         .map_err(|e| ros_err("reference topic", e))?;
     let ref_sub = node
         .create_subscription::<MultiDOFJointState>(&ref_topic, Some(ref_qos))
         .map_err(|e| ros_err("reference subscription", e))?;
 
     let humanoid = Humanoid::default_description();
-    let sim_cfg = SimConfig { control_hz: opts.params.control_rate_hz, ..opts.sim.clone() };
+    let sim_cfg = SimConfig {
+        control_hz: opts.params.control_rate_hz,
+        ..opts.sim.clone()
+    };
     let tracker = Tracker::new(&humanoid, &sim_cfg, start_controller);
     let buffer = Arc::new(Mutex::new(ReferenceBuffer::new(demo.frame_at(0.0))));
     let (frames_tx, mut frames_rx) = tokio::sync::mpsc::channel(REFERENCE_HISTORY);
-    let queue = LockstepQueue { on: Arc::new(AtomicBool::new(false)), frames: frames_tx };
+    let queue = LockstepQueue {
+        on: Arc::new(AtomicBool::new(false)),
+        frames: frames_tx,
+    };
     let offer_ms = Arc::new(Mutex::new(DurationHistogram::default()));
 
     let spinner = node.spinner().map_err(|e| ros_err("spinner", e))?;
@@ -465,7 +592,12 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
             log::error!("ROS spinner stopped: {e:?}");
         }
     });
-    rt.spawn(read_references(ref_sub, buffer.clone(), queue.clone(), offer_ms.clone()));
+    rt.spawn(read_references(
+        ref_sub,
+        buffer.clone(),
+        queue.clone(),
+        offer_ms.clone(),
+    ));
     let sig_stop = stop.clone();
     rt.spawn(async move {
         let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
@@ -477,15 +609,25 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
     });
 
     let topics = Topics::new(&ns);
-    let mut sink = Sink { recorder: None, published: Default::default(), tick_ms: 0.0, record_errors: 0 };
+    let mut sink = Sink {
+        recorder: None,
+        published: Default::default(),
+        tick_ms: 0.0,
+        record_errors: 0,
+    };
     sink.start(&opts.params.record)?;
     if let Some(urdf) = &opts.robot_description {
-        sink.send(&pubs.robot_description, &topics.robot_description, StringMsg { data: urdf.clone() }, Time::default());
+        sink.send(
+            &pubs.robot_description,
+            &topics.robot_description,
+            StringMsg { data: urdf.clone() },
+            Time::default(),
+        );
     } else {
         log::warn!("no URDF available: /duet/robot_description is not published");
     }
     sink.take_tick_ms(); // the URDF is no step's publication
-    // stdout may be a closed pipe (a parent that stopped reading): never fail the node over it.
+                         // stdout may be a closed pipe (a parent that stopped reading): never fail the node over it.
     let mut out = std::io::stdout();
     let _ = writeln!(
         out,
@@ -493,19 +635,42 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
         opts.domain_id, demo.label, tracker.controller_name()
     );
 
-    let mut cl = ControlLoop::new(opts.params.clone(), sim_cfg, tracker, demo, sink, pubs, topics, out,
-        opts.status_line);
+    let mut cl = ControlLoop::new(
+        opts.params.clone(),
+        sim_cfg,
+        tracker,
+        demo,
+        sink,
+        pubs,
+        topics,
+        out,
+        opts.status_line,
+    );
     if cl.params.stepping == Stepping::Lockstep {
         cl.enter_lockstep(&queue, &mut frames_rx);
     }
     let run_start = Instant::now();
     while !stop.load(Ordering::Acquire) {
-        let want_realtime = opts.rt_priority.is_some() && cl.params.realtime_factor > 0.0
+        let want_realtime = opts.rt_priority.is_some()
+            && cl.params.realtime_factor > 0.0
             && cl.params.stepping == Stepping::Realtime;
         if want_realtime != realtime_on {
-            match set_realtime(if want_realtime { opts.rt_priority } else { None }) {
-                Ok(()) => log::info!("control loop scheduling: {}", if want_realtime { "SCHED_FIFO" } else { "SCHED_OTHER" }),
-                Err(e) => log::warn!("control loop scheduling unchanged ({e}); running without real-time priority"),
+            match set_realtime(if want_realtime {
+                opts.rt_priority
+            } else {
+                None
+            }) {
+                Ok(()) => log::info!(
+                    "control loop scheduling: {}",
+                    if want_realtime {
+                        "SCHED_FIFO"
+                    } else {
+                        "SCHED_OTHER"
+                    }
+                ),
+                Err(e) => log::warn!(
+                    "control loop scheduling unchanged ({e}); running without real-time priority"
+                ),
             }
             realtime_on = want_realtime;
         }
@@ -530,7 +695,10 @@ pub fn run(opts: RunOptions, stop: Arc<AtomicBool>) -> Result<RunSummary> {
                 cl.serve_requests(&reset_srv, &throw_srv, None, &buffer);
                 // A short wait so services, parameters and the stop flag are looked at between frames.
                 let frame = rt.block_on(async {
-                    tokio::time::timeout(Duration::from_millis(20), frames_rx.recv()).await.ok().flatten()
+                    tokio::time::timeout(Duration::from_millis(20), frames_rx.recv())
+                        .await
+                        .ok()
+                        .flatten()
                 });
                 if let Some(frame) = frame {
                     let input = cl.lockstep_input(frame);
@@ -655,7 +823,10 @@ impl Pacer {
         let now = Instant::now();
         let late_ms = if deadline > now {
             std::thread::sleep(deadline - now);
-            Instant::now().saturating_duration_since(deadline).as_secs_f64() * 1e3
+            Instant::now()
+                .saturating_duration_since(deadline)
+                .as_secs_f64()
+                * 1e3
         } else {
             (now - deadline).as_secs_f64() * 1e3
         };
@@ -705,19 +876,56 @@ struct ControlLoop {
 
 impl ControlLoop {
     #[allow(clippy::too_many_arguments)]
-    fn new(params: NodeParams, sim_cfg: SimConfig, mut tracker: Tracker, demo: DemoClip, sink: Sink, pubs: Pubs,
-        topics: Topics, out: std::io::Stdout, status_line: bool) -> ControlLoop {
+    fn new(
+        params: NodeParams,
+        sim_cfg: SimConfig,
+        mut tracker: Tracker,
+        demo: DemoClip,
+        sink: Sink,
+        pubs: Pubs,
+        topics: Topics,
+        out: std::io::Stdout,
+        status_line: bool,
+    ) -> ControlLoop {
         // The node starts on the demo (nothing streamed yet), moving as it does.
         tracker.start_on_clip(&demo.goals_at(0.0), &demo.frame_at(0.0));
-        let figures = LoopFigures { controller: tracker.controller_name().to_string(), ..Default::default() };
+        let figures = LoopFigures {
+            controller: tracker.controller_name().to_string(),
+            ..Default::default()
+        };
         let now = Instant::now();
         ControlLoop {
-            params, sim_cfg, tracker, demo, sink, pubs, topics, outputs: Outputs::new(), out, status_line, figures,
-            sim_offset: 0.0, demo_time: 0.0, last_demo_index: None, last_source: None, placed: true,
-            reports: Default::default(), stamp: Time::default(), ticks: 0, overruns: 0,
-            run_jitter_ms: DurationHistogram::default(), step_ms: DurationHistogram::default(),
-            publish_tick_ms: DurationHistogram::default(), pacer: Pacer { start: now, ticks: 0 },
-            window_start: now, window_sim: 0.0, window_ticks: 0, window_publish_max_ms: 0.0,
+            params,
+            sim_cfg,
+            tracker,
+            demo,
+            sink,
+            pubs,
+            topics,
+            outputs: Outputs::new(),
+            out,
+            status_line,
+            figures,
+            sim_offset: 0.0,
+            demo_time: 0.0,
+            last_demo_index: None,
+            last_source: None,
+            placed: true,
+            reports: Default::default(),
+            stamp: Time::default(),
+            ticks: 0,
+            overruns: 0,
+            run_jitter_ms: DurationHistogram::default(),
+            step_ms: DurationHistogram::default(),
+            publish_tick_ms: DurationHistogram::default(),
+            pacer: Pacer {
+                start: now,
+                ticks: 0,
+            },
+            window_start: now,
+            window_sim: 0.0,
+            window_ticks: 0,
+            window_publish_max_ms: 0.0,
             window_jitter_ms: Vec::new(),
         }
     }
@@ -734,21 +942,35 @@ impl ControlLoop {
 
     /// Lockstep starts from a fresh world that the next frame places both characters on, so the same
     /// frames give the same states whatever ran before. Frames queued earlier belong to no step.
-    fn enter_lockstep(&mut self, queue: &LockstepQueue, frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
+    fn enter_lockstep(
+        &mut self,
+        queue: &LockstepQueue,
+        frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>,
+    ) {
         while frames.try_recv().is_ok() {}
         queue.on.store(true, Ordering::Release);
         self.fresh_world();
         self.placed = false;
     }
 
-    fn leave_lockstep(&mut self, queue: &LockstepQueue, frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
+    fn leave_lockstep(
+        &mut self,
+        queue: &LockstepQueue,
+        frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>,
+    ) {
         queue.on.store(false, Ordering::Release);
         while frames.try_recv().is_ok() {}
         self.placed = true;
     }
 
-    fn apply_parameters(&mut self, new: NodeParams, shared: &SharedParams, buffer: &Mutex<ReferenceBuffer>, queue: &LockstepQueue,
-        frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>) {
+    fn apply_parameters(
+        &mut self,
+        new: NodeParams,
+        shared: &SharedParams,
+        buffer: &Mutex<ReferenceBuffer>,
+        queue: &LockstepQueue,
+        frames: &mut tokio::sync::mpsc::Receiver<LockstepFrame>,
+    ) {
         if new.control_rate_hz != self.params.control_rate_hz {
             self.sim_cfg.control_hz = new.control_rate_hz;
             self.fresh_world();
@@ -786,8 +1008,10 @@ impl ControlLoop {
             }
             log::info!("stepping now {}", new.stepping.as_str());
         }
-        if new.realtime_factor != self.params.realtime_factor || new.control_rate_hz != self.params.control_rate_hz
-            || new.stepping != self.params.stepping {
+        if new.realtime_factor != self.params.realtime_factor
+            || new.control_rate_hz != self.params.control_rate_hz
+            || new.stepping != self.params.stepping
+        {
             self.pacer.rebase();
         }
         log::info!("parameters now {new:?}");
@@ -808,8 +1032,19 @@ impl ControlLoop {
             self.last_source = Some(source);
         }
         // The step aims one period ahead on the demo, as in training.
-        let clip_goals = (source == Source::Demo).then(|| self.demo.goals_at(self.demo_time + 1.0 / self.params.control_rate_hz));
-        StepInput { source, target, clip_goals, ref_stamp, age, publish_stamp: None, picked_at }
+        let clip_goals = (source == Source::Demo).then(|| {
+            self.demo
+                .goals_at(self.demo_time + 1.0 / self.params.control_rate_hz)
+        });
+        StepInput {
+            source,
+            target,
+            clip_goals,
+            ref_stamp,
+            age,
+            publish_stamp: None,
+            picked_at,
+        }
     }
 
     /// Lockstep: the frame is the target, and the first one after a fresh world places the characters.
@@ -823,31 +1058,56 @@ impl ControlLoop {
             log::info!("reference source: lockstep");
             self.last_source = Some(Source::Lockstep);
         }
-        StepInput { source: Source::Lockstep, target: frame.pose, clip_goals: None, ref_stamp: frame.stamp, age: 0.0,
-            publish_stamp: Some(frame.stamp), picked_at }
+        StepInput {
+            source: Source::Lockstep,
+            target: frame.pose,
+            clip_goals: None,
+            ref_stamp: frame.stamp,
+            age: 0.0,
+            publish_stamp: Some(frame.stamp),
+            picked_at,
+        }
     }
 
     /// Reset and throw requests, applied before the next step. In realtime a reset teleports both
     /// characters onto `input`'s frame; in lockstep it starts a fresh world for the next frame.
-    fn serve_requests(&mut self, reset_srv: &Server<TriggerRequest, TriggerResponse>,
-        throw_srv: &Server<ThrowRequest, ThrowResponse>, input: Option<&StepInput>, buffer: &Mutex<ReferenceBuffer>) {
+    fn serve_requests(
+        &mut self,
+        reset_srv: &Server<TriggerRequest, TriggerResponse>,
+        throw_srv: &Server<ThrowRequest, ThrowResponse>,
+        input: Option<&StepInput>,
+        buffer: &Mutex<ReferenceBuffer>,
+    ) {
         while let Ok(Some((id, _))) = reset_srv.receive_request() {
             let message = match input {
                 Some(input) => {
                     self.tracker.reset(&input.target);
                     buffer.lock().unwrap().forget_stamp();
                     // The simulated time says which /duet/state is the first after the reset (stamped later).
-                    format!("reset both characters to the {} frame at simulated time {:.6} s", input.source.name(),
-                        self.sim_time())
+                    format!(
+                        "reset both characters to the {} frame at simulated time {:.6} s",
+                        input.source.name(),
+                        self.sim_time()
+                    )
                 }
                 None => {
                     self.fresh_world();
                     self.placed = false;
                     buffer.lock().unwrap().forget_stamp();
-                    "lockstep: a fresh world; the next reference frame places both characters".to_string()
+                    "lockstep: a fresh world; the next reference frame places both characters"
+                        .to_string()
                 }
             };
-            if reset_srv.send_response(id, TriggerResponse { success: true, message }).is_err() {
+            if reset_srv
+                .send_response(
+                    id,
+                    TriggerResponse {
+                        success: true,
+                        message,
+                    },
+                )
+                .is_err()
+            {
                 log::warn!("could not answer a reset request");
             }
         }
@@ -855,10 +1115,20 @@ impl ControlLoop {
             let resp = match throw_request(&req) {
                 Ok((c, body)) => {
                     let object = self.tracker.throw(req.mass, req.speed, c, body);
-                    ThrowResponse { success: true, message: format!("threw {} kg at {} m/s at {}/{}", req.mass,
-                        req.speed, req.character, req.body), object_id: object as i32 }
+                    ThrowResponse {
+                        success: true,
+                        message: format!(
+                            "threw {} kg at {} m/s at {}/{}",
+                            req.mass, req.speed, req.character, req.body
+                        ),
+                        object_id: object as i32,
+                    }
                 }
-                Err(message) => ThrowResponse { success: false, message, object_id: -1 },
+                Err(message) => ThrowResponse {
+                    success: false,
+                    message,
+                    object_id: -1,
+                },
             };
             if throw_srv.send_response(id, resp).is_err() {
                 log::warn!("could not answer a throw request");
@@ -871,11 +1141,13 @@ impl ControlLoop {
     /// evaluation starts a clip; the jump would otherwise read as a fall).
     fn demo_loop(&mut self, mut input: StepInput) -> StepInput {
         let period = 1.0 / self.params.control_rate_hz;
-        let mut demo_index = (input.source == Source::Demo).then(|| self.demo.index_at(self.demo_time + period));
+        let mut demo_index =
+            (input.source == Source::Demo).then(|| self.demo.index_at(self.demo_time + period));
         if let (Some(now), Some(before)) = (demo_index, self.last_demo_index) {
             if now < before {
                 self.demo_time = 0.0;
-                self.tracker.start_on_clip(&self.demo.goals_at(0.0), &self.demo.frame_at(0.0));
+                self.tracker
+                    .start_on_clip(&self.demo.goals_at(0.0), &self.demo.frame_at(0.0));
                 input.target = self.demo.frame_at(period);
                 input.clip_goals = Some(self.demo.goals_at(period));
                 demo_index = Some(self.demo.index_at(period));
@@ -888,30 +1160,52 @@ impl ControlLoop {
 
     /// One control step towards `input.target` and its publications.
     fn step_and_publish(&mut self, input: &StepInput) {
-        let drive = if input.source == Source::Limp { Drive::Limp } else { Drive::Track };
-        self.reports = self.tracker.step(&input.target, input.clip_goals.as_ref(), drive);
+        let drive = if input.source == Source::Limp {
+            Drive::Limp
+        } else {
+            Drive::Track
+        };
+        self.reports = self
+            .tracker
+            .step(&input.target, input.clip_goals.as_ref(), drive);
         self.ticks += 1;
         if input.source == Source::Demo {
             self.demo_time += 1.0 / self.params.control_rate_hz;
         }
-        let stamp = input.publish_stamp.unwrap_or_else(|| Time::from_secs(self.sim_time()));
+        let stamp = input
+            .publish_stamp
+            .unwrap_or_else(|| Time::from_secs(self.sim_time()));
         self.stamp = stamp;
         self.figures.fall_resets = self.tracker.fall_resets;
         self.figures.nonfinite_resets = self.tracker.nonfinite_resets;
         self.figures.reference_source = input.source.name().to_string();
 
-        let (sink, pubs, topics, outputs) = (&mut self.sink, &self.pubs, &self.topics, &self.outputs);
+        let (sink, pubs, topics, outputs) =
+            (&mut self.sink, &self.pubs, &self.topics, &self.outputs);
         let world = self.tracker.world();
         // The state first after the clock: it is what a tracking client waits on.
         sink.send(&pubs.clock, "/clock", Clock { clock: stamp }, stamp);
-        sink.send(&pubs.state, &topics.state, outputs.state(stamp, world), stamp);
-        self.step_ms.add(input.picked_at.elapsed().as_secs_f64() * 1e3);
+        sink.send(
+            &pubs.state,
+            &topics.state,
+            outputs.state(stamp, world),
+            stamp,
+        );
+        self.step_ms
+            .add(input.picked_at.elapsed().as_secs_f64() * 1e3);
         for c in Character::ALL {
-            sink.send(&pubs.joint_states[c.index()], &topics.joint_states[c.index()],
-                outputs.joint_state(stamp, world.state(c)), stamp);
+            sink.send(
+                &pubs.joint_states[c.index()],
+                &topics.joint_states[c.index()],
+                outputs.joint_state(stamp, world.state(c)),
+                stamp,
+            );
         }
         let status = TrackingStatus {
-            header: Header { stamp, frame_id: "world".into() },
+            header: Header {
+                stamp,
+                frame_id: "world".into(),
+            },
             reference_source: input.source.name().into(),
             reference_stamp: input.ref_stamp,
             reference_age_s: input.age,
@@ -934,7 +1228,12 @@ impl ControlLoop {
         };
         sink.send(&pubs.status, &topics.status, status, stamp);
         sink.send(&pubs.tf, "/tf", outputs.tf(stamp, world), stamp);
-        sink.send(&pubs.markers, &topics.markers, outputs.markers(stamp, world, &input.target), stamp);
+        sink.send(
+            &pubs.markers,
+            &topics.markers,
+            outputs.markers(stamp, world, &input.target),
+            stamp,
+        );
         let tick_publish_ms = sink.take_tick_ms();
         self.publish_tick_ms.add(tick_publish_ms);
         self.window_publish_max_ms = self.window_publish_max_ms.max(tick_publish_ms);
@@ -958,8 +1257,12 @@ impl ControlLoop {
         f.publish_tick_max_ms = std::mem::take(&mut self.window_publish_max_ms);
         (f.publish_over_1ms, f.publish_errors) = self.sink.slow_and_refused();
         self.window_jitter_ms.clear();
-        (self.window_start, self.window_sim, self.window_ticks) = (Instant::now(), sim_time, self.ticks);
-        let (reference, age) = { let b = buffer.lock().unwrap(); (b.clone(), b.age_s(Instant::now())) };
+        (self.window_start, self.window_sim, self.window_ticks) =
+            (Instant::now(), sim_time, self.ticks);
+        let (reference, age) = {
+            let b = buffer.lock().unwrap();
+            (b.clone(), b.age_s(Instant::now()))
+        };
         let d = diagnostics(&DiagnosticsInput {
             stamp: self.stamp,
             reference: &reference,
@@ -968,7 +1271,8 @@ impl ControlLoop {
             characters: &self.reports,
             recorded: self.sink.recorded(),
         });
-        self.sink.send(&self.pubs.diagnostics, "/diagnostics", d, self.stamp);
+        self.sink
+            .send(&self.pubs.diagnostics, "/diagnostics", d, self.stamp);
         if self.status_line {
             let r = &self.reports;
             let _ = writeln!(
@@ -1000,17 +1304,29 @@ impl ControlLoop {
 
 /// Which frame a step tracks: the stream while it is live, else what `on_reference_loss` says (`hold`
 /// falls back to the demo when nothing was ever streamed). Returns (source, frame, reference stamp, age).
-fn choose_reference(b: &ReferenceBuffer, params: &NodeParams, demo: &DemoClip, demo_time: f64, now: Instant)
-    -> (Source, [crate::sim::Pose3d; 2], Time, f64) {
+fn choose_reference(
+    b: &ReferenceBuffer,
+    params: &NodeParams,
+    demo: &DemoClip,
+    demo_time: f64,
+    now: Instant,
+) -> (Source, [crate::sim::Pose3d; 2], Time, f64) {
     let age = b.age_s(now);
     if b.is_live(now, params.reference_timeout_s) {
         return (Source::Stream, b.pose.clone(), b.last_stamp_raw, age);
     }
     match params.on_reference_loss {
-        OnReferenceLoss::Hold if b.accepted > 0 => (Source::Hold, b.pose.clone(), b.last_stamp_raw, age),
+        OnReferenceLoss::Hold if b.accepted > 0 => {
+            (Source::Hold, b.pose.clone(), b.last_stamp_raw, age)
+        }
         OnReferenceLoss::Limp => (Source::Limp, b.pose.clone(), Time::default(), age),
         // The step aims at the frame one period ahead, as in training (a live stream has no look-ahead).
-        _ => (Source::Demo, demo.frame_at(demo_time + 1.0 / params.control_rate_hz), Time::default(), age),
+        _ => (
+            Source::Demo,
+            demo.frame_at(demo_time + 1.0 / params.control_rate_hz),
+            Time::default(),
+            age,
+        ),
     }
 }
 
@@ -1022,17 +1338,29 @@ fn throw_request(req: &ThrowRequest) -> std::result::Result<(Character, BodyId),
     if !(req.speed > 0.0 && req.speed <= 100.0) {
         return Err(format!("speed: expected 0 < m/s <= 100, got {}", req.speed));
     }
-    let c = Character::from_name(&req.character)
-        .ok_or_else(|| format!("character: expected \"a\" or \"b\", got \"{}\"", req.character))?;
-    let body = BodyId::from_name(&req.body)
-        .ok_or_else(|| format!("body: expected a canonical body name such as \"Chest\", got \"{}\"", req.body))?;
+    let c = Character::from_name(&req.character).ok_or_else(|| {
+        format!(
+            "character: expected \"a\" or \"b\", got \"{}\"",
+            req.character
+        )
+    })?;
+    let body = BodyId::from_name(&req.body).ok_or_else(|| {
+        format!(
+            "body: expected a canonical body name such as \"Chest\", got \"{}\"",
+            req.body
+        )
+    })?;
     Ok((c, body))
 }
 
 /// The `/duet/reference` reader: validates each message as it arrives; logs rejections sparingly. In
 /// lockstep it also queues every accepted frame, waiting while the queue is full.
-async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buffer: Arc<Mutex<ReferenceBuffer>>,
-    queue: LockstepQueue, offer_ms: Arc<Mutex<DurationHistogram>>) {
+async fn read_references(
+    sub: ros2_client::Subscription<MultiDOFJointState>,
+    buffer: Arc<Mutex<ReferenceBuffer>>,
+    queue: LockstepQueue,
+    offer_ms: Arc<Mutex<DurationHistogram>>,
+) {
     let mut stream = Box::pin(sub.async_stream());
     let mut logged: u64 = 0;
     while let Some(item) = stream.next().await {
@@ -1042,11 +1370,19 @@ async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buf
                 let (rejection, frame) = {
                     let mut b = buffer.lock().unwrap();
                     let rejection = b.offer(&msg, Instant::now());
-                    let frame = (rejection.is_none() && queue.on.load(Ordering::Acquire))
-                        .then(|| LockstepFrame { pose: b.pose.clone(), stamp: b.last_stamp_raw });
+                    let frame =
+                        (rejection.is_none() && queue.on.load(Ordering::Acquire)).then(|| {
+                            LockstepFrame {
+                                pose: b.pose.clone(),
+                                stamp: b.last_stamp_raw,
+                            }
+                        });
                     (rejection, frame)
                 };
-                offer_ms.lock().unwrap().add(taken.elapsed().as_secs_f64() * 1e3);
+                offer_ms
+                    .lock()
+                    .unwrap()
+                    .add(taken.elapsed().as_secs_f64() * 1e3);
                 if let Some(frame) = frame {
                     // Waits while the queue is full (not counted above); closed only when the node stops.
                     let _ = queue.frames.send(frame).await;
@@ -1054,7 +1390,12 @@ async fn read_references(sub: ros2_client::Subscription<MultiDOFJointState>, buf
                 if let Some(r) = rejection {
                     logged += 1;
                     if logged <= 20 || logged.is_power_of_two() {
-                        log::warn!("/duet/reference rejected ({}): {} [{} rejected so far]", r.reason.key(), r.detail, logged);
+                        log::warn!(
+                            "/duet/reference rejected ({}): {} [{} rejected so far]",
+                            r.reason.key(),
+                            r.detail,
+                            logged
+                        );
                     }
                 }
             }
@@ -1069,13 +1410,42 @@ mod tests {
 
     #[test]
     fn throw_requests_name_the_wrong_field() {
-        let ok = ThrowRequest { mass: 3.0, speed: 5.0, character: "b".into(), body: "Chest".into() };
+        let ok = ThrowRequest {
+            mass: 3.0,
+            speed: 5.0,
+            character: "b".into(),
+            body: "Chest".into(),
+        };
         assert_eq!(throw_request(&ok).unwrap().0, Character::B);
         for (req, field) in [
-            (ThrowRequest { mass: f64::NAN, ..ok.clone() }, "mass"),
-            (ThrowRequest { speed: 0.0, ..ok.clone() }, "speed"),
-            (ThrowRequest { character: "c".into(), ..ok.clone() }, "character"),
-            (ThrowRequest { body: "Tail".into(), ..ok.clone() }, "body"),
+            (
+                ThrowRequest {
+                    mass: f64::NAN,
+                    ..ok.clone()
+                },
+                "mass",
+            ),
+            (
+                ThrowRequest {
+                    speed: 0.0,
+                    ..ok.clone()
+                },
+                "speed",
+            ),
+            (
+                ThrowRequest {
+                    character: "c".into(),
+                    ..ok.clone()
+                },
+                "character",
+            ),
+            (
+                ThrowRequest {
+                    body: "Tail".into(),
+                    ..ok.clone()
+                },
+                "body",
+            ),
         ] {
             assert!(throw_request(&req).unwrap_err().starts_with(field));
         }
@@ -1090,19 +1460,42 @@ mod tests {
         let mut p = NodeParams::default();
         assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).0, Source::Demo);
         // The demo step aims one control period ahead, as training does.
-        assert_eq!(choose_reference(&b, &p, &demo, 1.0, t0).1, demo.frame_at(1.0 + 1.0 / p.control_rate_hz));
-        assert_ne!(demo.frame_at(1.0 + 1.0 / p.control_rate_hz), demo.frame_at(1.0));
+        assert_eq!(
+            choose_reference(&b, &p, &demo, 1.0, t0).1,
+            demo.frame_at(1.0 + 1.0 / p.control_rate_hz)
+        );
+        assert_ne!(
+            demo.frame_at(1.0 + 1.0 / p.control_rate_hz),
+            demo.frame_at(1.0)
+        );
         p.on_reference_loss = OnReferenceLoss::Hold;
-        assert_eq!(choose_reference(&b, &p, &demo, 0.0, t0).0, Source::Demo, "hold with nothing ever streamed");
+        assert_eq!(
+            choose_reference(&b, &p, &demo, 0.0, t0).0,
+            Source::Demo,
+            "hold with nothing ever streamed"
+        );
         let msg = MultiDOFJointState {
-            header: Header { stamp: Time { sec: 5, nanosec: 0 }, frame_id: String::new() },
+            header: Header {
+                stamp: Time { sec: 5, nanosec: 0 },
+                frame_id: String::new(),
+            },
             joint_names: vec!["a/Pelvis".into()],
-            transforms: vec![Transform { translation: Vector3 { x: 0.0, y: 2.0, z: 0.9 }, ..Default::default() }],
+            transforms: vec![Transform {
+                translation: Vector3 {
+                    x: 0.0,
+                    y: 2.0,
+                    z: 0.9,
+                },
+                ..Default::default()
+            }],
             ..Default::default()
         };
         assert!(b.offer(&msg, t0).is_none());
         let live = choose_reference(&b, &p, &demo, 0.0, t0 + Duration::from_millis(100));
-        assert_eq!((live.0, live.2), (Source::Stream, Time { sec: 5, nanosec: 0 }));
+        assert_eq!(
+            (live.0, live.2),
+            (Source::Stream, Time { sec: 5, nanosec: 0 })
+        );
         let later = t0 + Duration::from_secs(1);
         let held = choose_reference(&b, &p, &demo, 0.0, later);
         assert_eq!(held.0, Source::Hold);
@@ -1114,29 +1507,60 @@ mod tests {
     }
 
     fn shared(p: &NodeParams) -> SharedParams {
-        SharedParams { current: Mutex::new(p.clone()), changed: AtomicBool::new(false), validated: Mutex::default() }
+        SharedParams {
+            current: Mutex::new(p.clone()),
+            changed: AtomicBool::new(false),
+            validated: Mutex::default(),
+        }
     }
 
     #[test]
     fn missing_policies_and_demos_and_bad_rates_are_refused() {
         let sim = SimConfig::default();
         assert!(load_named(&NodeParams::default(), &sim).is_ok());
-        let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
+        let p = NodeParams {
+            control_rate_hz: 45.0,
+            ..Default::default()
+        };
         assert_eq!(load_named(&p, &sim).err().unwrap().0, "control_rate_hz");
-        let p = NodeParams { control_rate_hz: 60.0, ..Default::default() };
+        let p = NodeParams {
+            control_rate_hz: 60.0,
+            ..Default::default()
+        };
         assert!(load_named(&p, &sim).is_ok());
-        let p = NodeParams { demo_motion: "no/such.safetensors".into(), ..Default::default() };
+        let p = NodeParams {
+            demo_motion: "no/such.safetensors".into(),
+            ..Default::default()
+        };
         let (field, msg) = load_named(&p, &sim).err().unwrap();
-        assert!(field == "demo_motion" && msg.contains("no/such.safetensors"), "{field}: {msg}");
-        let p = NodeParams { policy: "policies/no-such-policy".into(), ..Default::default() };
+        assert!(
+            field == "demo_motion" && msg.contains("no/such.safetensors"),
+            "{field}: {msg}"
+        );
+        let p = NodeParams {
+            policy: "policies/no-such-policy".into(),
+            ..Default::default()
+        };
         let (field, msg) = load_named(&p, &sim).err().unwrap();
-        assert!(field == "policy" && msg.contains("policies/no-such-policy"), "{field}: {msg}");
+        assert!(
+            field == "policy" && msg.contains("policies/no-such-policy"),
+            "{field}: {msg}"
+        );
         // A change is checked by the validator the same way.
         let running = shared(&NodeParams::default());
         let e = running.validate(&p, &sim).unwrap_err();
-        assert!(e.contains("policy") && e.contains("policies/no-such-policy"), "{e}");
-        let p = NodeParams { control_rate_hz: 45.0, ..Default::default() };
-        assert!(running.validate(&p, &sim).unwrap_err().contains("control_rate_hz"));
+        assert!(
+            e.contains("policy") && e.contains("policies/no-such-policy"),
+            "{e}"
+        );
+        let p = NodeParams {
+            control_rate_hz: 45.0,
+            ..Default::default()
+        };
+        assert!(running
+            .validate(&p, &sim)
+            .unwrap_err()
+            .contains("control_rate_hz"));
     }
 
     /// A policy trained at 30 Hz does not run at 60 Hz: refused at start-up and as a change, naming
@@ -1144,17 +1568,41 @@ mod tests {
     #[test]
     fn a_policy_runs_at_the_rate_it_was_trained_at() {
         let sim = SimConfig::default();
-        let policy = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake").display().to_string();
-        let at_30 = NodeParams { policy: policy.clone(), control_rate_hz: 30.0, ..Default::default() };
+        let policy = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("policies/mlp-handshake")
+            .display()
+            .to_string();
+        let at_30 = NodeParams {
+            policy: policy.clone(),
+            control_rate_hz: 30.0,
+            ..Default::default()
+        };
         assert!(load_named(&at_30, &sim).is_ok());
-        let at_60 = NodeParams { control_rate_hz: 60.0, ..at_30.clone() };
+        let at_60 = NodeParams {
+            control_rate_hz: 60.0,
+            ..at_30.clone()
+        };
         let (field, msg) = load_named(&at_60, &sim).err().unwrap();
-        assert!(field == "control_rate_hz" && msg.contains("trained at 30 Hz") && msg.contains("60"), "{field}: {msg}");
+        assert!(
+            field == "control_rate_hz" && msg.contains("trained at 30 Hz") && msg.contains("60"),
+            "{field}: {msg}"
+        );
         let running = shared(&at_30);
         let e = running.validate(&at_60, &sim).unwrap_err();
         assert!(e.contains("trained at 30 Hz"), "{e}");
-        let reference_pose = shared(&NodeParams { control_rate_hz: 30.0, ..Default::default() });
-        assert!(reference_pose.validate(&NodeParams { control_rate_hz: 60.0, ..Default::default() }, &sim).is_ok());
+        let reference_pose = shared(&NodeParams {
+            control_rate_hz: 30.0,
+            ..Default::default()
+        });
+        assert!(reference_pose
+            .validate(
+                &NodeParams {
+                    control_rate_hz: 60.0,
+                    ..Default::default()
+                },
+                &sim
+            )
+            .is_ok());
     }
 
     /// A change of an unrelated parameter loads nothing (a policy directory that has gone since the
@@ -1163,20 +1611,41 @@ mod tests {
     #[test]
     fn the_validator_loads_only_what_changed_and_hands_it_to_the_loop() {
         let sim = SimConfig::default();
-        let gone = NodeParams { policy: "policies/removed-since-start".into(), ..Default::default() };
+        let gone = NodeParams {
+            policy: "policies/removed-since-start".into(),
+            ..Default::default()
+        };
         let running = shared(&gone);
-        let p = NodeParams { realtime_factor: 2.0, ..gone.clone() };
-        assert!(running.validate(&p, &sim).is_ok(), "an unrelated change must not reload the policy");
+        let p = NodeParams {
+            realtime_factor: 2.0,
+            ..gone.clone()
+        };
+        assert!(
+            running.validate(&p, &sim).is_ok(),
+            "an unrelated change must not reload the policy"
+        );
         assert!(running.validated.lock().unwrap().controller.is_none());
 
         let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let policy = repo.join("policies/mlp-handshake").display().to_string();
-        let p = NodeParams { policy: policy.clone(), ..gone };
+        let p = NodeParams {
+            policy: policy.clone(),
+            ..gone
+        };
         running.validate(&p, &sim).unwrap();
-        let held = running.validated.lock().unwrap().controller.as_ref().map(|(name, c)| (name.clone(), c.name().to_string()));
+        let held = running
+            .validated
+            .lock()
+            .unwrap()
+            .controller
+            .as_ref()
+            .map(|(name, c)| (name.clone(), c.name().to_string()));
         assert_eq!(held.as_ref().map(|h| h.0.as_str()), Some(policy.as_str()));
         let taken = running.take_controller(&p).unwrap();
         assert_eq!(Some(taken.name().to_string()), held.map(|h| h.1));
-        assert!(running.validated.lock().unwrap().controller.is_none(), "taken, not copied");
+        assert!(
+            running.validated.lock().unwrap().controller.is_none(),
+            "taken, not copied"
+        );
     }
 }

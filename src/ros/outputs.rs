@@ -4,8 +4,8 @@
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 
 use super::msgs::{
-    self, ColorRGBA, Header, JointState, Marker, MarkerArray, MultiDOFJointState, Pose, TFMessage, Time,
-    Transform, TransformStamped, Twist,
+    self, ColorRGBA, Header, JointState, Marker, MarkerArray, MultiDOFJointState, Pose, TFMessage,
+    Time, Transform, TransformStamped, Twist,
 };
 use super::reference::joint_name;
 use crate::humanoid::{dof_names, BodyId, Humanoid, Shape, NUM_BODIES};
@@ -15,19 +15,35 @@ use crate::sim::{Character, CharacterState, Pose3d, World};
 pub const WORLD_FRAME: &str = "world";
 
 fn v3(v: &Vector3<f64>) -> msgs::Vector3 {
-    msgs::Vector3 { x: v.x, y: v.y, z: v.z }
+    msgs::Vector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
 }
 
 fn pt(p: &Point3<f64>) -> msgs::Point {
-    msgs::Point { x: p.x, y: p.y, z: p.z }
+    msgs::Point {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
 }
 
 fn quat(q: &UnitQuaternion<f64>) -> msgs::Quaternion {
-    msgs::Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+    msgs::Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    }
 }
 
 fn header(stamp: Time) -> Header {
-    Header { stamp, frame_id: WORLD_FRAME.into() }
+    Header {
+        stamp,
+        frame_id: WORLD_FRAME.into(),
+    }
 }
 
 /// Names and buffers reused for every step (the hot loop allocates only the messages it hands over).
@@ -47,13 +63,20 @@ impl Default for Outputs {
 impl Outputs {
     pub fn new() -> Outputs {
         let frames = [0, 1].map(|c| BodyId::all().map(|b| joint_name(c, b)).collect::<Vec<_>>());
-        Outputs { dof_names: dof_names(), joint_names: frames.concat(), frames }
+        Outputs {
+            dof_names: dof_names(),
+            joint_names: frames.concat(),
+            frames,
+        }
     }
 
     /// `/duet/<c>/joint_states`: 69 hinges, effort = applied motor torque (N m).
     pub fn joint_state(&self, stamp: Time, s: &CharacterState) -> JointState {
         JointState {
-            header: Header { stamp, frame_id: String::new() },
+            header: Header {
+                stamp,
+                frame_id: String::new(),
+            },
             name: self.dof_names.clone(),
             position: s.hinge_angle.to_vec(),
             velocity: s.hinge_vel.to_vec(),
@@ -77,7 +100,10 @@ impl Outputs {
             let s = world.state(c);
             for b in BodyId::all() {
                 m.transforms.push(local_transform(h, s, b));
-                m.twist.push(Twist { linear: v3(&s.body_linvel[b.0]), angular: v3(&s.body_angvel[b.0]) });
+                m.twist.push(Twist {
+                    linear: v3(&s.body_linvel[b.0]),
+                    angular: v3(&s.body_angvel[b.0]),
+                });
             }
         }
         m
@@ -91,9 +117,14 @@ impl Outputs {
             let s = world.state(c);
             let names = &self.frames[c.index()];
             for b in BodyId::all() {
-                let parent = b.parent().map_or(WORLD_FRAME.to_string(), |p| names[p.0].clone());
+                let parent = b
+                    .parent()
+                    .map_or(WORLD_FRAME.to_string(), |p| names[p.0].clone());
                 transforms.push(TransformStamped {
-                    header: Header { stamp, frame_id: parent },
+                    header: Header {
+                        stamp,
+                        frame_id: parent,
+                    },
                     child_frame_id: names[b.0].clone(),
                     transform: local_transform(h, s, b),
                 });
@@ -107,7 +138,20 @@ impl Outputs {
     /// partner whose length is the partner contact impulse of the step (0.1 m per N s).
     pub fn markers(&self, stamp: Time, world: &World, reference: &[Pose3d; 2]) -> MarkerArray {
         let h = world.humanoid();
-        let colors = [ColorRGBA { r: 0.2, g: 0.45, b: 0.9, a: 1.0 }, ColorRGBA { r: 0.95, g: 0.55, b: 0.15, a: 1.0 }];
+        let colors = [
+            ColorRGBA {
+                r: 0.2,
+                g: 0.45,
+                b: 0.9,
+                a: 1.0,
+            },
+            ColorRGBA {
+                r: 0.95,
+                g: 0.55,
+                b: 0.15,
+                a: 1.0,
+            },
+        ];
         let mut markers = Vec::with_capacity(128);
         for c in Character::ALL {
             let s = world.state(c);
@@ -115,14 +159,34 @@ impl Outputs {
             let mut id = 0;
             for b in BodyId::all() {
                 for shape in &h.body(b).shapes {
-                    markers.push(shape_marker(stamp, &ns, id, shape, &s.body_pos[b.0], &s.body_rot[b.0], colors[c.index()]));
+                    markers.push(shape_marker(
+                        stamp,
+                        &ns,
+                        id,
+                        shape,
+                        &s.body_pos[b.0],
+                        &s.body_rot[b.0],
+                        colors[c.index()],
+                    ));
                     id += 1;
                 }
             }
             let (ref_pos, _) = reference[c.index()].world_frames(h);
-            let mut ghost = base_marker(stamp, &format!("{}/reference", c.name()), 0, msgs::MARKER_SPHERE_LIST);
-            ghost.scale = msgs::Vector3 { x: 0.06, y: 0.06, z: 0.06 };
-            ghost.color = ColorRGBA { a: 0.35, ..colors[c.index()] };
+            let mut ghost = base_marker(
+                stamp,
+                &format!("{}/reference", c.name()),
+                0,
+                msgs::MARKER_SPHERE_LIST,
+            );
+            ghost.scale = msgs::Vector3 {
+                x: 0.06,
+                y: 0.06,
+                z: 0.06,
+            };
+            ghost.color = ColorRGBA {
+                a: 0.35,
+                ..colors[c.index()]
+            };
             ghost.points = ref_pos.iter().map(pt).collect();
             markers.push(ghost);
 
@@ -130,10 +194,27 @@ impl Outputs {
             let from = s.body_pos[chest];
             let to_partner = world.state(c.partner()).body_pos[chest] - from;
             let dir = to_partner.try_normalize(1e-9).unwrap_or(Vector3::x());
-            let mut arrow = base_marker(stamp, &format!("{}/contact", c.name()), 0, msgs::MARKER_ARROW);
-            arrow.scale = msgs::Vector3 { x: 0.02, y: 0.04, z: 0.05 };
-            arrow.color = ColorRGBA { r: 0.9, g: 0.1, b: 0.1, a: 1.0 };
-            arrow.points = vec![pt(&from), pt(&(from + dir * (0.1 * s.partner_contact_impulse)))];
+            let mut arrow = base_marker(
+                stamp,
+                &format!("{}/contact", c.name()),
+                0,
+                msgs::MARKER_ARROW,
+            );
+            arrow.scale = msgs::Vector3 {
+                x: 0.02,
+                y: 0.04,
+                z: 0.05,
+            };
+            arrow.color = ColorRGBA {
+                r: 0.9,
+                g: 0.1,
+                b: 0.1,
+                a: 1.0,
+            };
+            arrow.points = vec![
+                pt(&from),
+                pt(&(from + dir * (0.1 * s.partner_contact_impulse))),
+            ];
             markers.push(arrow);
         }
         MarkerArray { markers }
@@ -143,7 +224,10 @@ impl Outputs {
 /// A body's transform in the `/duet/reference` layout.
 fn local_transform(h: &Humanoid, s: &CharacterState, b: BodyId) -> Transform {
     match b.parent() {
-        None => Transform { translation: v3(&s.body_pos[0].coords), rotation: quat(&s.body_rot[0]) },
+        None => Transform {
+            translation: v3(&s.body_pos[0].coords),
+            rotation: quat(&s.body_rot[0]),
+        },
         Some(p) => Transform {
             translation: v3(&h.offset(b)),
             rotation: quat(&(s.body_rot[p.0].inverse() * s.body_rot[b.0])),
@@ -159,41 +243,82 @@ fn base_marker(stamp: Time, ns: &str, id: i32, kind: i32) -> Marker {
         kind,
         action: msgs::MARKER_ADD,
         pose: Pose::default(),
-        scale: msgs::Vector3 { x: 1.0, y: 1.0, z: 1.0 },
-        color: ColorRGBA { r: 1.0, g: 1.0, b: 1.0, a: 1.0 },
+        scale: msgs::Vector3 {
+            x: 1.0,
+            y: 1.0,
+            z: 1.0,
+        },
+        color: ColorRGBA {
+            r: 1.0,
+            g: 1.0,
+            b: 1.0,
+            a: 1.0,
+        },
         ..Default::default()
     }
 }
 
-fn shape_marker(stamp: Time, ns: &str, id: i32, shape: &Shape, pos: &Point3<f64>, rot: &UnitQuaternion<f64>,
-    color: ColorRGBA) -> Marker {
+fn shape_marker(
+    stamp: Time,
+    ns: &str,
+    id: i32,
+    shape: &Shape,
+    pos: &Point3<f64>,
+    rot: &UnitQuaternion<f64>,
+    color: ColorRGBA,
+) -> Marker {
     let at = |p: &[f64; 3]| pos + rot * Vector3::new(p[0], p[1], p[2]);
     match shape {
         Shape::Capsule { from, to, radius } => {
             let (a, b) = (at(from), at(to));
             let axis = b - a;
             let len = axis.norm();
-            let orient = UnitQuaternion::rotation_between(&Vector3::z(), &axis).unwrap_or_else(|| {
-                // axis anti-parallel to z (or zero length): a half turn about x
-                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-            });
+            let orient =
+                UnitQuaternion::rotation_between(&Vector3::z(), &axis).unwrap_or_else(|| {
+                    // axis anti-parallel to z (or zero length): a half turn about x
+                    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+                });
             let mut m = base_marker(stamp, ns, id, msgs::MARKER_CYLINDER);
-            m.pose = Pose { position: pt(&nalgebra::center(&a, &b)), orientation: quat(&orient) };
-            m.scale = msgs::Vector3 { x: 2.0 * radius, y: 2.0 * radius, z: len + 2.0 * radius };
+            m.pose = Pose {
+                position: pt(&nalgebra::center(&a, &b)),
+                orientation: quat(&orient),
+            };
+            m.scale = msgs::Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: len + 2.0 * radius,
+            };
             m.color = color;
             m
         }
-        Shape::Box { center, half_extents } => {
+        Shape::Box {
+            center,
+            half_extents,
+        } => {
             let mut m = base_marker(stamp, ns, id, 1);
-            m.pose = Pose { position: pt(&at(center)), orientation: quat(rot) };
-            m.scale = msgs::Vector3 { x: 2.0 * half_extents[0], y: 2.0 * half_extents[1], z: 2.0 * half_extents[2] };
+            m.pose = Pose {
+                position: pt(&at(center)),
+                orientation: quat(rot),
+            };
+            m.scale = msgs::Vector3 {
+                x: 2.0 * half_extents[0],
+                y: 2.0 * half_extents[1],
+                z: 2.0 * half_extents[2],
+            };
             m.color = color;
             m
         }
         Shape::Sphere { center, radius } => {
             let mut m = base_marker(stamp, ns, id, msgs::MARKER_SPHERE);
-            m.pose = Pose { position: pt(&at(center)), orientation: quat(rot) };
-            m.scale = msgs::Vector3 { x: 2.0 * radius, y: 2.0 * radius, z: 2.0 * radius };
+            m.pose = Pose {
+                position: pt(&at(center)),
+                orientation: quat(rot),
+            };
+            m.scale = msgs::Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: 2.0 * radius,
+            };
             m.color = color;
             m
         }
@@ -214,12 +339,18 @@ mod tests {
         let out = Outputs::new();
         let mut m = out.state(Time::from_secs(1.0), &world);
         m.twist.clear();
-        let mut buf = ReferenceBuffer::new(Character::ALL.map(|_| Pose3d::rest(Vector3::zeros(), 0.0)));
+        let mut buf =
+            ReferenceBuffer::new(Character::ALL.map(|_| Pose3d::rest(Vector3::zeros(), 0.0)));
         assert!(buf.offer(&m, std::time::Instant::now()).is_none());
         for c in Character::ALL {
             let (pos, _) = buf.pose[c.index()].world_frames(&h);
             for b in BodyId::all() {
-                assert!((pos[b.0] - world.state(c).body_pos[b.0]).norm() < 1e-6, "{} {}", c.name(), b.name());
+                assert!(
+                    (pos[b.0] - world.state(c).body_pos[b.0]).norm() < 1e-6,
+                    "{} {}",
+                    c.name(),
+                    b.name()
+                );
             }
         }
         assert!(m.joint_names.iter().all(|n| parse_joint_name(n).is_some()));
@@ -241,7 +372,11 @@ mod tests {
         let world = World::new(&h, &SimConfig::default());
         let tf = Outputs::new().tf(Time::default(), &world);
         assert_eq!(tf.transforms.len(), 48);
-        let roots: Vec<_> = tf.transforms.iter().filter(|t| t.header.frame_id == WORLD_FRAME).collect();
+        let roots: Vec<_> = tf
+            .transforms
+            .iter()
+            .filter(|t| t.header.frame_id == WORLD_FRAME)
+            .collect();
         assert_eq!(roots.len(), 2);
         assert_eq!(roots[0].child_frame_id, "a/Pelvis");
     }

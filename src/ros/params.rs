@@ -131,24 +131,43 @@ impl NodeParams {
     }
 
     pub fn from_yaml_str(text: &str, source: &str) -> Result<NodeParams> {
-        let file: ParamFile = serde_yaml::from_str(text)
-            .map_err(|e| Error::Parse { file: source.to_string(), msg: e.to_string() })?;
+        let file: ParamFile = serde_yaml::from_str(text).map_err(|e| Error::Parse {
+            file: source.to_string(),
+            msg: e.to_string(),
+        })?;
         let p = file.duet_node.ros_parameters;
-        p.validate().map_err(|(field, msg)| Error::Invalid { file: source.into(), field: field.into(), msg })?;
+        p.validate().map_err(|(field, msg)| Error::Invalid {
+            file: source.into(),
+            field: field.into(),
+            msg,
+        })?;
         Ok(p)
     }
 
     /// Range checks written positively so NaN fails. Returns the offending field and why.
     pub fn validate(&self) -> std::result::Result<(), (&'static str, String)> {
         if !(self.control_rate_hz >= 1.0 && self.control_rate_hz <= 1000.0) {
-            return Err(("control_rate_hz", format!("expected 1..=1000 Hz, got {}", self.control_rate_hz)));
+            return Err((
+                "control_rate_hz",
+                format!("expected 1..=1000 Hz, got {}", self.control_rate_hz),
+            ));
         }
-        if !(self.realtime_factor == 0.0 || (self.realtime_factor >= 0.01 && self.realtime_factor <= 100.0)) {
-            return Err(("realtime_factor", format!("expected 0 (as fast as possible) or 0.01..=100, got {}",
-                self.realtime_factor)));
+        if !(self.realtime_factor == 0.0
+            || (self.realtime_factor >= 0.01 && self.realtime_factor <= 100.0))
+        {
+            return Err((
+                "realtime_factor",
+                format!(
+                    "expected 0 (as fast as possible) or 0.01..=100, got {}",
+                    self.realtime_factor
+                ),
+            ));
         }
         if !(self.reference_timeout_s > 0.0 && self.reference_timeout_s <= 3600.0) {
-            return Err(("reference_timeout_s", format!("expected 0 < s <= 3600, got {}", self.reference_timeout_s)));
+            return Err((
+                "reference_timeout_s",
+                format!("expected 0 < s <= 3600, got {}", self.reference_timeout_s),
+            ));
         }
         Ok(())
     }
@@ -157,29 +176,55 @@ impl NodeParams {
     pub fn to_ros(&self) -> Vec<(&'static str, ParameterValue)> {
         vec![
             ("policy", ParameterValue::String(self.policy.clone())),
-            ("demo_motion", ParameterValue::String(self.demo_motion.clone())),
-            ("control_rate_hz", ParameterValue::Double(self.control_rate_hz)),
-            ("realtime_factor", ParameterValue::Double(self.realtime_factor)),
-            ("reference_timeout_s", ParameterValue::Double(self.reference_timeout_s)),
-            ("on_reference_loss", ParameterValue::String(self.on_reference_loss.as_str().into())),
+            (
+                "demo_motion",
+                ParameterValue::String(self.demo_motion.clone()),
+            ),
+            (
+                "control_rate_hz",
+                ParameterValue::Double(self.control_rate_hz),
+            ),
+            (
+                "realtime_factor",
+                ParameterValue::Double(self.realtime_factor),
+            ),
+            (
+                "reference_timeout_s",
+                ParameterValue::Double(self.reference_timeout_s),
+            ),
+            (
+                "on_reference_loss",
+                ParameterValue::String(self.on_reference_loss.as_str().into()),
+            ),
             ("record", ParameterValue::String(self.record.clone())),
-            ("stepping", ParameterValue::String(self.stepping.as_str().into())),
+            (
+                "stepping",
+                ParameterValue::String(self.stepping.as_str().into()),
+            ),
         ]
     }
 
     /// Applies one `set_parameters` change to a copy and validates it; the node keeps the old value on
     /// error and returns the message to the caller. Integers are accepted for the float parameters
     /// (`ros2 param set ... realtime_factor 0` sends an integer).
-    pub fn with_change(&self, name: &str, value: &ParameterValue) -> std::result::Result<NodeParams, String> {
+    pub fn with_change(
+        &self,
+        name: &str,
+        value: &ParameterValue,
+    ) -> std::result::Result<NodeParams, String> {
         let mut p = self.clone();
         let float = |v: &ParameterValue| match v {
             ParameterValue::Double(x) => Ok(*x),
             ParameterValue::Integer(i) => Ok(*i as f64),
-            other => Err(format!("parameter `{name}`: expected a number, got {other:?}")),
+            other => Err(format!(
+                "parameter `{name}`: expected a number, got {other:?}"
+            )),
         };
         let string = |v: &ParameterValue| match v {
             ParameterValue::String(s) => Ok(s.clone()),
-            other => Err(format!("parameter `{name}`: expected a string, got {other:?}")),
+            other => Err(format!(
+                "parameter `{name}`: expected a string, got {other:?}"
+            )),
         };
         match name {
             "policy" => p.policy = string(value)?,
@@ -189,19 +234,22 @@ impl NodeParams {
             "reference_timeout_s" => p.reference_timeout_s = float(value)?,
             "on_reference_loss" => {
                 let s = string(value)?;
-                p.on_reference_loss = OnReferenceLoss::parse(&s)
-                    .ok_or_else(|| format!("parameter `on_reference_loss`: expected hold | demo | limp, got `{s}`"))?;
+                p.on_reference_loss = OnReferenceLoss::parse(&s).ok_or_else(|| {
+                    format!("parameter `on_reference_loss`: expected hold | demo | limp, got `{s}`")
+                })?;
             }
             "record" => p.record = string(value)?,
             "stepping" => {
                 let s = string(value)?;
-                p.stepping = Stepping::parse(&s)
-                    .ok_or_else(|| format!("parameter `stepping`: expected realtime | lockstep, got `{s}`"))?;
+                p.stepping = Stepping::parse(&s).ok_or_else(|| {
+                    format!("parameter `stepping`: expected realtime | lockstep, got `{s}`")
+                })?;
             }
             "use_sim_time" => {}
             other => return Err(format!("unknown parameter `{other}`")),
         }
-        p.validate().map_err(|(field, msg)| format!("parameter `{field}`: {msg}"))?;
+        p.validate()
+            .map_err(|(field, msg)| format!("parameter `{field}`: {msg}"))?;
         Ok(p)
     }
 }
@@ -216,7 +264,13 @@ mod tests {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let shipped = NodeParams::from_file(&root.join("params/duet_node.yaml")).unwrap();
         assert_eq!(shipped.policy, "policies/progressive");
-        assert_eq!(NodeParams { policy: String::new(), ..shipped.clone() }, NodeParams::default());
+        assert_eq!(
+            NodeParams {
+                policy: String::new(),
+                ..shipped.clone()
+            },
+            NodeParams::default()
+        );
         let h = crate::humanoid::Humanoid::default_description();
         let agent = crate::train_config::load_agent(&root.join(&shipped.policy), &h).unwrap();
         assert!(agent.name().contains("(progressive)"), "{}", agent.name());
@@ -224,9 +278,12 @@ mod tests {
 
     #[test]
     fn unknown_key_is_named() {
-        let e = NodeParams::from_yaml_str("duet_node:\n  ros__parameters:\n    control_rate: 30.0\n", "x.yaml")
-            .unwrap_err()
-            .to_string();
+        let e = NodeParams::from_yaml_str(
+            "duet_node:\n  ros__parameters:\n    control_rate: 30.0\n",
+            "x.yaml",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("x.yaml") && e.contains("control_rate"), "{e}");
     }
 
@@ -238,32 +295,62 @@ mod tests {
             ("reference_timeout_s: 0.0", "reference_timeout_s"),
         ] {
             let text = format!("duet_node:\n  ros__parameters:\n    {body}\n");
-            let e = NodeParams::from_yaml_str(&text, "p.yaml").unwrap_err().to_string();
+            let e = NodeParams::from_yaml_str(&text, "p.yaml")
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(field), "{e}");
         }
-        let e = NodeParams::from_yaml_str("duet_node:\n  ros__parameters:\n    on_reference_loss: float\n", "p.yaml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("on_reference_loss") || e.contains("unknown variant"), "{e}");
+        let e = NodeParams::from_yaml_str(
+            "duet_node:\n  ros__parameters:\n    on_reference_loss: float\n",
+            "p.yaml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("on_reference_loss") || e.contains("unknown variant"),
+            "{e}"
+        );
     }
 
     #[test]
     fn runtime_changes_are_typed_and_validated() {
         let p = NodeParams::default();
-        assert_eq!(p.with_change("realtime_factor", &ParameterValue::Integer(0)).unwrap().realtime_factor, 0.0);
         assert_eq!(
-            p.with_change("on_reference_loss", &ParameterValue::String("limp".into())).unwrap().on_reference_loss,
+            p.with_change("realtime_factor", &ParameterValue::Integer(0))
+                .unwrap()
+                .realtime_factor,
+            0.0
+        );
+        assert_eq!(
+            p.with_change("on_reference_loss", &ParameterValue::String("limp".into()))
+                .unwrap()
+                .on_reference_loss,
             OnReferenceLoss::Limp
         );
-        assert!(p.with_change("realtime_factor", &ParameterValue::Double(f64::NAN)).is_err());
-        assert!(p.with_change("control_rate_hz", &ParameterValue::String("fast".into())).is_err());
-        assert!(p.with_change("on_reference_loss", &ParameterValue::String("drop".into())).is_err());
+        assert!(p
+            .with_change("realtime_factor", &ParameterValue::Double(f64::NAN))
+            .is_err());
+        assert!(p
+            .with_change("control_rate_hz", &ParameterValue::String("fast".into()))
+            .is_err());
+        assert!(p
+            .with_change("on_reference_loss", &ParameterValue::String("drop".into()))
+            .is_err());
         assert_eq!(
-            p.with_change("stepping", &ParameterValue::String("lockstep".into())).unwrap().stepping,
+            p.with_change("stepping", &ParameterValue::String("lockstep".into()))
+                .unwrap()
+                .stepping,
             Stepping::Lockstep
         );
-        let e = p.with_change("stepping", &ParameterValue::String("step".into())).unwrap_err();
-        assert!(e.contains("stepping") && e.contains("realtime | lockstep"), "{e}");
-        assert!(p.with_change("no_such", &ParameterValue::Boolean(true)).is_err());
+        let e = p
+            .with_change("stepping", &ParameterValue::String("step".into()))
+            .unwrap_err();
+        assert!(
+            e.contains("stepping") && e.contains("realtime | lockstep"),
+            "{e}"
+        );
+        assert!(p
+            .with_change("no_such", &ParameterValue::Boolean(true))
+            .is_err());
     }
 }

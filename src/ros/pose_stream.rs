@@ -23,7 +23,11 @@ pub struct ReferenceFrames {
 
 impl ReferenceFrames {
     pub fn new(humanoid: &Humanoid, control_hz: f64) -> ReferenceFrames {
-        ReferenceFrames { skeleton: Skeleton::new(humanoid), dt: 1.0 / control_hz, previous: [None, None] }
+        ReferenceFrames {
+            skeleton: Skeleton::new(humanoid),
+            dt: 1.0 / control_hz,
+            previous: [None, None],
+        }
     }
 
     /// Forget the previous poses (the characters were teleported).
@@ -36,7 +40,11 @@ impl ReferenceFrames {
         let before = self.previous[c.index()].replace(now).unwrap_or(now);
         // A jump (a looping demo wrapping around, a new stream) is not motion: zero velocities there.
         let jumped = (now.0 - before.0).norm() > MAX_REFERENCE_SPEED * self.dt;
-        let dt = if before == now || jumped { 0.0 } else { self.dt };
+        let dt = if before == now || jumped {
+            0.0
+        } else {
+            self.dt
+        };
         RefFrame::from_poses(&self.skeleton, now, before, now, dt)
     }
 

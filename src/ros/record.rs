@@ -56,7 +56,12 @@ impl Recorder {
             .name("duet-record".into())
             .spawn(move || write_records(writer, records, &thread_path))
             .map_err(|e| Error::encode(path, "MCAP", format!("recorder thread: {e}")))?;
-        Ok(Recorder { path: path.to_path_buf(), queue: Some(queue), writer: Some(writer), counts: BTreeMap::new() })
+        Ok(Recorder {
+            path: path.to_path_buf(),
+            queue: Some(queue),
+            writer: Some(writer),
+            counts: BTreeMap::new(),
+        })
     }
 
     pub fn path(&self) -> &Path {
@@ -66,14 +71,28 @@ impl Recorder {
     /// Queues one message on `topic`; `log_time_ns` is the wall-clock publish time (ns since the epoch),
     /// `publish_time_ns` the message's own time (simulation time for the node's topics). An error means
     /// the writer thread stopped (its own error comes from `finish`).
-    pub fn write<T: RosType>(&mut self, topic: &str, msg: &T, log_time_ns: u64, publish_time_ns: u64) -> Result<()> {
+    pub fn write<T: RosType>(
+        &mut self,
+        topic: &str,
+        msg: &T,
+        log_time_ns: u64,
+        publish_time_ns: u64,
+    ) -> Result<()> {
         let mut cdr = Vec::new();
         to_cdr(msg, &mut cdr)?;
         let count = self.counts.entry(topic.to_string()).or_insert(0);
         let schema = (*count == 0).then(|| (T::TYPE_NAME, T::definition()));
-        let record = Record { topic: topic.to_string(), schema, cdr, log_time_ns, publish_time_ns };
+        let record = Record {
+            topic: topic.to_string(),
+            schema,
+            cdr,
+            log_time_ns,
+            publish_time_ns,
+        };
         let queue = self.queue.as_ref().expect("queue open until finish");
-        queue.send(record).map_err(|_| Error::encode(&self.path, "MCAP", "the recorder thread stopped"))?;
+        queue
+            .send(record)
+            .map_err(|_| Error::encode(&self.path, "MCAP", "the recorder thread stopped"))?;
         *count += 1;
         Ok(())
     }
@@ -87,7 +106,9 @@ impl Recorder {
     fn close(&mut self) -> Result<BTreeMap<String, u64>> {
         drop(self.queue.take());
         match self.writer.take() {
-            Some(w) => w.join().map_err(|_| Error::encode(&self.path, "MCAP", "the recorder thread panicked"))?,
+            Some(w) => w
+                .join()
+                .map_err(|_| Error::encode(&self.path, "MCAP", "the recorder thread panicked"))?,
             None => Ok(BTreeMap::new()),
         }
     }
@@ -114,8 +135,12 @@ fn write_records(
         let channel = match (channels.get(&r.topic), &r.schema) {
             (Some(id), _) => *id,
             (None, Some((type_name, definition))) => {
-                let schema = writer.add_schema(type_name, "ros2msg", definition.as_bytes()).map_err(err)?;
-                let id = writer.add_channel(schema, &r.topic, "cdr", &BTreeMap::new()).map_err(err)?;
+                let schema = writer
+                    .add_schema(type_name, "ros2msg", definition.as_bytes())
+                    .map_err(err)?;
+                let id = writer
+                    .add_channel(schema, &r.topic, "cdr", &BTreeMap::new())
+                    .map_err(err)?;
                 channels.insert(r.topic.clone(), id);
                 id
             }
@@ -124,8 +149,12 @@ fn write_records(
         sequence = sequence.wrapping_add(1);
         writer
             .write_to_known_channel(
-                &mcap::records::MessageHeader { channel_id: channel, sequence, log_time: r.log_time_ns,
-                    publish_time: r.publish_time_ns },
+                &mcap::records::MessageHeader {
+                    channel_id: channel,
+                    sequence,
+                    log_time: r.log_time_ns,
+                    publish_time: r.publish_time_ns,
+                },
                 &r.cdr,
             )
             .map_err(err)?;
@@ -147,9 +176,25 @@ mod tests {
         let path = dir.join("t.mcap");
         let mut r = Recorder::create(&path).unwrap();
         for i in 0..5u64 {
-            r.write("/clock", &Clock { clock: Time::from_secs(i as f64 / 30.0) }, 1000 + i, i).unwrap();
+            r.write(
+                "/clock",
+                &Clock {
+                    clock: Time::from_secs(i as f64 / 30.0),
+                },
+                1000 + i,
+                i,
+            )
+            .unwrap();
         }
-        r.write("/duet/robot_description", &StringMsg { data: "<robot/>".into() }, 2000, 0).unwrap();
+        r.write(
+            "/duet/robot_description",
+            &StringMsg {
+                data: "<robot/>".into(),
+            },
+            2000,
+            0,
+        )
+        .unwrap();
         let counts = r.finish().unwrap();
         assert_eq!(counts["/clock"], 5);
 
@@ -165,7 +210,8 @@ mod tests {
                 assert_eq!(schema.name, "rosgraph_msgs/msg/Clock");
                 assert_eq!(&m.data[..4], &CDR_LE_HEADER);
                 let (c, _): (Clock, usize) =
-                    cdr_encoding::from_bytes::<Clock, byteorder::LittleEndian>(&m.data[4..]).unwrap();
+                    cdr_encoding::from_bytes::<Clock, byteorder::LittleEndian>(&m.data[4..])
+                        .unwrap();
                 assert_eq!(c.clock, Time::from_secs(clock_msgs as f64 / 30.0));
                 clock_msgs += 1;
             }

@@ -95,28 +95,41 @@ fn finite3(v: &super::msgs::Vector3) -> bool {
 }
 
 /// Checks a whole message; on success returns the per-joint updates and the frame time (seconds).
-fn validate(msg: &MultiDOFJointState, last_stamp: Option<f64>) -> Result<(Vec<JointUpdate>, f64), Rejection> {
+fn validate(
+    msg: &MultiDOFJointState,
+    last_stamp: Option<f64>,
+) -> Result<(Vec<JointUpdate>, f64), Rejection> {
     let reject = |reason, detail: String| Err(Rejection { reason, detail });
     let n = msg.joint_names.len();
     if n == 0 {
         return reject(RejectReason::Empty, "no joint_names".into());
     }
     if msg.transforms.len() != n {
-        return reject(RejectReason::LengthMismatch,
-            format!("{} joint_names but {} transforms", n, msg.transforms.len()));
+        return reject(
+            RejectReason::LengthMismatch,
+            format!("{} joint_names but {} transforms", n, msg.transforms.len()),
+        );
     }
     if !msg.twist.is_empty() && msg.twist.len() != n {
-        return reject(RejectReason::LengthMismatch, format!("{} joint_names but {} twists", n, msg.twist.len()));
+        return reject(
+            RejectReason::LengthMismatch,
+            format!("{} joint_names but {} twists", n, msg.twist.len()),
+        );
     }
     let mut seen = [[false; NUM_BODIES]; 2];
     let mut updates = Vec::with_capacity(n);
     for (i, name) in msg.joint_names.iter().enumerate() {
         let Some((c, body)) = parse_joint_name(name) else {
-            return reject(RejectReason::UnknownJoint,
-                format!("joint `{name}`: expected a/<Body> or b/<Body> with a canonical body name"));
+            return reject(
+                RejectReason::UnknownJoint,
+                format!("joint `{name}`: expected a/<Body> or b/<Body> with a canonical body name"),
+            );
         };
         if std::mem::replace(&mut seen[c][body.0], true) {
-            return reject(RejectReason::DuplicateJoint, format!("joint `{name}` given twice"));
+            return reject(
+                RejectReason::DuplicateJoint,
+                format!("joint `{name}` given twice"),
+            );
         }
         let t = &msg.transforms[i];
         let q = &t.rotation;
@@ -125,13 +138,18 @@ fn validate(msg: &MultiDOFJointState, last_stamp: Option<f64>) -> Result<(Vec<Jo
             || ![q.x, q.y, q.z, q.w].iter().all(|x| x.is_finite())
             || tw.is_some_and(|tw| !finite3(&tw.linear) || !finite3(&tw.angular))
         {
-            return reject(RejectReason::NonFinite, format!("joint `{name}`: non-finite transform or twist"));
+            return reject(
+                RejectReason::NonFinite,
+                format!("joint `{name}`: non-finite transform or twist"),
+            );
         }
         let quat = Quaternion::new(q.w, q.x, q.y, q.z);
         let norm = quat.norm();
         if !((norm - 1.0).abs() <= 0.01) {
-            return reject(RejectReason::BadQuaternion,
-                format!("joint `{name}`: rotation quaternion norm {norm:.4}, expected 1"));
+            return reject(
+                RejectReason::BadQuaternion,
+                format!("joint `{name}`: rotation quaternion norm {norm:.4}, expected 1"),
+            );
         }
         let v = |v: &super::msgs::Vector3| Vector3::new(v.x, v.y, v.z);
         updates.push(JointUpdate {
@@ -228,12 +246,14 @@ impl ReferenceBuffer {
 
     /// True while the last accepted frame is younger than `timeout_s`.
     pub fn is_live(&self, now: Instant, timeout_s: f64) -> bool {
-        self.last_received.is_some_and(|t| now.duration_since(t).as_secs_f64() < timeout_s)
+        self.last_received
+            .is_some_and(|t| now.duration_since(t).as_secs_f64() < timeout_s)
     }
 
     /// Seconds since the last accepted frame; -1 if none ever arrived.
     pub fn age_s(&self, now: Instant) -> f64 {
-        self.last_received.map_or(-1.0, |t| now.duration_since(t).as_secs_f64())
+        self.last_received
+            .map_or(-1.0, |t| now.duration_since(t).as_secs_f64())
     }
 
     /// Forgets the stream (after `/duet/reset` or a demo restart) but keeps the counters.
@@ -249,13 +269,25 @@ mod tests {
 
     fn msg(stamp: f64, joints: &[(&str, [f64; 3], [f64; 4])]) -> MultiDOFJointState {
         MultiDOFJointState {
-            header: Header { stamp: Time::from_secs(stamp), frame_id: "world".into() },
+            header: Header {
+                stamp: Time::from_secs(stamp),
+                frame_id: "world".into(),
+            },
             joint_names: joints.iter().map(|j| j.0.to_string()).collect(),
             transforms: joints
                 .iter()
                 .map(|j| Transform {
-                    translation: V { x: j.1[0], y: j.1[1], z: j.1[2] },
-                    rotation: Q { x: j.2[0], y: j.2[1], z: j.2[2], w: j.2[3] },
+                    translation: V {
+                        x: j.1[0],
+                        y: j.1[1],
+                        z: j.1[2],
+                    },
+                    rotation: Q {
+                        x: j.2[0],
+                        y: j.2[1],
+                        z: j.2[2],
+                        w: j.2[3],
+                    },
                 })
                 .collect(),
             twist: vec![],
@@ -277,8 +309,18 @@ mod tests {
         let mut b = buffer();
         let s = (0.5f64).sqrt();
         let before = b.pose[1].clone();
-        assert!(b.offer(&msg(1.0, &[("a/Pelvis", [1.0, 2.0, 0.9], ID), ("a/L_Knee", [9.0, 9.0, 9.0], [s, 0.0, 0.0, s])]),
-            Instant::now()).is_none());
+        assert!(b
+            .offer(
+                &msg(
+                    1.0,
+                    &[
+                        ("a/Pelvis", [1.0, 2.0, 0.9], ID),
+                        ("a/L_Knee", [9.0, 9.0, 9.0], [s, 0.0, 0.0, s])
+                    ]
+                ),
+                Instant::now()
+            )
+            .is_none());
         assert_eq!(b.pose[0].root_pos, Vector3::new(1.0, 2.0, 0.9));
         let knee = BodyId::from_name("L_Knee").unwrap().0;
         assert!((b.pose[0].local_rot[knee].angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
@@ -294,15 +336,44 @@ mod tests {
         let now = Instant::now();
         b.offer(&msg(2.0, &[("a/Pelvis", [0.0, 0.0, 1.0], ID)]), now);
         let good = b.pose.clone();
-        let mut nan = msg(3.0, &[("a/Pelvis", [0.5, 0.0, 1.0], ID), ("a/Head", [0.0; 3], [f64::NAN, 0.0, 0.0, 1.0])]);
+        let mut nan = msg(
+            3.0,
+            &[
+                ("a/Pelvis", [0.5, 0.0, 1.0], ID),
+                ("a/Head", [0.0; 3], [f64::NAN, 0.0, 0.0, 1.0]),
+            ],
+        );
         let cases: Vec<(MultiDOFJointState, RejectReason, &str)> = vec![
             (msg(3.0, &[]), RejectReason::Empty, "no joint_names"),
-            (msg(3.0, &[("a/Pelvis", [0.5, 0.0, 1.0], ID), ("c/Head", [0.0; 3], ID)]), RejectReason::UnknownJoint, "c/Head"),
-            (msg(3.0, &[("a/Hed", [0.0; 3], ID)]), RejectReason::UnknownJoint, "a/Hed"),
-            (msg(3.0, &[("a/Head", [0.0; 3], ID), ("a/Head", [0.0; 3], ID)]), RejectReason::DuplicateJoint, "a/Head"),
+            (
+                msg(
+                    3.0,
+                    &[("a/Pelvis", [0.5, 0.0, 1.0], ID), ("c/Head", [0.0; 3], ID)],
+                ),
+                RejectReason::UnknownJoint,
+                "c/Head",
+            ),
+            (
+                msg(3.0, &[("a/Hed", [0.0; 3], ID)]),
+                RejectReason::UnknownJoint,
+                "a/Hed",
+            ),
+            (
+                msg(3.0, &[("a/Head", [0.0; 3], ID), ("a/Head", [0.0; 3], ID)]),
+                RejectReason::DuplicateJoint,
+                "a/Head",
+            ),
             (nan.clone(), RejectReason::NonFinite, "a/Head"),
-            (msg(3.0, &[("b/Head", [0.0; 3], [0.0; 4])]), RejectReason::BadQuaternion, "b/Head"),
-            (msg(1.0, &[("a/Pelvis", [0.5, 0.0, 1.0], ID)]), RejectReason::TimestampBackwards, "earlier"),
+            (
+                msg(3.0, &[("b/Head", [0.0; 3], [0.0; 4])]),
+                RejectReason::BadQuaternion,
+                "b/Head",
+            ),
+            (
+                msg(1.0, &[("a/Pelvis", [0.5, 0.0, 1.0], ID)]),
+                RejectReason::TimestampBackwards,
+                "earlier",
+            ),
         ];
         nan.transforms.pop();
         let mut all = cases;
@@ -310,14 +381,23 @@ mod tests {
         for (m, reason, needle) in &all {
             let r = b.offer(m, now).expect("must be rejected");
             assert_eq!(r.reason, *reason, "{:?}", r);
-            assert!(r.detail.contains(needle), "{:?} should name {needle}", r.detail);
-            assert_eq!(b.pose, good, "a rejected message changes nothing ({reason:?})");
+            assert!(
+                r.detail.contains(needle),
+                "{:?} should name {needle}",
+                r.detail
+            );
+            assert_eq!(
+                b.pose, good,
+                "a rejected message changes nothing ({reason:?})"
+            );
         }
         assert_eq!(b.rejected(RejectReason::UnknownJoint), 2);
         assert_eq!(b.rejected_total(), all.len() as u64);
         assert_eq!(b.accepted, 1);
         // A good frame after all that is used.
-        assert!(b.offer(&msg(3.0, &[("a/Pelvis", [0.7, 0.0, 1.0], ID)]), now).is_none());
+        assert!(b
+            .offer(&msg(3.0, &[("a/Pelvis", [0.7, 0.0, 1.0], ID)]), now)
+            .is_none());
         assert_eq!(b.pose[0].root_pos.x, 0.7);
     }
 
@@ -326,10 +406,30 @@ mod tests {
         let mut b = buffer();
         let mut m = msg(1.0, &[("a/Pelvis", [0.0, 0.0, 1.0], ID)]);
         m.twist = vec![Twist::default(), Twist::default()];
-        assert_eq!(b.offer(&m, Instant::now()).unwrap().reason, RejectReason::LengthMismatch);
-        m.twist = vec![Twist { linear: V { x: f64::INFINITY, y: 0.0, z: 0.0 }, angular: V::default() }];
-        assert_eq!(b.offer(&m, Instant::now()).unwrap().reason, RejectReason::NonFinite);
-        m.twist = vec![Twist { linear: V { x: 1.0, y: 0.0, z: 0.0 }, angular: V::default() }];
+        assert_eq!(
+            b.offer(&m, Instant::now()).unwrap().reason,
+            RejectReason::LengthMismatch
+        );
+        m.twist = vec![Twist {
+            linear: V {
+                x: f64::INFINITY,
+                y: 0.0,
+                z: 0.0,
+            },
+            angular: V::default(),
+        }];
+        assert_eq!(
+            b.offer(&m, Instant::now()).unwrap().reason,
+            RejectReason::NonFinite
+        );
+        m.twist = vec![Twist {
+            linear: V {
+                x: 1.0,
+                y: 0.0,
+                z: 0.0,
+            },
+            angular: V::default(),
+        }];
         assert!(b.offer(&m, Instant::now()).is_none());
         assert_eq!(b.root_twist[0].unwrap().0.x, 1.0);
     }

@@ -16,7 +16,10 @@ impl Topics {
     pub fn new(namespace: &str) -> Topics {
         let ns = namespace.trim_end_matches('/');
         Topics {
-            joint_states: [format!("{ns}/a/joint_states"), format!("{ns}/b/joint_states")],
+            joint_states: [
+                format!("{ns}/a/joint_states"),
+                format!("{ns}/b/joint_states"),
+            ],
             state: format!("{ns}/state"),
             status: format!("{ns}/status"),
             markers: format!("{ns}/markers"),

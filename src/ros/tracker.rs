@@ -138,19 +138,33 @@ impl Tracker {
     /// in full (the demo) passes its goals as `clip_goals`; a stream's are made from its poses. A
     /// character that fell, or a world that went non-finite, is reset to the reference after the
     /// figures are taken.
-    pub fn step(&mut self, reference: &[Pose3d; 2], clip_goals: Option<&Goals>, drive: Drive) -> [CharacterReport; 2] {
+    pub fn step(
+        &mut self,
+        reference: &[Pose3d; 2],
+        clip_goals: Option<&Goals>,
+        drive: Drive,
+    ) -> [CharacterReport; 2] {
         self.set_limp(drive == Drive::Limp);
         // The stream's goals, and the history a stream that follows the clip is differenced from. The
         // node's two streamed characters are always a pair (a solo clip has no stream).
-        let streamed = Goals { frames: Character::ALL.map(|c| self.frames.next(c, &reference[c.index()])), pair: true };
+        let streamed = Goals {
+            frames: Character::ALL.map(|c| self.frames.next(c, &reference[c.index()])),
+            pair: true,
+        };
         let goals = clip_goals.cloned().unwrap_or(streamed);
         let scores = match drive {
-            Drive::Track => self.agent.step(&mut self.world, &goals).unwrap_or_else(|e| {
-                // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
-                // reference pose and say so.
-                log::error!("{}: {e}; PD targets = reference pose this step", self.agent.name());
-                self.agent.step_reference_pose(&mut self.world, &goals)
-            }),
+            Drive::Track => self
+                .agent
+                .step(&mut self.world, &goals)
+                .unwrap_or_else(|e| {
+                    // A forward pass cannot fail on a loaded policy short of a bug; keep the node up on the
+                    // reference pose and say so.
+                    log::error!(
+                        "{}: {e}; PD targets = reference pose this step",
+                        self.agent.name()
+                    );
+                    self.agent.step_reference_pose(&mut self.world, &goals)
+                }),
             Drive::Limp => {
                 self.world.step_control();
                 score(&self.world, &goals, self.agent.task())
@@ -165,7 +179,11 @@ impl Tracker {
                 mpjpe_mm: distance * 1000.0,
                 tracking_reward: reward.track,
                 fallen: !(distance <= fall_distance),
-                routing: if drive == Drive::Track { self.agent.routing(c).clone() } else { Routing::default() },
+                routing: if drive == Drive::Track {
+                    self.agent.routing(c).clone()
+                } else {
+                    Routing::default()
+                },
                 partner_contact_impulse: s.partner_contact_impulse,
                 object_contact_impulse: s.object_contact_impulse,
             }
@@ -185,14 +203,21 @@ impl Tracker {
 
 #[cfg(test)]
 mod tests {
-    use crate::task::Agent;
     use super::*;
+    use crate::task::Agent;
     use nalgebra::Vector3;
 
     fn start_poses(world: &World) -> [Pose3d; 2] {
         Character::ALL.map(|c| {
             let s = world.state(c);
-            Pose3d::rest(s.body_pos[0].coords, if c == Character::A { 0.0 } else { std::f64::consts::PI })
+            Pose3d::rest(
+                s.body_pos[0].coords,
+                if c == Character::A {
+                    0.0
+                } else {
+                    std::f64::consts::PI
+                },
+            )
         })
     }
 
@@ -204,7 +229,14 @@ mod tests {
         let r = t.step(&reference, None, Drive::Track);
         assert!(r[0].mpjpe_mm < 50.0, "{:?}", r[0]);
         assert!(!r[0].fallen && !r[1].fallen);
-        assert!(t.world().state(Character::A).torque.iter().any(|x| x.abs() > 1e-3), "PD torques act");
+        assert!(
+            t.world()
+                .state(Character::A)
+                .torque
+                .iter()
+                .any(|x| x.abs() > 1e-3),
+            "PD torques act"
+        );
     }
 
     #[test]
@@ -239,9 +271,16 @@ mod tests {
             held.step(&reference, None, Drive::Track);
             limp.step(&reference, None, Drive::Limp);
         }
-        let z = |t: &Tracker| t.world().state(Character::A).body_pos[BodyId::from_name("Head").unwrap().0].z;
+        let z = |t: &Tracker| {
+            t.world().state(Character::A).body_pos[BodyId::from_name("Head").unwrap().0].z
+        };
         assert!(z(&held) > 1.0, "tracked head height {}", z(&held));
-        assert!(z(&limp) < z(&held) - 0.2, "limp head {} vs tracked {}", z(&limp), z(&held));
+        assert!(
+            z(&limp) < z(&held) - 0.2,
+            "limp head {} vs tracked {}",
+            z(&limp),
+            z(&held)
+        );
     }
 
     /// A fall reset starts the characters on the reference with its velocities (differenced from the
@@ -260,8 +299,16 @@ mod tests {
         t.step(&reference, None, Drive::Track);
         assert_eq!(t.fall_resets, 1);
         let (a, b) = (t.world().state(Character::A), t.world().state(Character::B));
-        assert!(a.body_linvel[0].norm() < 1e-6, "a jump gives no velocity: {:?}", a.body_linvel[0]);
-        assert!((b.body_linvel[0].x - 1.0).abs() < 1e-3, "b restarts at the reference's 1 m/s: {:?}", b.body_linvel[0]);
+        assert!(
+            a.body_linvel[0].norm() < 1e-6,
+            "a jump gives no velocity: {:?}",
+            a.body_linvel[0]
+        );
+        assert!(
+            (b.body_linvel[0].x - 1.0).abs() < 1e-3,
+            "b restarts at the reference's 1 m/s: {:?}",
+            b.body_linvel[0]
+        );
     }
 
     /// A policy's own termination distance is the node's fall test: the same 0.4 m error is a fall for a
@@ -270,15 +317,21 @@ mod tests {
     fn the_fall_test_is_the_policys_termination_distance() {
         use crate::train_config::load_agent;
         let h = Humanoid::default_description();
-        let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake");
-        let strict = std::env::temp_dir().join(format!("duet-fall-distance-{}", std::process::id()));
+        let shipped =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("policies/mlp-handshake");
+        let strict =
+            std::env::temp_dir().join(format!("duet-fall-distance-{}", std::process::id()));
         std::fs::create_dir_all(&strict).unwrap();
         for f in ["policy.safetensors", "policy.yaml"] {
             std::fs::copy(shipped.join(f), strict.join(f)).unwrap();
         }
         let run_yaml = std::fs::read_to_string(shipped.join("run.yaml")).unwrap();
         assert_eq!(run_yaml.matches("termination_distance: 0.5").count(), 1);
-        std::fs::write(strict.join("run.yaml"), run_yaml.replace("termination_distance: 0.5", "termination_distance: 0.3")).unwrap();
+        std::fs::write(
+            strict.join("run.yaml"),
+            run_yaml.replace("termination_distance: 0.5", "termination_distance: 0.3"),
+        )
+        .unwrap();
 
         let falls = |agent: Agent| {
             let mut t = Tracker::new(&h, &SimConfig::default(), agent);
@@ -287,7 +340,11 @@ mod tests {
             // Every body of `a`'s reference 0.4 m to the side of where `a` stands.
             reference[0].root_pos.y += 0.4;
             let r = t.step(&reference, None, Drive::Track);
-            assert!((r[0].mpjpe_mm - 400.0).abs() < 30.0, "a is {:.0} mm off", r[0].mpjpe_mm);
+            assert!(
+                (r[0].mpjpe_mm - 400.0).abs() < 30.0,
+                "a is {:.0} mm off",
+                r[0].mpjpe_mm
+            );
             (r[0].fallen, t.fall_resets)
         };
         let strict_policy = load_agent(&strict, &h).unwrap();
@@ -319,7 +376,11 @@ mod tests {
             let mut worst: f64 = 0.0;
             for k in 1..demo.frames() {
                 let time = k as f64 / 30.0;
-                let r = t.step(&demo.frame_at(time), Some(&demo.goals_at(time)), Drive::Track);
+                let r = t.step(
+                    &demo.frame_at(time),
+                    Some(&demo.goals_at(time)),
+                    Drive::Track,
+                );
                 worst = worst.max(r[0].mpjpe_mm).max(r[1].mpjpe_mm);
             }
             (t.fall_resets, worst)

@@ -49,10 +49,19 @@ impl Default for SimConfig {
             substeps: 4,
             pgs_iterations: 8,
             stabilization_iterations: 1,
-            armature: ["L_Shoulder", "R_Shoulder", "L_Elbow", "R_Elbow", "L_Wrist", "R_Wrist", "L_Hand", "R_Hand"]
-                .iter()
-                .map(|b| (b.to_string(), 0.02))
-                .collect(),
+            armature: [
+                "L_Shoulder",
+                "R_Shoulder",
+                "L_Elbow",
+                "R_Elbow",
+                "L_Wrist",
+                "R_Wrist",
+                "L_Hand",
+                "R_Hand",
+            ]
+            .iter()
+            .map(|b| (b.to_string(), 0.02))
+            .collect(),
             armature_default: 0.1,
             friction: 1.0,
             self_collision: false,
@@ -68,29 +77,50 @@ impl SimConfig {
     }
 
     pub fn from_yaml_str(text: &str, source: &str) -> Result<SimConfig> {
-        let cfg: SimConfig = serde_yaml::from_str(text)
-            .map_err(|e| Error::Parse { file: source.to_string(), msg: e.to_string() })?;
+        let cfg: SimConfig = serde_yaml::from_str(text).map_err(|e| Error::Parse {
+            file: source.to_string(),
+            msg: e.to_string(),
+        })?;
         cfg.validate(source)?;
         Ok(cfg)
     }
 
     pub fn validate(&self, source: &str) -> Result<()> {
-        let invalid = |field: &str, msg: String| Error::Invalid { file: source.into(), field: field.into(), msg };
+        let invalid = |field: &str, msg: String| Error::Invalid {
+            file: source.into(),
+            field: field.into(),
+            msg,
+        };
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(invalid(field, format!("must be a positive number, got {v}")))
+                Err(invalid(
+                    field,
+                    format!("must be a positive number, got {v}"),
+                ))
             }
         };
         positive("control_hz", self.control_hz)?;
         positive("physics_hz", self.physics_hz)?;
         if !(self.gravity.is_finite() && self.gravity >= 0.0) {
-            return Err(invalid("gravity", format!("must be a non-negative number of m/s^2, got {}", self.gravity)));
+            return Err(invalid(
+                "gravity",
+                format!(
+                    "must be a non-negative number of m/s^2, got {}",
+                    self.gravity
+                ),
+            ));
         }
         let ratio = self.physics_hz / self.control_hz;
         if (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
-            return Err(invalid("physics_hz", format!("must be a whole multiple of control_hz ({})", self.control_hz)));
+            return Err(invalid(
+                "physics_hz",
+                format!(
+                    "must be a whole multiple of control_hz ({})",
+                    self.control_hz
+                ),
+            ));
         }
         if self.substeps == 0 {
             return Err(invalid("substeps", "must be at least 1".into()));
@@ -99,17 +129,29 @@ impl SimConfig {
             return Err(invalid("pgs_iterations", "must be at least 1".into()));
         }
         if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return Err(invalid("friction", format!("must be a non-negative number, got {}", self.friction)));
+            return Err(invalid(
+                "friction",
+                format!("must be a non-negative number, got {}", self.friction),
+            ));
         }
         if !(self.armature_default.is_finite() && self.armature_default >= 0.0) {
-            return Err(invalid("armature_default", format!("must be >= 0 kg m^2, got {}", self.armature_default)));
+            return Err(invalid(
+                "armature_default",
+                format!("must be >= 0 kg m^2, got {}", self.armature_default),
+            ));
         }
         for (name, v) in &self.armature {
             if BodyId::from_name(name).is_none() {
-                return Err(invalid(&format!("armature.{name}"), "unknown body name".into()));
+                return Err(invalid(
+                    &format!("armature.{name}"),
+                    "unknown body name".into(),
+                ));
             }
             if !(v.is_finite() && *v >= 0.0) {
-                return Err(invalid(&format!("armature.{name}"), format!("must be >= 0 kg m^2, got {v}")));
+                return Err(invalid(
+                    &format!("armature.{name}"),
+                    format!("must be >= 0 kg m^2, got {v}"),
+                ));
             }
         }
         Ok(())
@@ -122,6 +164,9 @@ impl SimConfig {
 
     /// Added inertia of a body, kg m^2.
     pub fn armature_of(&self, body: BodyId) -> f64 {
-        self.armature.get(body.name()).copied().unwrap_or(self.armature_default)
+        self.armature
+            .get(body.name())
+            .copied()
+            .unwrap_or(self.armature_default)
     }
 }

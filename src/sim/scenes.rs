@@ -58,9 +58,15 @@ pub struct Trajectory {
 const CONTROL_HZ: f64 = 30.0;
 
 fn rest_initial(humanoid: &Humanoid, x: f64, yaw: f64, z: Option<f64>) -> InitialPose {
-    let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw).into_inner().coords;
+    let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+        .into_inner()
+        .coords;
     let root_z = z.unwrap_or(humanoid.rest_positions()[0].z);
-    InitialPose { root_pos: [x, 0.0, root_z], root_quat_xyzw: [q.x, q.y, q.z, q.w], hinges: vec![0.0; NUM_DOFS] }
+    InitialPose {
+        root_pos: [x, 0.0, root_z],
+        root_quat_xyzw: [q.x, q.y, q.z, q.w],
+        hinges: vec![0.0; NUM_DOFS],
+    }
 }
 
 fn facing_pair(humanoid: &Humanoid, separation: f64, z: Option<f64>) -> [InitialPose; 2] {
@@ -90,7 +96,11 @@ pub fn pinned(humanoid: &Humanoid, holds: usize, seed: u64) -> ScenePlan {
                 .enumerate()
                 .map(|(d, [lo, hi])| {
                     let v = lo + (hi - lo) * rng.random_range(0.2..0.8);
-                    if d % 3 == 1 { v.clamp(-PINNED_Y_MAX, PINNED_Y_MAX) } else { v }
+                    if d % 3 == 1 {
+                        v.clamp(-PINNED_Y_MAX, PINNED_Y_MAX)
+                    } else {
+                        v
+                    }
                 })
                 .collect();
         }
@@ -98,7 +108,13 @@ pub fn pinned(humanoid: &Humanoid, holds: usize, seed: u64) -> ScenePlan {
             targets.push(both.clone());
         }
     }
-    ScenePlan { name: "pinned".into(), pinned: true, initial: facing_pair(humanoid, 2.0, Some(1.3)), gains: vec![], targets }
+    ScenePlan {
+        name: "pinned".into(),
+        pinned: true,
+        initial: facing_pair(humanoid, 2.0, Some(1.3)),
+        gains: vec![],
+        targets,
+    }
 }
 
 /// Both characters standing 1 m apart with PD targets at the rest pose (no balance controller).
@@ -118,14 +134,30 @@ pub fn stand(humanoid: &Humanoid, seconds: f64) -> ScenePlan {
 pub fn push(humanoid: &Humanoid, seconds: f64) -> ScenePlan {
     let n = (seconds * CONTROL_HZ) as usize;
     let mut forward = vec![0.0; NUM_DOFS];
-    let l = BodyId::from_name("L_Shoulder").and_then(|b| b.dofs()).expect("canonical body");
-    let r = BodyId::from_name("R_Shoulder").and_then(|b| b.dofs()).expect("canonical body");
+    let l = BodyId::from_name("L_Shoulder")
+        .and_then(|b| b.dofs())
+        .expect("canonical body");
+    let r = BodyId::from_name("R_Shoulder")
+        .and_then(|b| b.dofs())
+        .expect("canonical body");
     forward[l[2].0] = -1.4;
     forward[r[2].0] = 1.4;
     let targets = (0..n)
-        .map(|t| if t < 6 { [vec![0.0; NUM_DOFS], vec![0.0; NUM_DOFS]] } else { [forward.clone(), forward.clone()] })
+        .map(|t| {
+            if t < 6 {
+                [vec![0.0; NUM_DOFS], vec![0.0; NUM_DOFS]]
+            } else {
+                [forward.clone(), forward.clone()]
+            }
+        })
         .collect();
-    ScenePlan { name: "push".into(), pinned: false, initial: facing_pair(humanoid, 0.5, None), gains: vec![], targets }
+    ScenePlan {
+        name: "push".into(),
+        pinned: false,
+        initial: facing_pair(humanoid, 0.5, None),
+        gains: vec![],
+        targets,
+    }
 }
 
 /// Damping of the free shoulder in the swing scene, N m s/rad: small, so the swing decays measurably.
@@ -139,7 +171,17 @@ pub const SWING_START: f64 = std::f64::consts::FRAC_PI_2 - 0.6;
 /// light damping): the arm, released at [`SWING_START`], swings as a pendulum for 6 s.
 pub fn swing(humanoid: &Humanoid) -> ScenePlan {
     let n = (6.0 * CONTROL_HZ) as usize;
-    let gains = Character::ALL.iter().map(|c| (c.name().to_string(), "R_Shoulder".to_string(), 0.0, SWING_DAMPING)).collect();
+    let gains = Character::ALL
+        .iter()
+        .map(|c| {
+            (
+                c.name().to_string(),
+                "R_Shoulder".to_string(),
+                0.0,
+                SWING_DAMPING,
+            )
+        })
+        .collect();
     let mut initial = facing_pair(humanoid, 2.0, Some(1.3));
     let dof = swing_dof();
     let mut targets = vec![0.0; NUM_DOFS];
@@ -147,11 +189,20 @@ pub fn swing(humanoid: &Humanoid) -> ScenePlan {
     for pose in initial.iter_mut() {
         pose.hinges[dof] = SWING_START;
     }
-    ScenePlan { name: "swing".into(), pinned: true, initial, gains, targets: vec![[targets.clone(), targets]; n] }
+    ScenePlan {
+        name: "swing".into(),
+        pinned: true,
+        initial,
+        gains,
+        targets: vec![[targets.clone(), targets]; n],
+    }
 }
 
 fn swing_dof() -> usize {
-    BodyId::from_name("R_Shoulder").and_then(|b| b.dofs()).expect("canonical body")[0].0
+    BodyId::from_name("R_Shoulder")
+        .and_then(|b| b.dofs())
+        .expect("canonical body")[0]
+        .0
 }
 
 /// Tilt of the falling character, rad: pitched forward about the toe tips (past the ~0.2 rad at which
@@ -162,7 +213,11 @@ pub const FALL_TILT: f64 = 0.5;
 pub fn fall(humanoid: &Humanoid) -> ScenePlan {
     let n = (4.0 * CONTROL_HZ) as usize;
     let initial = [0usize, 1].map(|i| {
-        let (x, yaw) = if i == 0 { (-1.5, 0.0) } else { (1.5, std::f64::consts::PI) };
+        let (x, yaw) = if i == 0 {
+            (-1.5, 0.0)
+        } else {
+            (1.5, std::f64::consts::PI)
+        };
         let yaw_q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
         let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FALL_TILT);
         let rot = yaw_q * tilt;
@@ -173,9 +228,19 @@ pub fn fall(humanoid: &Humanoid) -> ScenePlan {
         let root_rest = rest[0].coords;
         let root = yaw_q * (pivot + tilt * (root_rest - pivot)) + Vector3::new(x, 0.0, 0.0);
         let q = rot.into_inner().coords;
-        InitialPose { root_pos: [root.x, root.y, root.z], root_quat_xyzw: [q.x, q.y, q.z, q.w], hinges: vec![0.0; NUM_DOFS] }
+        InitialPose {
+            root_pos: [root.x, root.y, root.z],
+            root_quat_xyzw: [q.x, q.y, q.z, q.w],
+            hinges: vec![0.0; NUM_DOFS],
+        }
     });
-    ScenePlan { name: "fall".into(), pinned: false, initial, gains: vec![], targets: vec![[vec![0.0; NUM_DOFS], vec![0.0; NUM_DOFS]]; n] }
+    ScenePlan {
+        name: "fall".into(),
+        pinned: false,
+        initial,
+        gains: vec![],
+        targets: vec![[vec![0.0; NUM_DOFS], vec![0.0; NUM_DOFS]]; n],
+    }
 }
 
 impl InitialPose {
@@ -184,7 +249,11 @@ impl InitialPose {
         let mut local_rot = [UnitQuaternion::identity(); NUM_BODIES];
         for b in BodyId::all().skip(1) {
             let d = b.dofs().expect("non-root");
-            local_rot[b.0] = hinge_rotation([self.hinges[d[0].0], self.hinges[d[1].0], self.hinges[d[2].0]]);
+            local_rot[b.0] = hinge_rotation([
+                self.hinges[d[0].0],
+                self.hinges[d[1].0],
+                self.hinges[d[2].0],
+            ]);
         }
         Pose3d {
             root_pos: Vector3::from(self.root_pos),
@@ -204,7 +273,12 @@ pub fn run_rapier(humanoid: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Tra
     }
     for (c, body, kp, kd) in &plan.gains {
         let c = Character::from_name(c).expect("plan names a character");
-        world.set_joint_gains(c, BodyId::from_name(body).expect("plan names a body"), *kp, *kd);
+        world.set_joint_gains(
+            c,
+            BodyId::from_name(body).expect("plan names a body"),
+            *kp,
+            *kd,
+        );
     }
     let head = BodyId::from_name("Head").expect("canonical body").0;
     let mut traj = Trajectory::default();
@@ -215,10 +289,16 @@ pub fn run_rapier(humanoid: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Tra
         }
         world.step_control();
         let s = [world.state(Character::A), world.state(Character::B)];
-        traj.hinges.push([s[0].hinge_angle.to_vec(), s[1].hinge_angle.to_vec()]);
-        traj.root_pos.push([0, 1].map(|i| s[i].body_pos[0].coords.into()));
-        traj.head_z.push([s[0].body_pos[head].z, s[1].body_pos[head].z]);
-        traj.joint_gap_max = traj.joint_gap_max.max(s[0].joint_gap_max).max(s[1].joint_gap_max);
+        traj.hinges
+            .push([s[0].hinge_angle.to_vec(), s[1].hinge_angle.to_vec()]);
+        traj.root_pos
+            .push([0, 1].map(|i| s[i].body_pos[0].coords.into()));
+        traj.head_z
+            .push([s[0].body_pos[head].z, s[1].body_pos[head].z]);
+        traj.joint_gap_max = traj
+            .joint_gap_max
+            .max(s[0].joint_gap_max)
+            .max(s[1].joint_gap_max);
         traj.partner_impulse += s[0].partner_contact_impulse;
         traj.nonfinite += world.nonfinite() as usize;
     }
@@ -229,7 +309,10 @@ pub fn run_rapier(humanoid: &Humanoid, cfg: &SimConfig, plan: &ScenePlan) -> Tra
 /// The settled samples of a pinned plan: (step, targets) in the second half of every 1 s hold.
 fn settled(plan: &ScenePlan) -> impl Iterator<Item = (usize, &[Vec<f64>; 2])> {
     let hold = CONTROL_HZ as usize;
-    plan.targets.iter().enumerate().filter(move |(t, _)| t % hold >= hold / 2)
+    plan.targets
+        .iter()
+        .enumerate()
+        .filter(move |(t, _)| t % hold >= hold / 2)
 }
 
 /// Mean |hinge - target| over both characters and all DoFs, over the second half of every 1 s hold
@@ -287,14 +370,20 @@ pub fn pd_error_max(plan: &ScenePlan, traj: &Trajectory) -> f64 {
 pub fn swing_figures(plan: &ScenePlan, traj: &Trajectory) -> (f64, f64) {
     let dof = swing_dof();
     // The release (zero velocity) is the first extremum; samples follow every control step.
-    let x: Vec<f64> = std::iter::once(plan.initial[0].hinges[dof]).chain(traj.hinges.iter().map(|h| h[0][dof])).collect();
+    let x: Vec<f64> = std::iter::once(plan.initial[0].hinges[dof])
+        .chain(traj.hinges.iter().map(|h| h[0][dof]))
+        .collect();
     // Extrema by sign change of the finite difference, refined with a parabola through 3 samples.
     let mut extrema: Vec<(f64, f64)> = vec![(0.0, x[0])];
     for t in 1..x.len().saturating_sub(1) {
         let (a, b, c) = (x[t - 1], x[t], x[t + 1]);
         if (b - a) * (c - b) < 0.0 || (b - a != 0.0 && c == b) {
             let denom = a - 2.0 * b + c;
-            let off = if denom.abs() > 1e-12 { 0.5 * (a - c) / denom } else { 0.0 };
+            let off = if denom.abs() > 1e-12 {
+                0.5 * (a - c) / denom
+            } else {
+                0.0
+            };
             extrema.push(((t as f64 + off) / CONTROL_HZ, b - 0.25 * (a - c) * off));
         }
     }
@@ -314,7 +403,9 @@ pub fn fall_time(humanoid: &Humanoid, plan: &ScenePlan, traj: &Trajectory) -> f6
     const LEVEL: f64 = 0.8;
     let head = BodyId::from_name("Head").expect("canonical body").0;
     let head0 = plan.initial[0].to_pose().world_frames(humanoid).0[head].z;
-    let z: Vec<f64> = std::iter::once(head0).chain(traj.head_z.iter().map(|z| z[0])).collect();
+    let z: Vec<f64> = std::iter::once(head0)
+        .chain(traj.head_z.iter().map(|z| z[0]))
+        .collect();
     for t in 1..z.len() {
         if z[t] < LEVEL {
             let frac = (z[t - 1] - LEVEL) / (z[t - 1] - z[t]);
@@ -326,5 +417,8 @@ pub fn fall_time(humanoid: &Humanoid, plan: &ScenePlan, traj: &Trajectory) -> f6
 
 /// Whether both pelvises are above 0.8 m at the end.
 pub fn both_up(traj: &Trajectory) -> bool {
-    traj.root_pos.last().map(|p| p[0][2] > 0.8 && p[1][2] > 0.8).unwrap_or(false)
+    traj.root_pos
+        .last()
+        .map(|p| p[0][2] > 0.8 && p[1][2] > 0.8)
+        .unwrap_or(false)
 }

@@ -18,7 +18,10 @@ use rapier3d::math::{Pose, Rotation as RRot, Vector as RVec};
 use rapier3d::prelude::*;
 
 use super::config::SimConfig;
-use crate::humanoid::{hinge_angles, hinge_angles_within, hinge_rates, hinge_rotation, BodyId, Humanoid, NUM_BODIES, NUM_DOFS};
+use crate::humanoid::{
+    hinge_angles, hinge_angles_within, hinge_rates, hinge_rotation, BodyId, Humanoid, NUM_BODIES,
+    NUM_DOFS,
+};
 
 /// The two characters. Everything per character is indexed by this.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -87,8 +90,16 @@ impl Pose3d {
     }
 
     /// World joint positions and rotations of every body (`humanoid::forward_kinematics`).
-    pub fn world_frames(&self, humanoid: &Humanoid) -> ([Point3<f64>; NUM_BODIES], [UnitQuaternion<f64>; NUM_BODIES]) {
-        crate::humanoid::forward_kinematics(&humanoid.offsets(), self.root_pos, self.root_rot, &self.local_rot)
+    pub fn world_frames(
+        &self,
+        humanoid: &Humanoid,
+    ) -> ([Point3<f64>; NUM_BODIES], [UnitQuaternion<f64>; NUM_BODIES]) {
+        crate::humanoid::forward_kinematics(
+            &humanoid.offsets(),
+            self.root_pos,
+            self.root_rot,
+            &self.local_rot,
+        )
     }
 }
 
@@ -172,7 +183,14 @@ impl Owner {
 
     fn decode(v: u128) -> Owner {
         match v >> 16 {
-            1 => Owner::Body(if (v >> 8) & 0xff == 0 { Character::A } else { Character::B }, BodyId((v & 0xff) as usize)),
+            1 => Owner::Body(
+                if (v >> 8) & 0xff == 0 {
+                    Character::A
+                } else {
+                    Character::B
+                },
+                BodyId((v & 0xff) as usize),
+            ),
             2 => Owner::Ground,
             _ => Owner::Object,
         }
@@ -215,7 +233,9 @@ fn nv(v: RVec) -> Vector3<f64> {
 }
 
 fn nq(q: RRot) -> UnitQuaternion<f64> {
-    UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q.w as f64, q.x as f64, q.y as f64, q.z as f64))
+    UnitQuaternion::new_normalize(nalgebra::Quaternion::new(
+        q.w as f64, q.x as f64, q.y as f64, q.z as f64,
+    ))
 }
 
 const ANG_AXES: [JointAxis; 3] = [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ];
@@ -245,12 +265,17 @@ impl World {
         // CCD substeps pull articulated links apart (docs/physics.md: 5.9 cm); objects use CCD anyway.
         p.max_ccd_substeps = 0;
 
-        let ground = physics.insert_body(RigidBodyBuilder::fixed().translation(RVec::new(0.0, 0.0, -0.5)));
+        let ground =
+            physics.insert_body(RigidBodyBuilder::fixed().translation(RVec::new(0.0, 0.0, -0.5)));
         physics.insert_collider(
             ColliderBuilder::cuboid(100.0, 100.0, 0.5)
                 .friction(cfg.friction as f32)
                 .restitution(0.0)
-                .collision_groups(InteractionGroups::new(GROUND, Group::ALL, InteractionTestMode::And))
+                .collision_groups(InteractionGroups::new(
+                    GROUND,
+                    Group::ALL,
+                    InteractionTestMode::And,
+                ))
                 .user_data(Owner::Ground.encode()),
             Some(ground),
         );
@@ -261,7 +286,8 @@ impl World {
             Pose3d::rest(Vector3::new(-0.5, 0.0, root_height), 0.0),
             Pose3d::rest(Vector3::new(0.5, 0.0, root_height), std::f64::consts::PI),
         ];
-        let chars = Character::ALL.map(|c| insert_character(&mut physics, humanoid, cfg, c, &placements[c.index()]));
+        let chars = Character::ALL
+            .map(|c| insert_character(&mut physics, humanoid, cfg, c, &placements[c.index()]));
         let mut world = World {
             humanoid: humanoid.clone(),
             cfg: cfg.clone(),
@@ -310,7 +336,11 @@ impl World {
         let (pos, rot) = pose.world_frames(&self.humanoid);
         let handles = &self.chars[c.index()];
         for b in BodyId::all() {
-            let rb = self.physics.bodies.get_mut(handles.bodies[b.0]).expect("character body exists");
+            let rb = self
+                .physics
+                .bodies
+                .get_mut(handles.bodies[b.0])
+                .expect("character body exists");
             // A body quarantined for non-finite state comes back with the new pose.
             rb.set_enabled(true);
             rb.set_position(Pose::from_parts(rv(&pos[b.0].coords), rq(&rot[b.0])), true);
@@ -339,7 +369,11 @@ impl World {
 
     /// PD targets (hinge angles, rad) for a character's 69 DoFs, clamped to the joint limits.
     pub fn set_pd_targets(&mut self, c: Character, targets: &[f64]) {
-        assert_eq!(targets.len(), NUM_DOFS, "set_pd_targets needs {NUM_DOFS} hinge targets");
+        assert_eq!(
+            targets.len(),
+            NUM_DOFS,
+            "set_pd_targets needs {NUM_DOFS} hinge targets"
+        );
         let handles = &self.chars[c.index()];
         let state = &mut self.states[c.index()];
         for b in BodyId::all().skip(1) {
@@ -347,7 +381,11 @@ impl World {
             let limits = self.humanoid.joint(b).expect("non-root").limits();
             let mut a = [0.0; 3];
             for k in 0..3 {
-                let t = if targets[d[k].0].is_finite() { targets[d[k].0] } else { 0.0 };
+                let t = if targets[d[k].0].is_finite() {
+                    targets[d[k].0]
+                } else {
+                    0.0
+                };
                 a[k] = t.clamp(limits[k][0], limits[k][1]);
                 state.pd_target[d[k].0] = a[k];
             }
@@ -355,16 +393,28 @@ impl World {
             // rapier's per-axis motor coordinate (2 asin(q_i) of the remaining rotation) is then the
             // rotation error itself, small near the target, where its jacobian (the frame's axes) is exact.
             let target = rq(&hinge_rotation(a));
-            let joint = self.physics.impulse_joints.get_mut(handles.joints[b.0].expect("non-root"), true).expect("joint exists");
+            let joint = self
+                .physics
+                .impulse_joints
+                .get_mut(handles.joints[b.0].expect("non-root"), true)
+                .expect("joint exists");
             let anchor = joint.data.local_frame1.translation;
-            joint.data.set_local_frame1(Pose::from_parts(anchor, target));
+            joint
+                .data
+                .set_local_frame1(Pose::from_parts(anchor, target));
         }
     }
 
     /// Scale the PD gains of one body's joint (1 = the description's gains; 0 = limp).
     pub fn set_joint_gains(&mut self, c: Character, body: BodyId, kp: f64, kd: f64) {
-        let Some(jh) = self.chars[c.index()].joints[body.0] else { return };
-        let joint = self.physics.impulse_joints.get_mut(jh, true).expect("joint exists");
+        let Some(jh) = self.chars[c.index()].joints[body.0] else {
+            return;
+        };
+        let joint = self
+            .physics
+            .impulse_joints
+            .get_mut(jh, true)
+            .expect("joint exists");
         for axis in ANG_AXES {
             let m = &mut joint.data.motors[axis as usize];
             m.stiffness = kp as f32;
@@ -376,7 +426,11 @@ impl World {
     pub fn set_root_fixed(&mut self, c: Character, fixed: bool) {
         let h = self.chars[c.index()].bodies[0];
         let rb = self.physics.bodies.get_mut(h).expect("root exists");
-        let kind = if fixed { RigidBodyType::Fixed } else { RigidBodyType::Dynamic };
+        let kind = if fixed {
+            RigidBodyType::Fixed
+        } else {
+            RigidBodyType::Dynamic
+        };
         rb.set_body_type(kind, true);
         if !fixed {
             rb.set_linvel(RVec::ZERO, true);
@@ -391,7 +445,9 @@ impl World {
         let state = &self.states[c.index()];
         let target = state.body_pos[body.0].coords;
         let left = state.body_rot[0] * Vector3::y();
-        let side = Vector3::new(left.x, left.y, 0.0).try_normalize(1e-9).unwrap_or(Vector3::y());
+        let side = Vector3::new(left.x, left.y, 0.0)
+            .try_normalize(1e-9)
+            .unwrap_or(Vector3::y());
         let start = target + side * 2.0;
         let flight = 2.0 / speed.max(0.1);
         // Straight-line aim plus the upward speed that cancels the drop over the flight time.
@@ -409,11 +465,19 @@ impl World {
                 .mass(mass as f32)
                 .friction(self.cfg.friction as f32)
                 .restitution(0.0)
-                .collision_groups(InteractionGroups::new(OBJECTS, Group::ALL, InteractionTestMode::And))
+                .collision_groups(InteractionGroups::new(
+                    OBJECTS,
+                    Group::ALL,
+                    InteractionTestMode::And,
+                ))
                 .user_data(Owner::Object.encode()),
             Some(h),
         );
-        self.objects.push(Object { body: h, mass, spawned_at: self.time });
+        self.objects.push(Object {
+            body: h,
+            mass,
+            spawned_at: self.time,
+        });
         self.objects.len() - 1
     }
 
@@ -421,7 +485,11 @@ impl World {
     pub fn object(&self, index: usize) -> Option<ObjectState> {
         let o = self.objects.get(index)?;
         let rb = self.physics.bodies.get(o.body)?;
-        Some(ObjectState { mass: o.mass, pos: Point3::from(nv(rb.translation())), linvel: nv(rb.linvel()) })
+        Some(ObjectState {
+            mass: o.mass,
+            pos: Point3::from(nv(rb.translation())),
+            linvel: nv(rb.linvel()),
+        })
     }
 
     /// Removes every thrown object (a training episode restarts without the last one's objects). Indices
@@ -455,13 +523,19 @@ impl World {
                 if impulse == 0.0 {
                     continue;
                 }
-                let owner = |h: ColliderHandle| self.physics.colliders.get(h).map(|c| Owner::decode(c.user_data));
+                let owner = |h: ColliderHandle| {
+                    self.physics
+                        .colliders
+                        .get(h)
+                        .map(|c| Owner::decode(c.user_data))
+                };
                 match (owner(pair.collider1), owner(pair.collider2)) {
                     (Some(Owner::Body(c1, _)), Some(Owner::Body(c2, _))) if c1 != c2 => {
                         partner[0] += impulse;
                         partner[1] += impulse;
                     }
-                    (Some(Owner::Body(c, _)), Some(Owner::Object)) | (Some(Owner::Object), Some(Owner::Body(c, _))) => {
+                    (Some(Owner::Body(c, _)), Some(Owner::Object))
+                    | (Some(Owner::Object), Some(Owner::Body(c, _))) => {
                         object[c.index()] += impulse;
                     }
                     _ => {}
@@ -496,11 +570,16 @@ impl World {
             let ang = nv(rb.angvel());
             // The centre of mass from our own description: rapier's world COM is stale after a teleport
             // until the next step.
-            let com = s.body_pos[b.0].coords + s.body_rot[b.0] * self.humanoid.mass_props[b.0].com.coords;
+            let com =
+                s.body_pos[b.0].coords + s.body_rot[b.0] * self.humanoid.mass_props[b.0].com.coords;
             s.body_angvel[b.0] = ang;
             // Velocity of the joint origin from the centre of mass's.
             s.body_linvel[b.0] = nv(rb.linvel()) + ang.cross(&(s.body_pos[b.0].coords - com));
-            finite &= s.body_pos[b.0].coords.iter().chain(ang.iter()).all(|v| v.is_finite());
+            finite &= s.body_pos[b.0]
+                .coords
+                .iter()
+                .chain(ang.iter())
+                .all(|v| v.is_finite());
         }
         let mut gap: f64 = 0.0;
         for b in BodyId::all().skip(1) {
@@ -511,14 +590,23 @@ impl World {
             let angles = hinge_angles_within(&local, &limits);
             let omega_child = s.body_rot[b.0].inverse() * (s.body_angvel[b.0] - s.body_angvel[p]);
             let rates = hinge_rates(angles, omega_child);
-            let joint = &self.physics.impulse_joints.get(handles.joints[b.0].expect("non-root")).expect("joint exists").data;
+            let joint = &self
+                .physics
+                .impulse_joints
+                .get(handles.joints[b.0].expect("non-root"))
+                .expect("joint exists")
+                .data;
             for k in 0..3 {
                 s.hinge_angle[d[k].0] = angles[k];
                 s.hinge_vel[d[k].0] = rates[k];
                 let motor = &joint.motors[ANG_AXES[k] as usize];
                 // A limp motor (no gains) is skipped by the solver and keeps its last impulse.
                 let active = motor.stiffness != 0.0 || motor.damping != 0.0;
-                s.torque[d[k].0] = if active { motor.impulse as f64 / substep_dt } else { 0.0 };
+                s.torque[d[k].0] = if active {
+                    motor.impulse as f64 / substep_dt
+                } else {
+                    0.0
+                };
             }
             let anchor = s.body_pos[p] + s.body_rot[p] * self.humanoid.offset(b);
             gap = gap.max((anchor - s.body_pos[b.0]).norm());
@@ -532,18 +620,39 @@ impl World {
     }
 }
 
-fn insert_character(physics: &mut PhysicsWorld, humanoid: &Humanoid, cfg: &SimConfig, c: Character, pose: &Pose3d) -> CharacterHandles {
+fn insert_character(
+    physics: &mut PhysicsWorld,
+    humanoid: &Humanoid,
+    cfg: &SimConfig,
+    c: Character,
+    pose: &Pose3d,
+) -> CharacterHandles {
     let (pos, rot) = pose.world_frames(humanoid);
     let own = char_group(c);
-    let filter = if cfg.self_collision { Group::ALL } else { Group::ALL.difference(own) };
+    let filter = if cfg.self_collision {
+        Group::ALL
+    } else {
+        Group::ALL.difference(own)
+    };
     let groups = InteractionGroups::new(own, filter, InteractionTestMode::And);
     let mut bodies = [RigidBodyHandle::invalid(); NUM_BODIES];
     let mut joints = [None; NUM_BODIES];
     for b in BodyId::all() {
         let mp = &humanoid.mass_props[b.0];
-        let inertia = mp.inertia + nalgebra::Matrix3::identity() * if b.0 > 0 { cfg.armature_of(b) } else { 0.0 };
+        let inertia = mp.inertia
+            + nalgebra::Matrix3::identity() * if b.0 > 0 { cfg.armature_of(b) } else { 0.0 };
         let m = inertia.map(|v| v as f32);
-        let mat = rapier3d::math::Matrix::from_cols_array(&[m[(0, 0)], m[(1, 0)], m[(2, 0)], m[(0, 1)], m[(1, 1)], m[(2, 1)], m[(0, 2)], m[(1, 2)], m[(2, 2)]]);
+        let mat = rapier3d::math::Matrix::from_cols_array(&[
+            m[(0, 0)],
+            m[(1, 0)],
+            m[(2, 0)],
+            m[(0, 1)],
+            m[(1, 1)],
+            m[(2, 1)],
+            m[(0, 2)],
+            m[(1, 2)],
+            m[(2, 2)],
+        ]);
         let props = MassProperties::with_inertia_matrix(rv(&mp.com.coords), mp.mass as f32, mat);
         let rb = RigidBodyBuilder::dynamic()
             .pose(Pose::from_parts(rv(&pos[b.0].coords), rq(&rot[b.0])))

@@ -43,12 +43,31 @@ impl Agent {
     /// No policy: PD targets = the reference's hinge angles (the servos unaided; the characters do not
     /// keep their balance for long). Named `reference-pose`.
     pub fn reference_pose() -> Agent {
-        Agent { policy: None, task: TaskConfig::default(), control_hz: None, name: "reference-pose".into(), obs: Vec::new(), routing: Default::default() }
+        Agent {
+            policy: None,
+            task: TaskConfig::default(),
+            control_hz: None,
+            name: "reference-pose".into(),
+            obs: Vec::new(),
+            routing: Default::default(),
+        }
     }
 
     /// A trained policy with the task settings and control rate it was trained with; `name` labels it.
-    pub fn policy(policy: Policy, task: TaskConfig, control_hz: Option<f64>, name: String) -> Agent {
-        Agent { policy: Some(policy), task, control_hz, name, obs: vec![0.0; 2 * OBS_DIM], routing: Default::default() }
+    pub fn policy(
+        policy: Policy,
+        task: TaskConfig,
+        control_hz: Option<f64>,
+        name: String,
+    ) -> Agent {
+        Agent {
+            policy: Some(policy),
+            task,
+            control_hz,
+            name,
+            obs: vec![0.0; 2 * OBS_DIM],
+            routing: Default::default(),
+        }
     }
 
     /// Shown in `/duet/status` (`controller`) and the node's banner.
@@ -73,7 +92,9 @@ impl Agent {
 
     /// Whether its routing names progressive experts (the other architectures have one network).
     pub fn has_experts(&self) -> bool {
-        self.policy.as_ref().is_some_and(|p| p.spec.arch() == Arch::Progressive)
+        self.policy
+            .as_ref()
+            .is_some_and(|p| p.spec.arch() == Arch::Progressive)
     }
 
     /// How the last step chose each character's targets.
@@ -91,18 +112,34 @@ impl Agent {
         let mut act = |obs: &[f32]| -> Result<Vec<f32>> {
             let (actions, rows) = policy.act_with_routing(obs)?;
             for (r, row) in routing.iter_mut().zip(rows) {
-                *r = Routing { expert_predicted_reward: row.predicted, routed_expert: Some(row.expert) };
+                *r = Routing {
+                    expert_predicted_reward: row.predicted,
+                    routed_expert: Some(row.expert),
+                };
             }
             Ok(actions)
         };
-        track_step(world, goals, &self.task, &mut act, None::<&mut ChaCha8Rng>, &mut self.obs)
+        track_step(
+            world,
+            goals,
+            &self.task,
+            &mut act,
+            None::<&mut ChaCha8Rng>,
+            &mut self.obs,
+        )
     }
 
     /// A step on the reference pose whatever the agent: what the node does when a policy's forward pass
     /// fails, so that it stays up and says so.
     pub fn step_reference_pose(&mut self, world: &mut World, goals: &Goals) -> [Score; 2] {
         self.routing = Default::default();
-        advance(world, goals, &reference_targets(goals), &self.task, None::<&mut ChaCha8Rng>)
+        advance(
+            world,
+            goals,
+            &reference_targets(goals),
+            &self.task,
+            None::<&mut ChaCha8Rng>,
+        )
     }
 }
 

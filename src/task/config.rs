@@ -82,7 +82,10 @@ pub struct TaskConfig {
     pub termination_distance: f64,
     /// Training only: also end an episode when any single body of a character is further than this
     /// from its reference, m (PHC's rule, 0.25 m); 0 = off, the mean rule alone. Evaluation's success
-    /// test is unchanged by it (`eval::SUCCESS_DISTANCE` on the mean). docs/learning.md measures it.
+    /// test is unchanged by it (`eval::SUCCESS_DISTANCE` on the mean). docs/learning.md measures it:
+    /// on by default since 2026-12-18; a `task` section written before the field existed (no key)
+    /// means off, so older runs and policies keep their meaning.
+    #[serde(default)]
     pub termination_any_body_m: f64,
     /// Training only: the share of episode starts drawn where episodes have failed instead of uniformly
     /// in the clip (0 = off). The clip is chosen by `sampling` as always; the start time is then drawn
@@ -126,7 +129,7 @@ impl Default for TaskConfig {
             worlds: 64,
             reward: RewardConfig::default(),
             termination_distance: 0.5,
-            termination_any_body_m: 0.0,
+            termination_any_body_m: 0.25,
             failure_start_share: 0.0,
             failure_start_lead_s: 0.5,
             episode_steps: 300,
@@ -145,7 +148,11 @@ impl Default for TaskConfig {
 impl TaskConfig {
     /// Range checks, written so NaN fails; `file` names the config in errors.
     pub fn validate(&self, file: &str) -> Result<()> {
-        let bad = |field: &str, v: f64, what: &str| Error::Invalid { file: file.into(), field: format!("task.{field}"), msg: format!("must be {what}, got {v}") };
+        let bad = |field: &str, v: f64, what: &str| Error::Invalid {
+            file: file.into(),
+            field: format!("task.{field}"),
+            msg: format!("must be {what}, got {v}"),
+        };
         let r = &self.reward;
         for (name, v) in [
             ("reward.w_pos", r.w_pos),
@@ -173,16 +180,32 @@ impl TaskConfig {
             return Err(bad("reward", w, "weights summing to 1 (the tracking reward is a [0, 1] score the gating network predicts)"));
         }
         if !(self.termination_distance > 0.0 && self.termination_distance.is_finite()) {
-            return Err(bad("termination_distance", self.termination_distance, "a positive number of metres"));
+            return Err(bad(
+                "termination_distance",
+                self.termination_distance,
+                "a positive number of metres",
+            ));
         }
         if !(self.termination_any_body_m >= 0.0 && self.termination_any_body_m.is_finite()) {
-            return Err(bad("termination_any_body_m", self.termination_any_body_m, "0 (off) or a positive number of metres"));
+            return Err(bad(
+                "termination_any_body_m",
+                self.termination_any_body_m,
+                "0 (off) or a positive number of metres",
+            ));
         }
         if !((0.0..=1.0).contains(&self.failure_start_share)) {
-            return Err(bad("failure_start_share", self.failure_start_share, "a share between 0 and 1"));
+            return Err(bad(
+                "failure_start_share",
+                self.failure_start_share,
+                "a share between 0 and 1",
+            ));
         }
         if !(self.failure_start_lead_s >= 0.0 && self.failure_start_lead_s.is_finite()) {
-            return Err(bad("failure_start_lead_s", self.failure_start_lead_s, "a non-negative number of seconds"));
+            return Err(bad(
+                "failure_start_lead_s",
+                self.failure_start_lead_s,
+                "a non-negative number of seconds",
+            ));
         }
         if !(self.action_scale > 0.0 && self.action_scale.is_finite()) {
             return Err(bad("action_scale", self.action_scale, "a positive number"));
@@ -192,14 +215,26 @@ impl TaskConfig {
         }
         for (i, m) in self.throw_masses.iter().enumerate() {
             if !(*m > 0.0 && m.is_finite()) {
-                return Err(bad(&format!("throw_masses[{i}]"), *m, "a positive mass in kg"));
+                return Err(bad(
+                    &format!("throw_masses[{i}]"),
+                    *m,
+                    "a positive mass in kg",
+                ));
             }
         }
         if !(self.throw_interval_s > 0.0 && self.throw_interval_s.is_finite()) {
-            return Err(bad("throw_interval_s", self.throw_interval_s, "a positive number of seconds"));
+            return Err(bad(
+                "throw_interval_s",
+                self.throw_interval_s,
+                "a positive number of seconds",
+            ));
         }
         if !(self.throw_speed > 0.0 && self.throw_speed.is_finite()) {
-            return Err(bad("throw_speed", self.throw_speed, "a positive speed in m/s"));
+            return Err(bad(
+                "throw_speed",
+                self.throw_speed,
+                "a positive speed in m/s",
+            ));
         }
         if self.worlds == 0 {
             return Err(bad("worlds", 0.0, "at least 1"));
@@ -219,7 +254,9 @@ impl TaskConfig {
             Sampling::Uniform => S::Uniform,
             Sampling::Duration => S::Duration,
             Sampling::SuccessRate => S::SuccessRate,
-            Sampling::Softmax => S::Softmax { temperature: self.temperature },
+            Sampling::Softmax => S::Softmax {
+                temperature: self.temperature,
+            },
         }
     }
 }

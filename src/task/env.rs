@@ -16,9 +16,9 @@ use rayon::prelude::*;
 
 use super::step::{advance, observe_pair, targets_of, Goals};
 use super::{training_terminated, TaskConfig, OBS_DIM};
+use crate::collective::Collective;
 use crate::humanoid::{Humanoid, NUM_DOFS};
 use crate::motion::library::{ClipStats, MotionLibrary, SamplingStrategy};
-use crate::collective::Collective;
 use crate::ppo::{RolloutEnv, StepOutput};
 use crate::sim::{Character, SimConfig, World};
 use crate::Result;
@@ -137,9 +137,20 @@ struct Ranks {
 const ENDED_FIELDS: usize = 6;
 
 impl TrackingEnv {
-    pub fn new(lib: Arc<MotionLibrary>, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, strategy: SamplingStrategy, worlds: usize) -> TrackingEnv {
+    pub fn new(
+        lib: Arc<MotionLibrary>,
+        humanoid: &Humanoid,
+        sim: &SimConfig,
+        task: &TaskConfig,
+        strategy: SamplingStrategy,
+        worlds: usize,
+    ) -> TrackingEnv {
         let n = lib.clips.len();
-        let failures = lib.clips.iter().map(|c| vec![0.0; (c.clip.duration() * sim.control_hz).round() as usize + 1]).collect();
+        let failures = lib
+            .clips
+            .iter()
+            .map(|c| vec![0.0; (c.clip.duration() * sim.control_hz).round() as usize + 1])
+            .collect();
         let episodes = (0..worlds)
             .map(|_| Episode {
                 goals: Goals::of_clip(&lib, 0, 0.0),
@@ -201,7 +212,10 @@ impl TrackingEnv {
 
     /// The clip each row tracks now (two rows, `a` and `b`, per world), for labelling rows by clip.
     pub fn row_clips(&self) -> Vec<usize> {
-        self.episodes.iter().flat_map(|e| [e.clip, e.clip]).collect()
+        self.episodes
+            .iter()
+            .flat_map(|e| [e.clip, e.clip])
+            .collect()
     }
 
     /// Failed episodes per clip and control frame (where each ended).
@@ -272,7 +286,10 @@ fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts, dt: f64)
     ep.steps = 0;
     ep.track_sum = 0.0;
     ep.world.clear_objects();
-    for (c, r) in Character::ALL.iter().zip(Goals::of_clip(lib, clip, ep.t).frames) {
+    for (c, r) in Character::ALL
+        .iter()
+        .zip(Goals::of_clip(lib, clip, ep.t).frames)
+    {
         ep.world.set_pose(*c, &r.sim_pose());
     }
     Ok(())
@@ -283,7 +300,14 @@ fn write_obs(ep: &mut Episode, lib: &MotionLibrary, task: &TaskConfig, dt: f64) 
     observe_pair(&ep.world, &ep.goals, task, Some(&mut ep.rng), &mut ep.obs);
 }
 
-fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &TaskConfig, dt: f64, starts: Starts) -> Result<()> {
+fn step_episode(
+    ep: &mut Episode,
+    actions: &[f32],
+    lib: &MotionLibrary,
+    task: &TaskConfig,
+    dt: f64,
+    starts: Starts,
+) -> Result<()> {
     let targets = targets_of(actions, &ep.goals, task);
     let scores = advance(&mut ep.world, &ep.goals, &targets, task, Some(&mut ep.rng));
     ep.scored_clip = ep.clip;
@@ -300,7 +324,14 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
         failed[c.index()] = nonfinite || training_terminated(ep.world.state(c), goal, task);
         let finite = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
         let r = score.reward;
-        ep.result[c.index()] = StepResult { reward: finite(r.total), track: finite(r.track), distance: score.distance, terminated: false, truncated: false, ended: false };
+        ep.result[c.index()] = StepResult {
+            reward: finite(r.total),
+            track: finite(r.track),
+            distance: score.distance,
+            terminated: false,
+            truncated: false,
+            ended: false,
+        };
         ep.track_sum += r.track / 2.0;
     }
     let done = time_up || failed.iter().any(|f| *f);
@@ -312,7 +343,13 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
             ep.result[c].ended = !failed[c] && task_over;
             ep.result[c].truncated = !failed[c] && !task_over;
         }
-        ep.finished = Some((ep.clip, ep.track_sum / ep.steps as f64, failed.iter().any(|f| *f), ep.steps, ep.t));
+        ep.finished = Some((
+            ep.clip,
+            ep.track_sum / ep.steps as f64,
+            failed.iter().any(|f| *f),
+            ep.steps,
+            ep.t,
+        ));
     }
     // Observation of the state reached (the final one if the episode ended).
     write_obs(ep, lib, task, dt);
@@ -323,7 +360,6 @@ fn step_episode(ep: &mut Episode, actions: &[f32], lib: &MotionLibrary, task: &T
     }
     Ok(())
 }
-
 
 impl RolloutEnv for TrackingEnv {
     fn obs_dim(&self) -> usize {
@@ -347,7 +383,16 @@ impl RolloutEnv for TrackingEnv {
         let dt = self.dt();
         let starts = match &self.pnn {
             Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
-            _ => Starts::Library(self.strategy, &self.stats, FailureStarts { failures: &self.failures, share: self.task.failure_start_share, lead_s: self.task.failure_start_lead_s, fps: self.sim.control_hz }),
+            _ => Starts::Library(
+                self.strategy,
+                &self.stats,
+                FailureStarts {
+                    failures: &self.failures,
+                    share: self.task.failure_start_share,
+                    lead_s: self.task.failure_start_lead_s,
+                    fps: self.sim.control_hz,
+                },
+            ),
         };
         let first_world = self.ranks.as_ref().map_or(0, |r| r.first_world);
         for (i, ep) in self.episodes.iter_mut().enumerate() {
@@ -356,7 +401,10 @@ impl RolloutEnv for TrackingEnv {
             // `set_pose`, so a reset world would step differently from the new one a resumed run
             // builds, and a run resumed from a checkpoint would drift from the uninterrupted run.
             ep.world = World::new(&self.humanoid, &self.sim);
-            ep.rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64));
+            ep.rng = ChaCha8Rng::seed_from_u64(
+                seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    .wrapping_add(i as u64),
+            );
             start_episode(ep, &self.lib, starts, dt)?;
             write_obs(ep, &self.lib, &self.task, dt);
         }
@@ -370,8 +418,18 @@ impl RolloutEnv for TrackingEnv {
                 *current = stage;
                 Ok(())
             }
-            Some((subsets, _)) => Err(crate::Error::setup(format!("PNN stage {stage}"), format!("the schedule has {} subsets (and the composer's stage {})", subsets.len(), subsets.len()))),
-            None => Err(crate::Error::setup("PNN stage", "set on an environment without a PNN schedule (TrackingEnv::with_pnn_schedule)")),
+            Some((subsets, _)) => Err(crate::Error::setup(
+                format!("PNN stage {stage}"),
+                format!(
+                    "the schedule has {} subsets (and the composer's stage {})",
+                    subsets.len(),
+                    subsets.len()
+                ),
+            )),
+            None => Err(crate::Error::setup(
+                "PNN stage",
+                "set on an environment without a PNN schedule (TrackingEnv::with_pnn_schedule)",
+            )),
         }
     }
 
@@ -379,7 +437,8 @@ impl RolloutEnv for TrackingEnv {
         for (i, ep) in self.episodes.iter().enumerate() {
             for c in 0..2 {
                 let row = 2 * i + c;
-                obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.obs[c * OBS_DIM..(c + 1) * OBS_DIM]);
+                obs[row * OBS_DIM..(row + 1) * OBS_DIM]
+                    .copy_from_slice(&ep.obs[c * OBS_DIM..(c + 1) * OBS_DIM]);
             }
         }
         Ok(())
@@ -391,7 +450,16 @@ impl RolloutEnv for TrackingEnv {
         let dt = self.dt();
         let starts = match &self.pnn {
             Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
-            _ => Starts::Library(self.strategy, &self.stats, FailureStarts { failures: &self.failures, share: self.task.failure_start_share, lead_s: self.task.failure_start_lead_s, fps: self.sim.control_hz }),
+            _ => Starts::Library(
+                self.strategy,
+                &self.stats,
+                FailureStarts {
+                    failures: &self.failures,
+                    share: self.task.failure_start_share,
+                    lead_s: self.task.failure_start_lead_s,
+                    fps: self.sim.control_hz,
+                },
+            ),
         };
         let (lib, task) = (&self.lib, &self.task);
         self.episodes
@@ -402,7 +470,11 @@ impl RolloutEnv for TrackingEnv {
         let mut figures = vec![0.0f64; 2 + ENDED_FIELDS * self.episodes.len()];
         for (i, ep) in self.episodes.iter().enumerate() {
             // A single-character clip scores `a` only (b tracks a shifted copy of the same motion).
-            let scored = if self.lib.clips[ep.scored_clip].clip.is_pair() { 2 } else { 1 };
+            let scored = if self.lib.clips[ep.scored_clip].clip.is_pair() {
+                2
+            } else {
+                1
+            };
             for c in 0..2 {
                 let row = 2 * i + c;
                 let r = ep.result[c];
@@ -416,12 +488,20 @@ impl RolloutEnv for TrackingEnv {
                 out.truncated[row] = r.truncated;
                 out.ended[row] = r.ended;
                 if ep.finished.is_some() {
-                    out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM].copy_from_slice(&ep.final_obs[c * OBS_DIM..(c + 1) * OBS_DIM]);
+                    out.final_obs[row * OBS_DIM..(row + 1) * OBS_DIM]
+                        .copy_from_slice(&ep.final_obs[c * OBS_DIM..(c + 1) * OBS_DIM]);
                 }
             }
             if let Some((clip, mean_track, failed, steps, t_end)) = ep.finished {
                 let at = 2 + ENDED_FIELDS * i;
-                figures[at..at + ENDED_FIELDS].copy_from_slice(&[1.0, clip as f64, mean_track, failed as u8 as f64, steps as f64, t_end]);
+                figures[at..at + ENDED_FIELDS].copy_from_slice(&[
+                    1.0,
+                    clip as f64,
+                    mean_track,
+                    failed as u8 as f64,
+                    steps as f64,
+                    t_end,
+                ]);
             }
         }
         if let Some(r) = &self.ranks {
@@ -432,7 +512,8 @@ impl RolloutEnv for TrackingEnv {
             metrics.distance_sum += rank[0];
             metrics.distance_n += rank[1] as u64;
             for e in rank[2..].chunks_exact(ENDED_FIELDS).filter(|e| e[0] > 0.0) {
-                let (clip, mean_track, failed, steps, t_end) = (e[1] as usize, e[2], e[3] > 0.0, e[4], e[5]);
+                let (clip, mean_track, failed, steps, t_end) =
+                    (e[1] as usize, e[2], e[3] > 0.0, e[4], e[5]);
                 if failed {
                     let frames = &mut self.failures[clip];
                     let f = ((t_end * self.sim.control_hz).round() as usize).min(frames.len() - 1);
@@ -445,14 +526,21 @@ impl RolloutEnv for TrackingEnv {
                 n.0 += 1.0;
                 n.1 += failed as u8 as f64;
                 n.2 += mean_track;
-                self.stats[clip] = ClipStats { success_rate: Some(1.0 - n.1 / n.0), mean_reward: Some(n.2 / n.0) };
+                self.stats[clip] = ClipStats {
+                    success_rate: Some(1.0 - n.1 / n.0),
+                    mean_reward: Some(n.2 / n.0),
+                };
             }
         }
         Ok(())
     }
 
     fn save_state(&self) -> Vec<u8> {
-        serde_json::to_vec(&SavedEnv { counts: self.counts.clone(), failures: self.failures.clone() }).expect("plain data")
+        serde_json::to_vec(&SavedEnv {
+            counts: self.counts.clone(),
+            failures: self.failures.clone(),
+        })
+        .expect("plain data")
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<()> {
@@ -461,25 +549,44 @@ impl RolloutEnv for TrackingEnv {
         }
         // Checkpoints before the failure counts hold the clip counts alone.
         let saved = serde_json::from_slice::<SavedEnv>(bytes)
-            .or_else(|_| serde_json::from_slice::<Vec<(f64, f64, f64)>>(bytes).map(|counts| SavedEnv { failures: Vec::new(), counts }))
+            .or_else(|_| {
+                serde_json::from_slice::<Vec<(f64, f64, f64)>>(bytes).map(|counts| SavedEnv {
+                    failures: Vec::new(),
+                    counts,
+                })
+            })
             .map_err(|e| crate::Error::resume("environment state", e.to_string()))?;
         let counts = saved.counts;
         if !saved.failures.is_empty() {
-            if saved.failures.len() != self.failures.len() || saved.failures.iter().zip(&self.failures).any(|(a, b)| a.len() != b.len()) {
-                return Err(crate::Error::resume("environment state", "its failure counts are for other clips"));
+            if saved.failures.len() != self.failures.len()
+                || saved
+                    .failures
+                    .iter()
+                    .zip(&self.failures)
+                    .any(|(a, b)| a.len() != b.len())
+            {
+                return Err(crate::Error::resume(
+                    "environment state",
+                    "its failure counts are for other clips",
+                ));
             }
             self.failures = saved.failures;
         }
         if counts.len() != self.counts.len() {
-            return Err(crate::Error::resume("environment state", format!("{} clips, the library {}", counts.len(), self.counts.len())));
+            return Err(crate::Error::resume(
+                "environment state",
+                format!("{} clips, the library {}", counts.len(), self.counts.len()),
+            ));
         }
         for (i, n) in counts.iter().enumerate() {
             if n.0 > 0.0 {
-                self.stats[i] = ClipStats { success_rate: Some(1.0 - n.1 / n.0), mean_reward: Some(n.2 / n.0) };
+                self.stats[i] = ClipStats {
+                    success_rate: Some(1.0 - n.1 / n.0),
+                    mean_reward: Some(n.2 / n.0),
+                };
             }
         }
         self.counts = counts;
         Ok(())
     }
 }
-

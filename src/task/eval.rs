@@ -48,7 +48,13 @@ pub struct EvalReport {
 }
 
 /// Run every clip of `lib` with `act` (raw observations of 2 rows -> 2 x 69 actions).
-pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task: &TaskConfig, act: &mut dyn FnMut(&[f32]) -> Result<Vec<f32>>) -> Result<EvalReport> {
+pub fn evaluate(
+    lib: &MotionLibrary,
+    humanoid: &Humanoid,
+    sim: &SimConfig,
+    task: &TaskConfig,
+    act: &mut dyn FnMut(&[f32]) -> Result<Vec<f32>>,
+) -> Result<EvalReport> {
     let dt = 1.0 / sim.control_hz;
     let mut world;
     let mut obs = vec![0.0f32; 2 * OBS_DIM];
@@ -61,7 +67,10 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
         // world made a clip's figures depend on the clips evaluated before it (link arms: 60.9 mm after
         // five other pairs, 62.3 mm after two).
         world = World::new(humanoid, sim);
-        for (c, r) in Character::ALL.iter().zip(Goals::of_clip(lib, ci, 0.0).frames) {
+        for (c, r) in Character::ALL
+            .iter()
+            .zip(Goals::of_clip(lib, ci, 0.0).frames)
+        {
             world.set_pose(*c, &r.sim_pose());
         }
         let steps = ((entry.clip.duration() / dt) + 1e-9).floor() as usize;
@@ -77,17 +86,38 @@ pub fn evaluate(lib: &MotionLibrary, humanoid: &Humanoid, sim: &SimConfig, task:
                 if world.nonfinite() || !(d < SUCCESS_DISTANCE) {
                     success = false;
                 }
-                err_sum += if d.is_finite() { d * NUM_BODIES as f64 } else { f64::NAN };
+                err_sum += if d.is_finite() {
+                    d * NUM_BODIES as f64
+                } else {
+                    f64::NAN
+                };
                 n += NUM_BODIES;
                 frame_sum += d;
             }
             frame_error_mm.push(1000.0 * frame_sum / scored as f64);
         }
         let synthetic = entry.clip.meta.synthetic;
-        clips.push(ClipResult { name: entry.name.clone(), frames: steps, success, mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64, synthetic, pair, frame_error_mm });
+        clips.push(ClipResult {
+            name: entry.name.clone(),
+            frames: steps,
+            success,
+            mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64,
+            synthetic,
+            pair,
+            frame_error_mm,
+        });
     }
     let frames: usize = clips.iter().map(|c| c.frames).sum();
     let success = clips.iter().filter(|c| c.success).count() as f64 / clips.len().max(1) as f64;
-    let mpjpe_mm = clips.iter().map(|c| c.mpjpe_mm * c.frames as f64).sum::<f64>() / frames.max(1) as f64;
-    Ok(EvalReport { clips, success, mpjpe_mm, frames })
+    let mpjpe_mm = clips
+        .iter()
+        .map(|c| c.mpjpe_mm * c.frames as f64)
+        .sum::<f64>()
+        / frames.max(1) as f64;
+    Ok(EvalReport {
+        clips,
+        success,
+        mpjpe_mm,
+        frames,
+    })
 }

@@ -9,13 +9,13 @@ pub mod env;
 pub mod eval;
 pub mod obs;
 pub mod perturb;
-pub mod schedule;
 pub mod reward;
+pub mod schedule;
 pub mod step;
 
+pub use agent::{Agent, Routing};
 pub use config::{RewardConfig, TaskConfig};
 pub use obs::{observe, ObsLayout, OBS_DIM};
-pub use agent::{Agent, Routing};
 pub use reward::{reward, RewardTerms};
 pub use step::{Goals, Score, SOLO_OFFSET};
 
@@ -32,8 +32,14 @@ pub fn mean_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
 
 /// Mean distance between corresponding body positions, m: one frame's MPJPE (docs/design.md section 5) from
 /// positions alone, so a recorded bag (`duet::ros::bag`) is scored as evaluation scores a world.
-pub fn mean_position_distance(sim: &[Point3<f64>; NUM_BODIES], reference: &[Point3<f64>; NUM_BODIES]) -> f64 {
-    (0..NUM_BODIES).map(|j| (sim[j] - reference[j]).norm()).sum::<f64>() / NUM_BODIES as f64
+pub fn mean_position_distance(
+    sim: &[Point3<f64>; NUM_BODIES],
+    reference: &[Point3<f64>; NUM_BODIES],
+) -> f64 {
+    (0..NUM_BODIES)
+        .map(|j| (sim[j] - reference[j]).norm())
+        .sum::<f64>()
+        / NUM_BODIES as f64
 }
 
 /// docs/design.md section 5: an episode ends early when a character's mean body distance to its reference
@@ -44,21 +50,28 @@ pub fn terminated(sim: &CharacterState, reference: &RefFrame, threshold: f64) ->
 
 /// Largest distance of any one body from its reference, m (PHC's termination measure).
 pub fn max_body_distance(sim: &CharacterState, reference: &RefFrame) -> f64 {
-    (0..NUM_BODIES).map(|j| (sim.body_pos[j] - reference.body_pos[j]).norm()).fold(0.0, f64::max)
+    (0..NUM_BODIES)
+        .map(|j| (sim.body_pos[j] - reference.body_pos[j]).norm())
+        .fold(0.0, f64::max)
 }
 
 /// Training's early termination: the mean rule, and with `task.termination_any_body_m` > 0 also any
 /// single body beyond that distance. NaN distances terminate.
 pub fn training_terminated(sim: &CharacterState, reference: &RefFrame, task: &TaskConfig) -> bool {
     terminated(sim, reference, task.termination_distance)
-        || (task.termination_any_body_m > 0.0 && !(max_body_distance(sim, reference) <= task.termination_any_body_m))
+        || (task.termination_any_body_m > 0.0
+            && !(max_body_distance(sim, reference) <= task.termination_any_body_m))
 }
 
 /// PD targets from a policy action: the reference's hinge angles plus `scale * action` when `residual`,
 /// else `scale * action` alone. The simulation clamps the result to the joint limits.
 pub fn action_to_targets(action: &[f32], reference: &RefFrame, cfg: &TaskConfig, out: &mut [f64]) {
     for (d, (o, a)) in out.iter_mut().zip(action).enumerate() {
-        let base = if cfg.residual_action { reference.hinge_angle[d] } else { 0.0 };
+        let base = if cfg.residual_action {
+            reference.hinge_angle[d]
+        } else {
+            0.0
+        };
         *o = base + cfg.action_scale * *a as f64;
     }
 }

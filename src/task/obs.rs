@@ -73,7 +73,12 @@ pub fn heading(root_rot: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
 
 /// Write the observation of `own` tracking `goal` (the next reference frame), with `partner` the other
 /// character's state (or `None`), into `out` (length [`OBS_DIM`]).
-pub fn observe(own: &CharacterState, goal: &RefFrame, partner: Option<&CharacterState>, out: &mut [f32]) {
+pub fn observe(
+    own: &CharacterState,
+    goal: &RefFrame,
+    partner: Option<&CharacterState>,
+    out: &mut [f32],
+) {
     assert_eq!(out.len(), OBS_DIM, "observation buffer");
     let inv = heading(&own.body_rot[0]).inverse();
     let root = own.body_pos[0];
@@ -90,7 +95,9 @@ pub fn observe(own: &CharacterState, goal: &RefFrame, partner: Option<&Character
     }
     let h: Matrix3<f64> = inv.to_rotation_matrix().into_inner();
     for j in 0..NUM_BODIES {
-        let diff = (goal.body_rot[j] * own.body_rot[j].inverse()).to_rotation_matrix().into_inner();
+        let diff = (goal.body_rot[j] * own.body_rot[j].inverse())
+            .to_rotation_matrix()
+            .into_inner();
         let local = h * diff * h.transpose();
         w.vec(local.column(0).into());
         w.vec(local.column(1).into());
@@ -150,6 +157,9 @@ mod tests {
     #[test]
     fn blocks_add_up_to_the_dimension() {
         assert_eq!(BLOCKS.iter().map(|b| b.1).sum::<usize>(), OBS_DIM);
-        assert_eq!(ObsLayout::block("goal_joint_pos"), Some((1 + 69 + 72 + 72 + 144 + 72 + 72, 69)));
+        assert_eq!(
+            ObsLayout::block("goal_joint_pos"),
+            Some((1 + 69 + 72 + 72 + 144 + 72 + 72, 69))
+        );
     }
 }

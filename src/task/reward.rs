@@ -38,13 +38,25 @@ pub fn reward(sim: &CharacterState, reference: &RefFrame, cfg: &RewardConfig) ->
     let n = NUM_BODIES as f64;
     let mean_body = |f: &dyn Fn(usize) -> f64| (0..NUM_BODIES).map(f).sum::<f64>() / n;
     let dp = mean_body(&|j| (reference.body_pos[j] - sim.body_pos[j]).norm_squared());
-    let dq = mean_body(&|j| (reference.body_rot[j] * sim.body_rot[j].inverse()).angle().powi(2));
+    let dq = mean_body(&|j| {
+        (reference.body_rot[j] * sim.body_rot[j].inverse())
+            .angle()
+            .powi(2)
+    });
     let dv = mean_body(&|j| (reference.body_linvel[j] - sim.body_linvel[j]).norm_squared());
     let da = mean_body(&|j| (reference.body_angvel[j] - sim.body_angvel[j]).norm_squared());
     let m = NUM_DOFS as f64;
-    let djp = (0..NUM_DOFS).map(|d| wrap(reference.hinge_angle[d] - sim.hinge_angle[d]).powi(2)).sum::<f64>() / m;
-    let djv = (0..NUM_DOFS).map(|d| (reference.hinge_vel[d] - sim.hinge_vel[d]).powi(2)).sum::<f64>() / m;
-    let power: f64 = (0..NUM_DOFS).map(|d| (sim.torque[d] * sim.hinge_vel[d]).abs()).sum();
+    let djp = (0..NUM_DOFS)
+        .map(|d| wrap(reference.hinge_angle[d] - sim.hinge_angle[d]).powi(2))
+        .sum::<f64>()
+        / m;
+    let djv = (0..NUM_DOFS)
+        .map(|d| (reference.hinge_vel[d] - sim.hinge_vel[d]).powi(2))
+        .sum::<f64>()
+        / m;
+    let power: f64 = (0..NUM_DOFS)
+        .map(|d| (sim.torque[d] * sim.hinge_vel[d]).abs())
+        .sum();
     let mut t = RewardTerms {
         pos: (-cfg.k_pos * dp).exp(),
         rot: (-cfg.k_rot * dq).exp(),
@@ -55,7 +67,12 @@ pub fn reward(sim: &CharacterState, reference: &RefFrame, cfg: &RewardConfig) ->
         energy: -cfg.energy_coef * power,
         ..Default::default()
     };
-    t.track = cfg.w_pos * t.pos + cfg.w_rot * t.rot + cfg.w_vel * t.vel + cfg.w_angvel * t.angvel + cfg.w_joint_pos * t.joint_pos + cfg.w_joint_vel * t.joint_vel;
+    t.track = cfg.w_pos * t.pos
+        + cfg.w_rot * t.rot
+        + cfg.w_vel * t.vel
+        + cfg.w_angvel * t.angvel
+        + cfg.w_joint_pos * t.joint_pos
+        + cfg.w_joint_vel * t.joint_vel;
     t.total = t.track + cfg.energy_weight * t.energy;
     t
 }

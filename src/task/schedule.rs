@@ -58,7 +58,13 @@ pub fn pnn_subsets(lib: &MotionLibrary, columns: usize) -> Result<Vec<Vec<Window
                 })
                 .sum::<f64>()
                 / frames as f64;
-            windows.push(Window { clip: ci, start, end, score, pair });
+            windows.push(Window {
+                clip: ci,
+                start,
+                end,
+                score,
+                pair,
+            });
             start = end;
         }
     }
@@ -69,7 +75,13 @@ pub fn pnn_subsets(lib: &MotionLibrary, columns: usize) -> Result<Vec<Vec<Window
         ));
     }
     // Singles (rising speed), then pairs (falling distance).
-    windows.sort_by(|a, b| a.pair.cmp(&b.pair).then(if a.pair { b.score.total_cmp(&a.score) } else { a.score.total_cmp(&b.score) }));
+    windows.sort_by(|a, b| {
+        a.pair.cmp(&b.pair).then(if a.pair {
+            b.score.total_cmp(&a.score)
+        } else {
+            a.score.total_cmp(&b.score)
+        })
+    });
     // Contiguous groups in schedule order: group k starts at the first window whose preceding
     // duration reaches k/columns of the total, moved if needed so that every group has a window.
     let total: f64 = windows.iter().map(Window::duration).sum();
@@ -81,10 +93,14 @@ pub fn pnn_subsets(lib: &MotionLibrary, columns: usize) -> Result<Vec<Vec<Window
     let mut cuts = vec![0usize; columns + 1];
     cuts[columns] = n;
     for k in 1..columns {
-        let share = (0..n).find(|&i| before[i] >= total * k as f64 / columns as f64 - 1e-9).unwrap_or(n);
+        let share = (0..n)
+            .find(|&i| before[i] >= total * k as f64 / columns as f64 - 1e-9)
+            .unwrap_or(n);
         cuts[k] = share.clamp(cuts[k - 1] + 1, n - (columns - k));
     }
-    let subsets = (0..columns).map(|k| windows[cuts[k]..cuts[k + 1]].to_vec()).collect();
+    let subsets = (0..columns)
+        .map(|k| windows[cuts[k]..cuts[k + 1]].to_vec())
+        .collect();
     Ok(subsets)
 }
 

@@ -9,7 +9,10 @@
 
 use rand::Rng;
 
-use super::{action_to_targets, mean_body_distance, observe, perturb, reward, RewardTerms, TaskConfig, OBS_DIM};
+use super::{
+    action_to_targets, mean_body_distance, observe, perturb, reward, RewardTerms, TaskConfig,
+    OBS_DIM,
+};
 use crate::humanoid::NUM_DOFS;
 use crate::motion::library::{MotionLibrary, RefFrame};
 use crate::sim::{Character, World};
@@ -32,8 +35,15 @@ impl Goals {
     pub fn of_clip(lib: &MotionLibrary, clip: usize, t: f64) -> Goals {
         let a = lib.frame_at(clip, 0, t);
         let pair = lib.clips[clip].clip.is_pair();
-        let b = if pair { lib.frame_at(clip, 1, t) } else { a.shifted(nalgebra::Vector3::new(0.0, SOLO_OFFSET, 0.0)) };
-        Goals { frames: [a, b], pair }
+        let b = if pair {
+            lib.frame_at(clip, 1, t)
+        } else {
+            a.shifted(nalgebra::Vector3::new(0.0, SOLO_OFFSET, 0.0))
+        };
+        Goals {
+            frames: [a, b],
+            pair,
+        }
     }
 
     pub fn of(&self, c: Character) -> &RefFrame {
@@ -49,11 +59,22 @@ pub fn observes_partner(task: &TaskConfig, goals: &Goals) -> bool {
 
 /// Fills the two observation rows (`a`, then `b`) of `obs` (2 x [`OBS_DIM`]); with `noise`, adds the
 /// task's observation noise (training and evaluation), drawn row `a` first.
-pub fn observe_pair(world: &World, goals: &Goals, task: &TaskConfig, mut noise: Option<&mut impl Rng>, obs: &mut [f32]) {
+pub fn observe_pair(
+    world: &World,
+    goals: &Goals,
+    task: &TaskConfig,
+    mut noise: Option<&mut impl Rng>,
+    obs: &mut [f32],
+) {
     let partner = observes_partner(task, goals);
     for c in Character::ALL {
         let row = &mut obs[c.index() * OBS_DIM..(c.index() + 1) * OBS_DIM];
-        observe(world.state(c), goals.of(c), partner.then(|| world.state(c.partner())), row);
+        observe(
+            world.state(c),
+            goals.of(c),
+            partner.then(|| world.state(c.partner())),
+            row,
+        );
         if let Some(rng) = noise.as_deref_mut() {
             perturb::add_obs_noise(row, task, rng);
         }
@@ -64,7 +85,12 @@ pub fn observe_pair(world: &World, goals: &Goals, task: &TaskConfig, mut noise: 
 pub fn targets_of(actions: &[f32], goals: &Goals, task: &TaskConfig) -> [[f64; NUM_DOFS]; 2] {
     let mut targets = [[0.0; NUM_DOFS]; 2];
     for c in Character::ALL {
-        action_to_targets(&actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS], goals.of(c), task, &mut targets[c.index()]);
+        action_to_targets(
+            &actions[c.index() * NUM_DOFS..(c.index() + 1) * NUM_DOFS],
+            goals.of(c),
+            task,
+            &mut targets[c.index()],
+        );
     }
     targets
 }
@@ -81,7 +107,13 @@ pub struct Score {
 /// The second half of a step: sets `targets` as both characters' PD targets, with `throws` may throw
 /// an object as the task's perturbations say, steps the world one control period and scores both
 /// characters against `goals`.
-pub fn advance(world: &mut World, goals: &Goals, targets: &[[f64; NUM_DOFS]; 2], task: &TaskConfig, throws: Option<&mut impl Rng>) -> [Score; 2] {
+pub fn advance(
+    world: &mut World,
+    goals: &Goals,
+    targets: &[[f64; NUM_DOFS]; 2],
+    task: &TaskConfig,
+    throws: Option<&mut impl Rng>,
+) -> [Score; 2] {
     for c in Character::ALL {
         world.set_pd_targets(c, &targets[c.index()]);
     }
@@ -96,7 +128,10 @@ pub fn advance(world: &mut World, goals: &Goals, targets: &[[f64; NUM_DOFS]; 2],
 pub fn score(world: &World, goals: &Goals, task: &TaskConfig) -> [Score; 2] {
     Character::ALL.map(|c| {
         let s = world.state(c);
-        Score { distance: mean_body_distance(s, goals.of(c)), reward: reward(s, goals.of(c), &task.reward) }
+        Score {
+            distance: mean_body_distance(s, goals.of(c)),
+            reward: reward(s, goals.of(c), &task.reward),
+        }
     })
 }
 

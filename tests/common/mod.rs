@@ -25,7 +25,15 @@ pub struct PointMass {
 
 impl PointMass {
     pub fn new(rows: usize) -> PointMass {
-        PointMass { rows, pos: vec![[0.0; 2]; rows], vel: vec![[0.0; 2]; rows], phase: vec![0.0; rows], t: vec![0; rows], rng: ChaCha8Rng::seed_from_u64(0), episodes: 0 }
+        PointMass {
+            rows,
+            pos: vec![[0.0; 2]; rows],
+            vel: vec![[0.0; 2]; rows],
+            phase: vec![0.0; rows],
+            t: vec![0; rows],
+            rng: ChaCha8Rng::seed_from_u64(0),
+            episodes: 0,
+        }
     }
 
     fn target(&self, r: usize) -> ([f32; 2], [f32; 2]) {
@@ -37,14 +45,24 @@ impl PointMass {
         self.phase[r] = self.rng.random_range(0.0..std::f32::consts::TAU);
         self.t[r] = 0;
         let (p, _) = self.target(r);
-        self.pos[r] = [p[0] + self.rng.random_range(-0.2..0.2), p[1] + self.rng.random_range(-0.2..0.2)];
+        self.pos[r] = [
+            p[0] + self.rng.random_range(-0.2..0.2),
+            p[1] + self.rng.random_range(-0.2..0.2),
+        ];
         self.vel[r] = [0.0, 0.0];
         self.episodes += 1;
     }
 
     fn obs_row(&self, r: usize, out: &mut [f32]) {
         let (p, v) = self.target(r);
-        out.copy_from_slice(&[self.pos[r][0] - p[0], self.pos[r][1] - p[1], self.vel[r][0], self.vel[r][1], v[0], v[1]]);
+        out.copy_from_slice(&[
+            self.pos[r][0] - p[0],
+            self.pos[r][1] - p[1],
+            self.vel[r][0],
+            self.vel[r][1],
+            v[0],
+            v[1],
+        ]);
     }
 }
 
@@ -97,8 +115,11 @@ impl RolloutEnv for PointMass {
         self.episodes.to_le_bytes().to_vec()
     }
     fn load_state(&mut self, bytes: &[u8]) -> duet::Result<()> {
-        self.episodes = u64::from_le_bytes(bytes.try_into().map_err(|_| duet::Error::resume("point-mass state", "8 bytes"))?);
+        self.episodes = u64::from_le_bytes(
+            bytes
+                .try_into()
+                .map_err(|_| duet::Error::resume("point-mass state", "8 bytes"))?,
+        );
         Ok(())
     }
 }
-

@@ -15,7 +15,13 @@ pub fn kinematic(root_pos: Vector3<f64>, yaw: f64, hinges: &[(&str, [f64; 3])]) 
     p
 }
 
-pub fn pose(h: &Humanoid, name: &str, root_pos: Vector3<f64>, yaw: f64, hinges: &[(&str, [f64; 3])]) -> BodyPoses {
+pub fn pose(
+    h: &Humanoid,
+    name: &str,
+    root_pos: Vector3<f64>,
+    yaw: f64,
+    hinges: &[(&str, [f64; 3])],
+) -> BodyPoses {
     BodyPoses::from_pose(name, h, &kinematic(root_pos, yaw, hinges))
 }
 
@@ -33,7 +39,10 @@ pub const HANDSHAKE: &[(&str, [f64; 3])] = &[
 /// `a` at x = -0.5 facing +x, `b` at x = +0.5 facing -x, both in the rest pose.
 pub fn facing_pair(h: &Humanoid) -> (BodyPoses, BodyPoses) {
     let z = h.rest_positions()[0].z;
-    (pose(h, "a", Vector3::new(-0.5, 0.0, z), 0.0, &[]), pose(h, "b", Vector3::new(0.5, 0.0, z), std::f64::consts::PI, &[]))
+    (
+        pose(h, "a", Vector3::new(-0.5, 0.0, z), 0.0, &[]),
+        pose(h, "b", Vector3::new(0.5, 0.0, z), std::f64::consts::PI, &[]),
+    )
 }
 
 /// A pair reaching for a hand-shake.
@@ -41,7 +50,13 @@ pub fn handshake_pair(h: &Humanoid) -> (BodyPoses, BodyPoses) {
     let z = h.rest_positions()[0].z - 0.02;
     (
         pose(h, "a", Vector3::new(-0.45, 0.1, z), 0.0, HANDSHAKE),
-        pose(h, "b", Vector3::new(0.45, -0.1, z), std::f64::consts::PI, HANDSHAKE),
+        pose(
+            h,
+            "b",
+            Vector3::new(0.45, -0.1, z),
+            std::f64::consts::PI,
+            HANDSHAKE,
+        ),
     )
 }
 
@@ -49,16 +64,33 @@ pub fn caption(clip: &str, time: f64, names: &[&str]) -> Caption {
     Caption {
         clip: clip.into(),
         time,
-        characters: names.iter().map(|n| CaptionCharacter { name: n.to_string(), mpjpe_mm: Some(23.4), expert: Some(1) }).collect(),
+        characters: names
+            .iter()
+            .map(|n| CaptionCharacter {
+                name: n.to_string(),
+                mpjpe_mm: Some(23.4),
+                expert: Some(1),
+            })
+            .collect(),
     }
 }
 
 pub fn frame(characters: Vec<BodyPoses>, ghosts: Vec<BodyPoses>, clip: &str) -> Frame {
-    let names: Vec<String> = characters.iter().chain(&ghosts).map(|c| c.name.clone()).collect();
+    let names: Vec<String> = characters
+        .iter()
+        .chain(&ghosts)
+        .map(|c| c.name.clone())
+        .collect();
     let mut names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
     names.sort();
     names.dedup();
-    Frame { characters, ghosts, contacts: vec![], objects: vec![], caption: caption(clip, 0.0, &names) }
+    Frame {
+        characters,
+        ghosts,
+        contacts: vec![],
+        objects: vec![],
+        caption: caption(clip, 0.0, &names),
+    }
 }
 
 /// Blue-dominant pixels are character `a`'s, red-dominant ones `b`'s (the ground and sky are grey).

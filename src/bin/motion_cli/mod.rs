@@ -136,7 +136,13 @@ pub fn import(a: ImportArgs) -> Result<()> {
     };
     clip.save(&a.out)?;
     let report = import::inspect(&clip, &humanoid);
-    println!("wrote {} ({} frames, {:.2} s, {} character(s))", a.out.display(), report.frames, report.duration_s, report.characters);
+    println!(
+        "wrote {} ({} frames, {:.2} s, {} character(s))",
+        a.out.display(),
+        report.frames,
+        report.duration_s,
+        report.characters
+    );
     println!("{}", serde_json::to_string(&report)?);
     Ok(())
 }
@@ -149,46 +155,94 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
     println!("source          {}", clip.meta.source);
     println!("licence         {}", clip.meta.licence);
     println!("synthetic       {}", clip.meta.synthetic);
-    println!("frames          {} at {} fps ({:.2} s), {} character(s)", r.frames, r.fps, r.duration_s, r.characters);
+    println!(
+        "frames          {} at {} fps ({:.2} s), {} character(s)",
+        r.frames, r.fps, r.duration_s, r.characters
+    );
     for (c, h) in r.root_height_range_m.iter().enumerate() {
-        println!("root height {}   {:.3} .. {:.3} m", ["a", "b"][c], h[0], h[1]);
+        println!(
+            "root height {}   {:.3} .. {:.3} m",
+            ["a", "b"][c],
+            h[0],
+            h[1]
+        );
     }
     println!("foot penetration max {:.2} cm", r.foot_penetration_cm_max);
     match (r.bone_dir_err_deg_mean, r.bone_dir_err_deg_max) {
         (Some(m), Some(x)) => {
             println!("bone direction error mean {m:.2} deg, max {x:.2} deg (measured at import)");
-            for (c, bones) in clip.meta.retarget.iter().flat_map(|r| r.bone_dir_err_deg_per_bone.iter().enumerate()) {
-                let worst: Vec<String> = bones.iter().filter(|(_, e)| *e >= 1.0).map(|(n, e)| format!("{n} {e:.1}")).collect();
+            for (c, bones) in clip
+                .meta
+                .retarget
+                .iter()
+                .flat_map(|r| r.bone_dir_err_deg_per_bone.iter().enumerate())
+            {
+                let worst: Vec<String> = bones
+                    .iter()
+                    .filter(|(_, e)| *e >= 1.0)
+                    .map(|(n, e)| format!("{n} {e:.1}"))
+                    .collect();
                 if !worst.is_empty() {
-                    println!("  {}: bones over 1 deg: {}", ["a", "b"][c.min(1)], worst.join(", "));
+                    println!(
+                        "  {}: bones over 1 deg: {}",
+                        ["a", "b"][c.min(1)],
+                        worst.join(", ")
+                    );
                 }
             }
         }
-        _ => println!("bone direction error: not measured (source has no skeleton of its own to compare)"),
+        _ => println!(
+            "bone direction error: not measured (source has no skeleton of its own to compare)"
+        ),
     }
     if let Some(h) = r.hand_dist_min_m {
-        let src = r.source_hand_dist_min_m.map_or("unknown".to_string(), |s| format!("{s:.3} m"));
+        let src = r
+            .source_hand_dist_min_m
+            .map_or("unknown".to_string(), |s| format!("{s:.3} m"));
         println!("closest hand distance {h:.3} m (source {src})");
     }
     if let Some(c) = &r.contact {
-        let at = c.penetration_at.as_ref().map_or(String::new(), |(f, a, b)| format!(" at frame {f} (a {a}, b {b})"));
-        println!("penetration max {:.1} mm{at} (bar {:.0} mm)", 1000.0 * c.penetration_max_m, 1000.0 * contact::MAX_PENETRATION_M);
+        let at = c
+            .penetration_at
+            .as_ref()
+            .map_or(String::new(), |(f, a, b)| {
+                format!(" at frame {f} (a {a}, b {b})")
+            });
+        println!(
+            "penetration max {:.1} mm{at} (bar {:.0} mm)",
+            1000.0 * c.penetration_max_m,
+            1000.0 * contact::MAX_PENETRATION_M
+        );
         println!(
             "contact frames  {} of {} ({:.1} %): {}",
             c.contact_frames.len(),
             r.frames,
             100.0 * c.contact_share,
-            if c.contact_frames.is_empty() { "none".to_string() } else { contact::frame_ranges(&c.contact_frames) }
+            if c.contact_frames.is_empty() {
+                "none".to_string()
+            } else {
+                contact::frame_ranges(&c.contact_frames)
+            }
         );
         println!("contact kinds   {}", c.kinds().join(", "));
         for t in &c.touching {
-            println!("  a {:<10} b {:<10} {:>3} frames, {:.2}-{:.2} s", t.a, t.b, t.frames, t.first as f64 / r.fps, t.last as f64 / r.fps);
+            println!(
+                "  a {:<10} b {:<10} {:>3} frames, {:.2}-{:.2} s",
+                t.a,
+                t.b,
+                t.frames,
+                t.first as f64 / r.fps,
+                t.last as f64 / r.fps
+            );
         }
     }
     if !clip.meta.description.is_empty() {
         println!("notes           {}", clip.meta.description);
     }
-    println!("{}", serde_json::to_string(&r).context("report serialises")?);
+    println!(
+        "{}",
+        serde_json::to_string(&r).context("report serialises")?
+    );
     Ok(())
 }
 

@@ -60,7 +60,9 @@ pub struct DistillArgs {
 pub fn run(a: DistillArgs) -> Result<()> {
     let mut teachers = Vec::new();
     for spec in &a.teachers {
-        let Some((clip, dir)) = spec.split_once('=') else { bail!("--teacher `{spec}`: expected CLIP=POLICY_DIR") };
+        let Some((clip, dir)) = spec.split_once('=') else {
+            bail!("--teacher `{spec}`: expected CLIP=POLICY_DIR")
+        };
         teachers.push((clip.to_string(), PathBuf::from(dir)));
     }
     let req = DistillRequest {
@@ -82,6 +84,9 @@ pub fn run(a: DistillArgs) -> Result<()> {
         keep_best: a.keep_best as usize,
     };
     let o = run_distillation(&req, &mut Bar::default())?;
-    println!("{}", serde_json::json!({"samples": o.samples, "rows": o.rows, "wall_s": o.wall_s, "policy": o.policy_dir.display().to_string()}));
+    println!(
+        "{}",
+        serde_json::json!({"samples": o.samples, "rows": o.rows, "wall_s": o.wall_s, "policy": o.policy_dir.display().to_string()})
+    );
     Ok(())
 }

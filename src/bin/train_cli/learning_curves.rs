@@ -24,17 +24,33 @@ pub struct CurvesArgs {
 }
 
 pub fn curves(a: CurvesArgs) -> Result<()> {
-    let at: Vec<f64> = a.at.split(',').map(|x| x.trim().parse::<f64>().with_context(|| format!("--at: `{x}` is not a sample count"))).collect::<Result<_>>()?;
+    let at: Vec<f64> =
+        a.at.split(',')
+            .map(|x| {
+                x.trim()
+                    .parse::<f64>()
+                    .with_context(|| format!("--at: `{x}` is not a sample count"))
+            })
+            .collect::<Result<_>>()?;
     let runs: Vec<(String, PathBuf)> = a
         .runs
         .iter()
         .map(|spec| match spec.split_once('=') {
             Some((n, d)) => (n.to_string(), PathBuf::from(d)),
-            None => (Path::new(spec).file_name().map_or(spec.clone(), |f| f.to_string_lossy().to_string()), PathBuf::from(spec)),
+            None => (
+                Path::new(spec)
+                    .file_name()
+                    .map_or(spec.clone(), |f| f.to_string_lossy().to_string()),
+                PathBuf::from(spec),
+            ),
         })
         .collect();
     let c = learning_curves(&runs, &at, &a.out, &mut Bar::default())?;
     print!("{}", c.table);
-    println!("wrote {} and {}", c.mpjpe_png.display(), c.success_png.display());
+    println!(
+        "wrote {} and {}",
+        c.mpjpe_png.display(),
+        c.success_png.display()
+    );
     Ok(())
 }

@@ -127,9 +127,19 @@ impl From<&TrainArgs> for TrainRequest {
 
 impl EvalArgs {
     fn request(&self) -> Result<EvalRequest> {
-        let policy = self.policy.clone().context("--policy: a policy directory is needed without --bag")?;
+        let policy = self
+            .policy
+            .clone()
+            .context("--policy: a policy directory is needed without --bag")?;
         let throw_masses = match &self.throw_masses {
-            Some(list) => list.split(',').map(|m| m.trim().parse::<f64>().with_context(|| format!("--throw-masses: `{m}` is not a mass in kg"))).collect::<Result<_>>()?,
+            Some(list) => list
+                .split(',')
+                .map(|m| {
+                    m.trim()
+                        .parse::<f64>()
+                        .with_context(|| format!("--throw-masses: `{m}` is not a mass in kg"))
+                })
+                .collect::<Result<_>>()?,
             None => Vec::new(),
         };
         Ok(EvalRequest {
@@ -148,14 +158,20 @@ impl EvalArgs {
 
 /// A comma-separated list of clip names.
 pub fn split_names(s: &Option<String>) -> Option<Vec<String>> {
-    s.as_ref().map(|s| s.split(',').map(|n| n.trim().to_string()).filter(|n| !n.is_empty()).collect())
+    s.as_ref().map(|s| {
+        s.split(',')
+            .map(|n| n.trim().to_string())
+            .filter(|n| !n.is_empty())
+            .collect()
+    })
 }
 
 /// A flag that Ctrl-C sets (installed once per process: `train` and `compare` share it).
 pub fn ctrl_c_flag() -> Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .context("installing the Ctrl-C handler")?;
     Ok(stop)
 }
 
@@ -173,7 +189,10 @@ impl Progress for Bar {
 
     fn start(&mut self, total_samples: u64, samples: u64) {
         let bar = ProgressBar::new(total_samples);
-        bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} samples  {msg}  ETA {eta}").expect("valid template"));
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} samples  {msg}  ETA {eta}")
+                .expect("valid template"),
+        );
         bar.set_position(samples);
         self.0 = Some(bar);
     }
@@ -181,7 +200,10 @@ impl Progress for Bar {
     fn update(&mut self, f: &UpdateFigures) {
         if let Some(bar) = &self.0 {
             bar.set_position(f.samples);
-            bar.set_message(format!("reward {:.3}  MPJPE {:.0} mm  success {:.2}  {:.0} samples/s  experts {}", f.mean_reward, f.mpjpe_mm, f.success, f.samples_per_s, f.experts_in_use));
+            bar.set_message(format!(
+                "reward {:.3}  MPJPE {:.0} mm  success {:.2}  {:.0} samples/s  experts {}",
+                f.mean_reward, f.mpjpe_mm, f.success, f.samples_per_s, f.experts_in_use
+            ));
         }
     }
 
@@ -196,7 +218,12 @@ pub fn train(args: TrainArgs) -> Result<()> {
     let stop = ctrl_c_flag()?;
     // Under `mpirun -n K` (the `mpi` feature) the K processes are the ranks of one run (docs/cluster.md).
     let comm = duet::collective::from_environment()?;
-    let o = run_training(&TrainRequest::from(&args), &stop, comm.clone(), &mut Bar::default())?;
+    let o = run_training(
+        &TrainRequest::from(&args),
+        &stop,
+        comm.clone(),
+        &mut Bar::default(),
+    )?;
     if comm.rank() != 0 {
         return Ok(());
     }
@@ -224,9 +251,15 @@ pub struct ExportPolicyArgs {
 pub fn export_policy(args: ExportPolicyArgs) -> Result<()> {
     let e = export(&args.run, &args.out)?;
     if !e.record_copied {
-        eprintln!("{} is missing: the policy keeps the default task settings", args.run.join("policy/run.yaml").display());
+        eprintln!(
+            "{} is missing: the policy keeps the default task settings",
+            args.run.join("policy/run.yaml").display()
+        );
     }
-    println!("{}", serde_json::json!({"policy": args.out, "checkpoint": e.checkpoint, "update": e.update}));
+    println!(
+        "{}",
+        serde_json::json!({"policy": args.out, "checkpoint": e.checkpoint, "update": e.update})
+    );
     Ok(())
 }
 
@@ -237,12 +270,25 @@ pub fn export_policy(args: ExportPolicyArgs) -> Result<()> {
 pub fn train_each(args: TrainArgs) -> Result<()> {
     let stop = ctrl_c_flag()?;
     let comm = duet::collective::from_environment()?;
-    let clips = split_names(&args.clips).context("train-each: --clips names the runs (one per clip)")?;
+    let clips =
+        split_names(&args.clips).context("train-each: --clips names the runs (one per clip)")?;
     for clip in clips.iter().skip(comm.rank()).step_by(comm.size()) {
         let out = args.out.join(clip);
-        let has_checkpoints = duet::ppo::checkpoint::list(&out.join("checkpoints")).map(|c| !c.is_empty()).unwrap_or(false);
-        let run = TrainArgs { clips: Some(clip.clone()), out, resume: args.resume && has_checkpoints, ..args.clone() };
-        let o = run_training(&TrainRequest::from(&run), &stop, Arc::new(duet::collective::Single), &mut Bar::default())?;
+        let has_checkpoints = duet::ppo::checkpoint::list(&out.join("checkpoints"))
+            .map(|c| !c.is_empty())
+            .unwrap_or(false);
+        let run = TrainArgs {
+            clips: Some(clip.clone()),
+            out,
+            resume: args.resume && has_checkpoints,
+            ..args.clone()
+        };
+        let o = run_training(
+            &TrainRequest::from(&run),
+            &stop,
+            Arc::new(duet::collective::Single),
+            &mut Bar::default(),
+        )?;
         println!(
             "{}",
             serde_json::json!({"rank": comm.rank(), "clip": clip, "samples": o.samples, "updates": o.updates, "wall_s": o.wall_s, "samples_per_s": o.samples_per_s, "policy": o.policy_dir, "stopped": o.stopped})
@@ -256,7 +302,12 @@ pub fn train_each(args: TrainArgs) -> Result<()> {
 
 pub fn eval(args: EvalArgs) -> Result<()> {
     if let Some(bag) = &args.bag {
-        return eval_bag(bag, &args.namespace, args.source.as_deref(), args.from_stamp);
+        return eval_bag(
+            bag,
+            &args.namespace,
+            args.source.as_deref(),
+            args.from_stamp,
+        );
     }
     let (report, summary) = evaluate_policy(&args.request()?)?;
     print!("{}", table(&report, &summary));
@@ -265,14 +316,44 @@ pub fn eval(args: EvalArgs) -> Result<()> {
 }
 
 /// `eval --bag`: a table per character and, last, one JSON line with `success` and `mpjpe_mm` as `eval`'s.
-fn eval_bag(bag: &Path, namespace: &str, source: Option<&str>, from_stamp: Option<f64>) -> Result<()> {
-    let r = duet::ros::bag::evaluate_bag(bag, namespace, source, from_stamp, &Humanoid::default_description())?;
+fn eval_bag(
+    bag: &Path,
+    namespace: &str,
+    source: Option<&str>,
+    from_stamp: Option<f64>,
+) -> Result<()> {
+    let r = duet::ros::bag::evaluate_bag(
+        bag,
+        namespace,
+        source,
+        from_stamp,
+        &Humanoid::default_description(),
+    )?;
     println!("| character | frames | success | MPJPE mm | node's MPJPE mm | worst frame mm | falls | partner impulse N s (sum / max) | object impulse N s (sum / max) |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for c in &r.characters {
-        println!("| {} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {:.2} / {:.2} | {:.2} / {:.2} |", c.name, c.frames, if c.success { "yes" } else { "no" }, c.mpjpe_mm, c.status_mpjpe_mm, c.worst_frame_mm, c.falls, c.partner_impulse_ns, c.partner_impulse_max_ns, c.object_impulse_ns, c.object_impulse_max_ns);
+        println!(
+            "| {} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {:.2} / {:.2} | {:.2} / {:.2} |",
+            c.name,
+            c.frames,
+            if c.success { "yes" } else { "no" },
+            c.mpjpe_mm,
+            c.status_mpjpe_mm,
+            c.worst_frame_mm,
+            c.falls,
+            c.partner_impulse_ns,
+            c.partner_impulse_max_ns,
+            c.object_impulse_ns,
+            c.object_impulse_max_ns
+        );
     }
-    println!("| both | {} | {:.0}% | {:.1} | | | {} | | |", r.frames, 100.0 * r.success, r.mpjpe_mm, r.characters.iter().map(|c| c.falls).sum::<usize>());
+    println!(
+        "| both | {} | {:.0}% | {:.1} | | | {} | | |",
+        r.frames,
+        100.0 * r.success,
+        r.mpjpe_mm,
+        r.characters.iter().map(|c| c.falls).sum::<usize>()
+    );
     eprintln!("{}: {} of {} states scored over {:.2} s; reference from the stream {}, from the markers' ghost {}; {} steps with a fall scored with the status's figures (the state shows the reset)", bag.display(), r.frames, r.states, r.span_s, r.reference_from_stream, r.reference_from_ghost, r.fall_frames);
     let summary = serde_json::json!({
         "bag": bag,

@@ -28,7 +28,14 @@ pub struct ShipArgs {
 }
 
 pub fn ship(args: ShipArgs) -> Result<()> {
-    let req = ShipRequest { run: args.run, name: args.name, command: args.command, test_split: args.test_split, test_clips: split_names(&args.test_clips), into: args.into };
+    let req = ShipRequest {
+        run: args.run,
+        name: args.name,
+        command: args.command,
+        test_split: args.test_split,
+        test_clips: split_names(&args.test_clips),
+        into: args.into,
+    };
     println!("{}", run_ship(&req)?);
     Ok(())
 }

@@ -36,6 +36,9 @@ pub struct CompareRequest {
     pub studies: Option<Vec<Study>>,
     /// Rebuild the tables from the runs and evaluations already there; train and evaluate nothing.
     pub tables_only: bool,
+    /// Train and evaluate only the runs of these of the plan's seeds (default: all), so that each
+    /// seed can run in its own process; the page covers every seed either way.
+    pub seeds: Option<Vec<u64>>,
 }
 
 /// One of the paper's experiments.
@@ -77,6 +80,10 @@ pub struct Plan {
     pub test_clips: Option<Vec<String>>,
     /// Every run's budget in samples (character-steps).
     pub samples: u64,
+    /// Train every run once per seed (`NAME-seedN`; the tables give the mean and each seed's figure).
+    /// Absent or empty: once, with the config's seed, under the run's plain name.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<u64>,
     pub studies: Vec<Study>,
     #[serde(default)]
     pub robustness: RobustnessPlan,
@@ -99,7 +106,12 @@ pub struct RobustnessPlan {
 
 impl Default for RobustnessPlan {
     fn default() -> RobustnessPlan {
-        RobustnessPlan { retrain: true, throw_masses: vec![3.0, 7.0, 15.0], obs_noise: vec![0.1, 0.3, 0.7], train_obs_noise: 0.3 }
+        RobustnessPlan {
+            retrain: true,
+            throw_masses: vec![3.0, 7.0, 15.0],
+            obs_noise: vec![0.1, 0.3, 0.7],
+            train_obs_noise: 0.3,
+        }
     }
 }
 
@@ -107,20 +119,57 @@ impl Plan {
     pub fn from_file(path: &Path) -> Result<Plan> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let plan: Plan = serde_yaml::from_str(&text).map_err(|e| Error::Parse { file: file.clone(), msg: format!("not a comparison plan: {e}") })?;
-        let invalid = |field: &str, msg: &str| Error::Invalid { file: file.clone(), field: field.into(), msg: msg.into() };
+        let plan: Plan = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
+            file: file.clone(),
+            msg: format!("not a comparison plan: {e}"),
+        })?;
+        let invalid = |field: &str, msg: &str| Error::Invalid {
+            file: file.clone(),
+            field: field.into(),
+            msg: msg.into(),
+        };
         if plan.samples == 0 {
             return Err(invalid("samples", "must be positive"));
         }
         if plan.studies.is_empty() {
             return Err(invalid("studies", "is empty"));
         }
+        if plan
+            .seeds
+            .iter()
+            .enumerate()
+            .any(|(i, s)| plan.seeds[..i].contains(s))
+        {
+            return Err(invalid("seeds", "names a seed twice"));
+        }
         let r = &plan.robustness;
-        if r.throw_masses.iter().chain(&r.obs_noise).chain([&r.train_obs_noise]).any(|v| !(*v > 0.0 && v.is_finite())) {
-            return Err(invalid("robustness", "masses and noise scales must be positive numbers"));
+        if r.throw_masses
+            .iter()
+            .chain(&r.obs_noise)
+            .chain([&r.train_obs_noise])
+            .any(|v| !(*v > 0.0 && v.is_finite()))
+        {
+            return Err(invalid(
+                "robustness",
+                "masses and noise scales must be positive numbers",
+            ));
         }
         Ok(plan)
     }
+
+    /// The seeds runs are trained with: `None` is the config's own seed under the plain run name.
+    pub fn seed_list(&self) -> Vec<Option<u64>> {
+        if self.seeds.is_empty() {
+            vec![None]
+        } else {
+            self.seeds.iter().map(|s| Some(*s)).collect()
+        }
+    }
+}
+
+/// The directory name of run `name` trained with `seed` (the plain name without a plan seed).
+pub fn seeded_name(name: &str, seed: Option<u64>) -> String {
+    seed.map_or(name.to_string(), |s| format!("{name}-seed{s}"))
 }
 
 /// One training run of the comparison.
@@ -145,8 +194,29 @@ fn arch_label(a: Arch) -> &'static str {
     }
 }
 
-/// The runs the studies need, in order, each once.
+/// The runs the studies need, in order, each once per seed of the plan: all runs of the first seed
+/// before any of the second (a comparison stopped early has one whole seed).
 pub fn runs_of(plan: &Plan, base: &TrainConfig, studies: &[Study]) -> Vec<RunSpec> {
+    let runs = unseeded_runs(plan, base, studies);
+    plan.seed_list()
+        .into_iter()
+        .flat_map(|seed| {
+            runs.iter().map(move |r| {
+                let mut cfg = r.cfg.clone();
+                if let Some(s) = seed {
+                    cfg.seed = s;
+                }
+                RunSpec {
+                    name: seeded_name(&r.name, seed),
+                    cfg,
+                }
+            })
+        })
+        .collect()
+}
+
+/// The runs the studies need, by plain name, in order, each once.
+fn unseeded_runs(plan: &Plan, base: &TrainConfig, studies: &[Study]) -> Vec<RunSpec> {
     let with = |f: &dyn Fn(&mut TrainConfig)| {
         let mut c = base.clone();
         c.ppo.total_samples = plan.samples;
@@ -162,21 +232,29 @@ pub fn runs_of(plan: &Plan, base: &TrainConfig, studies: &[Study]) -> Vec<RunSpe
     };
     for s in studies {
         match s {
-            Study::Tracking => TRAINING_ORDER.iter().for_each(|a| add(a.name().into(), arch(*a))),
+            Study::Tracking => TRAINING_ORDER
+                .iter()
+                .for_each(|a| add(a.name().into(), arch(*a))),
             Study::Experts => add("progressive".into(), arch(Arch::Progressive)),
             Study::Robustness => {
                 for a in TRAINING_ORDER {
                     if plan.robustness.retrain {
                         let masses = plan.robustness.throw_masses.clone();
-                        add(format!("{}-throws", a.name()), with(&|c: &mut TrainConfig| {
-                            c.network.arch = a;
-                            c.task.throw_masses = masses.clone();
-                        }));
+                        add(
+                            format!("{}-throws", a.name()),
+                            with(&|c: &mut TrainConfig| {
+                                c.network.arch = a;
+                                c.task.throw_masses = masses.clone();
+                            }),
+                        );
                         let noise = plan.robustness.train_obs_noise;
-                        add(format!("{}-noise", a.name()), with(&|c: &mut TrainConfig| {
-                            c.network.arch = a;
-                            c.task.obs_noise = noise;
-                        }));
+                        add(
+                            format!("{}-noise", a.name()),
+                            with(&|c: &mut TrainConfig| {
+                                c.network.arch = a;
+                                c.task.obs_noise = noise;
+                            }),
+                        );
                     } else {
                         add(a.name().into(), arch(a));
                     }
@@ -185,18 +263,24 @@ pub fn runs_of(plan: &Plan, base: &TrainConfig, studies: &[Study]) -> Vec<RunSpe
             Study::Ablation => {
                 add("progressive".into(), arch(Arch::Progressive));
                 for (name, f) in ablations() {
-                    add(format!("progressive-{name}"), with(&|c: &mut TrainConfig| {
-                        c.network.arch = Arch::Progressive;
-                        f(c);
-                    }));
+                    add(
+                        format!("progressive-{name}"),
+                        with(&|c: &mut TrainConfig| {
+                            c.network.arch = Arch::Progressive;
+                            f(c);
+                        }),
+                    );
                 }
             }
             Study::Sampling => {
                 for (name, sampling) in SAMPLINGS {
-                    add(sampling_run(name, sampling, base), with(&|c: &mut TrainConfig| {
-                        c.network.arch = Arch::Progressive;
-                        c.task.sampling = sampling;
-                    }));
+                    add(
+                        sampling_run(name, sampling, base),
+                        with(&|c: &mut TrainConfig| {
+                            c.network.arch = Arch::Progressive;
+                            c.task.sampling = sampling;
+                        }),
+                    );
                 }
             }
         }
@@ -211,7 +295,9 @@ fn ablations() -> [Ablation; 3] {
     [
         ("no-pss", |c| c.progressive.progressive_sampling = false),
         ("no-adapters", |c| c.progressive.adapters = false),
-        ("no-adapter-loss", |c| c.progressive.adapter_loss_weight = 0.0),
+        ("no-adapter-loss", |c| {
+            c.progressive.adapter_loss_weight = 0.0
+        }),
     ]
 }
 
@@ -224,8 +310,12 @@ fn sampling_run(name: &str, sampling: Sampling, base: &TrainConfig) -> String {
     }
 }
 
-const SAMPLINGS: [(&str, Sampling); 4] =
-    [("uniform", Sampling::Uniform), ("duration", Sampling::Duration), ("success-rate", Sampling::SuccessRate), ("tracking-reward", Sampling::Softmax)];
+const SAMPLINGS: [(&str, Sampling); 4] = [
+    ("uniform", Sampling::Uniform),
+    ("duration", Sampling::Duration),
+    ("success-rate", Sampling::SuccessRate),
+    ("tracking-reward", Sampling::Softmax),
+];
 
 /// An evaluation of a run's policy, cached under its key.
 struct EvalJob {
@@ -263,12 +353,36 @@ fn read_figures(csv: &Path) -> Result<RunFigures> {
     let text = std::fs::read_to_string(csv).map_err(|e| Error::io(csv, e))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).ok_or_else(|| Error::Parse { file: csv.display().to_string(), msg: format!("no column `{name}`") });
-    let (samples_c, track_c, success_c, experts_c, activated_c, rollout_c, update_c) =
-        (col("samples")?, col("mean_track_reward")?, col("success")?, col("experts_in_use")?, col("activated")?, col("rollout_s")?, col("update_s")?);
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| Error::Parse {
+                file: csv.display().to_string(),
+                msg: format!("no column `{name}`"),
+            })
+    };
+    let (samples_c, track_c, success_c, experts_c, activated_c, rollout_c, update_c) = (
+        col("samples")?,
+        col("mean_track_reward")?,
+        col("success")?,
+        col("experts_in_use")?,
+        col("activated")?,
+        col("rollout_s")?,
+        col("update_s")?,
+    );
     let episode_c = col("episode_s").ok();
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect()).collect();
-    let mut f = RunFigures { updates: rows.len() as u64, ..RunFigures::default() };
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let mut f = RunFigures {
+        updates: rows.len() as u64,
+        ..RunFigures::default()
+    };
     for r in &rows {
         let dt = r[rollout_c] + r[update_c];
         f.training_s += dt;
@@ -285,7 +399,11 @@ fn read_figures(csv: &Path) -> Result<RunFigures> {
     }
     let late = &rows[rows.len() - (rows.len() / 10).max(1).min(rows.len())..];
     let mean = |c: usize| {
-        let v: Vec<f64> = late.iter().map(|r| r[c]).filter(|v| v.is_finite()).collect();
+        let v: Vec<f64> = late
+            .iter()
+            .map(|r| r[c])
+            .filter(|v| v.is_finite())
+            .collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
     f.late_success = mean(success_c);
@@ -305,18 +423,62 @@ struct Results {
 }
 
 impl Results {
-    fn eval(&self, key: &str) -> Option<&serde_json::Value> {
-        self.evals.get(key)
+    /// Evaluation `RUN--WHAT` of a run (by its plain name), one entry per seed of the plan.
+    fn evals(&self, run: &str, what: &str) -> Vec<Option<&serde_json::Value>> {
+        self.plan
+            .seed_list()
+            .into_iter()
+            .map(|s| self.evals.get(&format!("{}--{what}", seeded_name(run, s))))
+            .collect()
+    }
+
+    /// A run's figures (by its plain name), one entry per seed of the plan.
+    fn figures(&self, run: &str) -> Vec<Option<&RunFigures>> {
+        self.plan
+            .seed_list()
+            .into_iter()
+            .map(|s| self.runs.get(&seeded_name(run, s)))
+            .collect()
     }
 }
 
-fn eval_jobs(plan: &Plan, base: &TrainConfig, studies: &[Study], out: &Path, runs: &BTreeMap<String, RunFigures>) -> Vec<EvalJob> {
-    let policy = |run: &str| out.join("runs").join(run).join("policy");
+/// The evaluations the studies need, for every seed of the plan.
+fn eval_jobs(
+    plan: &Plan,
+    base: &TrainConfig,
+    studies: &[Study],
+    out: &Path,
+    runs: &BTreeMap<String, RunFigures>,
+) -> Vec<EvalJob> {
     let mut jobs: Vec<EvalJob> = Vec::new();
-    let mut add = |key: String, run: &str, req: EvalRequest| {
-        if !jobs.iter().any(|j| j.key == key) {
-            jobs.push(EvalJob { key, run: run.to_string(), req });
+    for seed in plan.seed_list() {
+        for job in seed_eval_jobs(plan, base, studies, out, runs, seed) {
+            if !jobs.iter().any(|j| j.key == job.key) {
+                jobs.push(job);
+            }
         }
+    }
+    jobs
+}
+
+/// The evaluations of one seed's runs, keyed `RUN--WHAT` by the seeded run name.
+fn seed_eval_jobs(
+    plan: &Plan,
+    base: &TrainConfig,
+    studies: &[Study],
+    out: &Path,
+    runs: &BTreeMap<String, RunFigures>,
+    seed: Option<u64>,
+) -> Vec<EvalJob> {
+    let name = |run: &str| seeded_name(run, seed);
+    let policy = |run: &str| out.join("runs").join(name(run)).join("policy");
+    let mut jobs: Vec<EvalJob> = Vec::new();
+    let mut add = |run: &str, what: String, req: EvalRequest| {
+        jobs.push(EvalJob {
+            key: format!("{}--{what}", name(run)),
+            run: name(run),
+            req,
+        })
     };
     let train = |run: &str| EvalRequest::of(&policy(run));
     let test = |run: &str| {
@@ -325,34 +487,45 @@ fn eval_jobs(plan: &Plan, base: &TrainConfig, studies: &[Study], out: &Path, run
         a.clips = plan.test_clips.clone();
         a
     };
-    let train_and_test = |add: &mut dyn FnMut(String, &str, EvalRequest), run: &str| {
-        add(format!("{run}--train"), run, train(run));
-        add(format!("{run}--test"), run, test(run));
+    let train_and_test = |add: &mut dyn FnMut(&str, String, EvalRequest), run: &str| {
+        add(run, "train".into(), train(run));
+        add(run, "test".into(), test(run));
     };
     for s in studies {
         match s {
-            Study::Tracking => ARCHS.iter().for_each(|a| train_and_test(&mut add, a.name())),
+            Study::Tracking => ARCHS
+                .iter()
+                .for_each(|a| train_and_test(&mut add, a.name())),
             Study::Experts => {
-                let experts = runs.get("progressive").map_or(0, |f| f.expert_training_s.len());
+                let experts = runs
+                    .get(&name("progressive"))
+                    .map_or(0, |f| f.expert_training_s.len());
                 for k in 1..=experts {
                     let mut a = test("progressive");
                     a.experts = Some(k);
-                    add(format!("progressive--test--experts{k}"), "progressive", a);
+                    add("progressive", format!("test--experts{k}"), a);
                 }
             }
             Study::Robustness => {
                 let r = &plan.robustness;
                 for a in ARCHS {
-                    let (throws, noise) = if r.retrain { (format!("{}-throws", a.name()), format!("{}-noise", a.name())) } else { (a.name().to_string(), a.name().to_string()) };
+                    let (throws, noise) = if r.retrain {
+                        (
+                            format!("{}-throws", a.name()),
+                            format!("{}-noise", a.name()),
+                        )
+                    } else {
+                        (a.name().to_string(), a.name().to_string())
+                    };
                     for m in &r.throw_masses {
                         let mut e = train(&throws);
                         e.throw_masses = vec![*m];
-                        add(format!("{throws}--train--throw{m}kg"), &throws, e);
+                        add(&throws, format!("train--throw{m}kg"), e);
                     }
                     for n in &r.obs_noise {
                         let mut e = train(&noise);
                         e.obs_noise = *n;
-                        add(format!("{noise}--train--noise{n}"), &noise, e);
+                        add(&noise, format!("train--noise{n}"), e);
                     }
                 }
             }
@@ -365,7 +538,7 @@ fn eval_jobs(plan: &Plan, base: &TrainConfig, studies: &[Study], out: &Path, run
             Study::Sampling => {
                 for (name, sampling) in SAMPLINGS {
                     let run = sampling_run(name, sampling, base);
-                    add(format!("{run}--train"), &run, train(&run));
+                    add(&run, "train".into(), train(&run));
                 }
             }
         }
@@ -376,11 +549,29 @@ fn eval_jobs(plan: &Plan, base: &TrainConfig, studies: &[Study], out: &Path, run
 /// Trains the runs the request's studies need that are not finished (until `stop` is set), evaluates
 /// them, and rebuilds the results page from everything the directory holds; returns the page's path.
 /// With `tables_only` it trains and evaluates nothing.
-pub fn compare(req: &CompareRequest, stop: &Arc<AtomicBool>, progress: &mut dyn Progress) -> Result<PathBuf> {
+pub fn compare(
+    req: &CompareRequest,
+    stop: &Arc<AtomicBool>,
+    progress: &mut dyn Progress,
+) -> Result<PathBuf> {
     let plan = Plan::from_file(&req.plan)?;
     let studies: Vec<Study> = req.studies.clone().unwrap_or_else(|| plan.studies.clone());
     let base = TrainConfig::from_file(&plan.config)?;
-    let runs = runs_of(&plan, &base, &studies);
+    let mut runs_plan = plan.clone();
+    if let Some(only) = &req.seeds {
+        if let Some(s) = only.iter().find(|s| !plan.seeds.contains(s)) {
+            return Err(Error::usage(
+                "--seeds",
+                format!(
+                    "seed {s} is not one of the plan's seeds {:?} ({})",
+                    plan.seeds,
+                    req.plan.display()
+                ),
+            ));
+        }
+        runs_plan.seeds = only.clone();
+    }
+    let runs = runs_of(&runs_plan, &base, &studies);
     // The page covers the whole plan (and any study named beyond it), whichever studies this
     // invocation trains: a run of one study must not drop the tables of another.
     let mut page_studies = plan.studies.clone();
@@ -391,7 +582,7 @@ pub fn compare(req: &CompareRequest, stop: &Arc<AtomicBool>, progress: &mut dyn 
     let evals_dir = req.out.join("evals");
     std::fs::create_dir_all(&evals_dir).map_err(|e| Error::io(&evals_dir, e))?;
     let plan_copy = req.out.join("plan.yaml");
-    std::fs::write(&plan_copy, serde_yaml::to_string(&plan)?).map_err(|e| Error::io(&plan_copy, e))?;
+    write_whole(&plan_copy, serde_yaml::to_string(&plan)?.as_bytes())?;
     let mut stopped = false;
     for run in &runs {
         let dir = req.out.join("runs").join(&run.name);
@@ -401,9 +592,17 @@ pub fn compare(req: &CompareRequest, stop: &Arc<AtomicBool>, progress: &mut dyn 
         }
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         let config_path = dir.join("config.yaml");
-        std::fs::write(&config_path, serde_yaml::to_string(&run.cfg)?).map_err(|e| Error::io(&config_path, e))?;
-        let resume = crate::ppo::checkpoint::list(&dir.join("checkpoints")).map(|l| !l.is_empty()).unwrap_or(false);
-        progress.note(&format!("compare: run `{}` ({}){}", run.name, run.cfg.network.arch.name(), if resume { ", resuming" } else { "" }));
+        std::fs::write(&config_path, serde_yaml::to_string(&run.cfg)?)
+            .map_err(|e| Error::io(&config_path, e))?;
+        let resume = crate::ppo::checkpoint::list(&dir.join("checkpoints"))
+            .map(|l| !l.is_empty())
+            .unwrap_or(false);
+        progress.note(&format!(
+            "compare: run `{}` ({}){}",
+            run.name,
+            run.cfg.network.arch.name(),
+            if resume { ", resuming" } else { "" }
+        ));
         let t = TrainRequest {
             config: config_path.clone(),
             data: plan.data.clone(),
@@ -420,20 +619,35 @@ pub fn compare(req: &CompareRequest, stop: &Arc<AtomicBool>, progress: &mut dyn 
         };
         let outcome = train(&t, stop, Arc::new(crate::collective::Single), progress)?;
         if outcome.stopped {
-            progress.note(&format!("compare: stopped during `{}`; run the same command again to resume", run.name));
+            progress.note(&format!(
+                "compare: stopped during `{}`; run the same command again to resume",
+                run.name
+            ));
             stopped = true;
             break;
         }
-        let done = RunDone { samples: outcome.samples, updates: outcome.updates };
+        let done = RunDone {
+            samples: outcome.samples,
+            updates: outcome.updates,
+        };
         let done_path = dir.join("done.json");
-        std::fs::write(&done_path, serde_json::to_string_pretty(&done)?).map_err(|e| Error::io(&done_path, e))?;
+        std::fs::write(&done_path, serde_json::to_string_pretty(&done)?)
+            .map_err(|e| Error::io(&done_path, e))?;
         // Evaluated at once: the evaluations are committed, the weights are not, so a comparison
         // carried to another machine keeps every figure of the runs it finished.
-        run_pending_evals(&req.out, &plan, &base, &studies, &runs, Some(&run.name), progress)?;
+        run_pending_evals(
+            &req.out,
+            &runs_plan,
+            &base,
+            &studies,
+            &runs,
+            Some(&run.name),
+            progress,
+        )?;
         write_tables(&req.out, &req.plan, &plan, &base, &page_studies, &page_runs)?;
     }
     if !stopped && !req.tables_only {
-        run_pending_evals(&req.out, &plan, &base, &studies, &runs, None, progress)?;
+        run_pending_evals(&req.out, &runs_plan, &base, &studies, &runs, None, progress)?;
     }
     write_tables(&req.out, &req.plan, &plan, &base, &page_studies, &page_runs)
 }
@@ -443,8 +657,12 @@ pub fn compare(req: &CompareRequest, stop: &Arc<AtomicBool>, progress: &mut dyn 
 /// to the config since (with its default), or another architecture's section, leaves a finished run valid.
 pub fn check_run_config(dir: &Path, run: &RunSpec) -> Result<()> {
     let config_path = dir.join("config.yaml");
-    let Ok(existing) = std::fs::read_to_string(&config_path) else { return Ok(()) };
-    let same = TrainConfig::from_yaml_str(&existing, &config_path.display().to_string()).ok().map(|c| c.effective());
+    let Ok(existing) = std::fs::read_to_string(&config_path) else {
+        return Ok(());
+    };
+    let same = TrainConfig::from_yaml_str(&existing, &config_path.display().to_string())
+        .ok()
+        .map(|c| c.effective());
     if same != Some(run.cfg.effective()) {
         return Err(Error::resume(config_path.display().to_string(), format!("run `{}` was trained with another configuration than the plan now gives; move it away to retrain", run.name)));
     }
@@ -452,7 +670,15 @@ pub fn check_run_config(dir: &Path, run: &RunSpec) -> Result<()> {
 }
 
 /// Runs the evaluations of finished runs (of `only` if given) that are not cached yet.
-fn run_pending_evals(out: &Path, plan: &Plan, base: &TrainConfig, studies: &[Study], runs: &[RunSpec], only: Option<&str>, progress: &mut dyn Progress) -> Result<()> {
+fn run_pending_evals(
+    out: &Path,
+    plan: &Plan,
+    base: &TrainConfig,
+    studies: &[Study],
+    runs: &[RunSpec],
+    only: Option<&str>,
+    progress: &mut dyn Progress,
+) -> Result<()> {
     let figures = finished_runs(out, runs)?;
     for job in eval_jobs(plan, base, studies, out, &figures) {
         let path = out.join("evals").join(format!("{}.json", job.key));
@@ -467,7 +693,8 @@ fn run_pending_evals(out: &Path, plan: &Plan, base: &TrainConfig, studies: &[Stu
         }
         progress.note(&format!("compare: eval {}", job.key));
         let (_, summary) = evaluate_policy(&job.req)?;
-        std::fs::write(&path, serde_json::to_string_pretty(&summary)?).map_err(|e| Error::io(&path, e))?;
+        std::fs::write(&path, serde_json::to_string_pretty(&summary)?)
+            .map_err(|e| Error::io(&path, e))?;
     }
     Ok(())
 }
@@ -484,24 +711,60 @@ fn finished_runs(out: &Path, runs: &[RunSpec]) -> Result<BTreeMap<String, RunFig
 }
 
 /// Rebuilds results.md, results.json and rewards.png from what the directory holds; returns the page.
-fn write_tables(out: &Path, plan_path: &Path, plan: &Plan, base: &TrainConfig, studies: &[Study], runs: &[RunSpec]) -> Result<PathBuf> {
+fn write_tables(
+    out: &Path,
+    plan_path: &Path,
+    plan: &Plan,
+    base: &TrainConfig,
+    studies: &[Study],
+    runs: &[RunSpec],
+) -> Result<PathBuf> {
     let figures = finished_runs(out, runs)?;
     let mut evals = BTreeMap::new();
     let evals_dir = out.join("evals");
     for entry in std::fs::read_dir(&evals_dir).map_err(|e| Error::io(&evals_dir, e))? {
         let path = entry.map_err(|e| Error::io(&evals_dir, e))?.path();
-        if let (Some(stem), Some("json")) = (path.file_stem().and_then(|s| s.to_str()), path.extension().and_then(|s| s.to_str())) {
+        if let (Some(stem), Some("json")) = (
+            path.file_stem().and_then(|s| s.to_str()),
+            path.extension().and_then(|s| s.to_str()),
+        ) {
             let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-            let summary = serde_json::from_str(&text).map_err(|e| Error::Parse { file: path.display().to_string(), msg: format!("not an eval summary: {e}") })?;
+            let summary = serde_json::from_str(&text).map_err(|e| Error::Parse {
+                file: path.display().to_string(),
+                msg: format!("not an eval summary: {e}"),
+            })?;
             evals.insert(stem.to_string(), summary);
         }
     }
-    let missing_runs = runs.iter().filter(|r| !figures.contains_key(&r.name)).map(|r| r.name.clone()).collect();
-    let results = Results { plan: plan.clone(), base_sampling: base.task.sampling, runs: figures, evals, missing_runs };
+    let missing_runs = runs
+        .iter()
+        .filter(|r| !figures.contains_key(&r.name))
+        .map(|r| r.name.clone())
+        .collect();
+    let results = Results {
+        plan: plan.clone(),
+        base_sampling: base.task.sampling,
+        runs: figures,
+        evals,
+        missing_runs,
+    };
     let page = out.join("results.md");
-    std::fs::write(&page, report::results_page(&results, studies, plan_path, out)?).map_err(|e| Error::io(&page, e))?;
+    write_whole(
+        &page,
+        report::results_page(&results, studies, plan_path, out)?.as_bytes(),
+    )?;
     let json = serde_json::json!({ "plan": plan, "runs": results.runs, "evals": results.evals, "missing_runs": results.missing_runs });
-    let json_path = out.join("results.json");
-    std::fs::write(&json_path, serde_json::to_string_pretty(&json)?).map_err(|e| Error::io(&json_path, e))?;
+    write_whole(
+        &out.join("results.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
     Ok(page)
+}
+
+/// Writes a file by renaming a finished temporary one over it: a comparison run as one process per
+/// seed rewrites the same pages, and a reader never sees half of one.
+fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }

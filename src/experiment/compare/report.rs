@@ -7,7 +7,7 @@ use crate::curves::{self, RunCurve};
 use crate::Result;
 use serde::Deserialize;
 
-use super::{ablations, arch_label, Results, Study, ARCHS, SAMPLINGS};
+use super::{ablations, arch_label, seeded_name, Results, Study, ARCHS, SAMPLINGS};
 
 /// The paper's figures (InterHuman), by table; `params/paper.yaml` says which column is which.
 #[derive(Deserialize)]
@@ -21,15 +21,18 @@ struct PaperNumbers {
 }
 
 fn paper() -> PaperNumbers {
-    serde_yaml::from_str(include_str!("../../../params/paper.yaml")).expect("params/paper.yaml is the shipped table of the paper's numbers")
+    serde_yaml::from_str(include_str!("../../../params/paper.yaml"))
+        .expect("params/paper.yaml is the shipped table of the paper's numbers")
 }
 
 fn pct(v: Option<f64>) -> String {
-    v.filter(|v| v.is_finite()).map_or("-".into(), |v| format!("{:.1}%", 100.0 * v))
+    v.filter(|v| v.is_finite())
+        .map_or("-".into(), |v| format!("{:.1}%", 100.0 * v))
 }
 
 fn mm(v: Option<f64>) -> String {
-    v.filter(|v| v.is_finite()).map_or("-".into(), |v| format!("{v:.1}"))
+    v.filter(|v| v.is_finite())
+        .map_or("-".into(), |v| format!("{v:.1}"))
 }
 
 fn minutes(s: f64) -> String {
@@ -44,29 +47,98 @@ fn field(v: Option<&serde_json::Value>, name: &str) -> Option<f64> {
     v.and_then(|v| v.get(name)).and_then(|x| x.as_f64())
 }
 
+/// One figure over the plan's seeds: the figure itself with one seed; with several, their mean and
+/// each seed's in brackets, the mean left out (`-`) while a seed's figure is missing.
+fn over_seeds(values: &[Option<f64>], show: fn(Option<f64>) -> String) -> String {
+    let values: Vec<Option<f64>> = values.iter().map(|v| v.filter(|v| v.is_finite())).collect();
+    if values.len() == 1 {
+        return show(values[0]);
+    }
+    let mean = values
+        .iter()
+        .all(|v| v.is_some())
+        .then(|| values.iter().flatten().sum::<f64>() / values.len() as f64);
+    format!(
+        "{} ({})",
+        show(mean),
+        values
+            .iter()
+            .map(|v| show(*v))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+fn fields(evals: &[Option<&serde_json::Value>], name: &str) -> Vec<Option<f64>> {
+    evals.iter().map(|e| field(*e, name)).collect()
+}
+
+/// Success / MPJPE cells of one evaluation over the seeds.
+fn success_cell(evals: &[Option<&serde_json::Value>]) -> String {
+    over_seeds(&fields(evals, "success"), pct)
+}
+
+fn mpjpe_cell(evals: &[Option<&serde_json::Value>]) -> String {
+    over_seeds(&fields(evals, "mpjpe_mm"), mm)
+}
+
+fn minutes_cell(seconds: &[Option<f64>]) -> String {
+    over_seeds(seconds, |s| s.map_or("-".into(), minutes))
+}
+
 /// Mean success and frame-weighted MPJPE over several evaluations (e.g. the three masses).
 fn pooled(evals: &[Option<&serde_json::Value>]) -> (Option<f64>, Option<f64>) {
     if evals.is_empty() || evals.iter().any(|e| e.is_none()) {
         return (None, None);
     }
     let n = evals.len() as f64;
-    let success = evals.iter().map(|e| field(*e, "success").unwrap_or(f64::NAN)).sum::<f64>() / n;
-    let frames: f64 = evals.iter().map(|e| field(*e, "frames").unwrap_or(0.0)).sum();
-    let mpjpe = evals.iter().map(|e| field(*e, "mpjpe_mm").unwrap_or(f64::NAN) * field(*e, "frames").unwrap_or(0.0)).sum::<f64>() / frames;
+    let success = evals
+        .iter()
+        .map(|e| field(*e, "success").unwrap_or(f64::NAN))
+        .sum::<f64>()
+        / n;
+    let frames: f64 = evals
+        .iter()
+        .map(|e| field(*e, "frames").unwrap_or(0.0))
+        .sum();
+    let mpjpe = evals
+        .iter()
+        .map(|e| field(*e, "mpjpe_mm").unwrap_or(f64::NAN) * field(*e, "frames").unwrap_or(0.0))
+        .sum::<f64>()
+        / frames;
     (Some(success), Some(mpjpe))
 }
 
 /// A run's cells of the train/test tables: train success, MPJPE, test success, MPJPE, training time.
 fn train_test_cells(r: &Results, run: &str) -> String {
-    let (tr, te) = (r.eval(&format!("{run}--train")), r.eval(&format!("{run}--test")));
-    let time = r.runs.get(run).map_or("-".into(), |f| minutes(f.training_s));
-    format!("{} | {} | {} | {} | {time}", pct(field(tr, "success")), mm(field(tr, "mpjpe_mm")), pct(field(te, "success")), mm(field(te, "mpjpe_mm")))
+    let (tr, te) = (r.evals(run, "train"), r.evals(run, "test"));
+    let time = minutes_cell(
+        &r.figures(run)
+            .iter()
+            .map(|f| f.map(|f| f.training_s))
+            .collect::<Vec<_>>(),
+    );
+    format!(
+        "{} | {} | {} | {} | {time}",
+        success_cell(&tr),
+        mpjpe_cell(&tr),
+        success_cell(&te),
+        mpjpe_cell(&te)
+    )
 }
 
-pub(super) fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out: &Path) -> Result<String> {
+pub(super) fn results_page(
+    r: &Results,
+    studies: &[Study],
+    plan_path: &Path,
+    out: &Path,
+) -> Result<String> {
     let p = &r.plan;
     let paper = paper();
-    let clips = |c: &Option<Vec<String>>, split: &str| c.as_ref().map_or(format!("the manifest's {split} split"), |c| c.join(", "));
+    let clips = |c: &Option<Vec<String>>, split: &str| {
+        c.as_ref()
+            .map_or(format!("the manifest's {split} split"), |c| c.join(", "))
+    };
     let mut s = format!(
         "# Comparison: the paper's experiments on our data\n\n\
          Written by `duet-train compare --plan {plan} --out {out}` (rebuilt after every run; the command resumes \
@@ -82,12 +154,31 @@ pub(super) fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out
         data = p.data.display(),
         test = clips(&p.test_clips, "test"),
     );
+    if !p.seeds.is_empty() {
+        s += &format!(
+            "Every run is trained once per seed ({}): a cell gives the mean over the seeds and each seed's figure in brackets (`-` while one is missing).\n\n",
+            p.seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+        );
+    }
     if !r.missing_runs.is_empty() {
-        s += &format!("Not finished yet: {}.\n\n", r.missing_runs.iter().map(|m| format!("`{m}`")).collect::<Vec<_>>().join(", "));
+        s += &format!(
+            "Not finished yet: {}.\n\n",
+            r.missing_runs
+                .iter()
+                .map(|m| format!("`{m}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     s += "## Runs\n\n| run | samples | updates | training time | samples/s |\n|---|---|---|---|---|\n";
     for (name, f) in &r.runs {
-        s += &format!("| {name} | {} | {} | {} | {:.0} |\n", f.samples, f.updates, minutes(f.training_s), f.samples as f64 / f.training_s);
+        s += &format!(
+            "| {name} | {} | {} | {} | {:.0} |\n",
+            f.samples,
+            f.updates,
+            minutes(f.training_s),
+            f.samples as f64 / f.training_s
+        );
     }
     for study in studies {
         s += "\n";
@@ -112,13 +203,31 @@ pub(super) fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out
             }
             Study::Experts => {
                 s += "## Expert contribution (the paper's Table 4)\n\nThe progressive policy acting with its first k experts (as it was when expert k+1 was activated: earlier experts are frozen from then on), on the test set; training time is the time while expert k was the newest.\n\n| | test success | test MPJPE mm | training time | paper: success / MPJPE / hours |\n|---|---|---|---|---|\n";
-                let times = r.runs.get("progressive").map(|f| f.expert_training_s.clone()).unwrap_or_default();
-                for (k, t) in times.iter().enumerate() {
-                    let e = r.eval(&format!("progressive--test--experts{}", k + 1));
-                    let paper = paper.experts.get(k).map_or("-".into(), |p| format!("{:.1}% / {:.1} / {:.0}", p[0], p[1], p[2]));
-                    s += &format!("| Expert {} | {} | {} | {} | {paper} |\n", k + 1, pct(field(e, "success")), mm(field(e, "mpjpe_mm")), minutes(*t));
+                let runs = r.figures("progressive");
+                let experts = runs
+                    .iter()
+                    .flatten()
+                    .map(|f| f.expert_training_s.len())
+                    .max()
+                    .unwrap_or(0);
+                for k in 0..experts {
+                    let e = r.evals("progressive", &format!("test--experts{}", k + 1));
+                    let times: Vec<Option<f64>> = runs
+                        .iter()
+                        .map(|f| f.and_then(|f| f.expert_training_s.get(k).copied()))
+                        .collect();
+                    let paper = paper.experts.get(k).map_or("-".into(), |p| {
+                        format!("{:.1}% / {:.1} / {:.0}", p[0], p[1], p[2])
+                    });
+                    s += &format!(
+                        "| Expert {} | {} | {} | {} | {paper} |\n",
+                        k + 1,
+                        success_cell(&e),
+                        mpjpe_cell(&e),
+                        minutes_cell(&times)
+                    );
                 }
-                if times.is_empty() {
+                if experts == 0 {
                     s += "| (the progressive run has not finished) | | | | |\n";
                 }
             }
@@ -147,42 +256,96 @@ pub(super) fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out
                 s += &head;
                 s += &rule;
                 for (arch, paper) in &paper.robustness {
-                    let (throws, noise) = if rp.retrain { (format!("{arch}-throws"), format!("{arch}-noise")) } else { (arch.to_string(), arch.to_string()) };
+                    let (throws, noise) = if rp.retrain {
+                        (format!("{arch}-throws"), format!("{arch}-noise"))
+                    } else {
+                        (arch.to_string(), arch.to_string())
+                    };
                     let mut row = format!("| {} |", arch_label(arch.parse().expect("known arch")));
-                    let objects: Vec<_> = rp.throw_masses.iter().map(|m| r.eval(&format!("{throws}--train--throw{m}kg"))).collect();
-                    for e in &objects {
-                        row += &format!(" {} / {} |", pct(field(*e, "success")), mm(field(*e, "mpjpe_mm")));
-                    }
-                    let (ps, pm) = pooled(&objects);
-                    row += &format!(" {} / {} |", pct(ps), mm(pm));
-                    let noisy: Vec<_> = rp.obs_noise.iter().map(|n| r.eval(&format!("{noise}--train--noise{n}"))).collect();
-                    for e in &noisy {
-                        row += &format!(" {} / {} |", pct(field(*e, "success")), mm(field(*e, "mpjpe_mm")));
-                    }
-                    let (ps, pm) = pooled(&noisy);
-                    row += &format!(" {} / {} | {:.1}% / {:.1}, {:.1}% / {:.1} |\n", pct(ps), mm(pm), paper[0], paper[1], paper[2], paper[3]);
+                    // Per level, then pooled over the levels (each seed on its own, then over the seeds).
+                    let mut levels = |run: &str, whats: Vec<String>| {
+                        let evals: Vec<Vec<Option<&serde_json::Value>>> =
+                            whats.iter().map(|w| r.evals(run, w)).collect();
+                        for e in &evals {
+                            row += &format!(" {} / {} |", success_cell(e), mpjpe_cell(e));
+                        }
+                        let per_seed: Vec<(Option<f64>, Option<f64>)> =
+                            (0..r.plan.seed_list().len())
+                                .map(|i| pooled(&evals.iter().map(|e| e[i]).collect::<Vec<_>>()))
+                                .collect();
+                        row += &format!(
+                            " {} / {} |",
+                            over_seeds(&per_seed.iter().map(|p| p.0).collect::<Vec<_>>(), pct),
+                            over_seeds(&per_seed.iter().map(|p| p.1).collect::<Vec<_>>(), mm)
+                        );
+                    };
+                    levels(
+                        &throws,
+                        rp.throw_masses
+                            .iter()
+                            .map(|m| format!("train--throw{m}kg"))
+                            .collect(),
+                    );
+                    levels(
+                        &noise,
+                        rp.obs_noise
+                            .iter()
+                            .map(|n| format!("train--noise{n}"))
+                            .collect(),
+                    );
+                    row += &format!(
+                        " {:.1}% / {:.1}, {:.1}% / {:.1} |\n",
+                        paper[0], paper[1], paper[2], paper[3]
+                    );
                     s += &row;
                 }
             }
             Study::Ablation => {
                 s += "## Ablation (the paper's Table 5)\n\n| | train success | train MPJPE mm | test success | test MPJPE mm | training time | paper: success / MPJPE / hours |\n|---|---|---|---|---|---|---|\n";
-                let rows = [("Full setup", "progressive".to_string())].into_iter().chain(ablations().into_iter().zip(["w/o PSS", "w/o adapters", "w/o adapter loss"]).map(|((n, _), label)| (label, format!("progressive-{n}"))));
+                let rows = [("Full setup", "progressive".to_string())]
+                    .into_iter()
+                    .chain(
+                        ablations()
+                            .into_iter()
+                            .zip(["w/o PSS", "w/o adapters", "w/o adapter loss"])
+                            .map(|((n, _), label)| (label, format!("progressive-{n}"))),
+                    );
                 for ((label, run), paper) in rows.zip(&paper.ablation) {
-                    s += &format!("| {label} | {} | {:.1}% / {:.1} / {:.0} |\n", train_test_cells(r, &run), paper[0], paper[1], paper[2]);
+                    s += &format!(
+                        "| {label} | {} | {:.1}% / {:.1} / {:.0} |\n",
+                        train_test_cells(r, &run),
+                        paper[0],
+                        paper[1],
+                        paper[2]
+                    );
                 }
             }
             Study::Sampling => {
                 s += "## Motion sampling (the paper's Table 6)\n\nThe progressive policy per strategy: success rate and mean length of the episodes ended in the last tenth of training (episodes end at the clip's end, so they are bounded by the clips' lengths), and `duet-train eval` on the training clips. Tracking reward is our `softmax` strategy.\n\n| | training success | episode s | eval success | eval MPJPE mm | paper: success / episode s |\n|---|---|---|---|---|---|\n";
                 for ((name, sampling), paper) in SAMPLINGS.into_iter().zip(&paper.sampling) {
-                    let run = if sampling == r.base_sampling { "progressive".to_string() } else { format!("progressive-{name}") };
-                    let f = r.runs.get(&run);
-                    let e = r.eval(&format!("{run}--train"));
+                    let run = if sampling == r.base_sampling {
+                        "progressive".to_string()
+                    } else {
+                        format!("progressive-{name}")
+                    };
+                    let f = r.figures(&run);
+                    let e = r.evals(&run, "train");
                     s += &format!(
                         "| {name} | {} | {} | {} | {} | {:.1}% / {:.1} |\n",
-                        pct(f.map(|f| f.late_success)),
-                        f.map_or("-".into(), |f| format!("{:.2}", f.late_episode_s)),
-                        pct(field(e, "success")),
-                        mm(field(e, "mpjpe_mm")),
+                        over_seeds(
+                            &f.iter()
+                                .map(|f| f.map(|f| f.late_success))
+                                .collect::<Vec<_>>(),
+                            pct
+                        ),
+                        over_seeds(
+                            &f.iter()
+                                .map(|f| f.map(|f| f.late_episode_s))
+                                .collect::<Vec<_>>(),
+                            |v| v.map_or("-".into(), |v| format!("{v:.2}"))
+                        ),
+                        success_cell(&e),
+                        mpjpe_cell(&e),
                         paper[0],
                         paper[1]
                     );
@@ -195,14 +358,31 @@ pub(super) fn results_page(r: &Results, studies: &[Study], plan_path: &Path, out
 
 /// rewards.png: the tracking study's mean tracking reward per update, expert activations marked.
 fn reward_figure(r: &Results, out: &Path) -> Result<Option<String>> {
+    let seeds = r.plan.seed_list();
     let curves: Vec<RunCurve> = ARCHS
         .iter()
-        .filter_map(|a| r.runs.get(a.name()).map(|f| RunCurve { name: arch_label(*a).to_string(), points: f.curve.clone(), activations: f.activations.clone() }))
+        .flat_map(|a| seeds.iter().map(move |s| (a, *s)))
+        .filter_map(|(a, seed)| {
+            let name = seed.map_or(arch_label(*a).to_string(), |s| {
+                format!("{} seed {s}", arch_label(*a))
+            });
+            r.runs.get(&seeded_name(a.name(), seed)).map(|f| RunCurve {
+                name,
+                points: f.curve.clone(),
+                activations: f.activations.clone(),
+            })
+        })
         .collect();
     if curves.is_empty() {
         return Ok(None);
     }
-    let warning = curves::plot_runs(&out.join("rewards.png"), "mean tracking reward per update (10-update moving average)", "tracking reward", &curves, 10)?;
+    let warning = curves::plot_runs(
+        &out.join("rewards.png"),
+        "mean tracking reward per update (10-update moving average)",
+        "tracking reward",
+        &curves,
+        10,
+    )?;
     Ok(Some(format!(
         "Mean tracking reward of the rollout's rows per PPO update against samples; vertical ticks in a run's colour: an expert (column) activated.{}",
         warning.map_or(String::new(), |w| format!(" ({w})"))
@@ -212,11 +392,19 @@ fn reward_figure(r: &Results, out: &Path) -> Result<Option<String>> {
 /// The tracking table split into interactions and single clips, when a split holds both kinds (a
 /// mixed data set's totals hide which kind a policy tracks). Empty otherwise.
 fn tracking_by_kind(r: &Results) -> String {
-    let group = |key: &str, kind: &str| r.eval(key).and_then(|e| e.get(kind)).filter(|g| !g.is_null());
-    let mixed = ARCHS.iter().any(|a| ["train", "test"].iter().any(|split| {
-        let key = format!("{}--{split}", a.name());
-        group(&key, "pairs").is_some() && group(&key, "singles").is_some()
-    }));
+    // One kind's summary within a split's evaluation, per seed.
+    let groups = |run: &str, split: &str, kind: &str| -> Vec<Option<&serde_json::Value>> {
+        r.evals(run, split)
+            .into_iter()
+            .map(|e| e.and_then(|e| e.get(kind)).filter(|g| !g.is_null()))
+            .collect()
+    };
+    let has = |g: Vec<Option<&serde_json::Value>>| g.iter().any(|g| g.is_some());
+    let mixed = ARCHS.iter().any(|a| {
+        ["train", "test"].iter().any(|split| {
+            has(groups(a.name(), split, "pairs")) && has(groups(a.name(), split, "singles"))
+        })
+    });
     if !mixed {
         return String::new();
     }
@@ -226,10 +414,17 @@ fn tracking_by_kind(r: &Results) -> String {
     );
     for arch in ARCHS {
         let cell = |split: &str, kind: &str| {
-            group(&format!("{}--{split}", arch.name()), kind)
-                .map_or("-".into(), |g| format!("{} / {}", pct(field(Some(g), "success")), mm(field(Some(g), "mpjpe_mm"))))
+            let g = groups(arch.name(), split, kind);
+            format!("{} / {}", success_cell(&g), mpjpe_cell(&g))
         };
-        s += &format!("| {} | {} | {} | {} | {} |\n", arch_label(arch), cell("train", "pairs"), cell("train", "singles"), cell("test", "pairs"), cell("test", "singles"));
+        s += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            arch_label(arch),
+            cell("train", "pairs"),
+            cell("train", "singles"),
+            cell("test", "pairs"),
+            cell("test", "singles")
+        );
     }
     s
 }

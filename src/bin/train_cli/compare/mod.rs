@@ -26,15 +26,32 @@ pub struct CompareArgs {
     /// Rebuild the tables from the runs and evaluations already there; train and evaluate nothing.
     #[arg(long)]
     tables_only: bool,
+    /// Only the runs of these of the plan's seeds (comma-separated), e.g. one process per seed.
+    #[arg(long, value_delimiter = ',')]
+    seeds: Option<Vec<u64>>,
 }
 
 pub fn compare(args: CompareArgs) -> Result<()> {
     let studies = match &args.studies {
-        Some(list) => Some(list.split(',').map(|s| s.trim().parse::<Study>()).collect::<duet::Result<Vec<_>>>()?),
+        Some(list) => Some(
+            list.split(',')
+                .map(|s| s.trim().parse::<Study>())
+                .collect::<duet::Result<Vec<_>>>()?,
+        ),
         None => None,
     };
-    let stop = if args.tables_only { Arc::new(AtomicBool::new(false)) } else { ctrl_c_flag()? };
-    let req = CompareRequest { plan: args.plan, out: args.out, studies, tables_only: args.tables_only };
+    let stop = if args.tables_only {
+        Arc::new(AtomicBool::new(false))
+    } else {
+        ctrl_c_flag()?
+    };
+    let req = CompareRequest {
+        plan: args.plan,
+        out: args.out,
+        studies,
+        tables_only: args.tables_only,
+        seeds: args.seeds,
+    };
     let page = run_compare(&req, &stop, &mut Bar::default())?;
     println!("{}", page.display());
     Ok(())
