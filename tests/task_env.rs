@@ -163,6 +163,7 @@ fn clip_end_ends_the_task_and_the_episode_limit_times_out() {
     let count = |episode_steps: usize, bootstrap_clip_end: bool| {
         let task = TaskConfig {
             termination_distance: 1e9,
+            termination_any_body_m: 0.0,
             episode_steps,
             bootstrap_clip_end,
             ..TaskConfig::default()

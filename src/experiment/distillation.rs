@@ -268,12 +268,12 @@ pub fn run_distillation(
             )
             .map_err(|e| Error::io(&curve_path, e))?;
             // Kept when there is room among the best `keep_best`, or when it beats the last one kept.
-            let ranks = req.keep_best > 1
+            let kept = req.keep_best > 1
                 && (candidates.len() < req.keep_best
                     || candidates.last().is_some_and(|c| {
                         better(r.success, r.mpjpe_mm, Some((c.success, c.mpjpe_mm)))
                     }));
-            if ranks {
+            if kept {
                 let dir = candidates_dir.join(format!("round-{:05}", s.round));
                 save(student, &dir)?;
                 let per_clip: serde_json::Map<String, serde_json::Value> = r
