@@ -164,6 +164,26 @@ clips:
   synthetic: false
   source: 22_12.bvh + 23_12.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_22_08_23_08_hold_hands
+  path: cmu_22_08_23_08_hold_hands.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - hold_hands
+  - hands
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 57
+  duration_s: 1.867
+  synthetic: false
+  source: 22_08.bvh + 23_08.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_16_11_walk
   path: cmu_16_11_walk.safetensors
   split: train

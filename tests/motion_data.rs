@@ -53,8 +53,8 @@ fn shipped_manifest_and_clips_load_and_meet_the_goals() {
         .collect();
     assert_eq!(
         real_pairs.len(),
-        8,
-        "every CMU two-person trial of the raw set"
+        9,
+        "every CMU two-person trial of the raw folders (../shared/data and data/raw)"
     );
     // The test split is the held-out real pairs, and nothing else.
     for e in m.clips.iter().filter(|e| e.split == Split::Test) {
@@ -406,4 +406,53 @@ fn bad_input_fails_naming_file_and_line_and_writes_nothing() {
             .count(),
         0
     );
+}
+
+/// The raw trial the repository carries (data/raw) rebuilds into the shipped clip with no `../shared`,
+/// and a rebuild whose folders lack a raw file is refused naming the file and the folders, writing nothing.
+#[test]
+fn the_carried_raw_trial_gives_the_shipped_clip_and_a_missing_raw_file_is_named() {
+    let h = Humanoid::default_description();
+    let raw = |t: &str| repo(&format!("data/raw/mocap/cmu/interaction/{t}.bvh"));
+    let shipped = Clip::load(&repo("data/cmu_22_08_23_08_hold_hands.safetensors")).unwrap();
+    let opts = duet::motion::import::ImportOptions {
+        description: Some(
+            shipped
+                .meta
+                .description
+                .split("; BVH")
+                .next()
+                .unwrap()
+                .to_string(),
+        ),
+        ..Default::default()
+    };
+    let built = duet::motion::import::import(&[&raw("22_08"), &raw("23_08")], &h, &opts).unwrap();
+    assert_eq!(
+        built.characters, shipped.characters,
+        "the same motion, bit for bit"
+    );
+    assert_eq!(built.frames(), 57);
+
+    let out = tmp_dir("raw_missing");
+    let (ok, _, err) = train(&[
+        "data",
+        "rebuild",
+        "--shared",
+        repo("data/raw").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("mocap/cmu/interaction/18_01.bvh")
+            && err.contains("in none of the raw folders")
+            && err.contains("data/raw"),
+        "{err}"
+    );
+    assert!(
+        !out.join("manifest.yaml").exists() && std::fs::read_dir(&out).unwrap().next().is_none(),
+        "nothing written"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
 }

@@ -195,6 +195,7 @@ fn plan() -> Vec<Planned> {
         pair("cmu_20_03_21_03_link_arms", "20_03", "21_03", Test, "link_arms", "arm", "CMU 20_03 + 21_03: link arms, walk, second take (captured together)"),
         pair("cmu_20_11_21_11_high_five", "20_11", "21_11", Train, "high_five", "hands", "CMU 20_11 + 21_11: high five while walking past (captured together)"),
         pair("cmu_22_12_23_12_stumble", "22_12", "23_12", Train, "stumble", "body", "CMU 22_12 + 23_12: A stumbles into B (captured together)"),
+        pair("cmu_22_08_23_08_hold_hands", "22_08", "23_08", Train, "hold_hands", "hands", "CMU 22_08 + 23_08: hold hands, swing arms, walk (captured together)"),
         dm("cmu_16_11_walk", &["mocap/cmu/single/16_11.bvh"], Train, &["single", "real", "cmu", "walk"], "CMU 16_11: walk, veer left"),
         dm("cmu_01_01_jumps", &["mocap/cmu/single/01_01.bvh"], Train, &["single", "real", "cmu", "jump"], "CMU 01_01: playground, forward jumps, turn around"),
         dm("cmu_131_01_walk", &["mocap/cmu/single/131_01.bvh"], Train, &["single", "real", "cmu", "walk"], "CMU 131_01: start, walk, stop (styled)"),
@@ -222,14 +223,42 @@ fn plan() -> Vec<Planned> {
     ]
 }
 
-/// Rebuild every clip and `manifest.yaml` in `out` from the raw data in `shared`.
-pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifest> {
-    if !shared.join("mocap").is_dir() {
-        return Err(Error::Invalid {
-            file: shared.display().to_string(),
-            field: "mocap/".into(),
-            msg: "not the raw data folder (no mocap/ inside)".into(),
-        });
+/// The raw folders a rebuild reads, in order: each raw file is taken from the first that has it
+/// (the project's source folder `../shared/data`, then the trials the repository carries itself in
+/// `data/raw`).
+pub struct RawFolders(pub Vec<PathBuf>);
+
+impl RawFolders {
+    fn find(&self, relative: &str) -> Result<PathBuf> {
+        self.0
+            .iter()
+            .map(|root| root.join(relative))
+            .find(|p| p.is_file())
+            .ok_or_else(|| Error::Invalid {
+                file: relative.to_string(),
+                field: "raw file".into(),
+                msg: format!(
+                    "in none of the raw folders {}",
+                    self.0
+                        .iter()
+                        .map(|r| r.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })
+    }
+}
+
+/// Rebuild every clip and `manifest.yaml` in `out` from the raw data in `raw`.
+pub fn rebuild(raw: &RawFolders, out: &Path, humanoid: &Humanoid) -> Result<Manifest> {
+    for root in &raw.0 {
+        if !root.join("mocap").is_dir() {
+            return Err(Error::Invalid {
+                file: root.display().to_string(),
+                field: "mocap/".into(),
+                msg: "not a raw data folder (no mocap/ inside)".into(),
+            });
+        }
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut built: Vec<(String, Clip)> = Vec::new();
@@ -237,7 +266,10 @@ pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifes
     for p in plan() {
         let clip = match &p.recipe {
             Recipe::Pair { a, b } => {
-                let paths = [a, b].map(|t| shared.join(format!("mocap/cmu/interaction/{t}.bvh")));
+                let paths = [
+                    raw.find(&format!("mocap/cmu/interaction/{a}.bvh"))?,
+                    raw.find(&format!("mocap/cmu/interaction/{b}.bvh"))?,
+                ];
                 let opts = ImportOptions {
                     description: Some(p.description.to_string()),
                     ..Default::default()
@@ -245,7 +277,8 @@ pub fn rebuild(shared: &Path, out: &Path, humanoid: &Humanoid) -> Result<Manifes
                 import(&[&paths[0], &paths[1]], humanoid, &opts)?
             }
             Recipe::Import { inputs } => {
-                let paths: Vec<PathBuf> = inputs.iter().map(|i| shared.join(i)).collect();
+                let paths: Vec<PathBuf> =
+                    inputs.iter().map(|i| raw.find(i)).collect::<Result<_>>()?;
                 let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
                 let licence = inputs[0].contains("16_11") || inputs[0].contains("141_16");
                 let opts = ImportOptions {

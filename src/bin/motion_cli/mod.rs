@@ -86,9 +86,10 @@ pub struct DataArgs {
 pub enum DataCommand {
     /// Rebuild every processed clip and the manifest from the raw data.
     Rebuild {
-        /// The raw data folder (its README lists sources and licences).
-        #[arg(long, default_value = "../shared/data")]
-        shared: PathBuf,
+        /// The raw data folders, each raw file taken from the first that has it (their READMEs list
+        /// sources and licences): the project's source folder, then the trials the repository carries.
+        #[arg(long, value_delimiter = ',', default_value = "../shared/data,data/raw")]
+        shared: Vec<PathBuf>,
         /// Where the clips and `manifest.yaml` go.
         #[arg(long, default_value = "data")]
         out: PathBuf,
@@ -250,7 +251,7 @@ pub fn data(a: DataArgs) -> Result<()> {
     match a.command {
         DataCommand::Rebuild { shared, out } => {
             let humanoid = Humanoid::default_description();
-            let manifest = dataset::rebuild(&shared, &out, &humanoid)?;
+            let manifest = dataset::rebuild(&dataset::RawFolders(shared), &out, &humanoid)?;
             println!("{}", dataset::table(&manifest));
             Ok(())
         }
