@@ -60,6 +60,27 @@ clips:
   synthetic: false
   source: 18_04.bvh + 19_04.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_05_19_05_pull_elbow
+  path: cmu_18_05_19_05_pull_elbow.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - pull
+  - arm
+  contact_kinds:
+  - hands
+  - arm
+  penetration_max_mm: 37.3
+  contact_frames: 43-45, 47-50
+  contact_share: 0.064
+  characters: 2
+  frames: 110
+  duration_s: 3.633
+  synthetic: false
+  source: 18_05.bvh + 19_05.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_18_07_19_07_lead
   path: cmu_18_07_19_07_lead.safetensors
   split: train

@@ -190,6 +190,7 @@ fn plan() -> Vec<Planned> {
         pair("cmu_18_01_19_01_handshake", "18_01", "19_01", Train, "handshake", "hands", "CMU 18_01 + 19_01: walk up, shake hands (captured together)"),
         pair("cmu_18_02_19_02_handshake", "18_02", "19_02", Test, "handshake", "hands", "CMU 18_02 + 19_02: walk up, shake hands, second take (captured together)"),
         pair("cmu_18_04_19_04_pull", "18_04", "19_04", Train, "pull", "hands", "CMU 18_04 + 19_04: A pulls B, B resists (captured together)"),
+        pair("cmu_18_05_19_05_pull_elbow", "18_05", "19_05", Train, "pull", "arm", "CMU 18_05 + 19_05: A pulls B by the elbow, B resists (captured together)"),
         pair("cmu_18_07_19_07_lead", "18_07", "19_07", Train, "lead", "arm", "CMU 18_07 + 19_07: navigate a busy sidewalk, A leads the way and takes B by the arm (captured together)"),
         pair("cmu_20_02_21_02_link_arms", "20_02", "21_02", Train, "link_arms", "arm", "CMU 20_02 + 21_02: link arms, walk (captured together)"),
         pair("cmu_20_03_21_03_link_arms", "20_03", "21_03", Test, "link_arms", "arm", "CMU 20_03 + 21_03: link arms, walk, second take (captured together)"),
