@@ -143,6 +143,27 @@ clips:
   synthetic: false
   source: 20_03.bvh + 21_03.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_09_21_09_ring_around
+  path: cmu_20_09_21_09_ring_around.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - ring_around
+  - hands
+  contact_kinds:
+  - hands
+  - arm
+  penetration_max_mm: 64.5
+  contact_frames: 17-74, 98-99, 101-144, 148-158
+  contact_share: 0.706
+  characters: 2
+  frames: 163
+  duration_s: 5.4
+  synthetic: false
+  source: 20_09.bvh + 21_09.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_20_11_21_11_high_five
   path: cmu_20_11_21_11_high_five.safetensors
   split: train

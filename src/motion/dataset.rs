@@ -194,6 +194,7 @@ fn plan() -> Vec<Planned> {
         pair("cmu_18_07_19_07_lead", "18_07", "19_07", Train, "lead", "arm", "CMU 18_07 + 19_07: navigate a busy sidewalk, A leads the way and takes B by the arm (captured together)"),
         pair("cmu_20_02_21_02_link_arms", "20_02", "21_02", Train, "link_arms", "arm", "CMU 20_02 + 21_02: link arms, walk (captured together)"),
         pair("cmu_20_03_21_03_link_arms", "20_03", "21_03", Test, "link_arms", "arm", "CMU 20_03 + 21_03: link arms, walk, second take (captured together)"),
+        pair("cmu_20_09_21_09_ring_around", "20_09", "21_09", Train, "ring_around", "hands", "CMU 20_09 + 21_09: nursery rhyme, ring around the rosey (captured together)"),
         pair("cmu_20_11_21_11_high_five", "20_11", "21_11", Train, "high_five", "hands", "CMU 20_11 + 21_11: high five while walking past (captured together)"),
         pair("cmu_22_12_23_12_stumble", "22_12", "23_12", Train, "stumble", "body", "CMU 22_12 + 23_12: A stumbles into B (captured together)"),
         pair("cmu_22_08_23_08_hold_hands", "22_08", "23_08", Train, "hold_hands", "hands", "CMU 22_08 + 23_08: hold hands, swing arms, walk (captured together)"),
