@@ -15,17 +15,22 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// Writes `text` as a plan file in a fresh folder and reads it back with its base configuration.
+fn plan_from(name: &str, text: &str) -> (PathBuf, Plan, TrainConfig) {
+    let path = tmp(name).join("plan.yaml");
+    std::fs::write(&path, text).unwrap();
+    let plan = Plan::from_file(&path).unwrap();
+    let base = TrainConfig::from_file(&plan.config).unwrap();
+    (path, plan, base)
+}
+
 fn plan_text(samples: u64, studies: &str) -> String {
     format!("config: params/train.yaml\ndata: data/manifest.yaml\nsamples: {samples}\nstudies: [{studies}]\nrobustness:\n  retrain: true\n  throw_masses: [3]\n  obs_noise: [0.3]\n  train_obs_noise: 0.3\n")
 }
 
 #[test]
 fn the_studies_ask_for_each_run_once_the_method_first() {
-    let dir = tmp("runs");
-    let path = dir.join("plan.yaml");
-    std::fs::write(&path, plan_text(4096, "tracking, ablation, robustness")).unwrap();
-    let plan = Plan::from_file(&path).unwrap();
-    let base = TrainConfig::from_file(&plan.config).unwrap();
+    let (_, plan, base) = plan_from("runs", &plan_text(4096, "tracking, ablation, robustness"));
     let runs = runs_of(&plan, &base, &plan.studies);
     let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
     assert_eq!(
@@ -115,15 +120,10 @@ fn a_bad_plan_is_refused_by_field_and_a_changed_run_by_name() {
 
 #[test]
 fn seeds_give_each_run_once_per_seed_the_first_seed_first() {
-    let dir = tmp("seeds");
-    let path = dir.join("plan.yaml");
-    std::fs::write(
-        &path,
-        plan_text(4096, "tracking").replace("studies:", "seeds: [7, 8]\nstudies:"),
-    )
-    .unwrap();
-    let plan = Plan::from_file(&path).unwrap();
-    let base = TrainConfig::from_file(&plan.config).unwrap();
+    let (path, plan, base) = plan_from(
+        "seeds",
+        &plan_text(4096, "tracking").replace("studies:", "seeds: [7, 8]\nstudies:"),
+    );
     let runs = runs_of(&plan, &base, &plan.studies);
     let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
     assert_eq!(

@@ -57,3 +57,41 @@ fn partial_file_keeps_defaults_and_reads_choices() {
     assert_eq!(cfg.ppo, TrainConfig::default().ppo);
     assert_eq!(cfg.expert_slots(), 4);
 }
+
+/// Leaf paths (`task.worlds`) where two YAML trees differ.
+fn differing_settings(a: &serde_yaml::Value, b: &serde_yaml::Value, at: &str, out: &mut Vec<String>) {
+    match (a, b) {
+        (serde_yaml::Value::Mapping(ma), serde_yaml::Value::Mapping(mb)) => {
+            for (k, va) in ma {
+                let key = k.as_str().unwrap_or_default();
+                let path = if at.is_empty() { key.to_string() } else { format!("{at}.{key}") };
+                differing_settings(va, mb.get(k).unwrap_or(&serde_yaml::Value::Null), &path, out);
+            }
+        }
+        _ if a != b => out.push(at.to_string()),
+        _ => {}
+    }
+}
+
+/// Each lever of docs/learning.md is params/train.yaml with the settings its file names changed and
+/// nothing else, so its curve is compared with the baseline's on that lever alone.
+#[test]
+fn each_shipped_lever_changes_only_its_settings_of_the_baseline() {
+    let as_tree = |path: &str| {
+        let cfg = TrainConfig::from_file(std::path::Path::new(path)).unwrap();
+        serde_yaml::to_value(&cfg).unwrap()
+    };
+    let baseline = as_tree("params/train.yaml");
+    let levers: &[(&str, &[&str])] = &[
+        ("params/levers/termination-any-body.yaml", &[]),
+        ("params/levers/failure-starts.yaml", &["task.failure_start_share"]),
+        ("params/levers/update-16k.yaml", &["task.worlds"]),
+        ("params/levers/epochs-6.yaml", &["ppo.epochs"]),
+        ("params/train-mean-termination.yaml", &["task.termination_any_body_m"]),
+    ];
+    for (path, expected) in levers {
+        let mut found = Vec::new();
+        differing_settings(&baseline, &as_tree(path), "", &mut found);
+        assert_eq!(&found, expected, "{path}");
+    }
+}

@@ -1,5 +1,6 @@
-# Lever "failure starts" of docs/learning.md: params/train.yaml with half of the episode starts drawn
-# 0.5 s before the frames where episodes failed (per clip and frame), the other half uniform.
+# Lever "failure starts" of docs/learning.md: params/train.yaml (the any-body termination) with half of
+# the episode starts drawn 0.5 s before the frames where episodes failed (per clip and frame), the other
+# half as the baseline draws them. Baseline curve: experiments/levers/termination-any-body.
 # Training configuration (duet::train_config::TrainConfig). Mirrors the defaults in src/train_config.rs;
 # each field's reason is documented there. Unknown keys and out-of-range values are refused by name.
 seed: 1
@@ -22,6 +23,7 @@ ppo:
   adam_beta2: 0.999
   adam_eps: 1.0e-8
   total_samples: 10000000
+  critic_warmup_updates: 0  # train --init-policy: critic-only updates first (untrained critic); 0 = off
 
 network:
   arch: mlp              # mlp | moe | pnn | progressive
@@ -77,7 +79,7 @@ task:                      # src/task/config.rs documents each field and its sou
     energy_coef: 0.0001      # per W; PHC 5e-4, ProtoMotions 1e-5 (src/task/config.rs)
     energy_weight: 0.5       # paper
   termination_distance: 0.5  # m, mean body distance (docs/design.md section 5)
-  termination_any_body_m: 0.0  # training only: also end when any body is this far, m (PHC 0.25); 0 = off
+  termination_any_body_m: 0.25 # training only: also end when any body is this far, m (PHC's; the lever of docs/learning.md); 0 = off
   failure_start_share: 0.5     # THE LEVER: half the starts 0.5 s before a frame where episodes failed
   failure_start_lead_s: 0.5    # such a start is this long before the recorded failure, s
   episode_steps: 300         # PHC: 10 s
