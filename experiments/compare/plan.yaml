@@ -1,4 +1,4 @@
-config: params/train.yaml
+config: params/train-mean-termination.yaml
 data: data/manifest.yaml
 train_clips:
 - cmu_18_01_19_01_handshake

@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::run_csv::RunCsv;
 use super::Progress;
 use crate::curves::{plot_runs, RunCurve};
 use crate::{Error, Result};
@@ -16,40 +17,21 @@ struct Row {
 }
 
 fn read_curve(dir: &Path) -> Result<Vec<Row>> {
-    let path = dir.join("eval_curve.csv");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-    let parse = |msg: String| Error::Parse {
-        file: path.display().to_string(),
-        msg,
-    };
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| parse(format!("no column `{name}`")))
-    };
-    let (s, ok, mm) = (col("samples")?, col("success")?, col("mpjpe_mm")?);
-    let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let v: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| {
-            v.get(k).and_then(|x| x.parse::<f64>().ok()).ok_or_else(|| {
-                parse(format!(
-                    "line {}: column {} is not a number",
-                    i + 2,
-                    header[k]
-                ))
-            })
-        };
-        rows.push(Row {
-            samples: num(s)?,
-            success: num(ok)?,
-            mpjpe_mm: num(mm)?,
-        });
-    }
-    Ok(rows)
+    let table = RunCsv::read(&dir.join("eval_curve.csv"))?;
+    let (s, ok, mm) = (
+        table.column("samples")?,
+        table.column("success")?,
+        table.column("mpjpe_mm")?,
+    );
+    Ok(table
+        .rows()
+        .iter()
+        .map(|r| Row {
+            samples: r[s],
+            success: r[ok],
+            mpjpe_mm: r[mm],
+        })
+        .collect())
 }
 
 fn samples_name(n: f64) -> String {

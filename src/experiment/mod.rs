@@ -11,6 +11,7 @@ pub mod compare;
 pub mod distillation;
 pub mod evaluate;
 pub mod learning_curves;
+pub mod run_csv;
 pub mod ship;
 pub mod train;
 

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use super::evaluate::{evaluate_policy, table, EvalRequest};
+use super::run_csv::RunCsv;
 use crate::{Error, Result};
 
 /// What to ship and where.
@@ -32,48 +33,22 @@ struct Budget {
 }
 
 fn budget(metrics: &Path) -> Result<Budget> {
-    let file = metrics.display().to_string();
-    let parse = |msg: String| Error::Parse {
-        file: file.clone(),
-        msg,
-    };
-    let text = std::fs::read_to_string(metrics).map_err(|e| Error::io(metrics, e))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .ok_or_else(|| parse("empty".into()))?
-        .split(',')
-        .collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| parse(format!("no column `{name}`")))
-    };
+    let table = RunCsv::read(metrics)?;
     let (u, s, r, p) = (
-        col("update")?,
-        col("samples")?,
-        col("rollout_s")?,
-        col("update_s")?,
+        table.column("update")?,
+        table.column("samples")?,
+        table.column("rollout_s")?,
+        table.column("update_s")?,
     );
-    let rows: Vec<Vec<&str>> = lines
-        .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').collect())
-        .collect();
-    let last = rows.last().ok_or_else(|| parse("no update".into()))?;
-    let num = |row: &Vec<&str>, i: usize| -> Result<f64> {
-        row[i]
-            .parse::<f64>()
-            .map_err(|_| parse(format!("`{}` is not a number", row[i])))
-    };
-    let mut per_update_s = rows
-        .iter()
-        .map(|row| Ok(num(row, r)? + num(row, p)?))
-        .collect::<Result<Vec<f64>>>()?;
+    let last = table.rows().last().ok_or_else(|| Error::Parse {
+        file: metrics.display().to_string(),
+        msg: "no update".into(),
+    })?;
+    let mut per_update_s: Vec<f64> = table.rows().iter().map(|row| row[r] + row[p]).collect();
     per_update_s.sort_by(f64::total_cmp);
     Ok(Budget {
-        samples: num(last, s)? as u64,
-        updates: num(last, u)? as u64,
+        samples: last[s] as u64,
+        updates: last[u] as u64,
         per_update_s,
     })
 }

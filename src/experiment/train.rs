@@ -13,6 +13,7 @@ use std::time::Instant;
 use candle_core::Device;
 
 use super::evaluate::load_library;
+use super::run_csv::RunCsv;
 use super::{Progress, UpdateFigures};
 use crate::collective::Collective;
 use crate::curves::{self, CurvePoint};
@@ -117,26 +118,30 @@ fn csv_row(s: &UpdateStats, m: &TakenMetrics) -> String {
 
 /// Curve points and expert activations read back from metrics.csv (so a resumed run plots its whole history).
 fn read_curves(csv: &Path) -> Result<(Vec<CurvePoint>, Vec<f64>)> {
-    let text = std::fs::read_to_string(csv).map_err(|e| Error::io(csv, e))?;
-    let mut points = Vec::new();
-    let mut activations = Vec::new();
-    for line in text.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| {
-            f.get(i)
-                .and_then(|v| v.parse::<f64>().ok())
-                .unwrap_or(f64::NAN)
-        };
-        points.push(CurvePoint {
-            samples: num(1),
-            reward: num(2),
-            mpjpe_mm: num(4),
-            success: num(5),
-        });
-        if f.get(15) == Some(&"1") {
-            activations.push(num(1));
-        }
-    }
+    let table = RunCsv::read(csv)?;
+    let (samples, reward, mpjpe, success, activated) = (
+        table.column("samples")?,
+        table.column("mean_reward")?,
+        table.column("mpjpe_mm")?,
+        table.column("success")?,
+        table.column("activated")?,
+    );
+    let points = table
+        .rows()
+        .iter()
+        .map(|r| CurvePoint {
+            samples: r[samples],
+            reward: r[reward],
+            mpjpe_mm: r[mpjpe],
+            success: r[success],
+        })
+        .collect();
+    let activations = table
+        .rows()
+        .iter()
+        .filter(|r| r[activated] == 1.0)
+        .map(|r| r[samples])
+        .collect();
     Ok((points, activations))
 }
 

@@ -16,6 +16,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::evaluate::{evaluate_policy, EvalRequest};
+use super::run_csv::RunCsv;
 use super::train::{train, TrainRequest};
 use super::Progress;
 use crate::policy::config::Arch;
@@ -350,40 +351,23 @@ struct RunFigures {
 }
 
 fn read_figures(csv: &Path) -> Result<RunFigures> {
-    let text = std::fs::read_to_string(csv).map_err(|e| Error::io(csv, e))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| Error::Parse {
-                file: csv.display().to_string(),
-                msg: format!("no column `{name}`"),
-            })
-    };
+    let table = RunCsv::read(csv)?;
     let (samples_c, track_c, success_c, experts_c, activated_c, rollout_c, update_c) = (
-        col("samples")?,
-        col("mean_track_reward")?,
-        col("success")?,
-        col("experts_in_use")?,
-        col("activated")?,
-        col("rollout_s")?,
-        col("update_s")?,
+        table.column("samples")?,
+        table.column("mean_track_reward")?,
+        table.column("success")?,
+        table.column("experts_in_use")?,
+        table.column("activated")?,
+        table.column("rollout_s")?,
+        table.column("update_s")?,
     );
-    let episode_c = col("episode_s").ok();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
+    let episode_c = table.optional_column("episode_s");
+    let rows = table.rows();
     let mut f = RunFigures {
         updates: rows.len() as u64,
         ..RunFigures::default()
     };
-    for r in &rows {
+    for r in rows {
         let dt = r[rollout_c] + r[update_c];
         f.training_s += dt;
         let k = (r[experts_c] as usize).max(1);
