@@ -72,6 +72,14 @@ pub enum Error {
     Safetensors(#[from] safetensors::SafeTensorError),
 }
 
+/// Parses YAML `text` as a `T`; an error names `file` (a path, or where the text came from).
+pub fn parse_yaml<T: serde::de::DeserializeOwned>(text: &str, file: &str) -> Result<T> {
+    serde_yaml::from_str(text).map_err(|e| Error::Parse {
+        file: file.to_string(),
+        msg: e.to_string(),
+    })
+}
+
 impl Error {
     pub fn io(path: &Path, source: std::io::Error) -> Error {
         Error::Io {

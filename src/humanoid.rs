@@ -10,7 +10,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Point3, SymmetricEigen, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{parse_yaml, Error, Result};
 
 /// Number of bodies (SMPL topology).
 pub const NUM_BODIES: usize = 24;
@@ -355,10 +355,7 @@ impl Humanoid {
 
     /// Parse and validate; `source` names the file in errors.
     pub fn from_yaml_str(text: &str, source: &str) -> Result<Humanoid> {
-        let file: HumanoidFile = serde_yaml::from_str(text).map_err(|e| Error::Parse {
-            file: source.to_string(),
-            msg: e.to_string(),
-        })?;
+        let file: HumanoidFile = parse_yaml(text, source)?;
         let invalid = |field: String, msg: String| Error::Invalid {
             file: source.to_string(),
             field,

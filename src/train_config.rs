@@ -9,6 +9,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::parse_yaml;
 use crate::policy::config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig};
 use crate::policy::PolicySpec;
 use crate::ppo::config::{CheckpointConfig, PpoConfig, TrainerConfig};
@@ -55,10 +56,7 @@ impl TrainConfig {
 
     /// Parses and validates; `source` names the file in errors.
     pub fn from_yaml_str(text: &str, source: &str) -> Result<TrainConfig> {
-        let cfg: TrainConfig = serde_yaml::from_str(text).map_err(|e| Error::Parse {
-            file: source.to_string(),
-            msg: e.to_string(),
-        })?;
+        let cfg: TrainConfig = parse_yaml(text, source)?;
         cfg.validate(source)?;
         Ok(cfg)
     }

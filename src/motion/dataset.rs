@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{parse_yaml, Error, Result};
 use crate::humanoid::Humanoid;
 use crate::motion::clip::{write_atomic, Clip};
 use crate::motion::compose::{compose_at_gap, ComposeOptions};
@@ -69,10 +69,7 @@ pub struct Manifest {
 impl Manifest {
     pub fn load(path: &Path) -> Result<Manifest> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let m: Manifest = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
-            file: path.display().to_string(),
-            msg: e.to_string(),
-        })?;
+        let m: Manifest = parse_yaml(&text, &path.display().to_string())?;
         m.validate(&path.display().to_string())?;
         Ok(m)
     }

@@ -20,6 +20,7 @@ use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::VarMap;
 use serde::{Deserialize, Serialize};
 
+use crate::error::parse_yaml;
 use crate::{Error, Result};
 use config::{Arch, MoeConfig, NetworkConfig, PnnConfig, ProgressiveConfig};
 use experts::{route_lowest, routed_fraction, Combine, Composer, ExpertStack, Gating, SoftMoe};
@@ -796,10 +797,7 @@ impl Policy {
     ) -> Result<Policy> {
         let yaml_path = dir.join("policy.yaml");
         let text = std::fs::read_to_string(&yaml_path).map_err(|e| Error::io(&yaml_path, e))?;
-        let spec: PolicySpec = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
-            file: yaml_path.display().to_string(),
-            msg: e.to_string(),
-        })?;
+        let spec: PolicySpec = parse_yaml(&text, &yaml_path.display().to_string())?;
         let mismatch = |field: &str, have: &str, want: &str, what: &str| Error::Invalid {
             file: yaml_path.display().to_string(),
             field: field.to_string(),

@@ -26,6 +26,7 @@ use serde::de::DeserializeOwned;
 use super::msgs::{MarkerArray, MultiDOFJointState, Time, TrackingStatus, MARKER_SPHERE_LIST};
 use super::reference::{joint_name, parse_joint_name, ReferenceBuffer};
 use super::topics::Topics;
+use crate::error::parse_yaml;
 use crate::humanoid::{BodyId, Humanoid, NUM_BODIES};
 use crate::sim::{Character, Pose3d};
 use crate::task::eval::SUCCESS_DISTANCE;
@@ -89,10 +90,7 @@ pub fn bag_files(path: &Path) -> Result<Vec<PathBuf>> {
     let meta_path = path.join("metadata.yaml");
     let text = std::fs::read_to_string(&meta_path).map_err(|e| Error::io(&meta_path, e))?;
     let file = meta_path.display().to_string();
-    let meta: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| Error::Parse {
-        file: file.clone(),
-        msg: e.to_string(),
-    })?;
+    let meta: serde_yaml::Value = parse_yaml(&text, &file)?;
     let info = &meta["rosbag2_bagfile_information"];
     let field = |f: &str| format!("rosbag2_bagfile_information.{f}");
     let storage = info["storage_identifier"]

@@ -7,6 +7,7 @@ use std::path::Path;
 use ros2_client::ParameterValue;
 use serde::{Deserialize, Serialize};
 
+use crate::error::parse_yaml;
 use crate::{Error, Result};
 
 /// The node's name in the graph and the key of its section in the parameter file.
@@ -131,10 +132,7 @@ impl NodeParams {
     }
 
     pub fn from_yaml_str(text: &str, source: &str) -> Result<NodeParams> {
-        let file: ParamFile = serde_yaml::from_str(text).map_err(|e| Error::Parse {
-            file: source.to_string(),
-            msg: e.to_string(),
-        })?;
+        let file: ParamFile = parse_yaml(text, source)?;
         let p = file.duet_node.ros_parameters;
         p.validate().map_err(|(field, msg)| Error::Invalid {
             file: source.into(),

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{parse_yaml, Error, Result};
 use crate::humanoid::BodyId;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -77,10 +77,7 @@ impl SimConfig {
     }
 
     pub fn from_yaml_str(text: &str, source: &str) -> Result<SimConfig> {
-        let cfg: SimConfig = serde_yaml::from_str(text).map_err(|e| Error::Parse {
-            file: source.to_string(),
-            msg: e.to_string(),
-        })?;
+        let cfg: SimConfig = parse_yaml(text, source)?;
         cfg.validate(source)?;
         Ok(cfg)
     }
