@@ -46,7 +46,11 @@ fn the_lever_table_is_rebuilt_from_the_committed_runs() {
         curves.table
     );
     for png in [&curves.mpjpe_png, &curves.success_png] {
-        assert!(std::fs::metadata(png).unwrap().len() > 1000, "{}", png.display());
+        assert!(
+            std::fs::metadata(png).unwrap().len() > 1000,
+            "{}",
+            png.display()
+        );
     }
 }
 
@@ -57,16 +61,35 @@ fn a_damaged_curve_is_refused_by_file_line_and_column() {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     lines[3] = lines[3].replacen(",0.", ",zero.", 1);
     std::fs::write(dir.join("eval_curve.csv"), lines.join("\n")).unwrap();
-    let err = learning_curves(&[("damaged".into(), dir.clone())], &[1e6], &dir.join("out"), &mut Notes)
-        .unwrap_err()
-        .to_string();
+    let err = learning_curves(
+        &[("damaged".into(), dir.clone())],
+        &[1e6],
+        &dir.join("out"),
+        &mut Notes,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
-        err.contains("eval_curve.csv") && err.contains("line 4") && err.contains("column `success`"),
+        err.contains("eval_curve.csv")
+            && err.contains("line 4")
+            && err.contains("column `success`"),
         "{err}"
     );
-    std::fs::write(dir.join("eval_curve.csv"), "update,samples,success\n25,102400\n").unwrap();
-    let err = learning_curves(&[("short".into(), dir.clone())], &[1e6], &dir.join("out"), &mut Notes)
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("line 2") && err.contains("2 values under a header of 3"), "{err}");
+    std::fs::write(
+        dir.join("eval_curve.csv"),
+        "update,samples,success\n25,102400\n",
+    )
+    .unwrap();
+    let err = learning_curves(
+        &[("short".into(), dir.clone())],
+        &[1e6],
+        &dir.join("out"),
+        &mut Notes,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("line 2") && err.contains("2 values under a header of 3"),
+        "{err}"
+    );
 }

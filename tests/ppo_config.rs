@@ -59,13 +59,27 @@ fn partial_file_keeps_defaults_and_reads_choices() {
 }
 
 /// Leaf paths (`task.worlds`) where two YAML trees differ.
-fn differing_settings(a: &serde_yaml::Value, b: &serde_yaml::Value, at: &str, out: &mut Vec<String>) {
+fn differing_settings(
+    a: &serde_yaml::Value,
+    b: &serde_yaml::Value,
+    at: &str,
+    out: &mut Vec<String>,
+) {
     match (a, b) {
         (serde_yaml::Value::Mapping(ma), serde_yaml::Value::Mapping(mb)) => {
             for (k, va) in ma {
                 let key = k.as_str().unwrap_or_default();
-                let path = if at.is_empty() { key.to_string() } else { format!("{at}.{key}") };
-                differing_settings(va, mb.get(k).unwrap_or(&serde_yaml::Value::Null), &path, out);
+                let path = if at.is_empty() {
+                    key.to_string()
+                } else {
+                    format!("{at}.{key}")
+                };
+                differing_settings(
+                    va,
+                    mb.get(k).unwrap_or(&serde_yaml::Value::Null),
+                    &path,
+                    out,
+                );
             }
         }
         _ if a != b => out.push(at.to_string()),
@@ -84,10 +98,17 @@ fn each_shipped_lever_changes_only_its_settings_of_the_baseline() {
     let baseline = as_tree("params/train.yaml");
     let levers: &[(&str, &[&str])] = &[
         ("params/levers/termination-any-body.yaml", &[]),
-        ("params/levers/failure-starts.yaml", &["task.failure_start_share"]),
+        (
+            "params/levers/failure-starts.yaml",
+            &["task.failure_start_share"],
+        ),
         ("params/levers/update-16k.yaml", &["task.worlds"]),
         ("params/levers/epochs-6.yaml", &["ppo.epochs"]),
-        ("params/train-mean-termination.yaml", &["task.termination_any_body_m"]),
+        ("params/levers/stagnation-200.yaml", &["progressive.stagnation_window"]),
+        (
+            "params/train-mean-termination.yaml",
+            &["task.termination_any_body_m"],
+        ),
     ];
     for (path, expected) in levers {
         let mut found = Vec::new();
