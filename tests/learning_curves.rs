@@ -54,6 +54,18 @@ fn the_lever_table_is_rebuilt_from_the_committed_runs() {
     }
 }
 
+/// The error `duet-train curves` gives for the run directory `dir` (which must be refused).
+fn refusal(dir: &std::path::Path) -> String {
+    learning_curves(
+        &[("run".into(), dir.to_path_buf())],
+        &[1e6],
+        &dir.join("out"),
+        &mut Notes,
+    )
+    .unwrap_err()
+    .to_string()
+}
+
 #[test]
 fn a_damaged_curve_is_refused_by_file_line_and_column() {
     let dir = tmp("damaged");
@@ -61,14 +73,7 @@ fn a_damaged_curve_is_refused_by_file_line_and_column() {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     lines[3] = lines[3].replacen(",0.", ",zero.", 1);
     std::fs::write(dir.join("eval_curve.csv"), lines.join("\n")).unwrap();
-    let err = learning_curves(
-        &[("damaged".into(), dir.clone())],
-        &[1e6],
-        &dir.join("out"),
-        &mut Notes,
-    )
-    .unwrap_err()
-    .to_string();
+    let err = refusal(&dir);
     assert!(
         err.contains("eval_curve.csv")
             && err.contains("line 4")
@@ -80,14 +85,7 @@ fn a_damaged_curve_is_refused_by_file_line_and_column() {
         "update,samples,success\n25,102400\n",
     )
     .unwrap();
-    let err = learning_curves(
-        &[("short".into(), dir.clone())],
-        &[1e6],
-        &dir.join("out"),
-        &mut Notes,
-    )
-    .unwrap_err()
-    .to_string();
+    let err = refusal(&dir);
     assert!(
         err.contains("line 2") && err.contains("2 values under a header of 3"),
         "{err}"

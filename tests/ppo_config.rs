@@ -104,7 +104,10 @@ fn each_shipped_lever_changes_only_its_settings_of_the_baseline() {
         ),
         ("params/levers/update-16k.yaml", &["task.worlds"]),
         ("params/levers/epochs-6.yaml", &["ppo.epochs"]),
-        ("params/levers/stagnation-200.yaml", &["progressive.stagnation_window"]),
+        (
+            "params/levers/stagnation-200.yaml",
+            &["progressive.stagnation_window"],
+        ),
         (
             "params/train-mean-termination.yaml",
             &["task.termination_any_body_m"],
