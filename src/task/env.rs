@@ -110,16 +110,10 @@ pub struct TrackingEnv {
     humanoid: Humanoid,
     sim: SimConfig,
     task: TaskConfig,
-    strategy: SamplingStrategy,
-    stats: Vec<ClipStats>,
-    /// Per clip: (episodes, failures, sum of episode mean tracking rewards), for `stats`.
+    /// Per clip: (episodes, failures, sum of episode mean tracking rewards), for the clip statistics.
     counts: Vec<(f64, f64, f64)>,
-    /// Per clip and control frame: episodes that failed there (the failure-start lever).
-    failures: Vec<Vec<f64>>,
+    starts: StartRule,
     episodes: Vec<Episode>,
-    /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now (one
-    /// past the last: anywhere, as the sampling strategy says, for the composer).
-    pnn: Option<(Vec<Vec<super::schedule::Window>>, usize)>,
     /// Data-parallel training: the other ranks' worlds, whose ended episodes every rank's motion-sampling
     /// statistics count too ([`TrackingEnv::with_collective`]).
     ranks: Option<Ranks>,
@@ -173,12 +167,17 @@ impl TrackingEnv {
             humanoid: humanoid.clone(),
             sim: sim.clone(),
             task: task.clone(),
-            strategy,
-            stats: vec![ClipStats::default(); n],
             counts: vec![(0.0, 0.0, 0.0); n],
-            failures,
+            starts: StartRule {
+                strategy,
+                stats: vec![ClipStats::default(); n],
+                failures,
+                failure_share: task.failure_start_share,
+                failure_lead_s: task.failure_start_lead_s,
+                control_hz: sim.control_hz,
+                pnn: None,
+            },
             episodes,
-            pnn: None,
             ranks: None,
         }
     }
@@ -197,17 +196,17 @@ impl TrackingEnv {
     /// subset [`RolloutEnv::set_stage`] names (subset 0 until then; stage `columns` is the composer's, on
     /// the whole data).
     pub fn with_pnn_schedule(mut self, columns: usize) -> Result<TrackingEnv> {
-        self.pnn = Some((super::schedule::pnn_subsets(&self.lib, columns)?, 0));
+        self.starts.pnn = Some((super::schedule::pnn_subsets(&self.lib, columns)?, 0));
         Ok(self)
     }
 
     /// The PNN subsets, when the schedule is on.
     pub fn pnn_subsets(&self) -> Option<&[Vec<super::schedule::Window>]> {
-        self.pnn.as_ref().map(|(s, _)| s.as_slice())
+        self.starts.pnn.as_ref().map(|(s, _)| s.as_slice())
     }
 
     pub fn clip_stats(&self) -> &[ClipStats] {
-        &self.stats
+        &self.starts.stats
     }
 
     /// The clip each row tracks now (two rows, `a` and `b`, per world), for labelling rows by clip.
@@ -220,7 +219,7 @@ impl TrackingEnv {
 
     /// Failed episodes per clip and control frame (where each ended).
     pub fn failure_counts(&self) -> &[Vec<f64>] {
-        &self.failures
+        &self.starts.failures
     }
 
     fn dt(&self) -> f64 {
@@ -228,21 +227,45 @@ impl TrackingEnv {
     }
 }
 
-/// Where episodes start: the motion-sampling strategy over the whole library (and, with a failure
-/// share, the frames where episodes failed), or one PNN subset.
-#[derive(Clone, Copy)]
-enum Starts<'a> {
-    Library(SamplingStrategy, &'a [ClipStats], FailureStarts<'a>),
-    Subset(&'a [super::schedule::Window]),
+/// Where episodes start: a clip and time drawn by the motion-sampling strategy from the clip statistics
+/// (with a failure share, a time just before a recorded failure instead), or from one PNN subset.
+/// Kept apart from the episodes so that starting them borrows it while they are borrowed mutably.
+struct StartRule {
+    strategy: SamplingStrategy,
+    stats: Vec<ClipStats>,
+    /// Per clip and control frame: episodes that failed there (the failure-start lever).
+    failures: Vec<Vec<f64>>,
+    failure_share: f64,
+    failure_lead_s: f64,
+    control_hz: f64,
+    /// The PNN baseline's data subsets (src/task/schedule.rs) and the one episodes start in now (one
+    /// past the last: anywhere, as the sampling strategy says, for the composer).
+    pnn: Option<(Vec<Vec<super::schedule::Window>>, usize)>,
 }
 
-/// Failures recorded per clip and frame (at the control rate), and how starts use them.
-#[derive(Clone, Copy)]
-struct FailureStarts<'a> {
-    failures: &'a [Vec<f64>],
-    share: f64,
-    lead_s: f64,
-    fps: f64,
+impl StartRule {
+    /// The clip and time the next episode starts at.
+    fn draw(&self, lib: &MotionLibrary, rng: &mut ChaCha8Rng) -> Result<(usize, f64)> {
+        if let Some((subsets, stage)) = &self.pnn {
+            if *stage < subsets.len() {
+                return Ok(super::schedule::sample_start(&subsets[*stage], rng));
+            }
+        }
+        let (clip, t) = lib.sample(self.strategy, &self.stats, rng)?;
+        if self.failure_share > 0.0 {
+            let (pick, u): (f64, f64) = (rng.random(), rng.random());
+            let at_failure = failure_start(
+                &self.failures[clip],
+                self.failure_lead_s,
+                self.control_hz,
+                u,
+            );
+            if let Some(tf) = at_failure.filter(|_| pick < self.failure_share) {
+                return Ok((clip, tf));
+            }
+        }
+        Ok((clip, t))
+    }
 }
 
 /// A start time `lead_s` before a failure frame drawn in proportion to `failures` (counts per frame at
@@ -263,22 +286,8 @@ pub fn failure_start(failures: &[f64], lead_s: f64, fps: f64, u: f64) -> Option<
     Some((last as f64 / fps - lead_s).max(0.0))
 }
 
-fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: Starts, dt: f64) -> Result<()> {
-    let (clip, t) = match starts {
-        Starts::Library(strategy, stats, fs) => {
-            let (clip, t) = lib.sample(strategy, stats, &mut ep.rng)?;
-            if fs.share > 0.0 {
-                let (pick, u): (f64, f64) = (ep.rng.random(), ep.rng.random());
-                match failure_start(&fs.failures[clip], fs.lead_s, fs.fps, u) {
-                    Some(tf) if pick < fs.share => (clip, tf),
-                    _ => (clip, t),
-                }
-            } else {
-                (clip, t)
-            }
-        }
-        Starts::Subset(windows) => super::schedule::sample_start(windows, &mut ep.rng),
-    };
+fn start_episode(ep: &mut Episode, lib: &MotionLibrary, starts: &StartRule, dt: f64) -> Result<()> {
+    let (clip, t) = starts.draw(lib, &mut ep.rng)?;
     // Leave at least one control step before the clip's end.
     let end = (lib.clips[clip].clip.duration() - dt).max(0.0);
     ep.clip = clip;
@@ -306,7 +315,7 @@ fn step_episode(
     lib: &MotionLibrary,
     task: &TaskConfig,
     dt: f64,
-    starts: Starts,
+    starts: &StartRule,
 ) -> Result<()> {
     let targets = targets_of(actions, &ep.goals, task);
     let scores = advance(&mut ep.world, &ep.goals, &targets, task, Some(&mut ep.rng));
@@ -381,19 +390,6 @@ impl RolloutEnv for TrackingEnv {
 
     fn reset(&mut self, seed: u64) -> Result<()> {
         let dt = self.dt();
-        let starts = match &self.pnn {
-            Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
-            _ => Starts::Library(
-                self.strategy,
-                &self.stats,
-                FailureStarts {
-                    failures: &self.failures,
-                    share: self.task.failure_start_share,
-                    lead_s: self.task.failure_start_lead_s,
-                    fps: self.sim.control_hz,
-                },
-            ),
-        };
         let first_world = self.ranks.as_ref().map_or(0, |r| r.first_world);
         for (i, ep) in self.episodes.iter_mut().enumerate() {
             let i = first_world + i;
@@ -405,14 +401,14 @@ impl RolloutEnv for TrackingEnv {
                 seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
                     .wrapping_add(i as u64),
             );
-            start_episode(ep, &self.lib, starts, dt)?;
+            start_episode(ep, &self.lib, &self.starts, dt)?;
             write_obs(ep, &self.lib, &self.task, dt);
         }
         Ok(())
     }
 
     fn set_stage(&mut self, stage: usize) -> Result<()> {
-        match &mut self.pnn {
+        match &mut self.starts.pnn {
             // One past the last subset: the composer's stage, on the whole data.
             Some((subsets, current)) if stage <= subsets.len() => {
                 *current = stage;
@@ -448,20 +444,7 @@ impl RolloutEnv for TrackingEnv {
         let rows = self.rows();
         out.resize(rows, OBS_DIM);
         let dt = self.dt();
-        let starts = match &self.pnn {
-            Some((subsets, stage)) if *stage < subsets.len() => Starts::Subset(&subsets[*stage]),
-            _ => Starts::Library(
-                self.strategy,
-                &self.stats,
-                FailureStarts {
-                    failures: &self.failures,
-                    share: self.task.failure_start_share,
-                    lead_s: self.task.failure_start_lead_s,
-                    fps: self.sim.control_hz,
-                },
-            ),
-        };
-        let (lib, task) = (&self.lib, &self.task);
+        let (lib, task, starts) = (&self.lib, &self.task, &self.starts);
         self.episodes
             .par_iter_mut()
             .zip(actions.par_chunks(2 * NUM_DOFS))
@@ -515,7 +498,7 @@ impl RolloutEnv for TrackingEnv {
                 let (clip, mean_track, failed, steps, t_end) =
                     (e[1] as usize, e[2], e[3] > 0.0, e[4], e[5]);
                 if failed {
-                    let frames = &mut self.failures[clip];
+                    let frames = &mut self.starts.failures[clip];
                     let f = ((t_end * self.sim.control_hz).round() as usize).min(frames.len() - 1);
                     frames[f] += 1.0;
                 }
@@ -526,7 +509,7 @@ impl RolloutEnv for TrackingEnv {
                 n.0 += 1.0;
                 n.1 += failed as u8 as f64;
                 n.2 += mean_track;
-                self.stats[clip] = ClipStats {
+                self.starts.stats[clip] = ClipStats {
                     success_rate: Some(1.0 - n.1 / n.0),
                     mean_reward: Some(n.2 / n.0),
                 };
@@ -538,7 +521,7 @@ impl RolloutEnv for TrackingEnv {
     fn save_state(&self) -> Vec<u8> {
         serde_json::to_vec(&SavedEnv {
             counts: self.counts.clone(),
-            failures: self.failures.clone(),
+            failures: self.starts.failures.clone(),
         })
         .expect("plain data")
     }
@@ -558,11 +541,11 @@ impl RolloutEnv for TrackingEnv {
             .map_err(|e| crate::Error::resume("environment state", e.to_string()))?;
         let counts = saved.counts;
         if !saved.failures.is_empty() {
-            if saved.failures.len() != self.failures.len()
+            if saved.failures.len() != self.starts.failures.len()
                 || saved
                     .failures
                     .iter()
-                    .zip(&self.failures)
+                    .zip(&self.starts.failures)
                     .any(|(a, b)| a.len() != b.len())
             {
                 return Err(crate::Error::resume(
@@ -570,7 +553,7 @@ impl RolloutEnv for TrackingEnv {
                     "its failure counts are for other clips",
                 ));
             }
-            self.failures = saved.failures;
+            self.starts.failures = saved.failures;
         }
         if counts.len() != self.counts.len() {
             return Err(crate::Error::resume(
@@ -580,7 +563,7 @@ impl RolloutEnv for TrackingEnv {
         }
         for (i, n) in counts.iter().enumerate() {
             if n.0 > 0.0 {
-                self.stats[i] = ClipStats {
+                self.starts.stats[i] = ClipStats {
                     success_rate: Some(1.0 - n.1 / n.0),
                     mean_reward: Some(n.2 / n.0),
                 };
