@@ -251,3 +251,118 @@ fn absurd_channel_count_is_refused_before_allocating() {
         .join("\n");
     expect_err(&claim, &["truncated", "Frames: 1000000000"]);
 }
+
+/// CMU 20_10 (the "360-degree whip", subject A): after the converter's T-pose, 13 frames hold all 96
+/// channels at 0, the capture's frames with no data. Read as poses they stood the character at the
+/// origin, feet 0.9 m under the floor, and lifting the take onto the floor floated every real frame
+/// to a 1.90 m root. They are cut, and the partner's take 21_10 (no such frames) loses the same ones.
+#[test]
+fn frames_without_captured_data_are_cut_from_both_takes_of_a_pair() {
+    use duet::humanoid::Humanoid;
+    use duet::motion::import::{import, inspect, ImportOptions};
+    let humanoid = Humanoid::default_description();
+    let a = bvh::load(&fixture("20_10_first60.bvh"), CMU_UNIT_M).unwrap();
+    let empty: Vec<usize> = (0..a.frames()).filter(|&f| a.is_empty_frame(f)).collect();
+    assert_eq!(
+        empty,
+        (0..13).collect::<Vec<_>>(),
+        "frames 1-13 of the file, after its T-pose"
+    );
+    let single = import(
+        &[&fixture("20_10_first60.bvh")],
+        &humanoid,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    let pair = import(
+        &[&fixture("20_10_first60.bvh"), &fixture("21_10_first60.bvh")],
+        &humanoid,
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    // 59 frames after the T-pose, 46 of them captured: 45/120 s at 30 fps.
+    for clip in [&single, &pair] {
+        assert_eq!(clip.characters[0].frames(), 12);
+        let report = inspect(clip, &humanoid);
+        for (c, [lo, hi]) in report.root_height_range_m.iter().enumerate() {
+            assert!(
+                (0.85..1.1).contains(lo) && (0.85..1.1).contains(hi),
+                "character {c}: root {lo:.3}..{hi:.3} m (the source's hips: 0.94-0.96 m)"
+            );
+        }
+        assert!(clip
+            .meta
+            .description
+            .contains("dropped 13 frame(s) at the start"));
+        assert!(clip.meta.description.contains("in 20_10_first60.bvh"));
+    }
+    assert_eq!(pair.characters[1].frames(), 12, "one clock");
+    // The pair as if both files began at row 14 (the first captured row of 20_10): the same clip.
+    let dir = std::env::temp_dir().join(format!("duet-bvh-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let from_row_14 = |name: &str| {
+        let text = read(name);
+        let first_row = row_line(&text, 0) - 1;
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines.drain(first_row..first_row + 14);
+        let path = dir.join(name.replace("first60", "rows14-59"));
+        std::fs::write(
+            &path,
+            lines.join("\n").replace("Frames: 60", "Frames: 46") + "\n",
+        )
+        .unwrap();
+        path
+    };
+    let (a_cut, b_cut) = (
+        from_row_14("20_10_first60.bvh"),
+        from_row_14("21_10_first60.bvh"),
+    );
+    let cut = import(&[&a_cut, &b_cut], &humanoid, &ImportOptions::default()).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(!cut.meta.description.contains("no captured data"));
+    // Equal to float rounding (f32 storage; the times were re-based by a subtraction).
+    for (c, (ours, theirs)) in pair.characters.iter().zip(&cut.characters).enumerate() {
+        assert_eq!(ours.frames(), theirs.frames());
+        for f in 0..ours.frames() {
+            let root = (ours.root(f) - theirs.root(f)).norm();
+            let rot = ours
+                .rots(f)
+                .iter()
+                .zip(theirs.rots(f))
+                .map(|(a, b)| a.angle_to(&b))
+                .fold(0.0, f64::max);
+            assert!(
+                root < 1e-5 && rot < 1e-4,
+                "character {c} frame {f}: root {root} m, rotation {rot} rad apart"
+            );
+        }
+    }
+}
+
+/// Empty frames between captured ones are a gap in the capture: refused, naming the file and times.
+#[test]
+fn a_gap_of_empty_frames_inside_a_take_is_refused() {
+    use duet::humanoid::Humanoid;
+    use duet::motion::import::{import, ImportOptions};
+    let text = read("18_01_first150.bvh");
+    let line = row_line(&text, 70) - 1;
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let channels = lines[line].split_whitespace().count();
+    lines[line] = vec!["0.0000"; channels].join(" ");
+    let dir = std::env::temp_dir().join(format!("duet-bvh-gap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("18_01_gap.bvh");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let err = import(
+        &[&path],
+        &Humanoid::default_description(),
+        &ImportOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    // Row 70 of the file is frame 69 after the T-pose: 69/120 s.
+    for needle in ["18_01_gap.bvh", "0.575 s", "no captured data", "gap"] {
+        assert!(err.contains(needle), "`{needle}` in: {err}");
+    }
+}

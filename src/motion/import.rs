@@ -148,6 +148,7 @@ pub fn import(inputs: &[&Path], humanoid: &Humanoid, opts: &ImportOptions) -> Re
             ),
         ));
     }
+    trim_empty_frames(&mut sources)?;
     let (characters, stats) = retarget_all(&sources, &skeleton)?;
     let mut notes: Vec<String> = sources.iter().flat_map(|s| s.notes.clone()).collect();
     notes.dedup();
@@ -180,6 +181,66 @@ pub fn import(inputs: &[&Path], humanoid: &Humanoid, opts: &ImportOptions) -> Re
     };
     clip.validate(&inputs[0].display().to_string())?;
     Ok(clip)
+}
+
+/// Cuts the frames with no captured data ([`SourceMotion::is_empty_frame`]) from the start and the end
+/// of each take. The two files of a pair lose the same frames, so the pair keeps one clock. Empty frames
+/// between captured ones are refused, naming the file and the times: the capture has a gap there.
+fn trim_empty_frames(sources: &mut [SourceMotion]) -> Result<()> {
+    let mut spans = Vec::new();
+    for m in sources.iter() {
+        let captured: Vec<usize> = (0..m.frames()).filter(|&f| !m.is_empty_frame(f)).collect();
+        let (Some(&first), Some(&last)) = (captured.first(), captured.last()) else {
+            return Err(Error::motion(
+                &m.file,
+                "no frame holds captured data (every frame has the root at the origin and every rotation 0)",
+            ));
+        };
+        if let Some(w) = captured.windows(2).find(|w| w[1] > w[0] + 1) {
+            return Err(Error::motion(
+                &m.file,
+                format!(
+                    "the frames from {:.3} s to {:.3} s hold no captured data (root at the origin, every \
+                     rotation 0) between captured ones: the capture has a gap there; cut the file at it",
+                    m.times[w[0] + 1],
+                    m.times[w[1] - 1]
+                ),
+            ));
+        }
+        spans.push((first, last));
+    }
+    let one_clock = sources.len() == 2 && sources[0].frames() == sources[1].frames();
+    if one_clock {
+        let span = (spans[0].0.max(spans[1].0), spans[0].1.min(spans[1].1));
+        if span.0 >= span.1 {
+            return Err(Error::motion(
+                format!("{} and {}", sources[0].file, sources[1].file),
+                "the two takes hold captured data at no common time",
+            ));
+        }
+        spans = vec![span; 2];
+    }
+    let empty_in: Vec<String> = sources
+        .iter()
+        .zip(&spans)
+        .filter(|(m, (first, last))| {
+            *first > 0 && m.is_empty_frame(first - 1)
+                || *last + 1 < m.frames() && m.is_empty_frame(last + 1)
+        })
+        .map(|(m, _)| file_name(Path::new(&m.file)))
+        .collect();
+    for (m, &(first, last)) in sources.iter_mut().zip(&spans) {
+        let (start, end) = (first, m.frames() - 1 - last);
+        if start + end == 0 {
+            continue;
+        }
+        m.keep_frames(first, last);
+        m.notes.push(format!(
+            "dropped {start} frame(s) at the start and {end} at the end with no captured data in {} (root at the origin, every rotation 0)",
+            empty_in.join(" and ")
+        ));
+    }
+    Ok(())
 }
 
 /// Load a clip, or import a source file as a single-character clip (inputs to composition).

@@ -71,6 +71,24 @@ impl SourceMotion {
         (pos, rot)
     }
 
+    /// A frame holding no captured data: the root at the origin and every joint at identity. The cgspeed
+    /// BVH conversion fills the frames of a take where the capture had nothing so (CMU 20_10.bvh, frames
+    /// 1-13: all 96 channels 0); read as a pose, it stands the character at the origin with its feet
+    /// 0.9 m under the floor, and lifting the take onto the floor then floats every real frame.
+    pub fn is_empty_frame(&self, f: usize) -> bool {
+        self.root_pos[f].norm() < 1e-9 && self.local_rot[f].iter().all(|q| q.angle() < 1e-9)
+    }
+
+    /// Keep frames `first..=last` only, their times starting at 0.
+    pub fn keep_frames(&mut self, first: usize, last: usize) {
+        self.root_pos.truncate(last + 1);
+        self.local_rot.truncate(last + 1);
+        self.root_pos.drain(..first);
+        self.local_rot.drain(..first);
+        let t0 = self.times[first];
+        self.times = self.times[first..=last].iter().map(|t| t - t0).collect();
+    }
+
     /// Check the motion is well formed: equal lengths, finite values, increasing times.
     pub fn validate(&self) -> Result<()> {
         let invalid = |field: String, msg: String| Error::Invalid {
