@@ -260,8 +260,8 @@ pub fn routed_fraction(
     };
     match rule {
         RatioRule::Min => ratio.min(1.0).max(0.0),
-        // The printed max(1, .) is >= 1; as a fraction of samples it means all of them.
-        RatioRule::PaperMax => ratio.max(1.0).min(1.0),
+        // The printed max(1, ratio) is >= 1; as a fraction of samples it means all of them.
+        RatioRule::PaperMax => 1.0,
     }
 }
 
