@@ -206,6 +206,26 @@ clips:
   synthetic: false
   source: 22_12.bvh + 23_12.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_22_13_23_13_pass_soda
+  path: cmu_22_13_23_13_pass_soda.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - pass_object
+  - hands
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 230
+  duration_s: 7.633
+  synthetic: false
+  source: 22_13.bvh + 23_13.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_22_08_23_08_hold_hands
   path: cmu_22_08_23_08_hold_hands.safetensors
   split: train

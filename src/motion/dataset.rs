@@ -194,6 +194,7 @@ fn plan() -> Vec<Planned> {
         pair("cmu_20_09_21_09_ring_around", "20_09", "21_09", Train, "ring_around", "hands", "CMU 20_09 + 21_09: nursery rhyme, ring around the rosey (captured together)"),
         pair("cmu_20_11_21_11_high_five", "20_11", "21_11", Train, "high_five", "hands", "CMU 20_11 + 21_11: high five while walking past (captured together)"),
         pair("cmu_22_12_23_12_stumble", "22_12", "23_12", Train, "stumble", "body", "CMU 22_12 + 23_12: A stumbles into B (captured together)"),
+        pair("cmu_22_13_23_13_pass_soda", "22_13", "23_13", Train, "pass_object", "hands", "CMU 22_13 + 23_13: pass soda (captured together)"),
         pair("cmu_22_08_23_08_hold_hands", "22_08", "23_08", Train, "hold_hands", "hands", "CMU 22_08 + 23_08: hold hands, swing arms, walk (captured together)"),
         dm("cmu_16_11_walk", &["mocap/cmu/single/16_11.bvh"], Train, &["single", "real", "cmu", "walk"], "CMU 16_11: walk, veer left"),
         dm("cmu_01_01_jumps", &["mocap/cmu/single/01_01.bvh"], Train, &["single", "real", "cmu", "jump"], "CMU 01_01: playground, forward jumps, turn around"),
