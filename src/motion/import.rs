@@ -188,6 +188,8 @@ pub fn import(inputs: &[&Path], humanoid: &Humanoid, opts: &ImportOptions) -> Re
 /// between captured ones are refused, naming the file and the times: the capture has a gap there.
 fn trim_empty_frames(sources: &mut [SourceMotion]) -> Result<()> {
     let mut spans = Vec::new();
+    // The files whose own ends hold empty frames (named in the note of every file cut).
+    let mut empty_in = Vec::new();
     for m in sources.iter() {
         let captured: Vec<usize> = (0..m.frames()).filter(|&f| !m.is_empty_frame(f)).collect();
         let (Some(&first), Some(&last)) = (captured.first(), captured.last()) else {
@@ -207,6 +209,9 @@ fn trim_empty_frames(sources: &mut [SourceMotion]) -> Result<()> {
                 ),
             ));
         }
+        if first > 0 || last + 1 < m.frames() {
+            empty_in.push(file_name(Path::new(&m.file)));
+        }
         spans.push((first, last));
     }
     let one_clock = sources.len() == 2 && sources[0].frames() == sources[1].frames();
@@ -220,15 +225,6 @@ fn trim_empty_frames(sources: &mut [SourceMotion]) -> Result<()> {
         }
         spans = vec![span; 2];
     }
-    let empty_in: Vec<String> = sources
-        .iter()
-        .zip(&spans)
-        .filter(|(m, (first, last))| {
-            *first > 0 && m.is_empty_frame(first - 1)
-                || *last + 1 < m.frames() && m.is_empty_frame(last + 1)
-        })
-        .map(|(m, _)| file_name(Path::new(&m.file)))
-        .collect();
     for (m, &(first, last)) in sources.iter_mut().zip(&spans) {
         let (start, end) = (first, m.frames() - 1 - last);
         if start + end == 0 {
