@@ -187,24 +187,76 @@ fn nudge_joint(text: &str, joint: &str, row: usize, delta: f64) -> String {
 
 /// Regression (CMU 21_03): the uncaptured finger joints jitter by more than 10 degrees between the
 /// first two real frames; the T-pose frame before them is still the converter's and is dropped, so the
-/// two files of a pair keep one clock.
+/// two files of a pair keep one clock. The same holds for a captured joint (CMU 20_13's first captured
+/// frames, below): the tell is the converter's whole-degree pose, not the motion after it.
 #[test]
-fn finger_jitter_after_the_tpose_does_not_keep_the_tpose() {
-    let text = nudge_joint(&read("19_01_first150.bvh"), "LeftFingerBase", 2, 13.0);
-    let m = bvh::parse(&text, "19_01_jitter.bvh", CMU_UNIT_M).unwrap();
-    assert_eq!(
-        m.frames(),
-        149,
-        "the T-pose frame is dropped despite the finger jitter"
-    );
-    // A captured joint that jumps as much is real motion, not a T-pose tell: the frame stays.
-    let text = nudge_joint(&read("19_01_first150.bvh"), "LeftForeArm", 2, 13.0);
-    assert_eq!(
-        bvh::parse(&text, "19_01_jump.bvh", CMU_UNIT_M)
-            .unwrap()
-            .frames(),
-        150
-    );
+fn the_converter_tpose_is_dropped_whatever_the_motion_after_it() {
+    for joint in ["LeftFingerBase", "LeftForeArm"] {
+        let text = nudge_joint(&read("19_01_first150.bvh"), joint, 2, 13.0);
+        let m = bvh::parse(&text, "19_01_jump.bvh", CMU_UNIT_M).unwrap();
+        assert_eq!(
+            m.frames(),
+            149,
+            "the T-pose frame is dropped despite a 13 deg jump at {joint} after it"
+        );
+    }
+    // A first row that is not in whole degrees is not the converter's T-pose: it stays a frame.
+    let text = nudge_joint(&read("19_01_first150.bvh"), "LeftForeArm", 0, 0.5);
+    let m = bvh::parse(&text, "19_01_first_row_captured.bvh", CMU_UNIT_M).unwrap();
+    assert_eq!(m.frames(), 150);
+    assert!(!m.notes.iter().any(|n| n.contains("T-pose")));
+}
+
+/// CMU 20_13 + 21_13 ("blind man's bluff"), the first 40 rows of each: 20_13's first captured frames
+/// jump by 14 deg at a leg joint, which once kept its T-pose while 21_13 lost its own, and the pair was
+/// refused for two durations.
+#[test]
+fn a_pair_whose_first_captured_frames_jump_imports_on_one_clock() {
+    use duet::humanoid::Humanoid;
+    use duet::motion::import::{import, ImportOptions};
+    for name in ["20_13_first40.bvh", "21_13_first40.bvh"] {
+        let m = bvh::load(&fixture(name), CMU_UNIT_M).unwrap();
+        assert_eq!(m.frames(), 39, "{name}: the T-pose row dropped");
+        assert!(m.notes.iter().any(|n| n.contains("T-pose")), "{name}");
+    }
+    let clip = import(
+        &[&fixture("20_13_first40.bvh"), &fixture("21_13_first40.bvh")],
+        &Humanoid::default_description(),
+        &ImportOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(clip.characters[0].frames(), clip.characters[1].frames());
+}
+
+/// Two takes of different lengths cannot share a clock: the error names both files and both lengths.
+#[test]
+fn a_pair_of_different_durations_is_refused_naming_both_files() {
+    use duet::humanoid::Humanoid;
+    use duet::motion::import::{import, ImportOptions};
+    let dir = std::env::temp_dir().join(format!("duet-bvh-durations-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = read("19_01_first150.bvh");
+    let shorter: Vec<&str> = text.lines().collect();
+    let shorter = shorter[..shorter.len() - 1].join("\n").replace("Frames: 150", "Frames: 149") + "\n";
+    let b = dir.join("19_01_first149.bvh");
+    std::fs::write(&b, shorter).unwrap();
+    let err = import(
+        &[&fixture("18_01_first150.bvh"), &b],
+        &Humanoid::default_description(),
+        &ImportOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    for part in [
+        "18_01_first150.bvh",
+        "19_01_first149.bvh",
+        "durations differ",
+        "149 frames",
+        "148 frames",
+    ] {
+        assert!(err.contains(part), "`{part}` in: {err}");
+    }
 }
 
 #[test]

@@ -391,7 +391,10 @@ fn build_motion(
             "BVH {fps} Hz, unit {unit_m} m, y-up converted to z-up"
         )],
     };
-    if has_fake_tpose(&motion) {
+    let first_row_in_whole_degrees = rows
+        .first()
+        .is_some_and(|row| rotations_in_whole_degrees(joints, row));
+    if has_fake_tpose(&motion, first_row_in_whole_degrees) {
         motion.root_pos.remove(0);
         motion.local_rot.remove(0);
         motion.times.pop();
@@ -404,37 +407,31 @@ fn build_motion(
 }
 
 /// The cgspeed converter inserted a synthetic T-pose as frame 0 at the frame-1 root position: the root
-/// does not move between frames 0 and 1 while the pose jumps (tens of degrees at some joint, where
-/// 1/120 s of real motion moves a joint a degree or two). The "real motion is smooth" side of the test
-/// looks only at captured joints: the finger and thumb joints carry no captured data in this conversion
-/// (Hahne's READMEFIRST) and can jitter by more than 10 degrees from one frame to the next (CMU 21_03
-/// frame 1 -> 2: 12.7 deg at LeftFingerBase), which once kept 21_03's T-pose while its partner 20_03 lost
-/// its own, and the pair's two durations differed by a frame.
-fn has_fake_tpose(m: &SourceMotion) -> bool {
-    if m.frames() < 3 {
+/// does not move between frames 0 and 1 while the pose jumps (tens of degrees at some joint), and the
+/// converter wrote that pose in whole degrees (0, 8, 11, 16, 21 and their negatives) where captured
+/// rows carry four decimals. The whole degrees are the tell, not the smoothness of the motion after
+/// it: real motion can jump too, right after the T-pose (CMU 20_13 frame 1 -> 2: 14 deg at a captured
+/// leg joint; 21_03: 12.7 deg at an uncaptured finger), and a test on that once kept one file's T-pose
+/// while its partner lost its own, so the pair's two durations differed by a frame.
+fn has_fake_tpose(m: &SourceMotion, first_row_in_whole_degrees: bool) -> bool {
+    if m.frames() < 2 || !first_row_in_whole_degrees {
         return false;
     }
     let root_still = (m.root_pos[0] - m.root_pos[1]).norm() < 1e-6;
-    let captured: Vec<usize> = (0..m.skeleton.len())
-        .filter(|&j| !is_uncaptured_hand_joint(&m.skeleton.names[j]))
-        .collect();
-    let jump = |a: usize, b: usize, joints: &[usize]| {
-        joints
-            .iter()
-            .map(|&j| m.local_rot[a][j].angle_to(&m.local_rot[b][j]))
-            .fold(0.0, f64::max)
-    };
-    let all: Vec<usize> = (0..m.skeleton.len()).collect();
-    root_still
-        && jump(0, 1, &all) > 20f64.to_radians()
-        && jump(1, 2, &captured) < 10f64.to_radians()
+    let jump = (0..m.skeleton.len())
+        .map(|j| m.local_rot[0][j].angle_to(&m.local_rot[1][j]))
+        .fold(0.0, f64::max);
+    root_still && jump > 20f64.to_radians()
 }
 
-/// Finger and thumb joints of the CMU conversions (`LeftFingerBase`, `LeftHandIndex1`, `LThumb`,
-/// `LFingers`, ...), which hold no captured rotation.
-fn is_uncaptured_hand_joint(name: &str) -> bool {
-    let n = name.to_ascii_lowercase();
-    n.contains("finger") || n.contains("thumb") || n.contains("handindex")
+/// Whether every rotation channel of a motion row is a whole number of degrees.
+fn rotations_in_whole_degrees(joints: &[Joint], row: &[f64]) -> bool {
+    joints
+        .iter()
+        .flat_map(|j| j.channels.iter())
+        .zip(row)
+        .filter(|(ch, _)| matches!(ch, Channel::Rot(_)))
+        .all(|(_, v)| v.fract() == 0.0)
 }
 
 pub fn load(path: &Path, unit_m: f64) -> Result<SourceMotion> {

@@ -914,14 +914,18 @@ pub fn retarget_all(
         .map(Rig::for_source)
         .collect::<Result<Vec<_>>>()?;
     if sources.len() == 2 {
-        let (ta, tb) = (
-            sources[0].times.last().copied(),
-            sources[1].times.last().copied(),
-        );
-        if ta != tb {
+        let (a, b) = (&sources[0], &sources[1]);
+        if a.times.last() != b.times.last() {
+            let duration = |m: &SourceMotion| m.times.last().copied().unwrap_or(0.0);
             return Err(Error::motion(
-                format!("{} and {}", sources[0].file, sources[1].file),
-                format!("a pair needs one clock, but the durations differ ({ta:?} s and {tb:?} s)"),
+                format!("{} and {}", a.file, b.file),
+                format!(
+                    "a pair needs one clock, but the durations differ ({:.4} s in {} frames and {:.4} s in {} frames)",
+                    duration(a),
+                    a.frames(),
+                    duration(b),
+                    b.frames()
+                ),
             ));
         }
     }
