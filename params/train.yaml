@@ -49,7 +49,7 @@ progressive:
   adapter_loss_weight: 0.03  # paper
   gating_hidden: [128, 128]
   gating_learning_rate: 3.0e-4
-  stagnation_window: 25      # PPO updates
+  stagnation_window: 200     # PPO updates (819,200 samples at 4,096 per update); 25 froze expert 1 at 205k samples, docs/learning.md
   stagnation_threshold: 0.005
 
 checkpoint:

@@ -104,13 +104,12 @@ fn each_shipped_lever_changes_only_its_settings_of_the_baseline() {
         ),
         ("params/levers/update-16k.yaml", &["task.worlds"]),
         ("params/levers/epochs-6.yaml", &["ppo.epochs"]),
-        (
-            "params/levers/stagnation-200.yaml",
-            &["progressive.stagnation_window"],
-        ),
+        // The stagnation lever won (2026-12-18): its file is now params/train.yaml's configuration.
+        ("params/levers/stagnation-200.yaml", &[]),
+        // The baseline as it was before both winners, so that the runs that trained from it still match.
         (
             "params/train-mean-termination.yaml",
-            &["task.termination_any_body_m"],
+            &["progressive.stagnation_window", "task.termination_any_body_m"],
         ),
     ];
     for (path, expected) in levers {

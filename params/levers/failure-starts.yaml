@@ -52,7 +52,7 @@ progressive:
   adapter_loss_weight: 0.03  # paper
   gating_hidden: [128, 128]
   gating_learning_rate: 3.0e-4
-  stagnation_window: 25      # PPO updates
+  stagnation_window: 200     # PPO updates
   stagnation_threshold: 0.005
 
 checkpoint:

@@ -55,7 +55,7 @@ progressive:
   adapter_loss_weight: 0.03  # paper
   gating_hidden: [128, 128]
   gating_learning_rate: 3.0e-4
-  stagnation_window: 200     # THE LEVER: PPO updates (ours 25)
+  stagnation_window: 200     # THE LEVER: PPO updates (25 until 2026-12-18; since then params/train.yaml's)
   stagnation_threshold: 0.005
 
 checkpoint:

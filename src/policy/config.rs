@@ -168,6 +168,8 @@ pub struct ProgressiveConfig {
     pub gating_learning_rate: f64,
     /// Updates per stagnation window: a new expert is activated when the mean predicted reward of the
     /// active expert over the last window grew by less than `stagnation_threshold` over the window before.
+    /// 200 updates (819k samples at 4,096 per update): with 25 the rule fired as soon as its windows
+    /// allowed and froze the first expert at 205k samples (docs/learning.md); scale it with the update size.
     pub stagnation_window: usize,
     /// Minimum growth of the active expert's predicted reward (reward units, 0..1) per window.
     pub stagnation_threshold: f64,
@@ -183,7 +185,7 @@ impl Default for ProgressiveConfig {
             adapter_loss_weight: 0.03,
             gating_hidden: [128, 128],
             gating_learning_rate: 3e-4,
-            stagnation_window: 25,
+            stagnation_window: 200,
             stagnation_threshold: 0.005,
         }
     }

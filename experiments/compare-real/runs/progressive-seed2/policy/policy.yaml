@@ -34,10 +34,10 @@ progressive:
   - 128
   - 128
   gating_learning_rate: 0.0003
-  stagnation_window: 25
+  stagnation_window: 200
   stagnation_threshold: 0.005
 expert_slots: 4
-experts_in_use: 4
+experts_in_use: 2
 humanoid_hash: e3085632d1c83e47
 obs_layout_hash: 850323178b5e5abb
 composing: false
