@@ -206,6 +206,25 @@ clips:
   synthetic: false
   source: 22_12.bvh + 23_12.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_13_21_13_blind_mans_bluff
+  path: cmu_20_13_21_13_blind_mans_bluff.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - tag_game
+  contact_kinds:
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 405
+  duration_s: 13.467
+  synthetic: false
+  source: 20_13.bvh + 21_13.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_22_13_23_13_pass_soda
   path: cmu_22_13_23_13_pass_soda.safetensors
   split: train

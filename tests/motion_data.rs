@@ -53,7 +53,7 @@ fn shipped_manifest_and_clips_load_and_meet_the_goals() {
         .collect();
     assert_eq!(
         real_pairs.len(),
-        12,
+        13,
         "every CMU two-person trial of the raw folders (../shared/data and data/raw)"
     );
     // The test split is the held-out real pairs, and nothing else.

@@ -153,7 +153,7 @@ const CMU_REWRITTEN: &str = "CMU Graphics Lab Motion Capture Database terms (moc
 /// of two interactions whose first take is trained on (18_02 hand-shake, 20_03 linking arms), so the
 /// test measures tracking of an unseen take while every kind of contact stays in training. Every
 /// single clip and composed pair is training data (extra to the real pairs; the headline figures are
-/// on the real pairs). Every CMU trial is kept whole: they last 1.9-3.4 s and their approach is part
+/// on the real pairs). Every CMU trial is kept whole: they last 1.9-13.5 s and their approach is part
 /// of the interaction, so there is no lead-in to trim. Composed pairs are placed at the smallest gap
 /// (from 0.12 m in 0.04 m steps) at which their reference is plausible (`contact::MAX_PENETRATION_M`).
 fn plan() -> Vec<Planned> {
@@ -169,7 +169,11 @@ fn plan() -> Vec<Planned> {
         name,
         recipe: Pair { a, b },
         split,
-        tags: vec!["interaction", "real", "cmu", what, contact],
+        // `contact`: the kind of contact CMU's description gives, "" where it gives none.
+        tags: ["interaction", "real", "cmu", what, contact]
+            .into_iter()
+            .filter(|t| !t.is_empty())
+            .collect(),
         description,
     };
     let dm = |name: &'static str,
@@ -194,6 +198,7 @@ fn plan() -> Vec<Planned> {
         pair("cmu_20_09_21_09_ring_around", "20_09", "21_09", Train, "ring_around", "hands", "CMU 20_09 + 21_09: nursery rhyme, ring around the rosey (captured together)"),
         pair("cmu_20_11_21_11_high_five", "20_11", "21_11", Train, "high_five", "hands", "CMU 20_11 + 21_11: high five while walking past (captured together)"),
         pair("cmu_22_12_23_12_stumble", "22_12", "23_12", Train, "stumble", "body", "CMU 22_12 + 23_12: A stumbles into B (captured together)"),
+        pair("cmu_20_13_21_13_blind_mans_bluff", "20_13", "21_13", Train, "tag_game", "", "CMU 20_13 + 21_13: blind man's bluff (captured together)"),
         pair("cmu_22_13_23_13_pass_soda", "22_13", "23_13", Train, "pass_object", "hands", "CMU 22_13 + 23_13: pass soda (captured together)"),
         pair("cmu_22_08_23_08_hold_hands", "22_08", "23_08", Train, "hold_hands", "hands", "CMU 22_08 + 23_08: hold hands, swing arms, walk (captured together)"),
         dm("cmu_16_11_walk", &["mocap/cmu/single/16_11.bvh"], Train, &["single", "real", "cmu", "walk"], "CMU 16_11: walk, veer left"),
