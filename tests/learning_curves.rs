@@ -24,7 +24,7 @@ fn lever_runs() -> Vec<(String, PathBuf)> {
 #[test]
 fn the_lever_table_is_rebuilt_from_the_committed_runs() {
     let out = tmp("levers").join("levers");
-    let curves = learning_curves(&lever_runs(), &[3e5, 4e6, 3e7], &out, &mut Notes).unwrap();
+    let curves = learning_curves(&lever_runs(), &[3e5, 4e6, 5.12e6, 3e7], &out, &mut Notes).unwrap();
     let row = |name: &str| {
         curves
             .table
@@ -33,15 +33,19 @@ fn the_lever_table_is_rebuilt_from_the_committed_runs() {
             .unwrap_or_else(|| panic!("no row `{name}` in\n{}", curves.table))
             .to_string()
     };
-    // docs/learning.md's figures at 300k and 4M samples; neither run reached 30M.
+    // docs/learning.md's figures at 300k, 4M and 5.12M samples (each the evaluation nearest to the
+    // count: 3.99M for 4M; 5.12M is update 1250's exactly, not update 1300's at 5.32M, also within
+    // 5 %); the baseline stopped at 4.3M and neither run reached 30M.
     assert!(
-        row("baseline").starts_with("| baseline | 0 % / 678.0 | 33 % / 213.8 | not reached |"),
+        row("baseline")
+            .starts_with("| baseline | 0 % / 678.0 | 33 % / 231.0 | not reached | not reached |"),
         "{}",
         curves.table
     );
     assert!(
-        row("termination-any-body")
-            .starts_with("| termination-any-body | 33 % / 545.8 | 83 % / 104.3 | not reached |"),
+        row("termination-any-body").starts_with(
+            "| termination-any-body | 33 % / 545.8 | 83 % / 119.3 | 100 % / 61.5 | not reached |"
+        ),
         "{}",
         curves.table
     );

@@ -99,8 +99,9 @@ pub fn learning_curves(
             progress.note(&w);
         }
     }
-    // The table: at each sample count, the newest evaluation up to 5 % past it (evaluations fall on
-    // checkpoints, e.g. 204.8k for "200k"); and the best MPJPE.
+    // The table: at each sample count, the evaluation nearest to it within 5 % (evaluations fall on
+    // checkpoints, e.g. 204.8k for "200k"; the nearest, so that 5.12M is update 1250's and not a
+    // later one's that is also within 5 %); and the best MPJPE.
     let mut table = String::from("| run |");
     for n in at {
         table += &format!(" {} samples: success / MPJPE mm |", samples_name(*n));
@@ -111,8 +112,12 @@ pub fn learning_curves(
     for (name, rows) in &runs {
         table += &format!("| {name} |");
         for n in at {
-            match rows.iter().rev().find(|r| r.samples <= *n * 1.05) {
-                Some(r) if rows.last().is_some_and(|l| l.samples >= *n * 0.95) => {
+            let nearest = rows
+                .iter()
+                .filter(|r| (r.samples - *n).abs() <= *n * 0.05)
+                .min_by(|x, y| (x.samples - *n).abs().total_cmp(&(y.samples - *n).abs()));
+            match nearest {
+                Some(r) => {
                     table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm)
                 }
                 _ => table += " not reached |",
