@@ -226,6 +226,16 @@ fn a_pair_whose_first_captured_frames_jump_imports_on_one_clock() {
     )
     .unwrap();
     assert_eq!(clip.characters[0].frames(), clip.characters[1].frames());
+    // Both files carry the same notes; the clip's description says each once.
+    assert_eq!(
+        clip.meta
+            .description
+            .matches("dropped the converter's T-pose frame 0")
+            .count(),
+        1,
+        "{}",
+        clip.meta.description
+    );
 }
 
 /// Two takes of different lengths cannot share a clock: the error names both files and both lengths.

@@ -150,8 +150,13 @@ pub fn import(inputs: &[&Path], humanoid: &Humanoid, opts: &ImportOptions) -> Re
     }
     trim_empty_frames(&mut sources)?;
     let (characters, stats) = retarget_all(&sources, &skeleton)?;
-    let mut notes: Vec<String> = sources.iter().flat_map(|s| s.notes.clone()).collect();
-    notes.dedup();
+    // Each note once, in first-seen order: the two files of a pair mostly carry the same notes.
+    let mut notes: Vec<String> = Vec::new();
+    for note in sources.iter().flat_map(|s| &s.notes) {
+        if !notes.contains(note) {
+            notes.push(note.clone());
+        }
+    }
     let source = inputs
         .iter()
         .map(|p| file_name(p))
