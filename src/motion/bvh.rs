@@ -391,10 +391,7 @@ fn build_motion(
             "BVH {fps} Hz, unit {unit_m} m, y-up converted to z-up"
         )],
     };
-    let first_row_in_whole_degrees = rows
-        .first()
-        .is_some_and(|row| rotations_in_whole_degrees(joints, row));
-    if has_fake_tpose(&motion, first_row_in_whole_degrees) {
+    if has_fake_tpose(&motion, joints, rows) {
         motion.root_pos.remove(0);
         motion.local_rot.remove(0);
         motion.times.pop();
@@ -413,8 +410,8 @@ fn build_motion(
 /// it: real motion can jump too, right after the T-pose (CMU 20_13 frame 1 -> 2: 14 deg at a captured
 /// leg joint; 21_03: 12.7 deg at an uncaptured finger), and a test on that once kept one file's T-pose
 /// while its partner lost its own, so the pair's two durations differed by a frame.
-fn has_fake_tpose(m: &SourceMotion, first_row_in_whole_degrees: bool) -> bool {
-    if m.frames() < 2 || !first_row_in_whole_degrees {
+fn has_fake_tpose(m: &SourceMotion, joints: &[Joint], rows: &[Vec<f64>]) -> bool {
+    if m.frames() < 2 || !rotations_in_whole_degrees(joints, &rows[0]) {
         return false;
     }
     let root_still = (m.root_pos[0] - m.root_pos[1]).norm() < 1e-6;
