@@ -123,6 +123,107 @@ clips:
   synthetic: false
   source: 22_12.bvh + 23_12.bvh
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_18_05_19_05_pull_elbow
+  path: ../../data/cmu_18_05_19_05_pull_elbow.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - pull
+  - arm
+  contact_kinds: &id007
+  - hands
+  - arm
+  penetration_max_mm: 37.3
+  contact_frames: 43-45, 47-50
+  contact_share: 0.064
+  characters: 2
+  frames: 110
+  duration_s: 3.633
+  synthetic: false
+  source: 18_05.bvh + 19_05.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_09_21_09_ring_around
+  path: ../../data/cmu_20_09_21_09_ring_around.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - ring_around
+  - hands
+  contact_kinds: &id008
+  - hands
+  - arm
+  penetration_max_mm: 64.5
+  contact_frames: 17-74, 98-99, 101-144, 148-158
+  contact_share: 0.706
+  characters: 2
+  frames: 163
+  duration_s: 5.4
+  synthetic: false
+  source: 20_09.bvh + 21_09.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_22_08_23_08_hold_hands
+  path: ../../data/cmu_22_08_23_08_hold_hands.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - hold_hands
+  - hands
+  contact_kinds: &id009
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 57
+  duration_s: 1.867
+  synthetic: false
+  source: 22_08.bvh + 23_08.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_22_13_23_13_pass_soda
+  path: ../../data/cmu_22_13_23_13_pass_soda.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - pass_object
+  - hands
+  contact_kinds: &id010
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 230
+  duration_s: 7.633
+  synthetic: false
+  source: 22_13.bvh + 23_13.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: cmu_20_13_21_13_blind_mans_bluff
+  path: ../../data/cmu_20_13_21_13_blind_mans_bluff.safetensors
+  split: train
+  tags:
+  - interaction
+  - real
+  - cmu
+  - tag_game
+  contact_kinds: &id011
+  - none
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 405
+  duration_s: 13.467
+  synthetic: false
+  source: 20_13.bvh + 21_13.bvh
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: cmu_141_16_wave
   path: ../../data/cmu_141_16_wave.safetensors
   split: train
@@ -340,6 +441,176 @@ clips:
   duration_s: 3.0
   synthetic: true
   source: 22_12.bvh + 23_12.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_18_05_19_05_pull_elbow
+  path: held_first_cmu_18_05_19_05_pull_elbow.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id007
+  penetration_max_mm: 37.3
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_05.bvh + 19_05.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_18_05_19_05_pull_elbow
+  path: held_last_cmu_18_05_19_05_pull_elbow.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id007
+  penetration_max_mm: 37.3
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_05.bvh + 19_05.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_20_09_21_09_ring_around
+  path: held_first_cmu_20_09_21_09_ring_around.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id008
+  penetration_max_mm: 64.5
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_09.bvh + 21_09.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_20_09_21_09_ring_around
+  path: held_last_cmu_20_09_21_09_ring_around.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id008
+  penetration_max_mm: 64.5
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_09.bvh + 21_09.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_22_08_23_08_hold_hands
+  path: held_first_cmu_22_08_23_08_hold_hands.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id009
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_08.bvh + 23_08.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_22_08_23_08_hold_hands
+  path: held_last_cmu_22_08_23_08_hold_hands.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id009
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_08.bvh + 23_08.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_22_13_23_13_pass_soda
+  path: held_first_cmu_22_13_23_13_pass_soda.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id010
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_13.bvh + 23_13.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_22_13_23_13_pass_soda
+  path: held_last_cmu_22_13_23_13_pass_soda.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id010
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_13.bvh + 23_13.bvh (last frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_first_cmu_20_13_21_13_blind_mans_bluff
+  path: held_first_cmu_20_13_21_13_blind_mans_bluff.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id011
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_13.bvh + 21_13.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_last_cmu_20_13_21_13_blind_mans_bluff
+  path: held_last_cmu_20_13_21_13_blind_mans_bluff.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id011
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_13.bvh + 21_13.bvh (last frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: rest_pose_pair_80cm
   path: rest_pose_pair_80cm.safetensors
