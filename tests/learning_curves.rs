@@ -24,7 +24,8 @@ fn lever_runs() -> Vec<(String, PathBuf)> {
 #[test]
 fn the_lever_table_is_rebuilt_from_the_committed_runs() {
     let out = tmp("levers").join("levers");
-    let curves = learning_curves(&lever_runs(), &[3e5, 4e6, 5.12e6, 3e7], &out, &mut Notes).unwrap();
+    let curves =
+        learning_curves(&lever_runs(), &[3e5, 4e6, 5.12e6, 3e7], &out, &mut Notes).unwrap();
     let row = |name: &str| {
         curves
             .table

@@ -247,7 +247,10 @@ fn a_pair_of_different_durations_is_refused_naming_both_files() {
     std::fs::create_dir_all(&dir).unwrap();
     let text = read("19_01_first150.bvh");
     let shorter: Vec<&str> = text.lines().collect();
-    let shorter = shorter[..shorter.len() - 1].join("\n").replace("Frames: 150", "Frames: 149") + "\n";
+    let shorter = shorter[..shorter.len() - 1]
+        .join("\n")
+        .replace("Frames: 150", "Frames: 149")
+        + "\n";
     let b = dir.join("19_01_first149.bvh");
     std::fs::write(&b, shorter).unwrap();
     let err = import(

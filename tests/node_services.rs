@@ -162,7 +162,31 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
 
         // The characters hold still for the throw: the node's own state, streamed back as the reference
         // (the demo walks them; a ball aimed at a moving chest can miss, or land as a loop restart
-        // teleports them, which made the outcome depend on when the throw arrived).
+        // teleports them, which made the outcome depend on when the throw arrived). The state is taken
+        // right after a reset, so the pose held is the demo's first frame (both standing face to face,
+        // a held frame the shipped policy is trained on), not whatever frame the demo was at when this
+        // test subscribed: a pose from the middle of a motion, held, is lost by most policies (2026-12-18:
+        // of the eleven training pairs' middle frames, held, the default held 3 and
+        // policies/progressive-eight-pairs 5; on the demo's state at the old moment the latter drifted
+        // off and the ball missed both characters).
+        let r = tokio::time::timeout(
+            Duration::from_secs(10),
+            reset.async_call_service(TriggerRequest::default()),
+        )
+        .await
+        .unwrap()
+        .unwrap();
+        assert!(r.success, "{r:?}");
+        // Drop the states queued before the reset, and the one that may have been on its way.
+        while let Ok(Ok(_)) =
+            tokio::time::timeout(Duration::from_millis(5), state.async_take()).await
+        {}
+        for _ in 0..2 {
+            tokio::time::timeout(Duration::from_secs(10), state.async_take())
+                .await
+                .unwrap()
+                .unwrap();
+        }
         let mut pose = tokio::time::timeout(Duration::from_secs(10), state.async_take())
             .await
             .unwrap()

@@ -109,7 +109,10 @@ fn each_shipped_lever_changes_only_its_settings_of_the_baseline() {
         // The baseline as it was before both winners, so that the runs that trained from it still match.
         (
             "params/train-mean-termination.yaml",
-            &["progressive.stagnation_window", "task.termination_any_body_m"],
+            &[
+                "progressive.stagnation_window",
+                "task.termination_any_body_m",
+            ],
         ),
     ];
     for (path, expected) in levers {

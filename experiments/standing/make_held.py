@@ -47,8 +47,10 @@ def main():
         clips.append(entry)
     for name in PAIRS:
         arrays, meta = read_clip(ROOT / "data" / f"{name}.safetensors")
-        for which, frame in (("first", 0), ("last", -1)):
-            held = {k: np.repeat(v[frame:frame + 1] if frame == 0 else v[-1:], HOLD_FRAMES, axis=0) for k, v in arrays.items()}
+        frames = next(iter(arrays.values())).shape[0]
+        # "middle" (added 12-18): a pose from inside the motion, held, as a stream that stops mid-clip gives
+        for which, frame in (("first", 0), ("middle", frames // 2), ("last", frames - 1)):
+            held = {k: np.repeat(v[frame:frame + 1], HOLD_FRAMES, axis=0) for k, v in arrays.items()}
             held_name = f"held_{which}_{name}"
             m = dict(meta)
             m.update({"synthetic": "true", "description": f"the {which} frame of {name} held for 3 s",

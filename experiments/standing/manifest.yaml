@@ -255,6 +255,23 @@ clips:
   synthetic: true
   source: 18_01.bvh + 19_01.bvh (first frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_18_01_19_01_handshake
+  path: held_middle_cmu_18_01_19_01_handshake.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id001
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_01.bvh + 19_01.bvh (middle frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_18_01_19_01_handshake
   path: held_last_cmu_18_01_19_01_handshake.safetensors
   split: train
@@ -288,6 +305,23 @@ clips:
   duration_s: 3.0
   synthetic: true
   source: 18_04.bvh + 19_04.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_18_04_19_04_pull
+  path: held_middle_cmu_18_04_19_04_pull.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id002
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_04.bvh + 19_04.bvh (middle frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_18_04_19_04_pull
   path: held_last_cmu_18_04_19_04_pull.safetensors
@@ -323,6 +357,23 @@ clips:
   synthetic: true
   source: 18_07.bvh + 19_07.bvh (first frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_18_07_19_07_lead
+  path: held_middle_cmu_18_07_19_07_lead.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id003
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_07.bvh + 19_07.bvh (middle frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_18_07_19_07_lead
   path: held_last_cmu_18_07_19_07_lead.safetensors
   split: train
@@ -356,6 +407,23 @@ clips:
   duration_s: 3.0
   synthetic: true
   source: 20_02.bvh + 21_02.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_20_02_21_02_link_arms
+  path: held_middle_cmu_20_02_21_02_link_arms.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id004
+  penetration_max_mm: 60.6
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_02.bvh + 21_02.bvh (middle frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_20_02_21_02_link_arms
   path: held_last_cmu_20_02_21_02_link_arms.safetensors
@@ -391,6 +459,23 @@ clips:
   synthetic: true
   source: 20_11.bvh + 21_11.bvh (first frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_20_11_21_11_high_five
+  path: held_middle_cmu_20_11_21_11_high_five.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id005
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_11.bvh + 21_11.bvh (middle frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_20_11_21_11_high_five
   path: held_last_cmu_20_11_21_11_high_five.safetensors
   split: train
@@ -424,6 +509,23 @@ clips:
   duration_s: 3.0
   synthetic: true
   source: 22_12.bvh + 23_12.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_22_12_23_12_stumble
+  path: held_middle_cmu_22_12_23_12_stumble.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id006
+  penetration_max_mm: 26.5
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_12.bvh + 23_12.bvh (middle frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_22_12_23_12_stumble
   path: held_last_cmu_22_12_23_12_stumble.safetensors
@@ -459,6 +561,23 @@ clips:
   synthetic: true
   source: 18_05.bvh + 19_05.bvh (first frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_18_05_19_05_pull_elbow
+  path: held_middle_cmu_18_05_19_05_pull_elbow.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id007
+  penetration_max_mm: 37.3
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 18_05.bvh + 19_05.bvh (middle frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_18_05_19_05_pull_elbow
   path: held_last_cmu_18_05_19_05_pull_elbow.safetensors
   split: train
@@ -492,6 +611,23 @@ clips:
   duration_s: 3.0
   synthetic: true
   source: 20_09.bvh + 21_09.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_20_09_21_09_ring_around
+  path: held_middle_cmu_20_09_21_09_ring_around.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id008
+  penetration_max_mm: 64.5
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_09.bvh + 21_09.bvh (middle frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_20_09_21_09_ring_around
   path: held_last_cmu_20_09_21_09_ring_around.safetensors
@@ -527,6 +663,23 @@ clips:
   synthetic: true
   source: 22_08.bvh + 23_08.bvh (first frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_22_08_23_08_hold_hands
+  path: held_middle_cmu_22_08_23_08_hold_hands.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id009
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_08.bvh + 23_08.bvh (middle frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_22_08_23_08_hold_hands
   path: held_last_cmu_22_08_23_08_hold_hands.safetensors
   split: train
@@ -561,6 +714,23 @@ clips:
   synthetic: true
   source: 22_13.bvh + 23_13.bvh (first frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_22_13_23_13_pass_soda
+  path: held_middle_cmu_22_13_23_13_pass_soda.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id010
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 22_13.bvh + 23_13.bvh (middle frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_22_13_23_13_pass_soda
   path: held_last_cmu_22_13_23_13_pass_soda.safetensors
   split: train
@@ -594,6 +764,23 @@ clips:
   duration_s: 3.0
   synthetic: true
   source: 20_13.bvh + 21_13.bvh (first frame held)
+  licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
+- name: held_middle_cmu_20_13_21_13_blind_mans_bluff
+  path: held_middle_cmu_20_13_21_13_blind_mans_bluff.safetensors
+  split: train
+  tags:
+  - interaction
+  - synthetic
+  - held
+  contact_kinds: *id011
+  penetration_max_mm: 0.0
+  contact_frames: ''
+  contact_share: 0.0
+  characters: 2
+  frames: 91
+  duration_s: 3.0
+  synthetic: true
+  source: 20_13.bvh + 21_13.bvh (middle frame held)
   licence: 'CMU Graphics Lab Motion Capture Database terms (mocap.cs.cmu.edu): free for research; may be included in commercial products, not resold as data; BVH conversion by Bruce Hahne (cgspeed)'
 - name: held_last_cmu_20_13_21_13_blind_mans_bluff
   path: held_last_cmu_20_13_21_13_blind_mans_bluff.safetensors

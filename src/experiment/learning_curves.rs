@@ -117,9 +117,7 @@ pub fn learning_curves(
                 .filter(|r| (r.samples - *n).abs() <= *n * 0.05)
                 .min_by(|x, y| (x.samples - *n).abs().total_cmp(&(y.samples - *n).abs()));
             match nearest {
-                Some(r) => {
-                    table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm)
-                }
+                Some(r) => table += &format!(" {:.0} % / {:.1} |", 100.0 * r.success, r.mpjpe_mm),
                 _ => table += " not reached |",
             }
         }
