@@ -166,9 +166,9 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         // right after a reset, so the pose held is the demo's first frame (both standing face to face,
         // a held frame the shipped policy is trained on), not whatever frame the demo was at when this
         // test subscribed: a pose from the middle of a motion, held, is lost by most policies (2026-12-18:
-        // of the eleven training pairs' middle frames, held, the default held 3 and
-        // policies/progressive-eight-pairs 5; on the demo's state at the old moment the latter drifted
-        // off and the ball missed both characters).
+        // of the eleven training pairs' middle frames, held, the six-pair default held 3 and the
+        // eight-pair one 5; on the demo's state at the old moment an eight-pair student that was not
+        // shipped drifted off and the ball missed both characters).
         let r = tokio::time::timeout(
             Duration::from_secs(10),
             reset.async_call_service(TriggerRequest::default()),

@@ -34,7 +34,7 @@ progressive:
   - 128
   - 128
   gating_learning_rate: 0.0003
-  stagnation_window: 25
+  stagnation_window: 200
   stagnation_threshold: 0.005
 expert_slots: 4
 experts_in_use: 1

@@ -42,7 +42,7 @@ train:
       energy_coef: 0.0001
       energy_weight: 0.5
     termination_distance: 0.5
-    termination_any_body_m: 0.25
+    termination_any_body_m: 0.0
     failure_start_share: 0.0
     failure_start_lead_s: 0.5
     episode_steps: 300
@@ -82,8 +82,6 @@ clips:
 - cmu_20_02_21_02_link_arms
 - cmu_20_11_21_11_high_five
 - cmu_22_12_23_12_stumble
-- cmu_22_08_23_08_hold_hands
-- cmu_22_13_23_13_pass_soda
 - cmu_141_16_wave
 - held_first_cmu_18_01_19_01_handshake
 - held_first_cmu_18_04_19_04_pull
