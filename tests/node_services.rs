@@ -128,6 +128,18 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
     let rt = tokio::runtime::Runtime::new().unwrap();
     rt.spawn(node.spinner().unwrap().spin());
 
+    // /duet/reset, answered with success (the test calls it before the throw and at its end).
+    let reset_ok = || async {
+        let r = tokio::time::timeout(
+            Duration::from_secs(10),
+            reset.async_call_service(TriggerRequest::default()),
+        )
+        .await
+        .unwrap()
+        .unwrap();
+        assert!(r.success, "{r:?}");
+    };
+
     rt.block_on(async {
         tokio::time::timeout(Duration::from_secs(30), throw.wait_for_service(&node))
             .await
@@ -169,14 +181,7 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
         // of the eleven training pairs' middle frames, held, the six-pair default held 3 and the
         // eight-pair one 5; on the demo's state at the old moment an eight-pair student that was not
         // shipped drifted off and the ball missed both characters).
-        let r = tokio::time::timeout(
-            Duration::from_secs(10),
-            reset.async_call_service(TriggerRequest::default()),
-        )
-        .await
-        .unwrap()
-        .unwrap();
-        assert!(r.success, "{r:?}");
+        reset_ok().await;
         // Drop the states queued before the reset, and the one that may have been on its way.
         while let Ok(Ok(_)) =
             tokio::time::timeout(Duration::from_millis(5), state.async_take()).await
@@ -240,13 +245,6 @@ fn throw_hits_a_character_and_shows_a_contact_impulse() {
             "object contact impulse on a, b: {hit:?}"
         );
 
-        let r = tokio::time::timeout(
-            Duration::from_secs(10),
-            reset.async_call_service(TriggerRequest::default()),
-        )
-        .await
-        .unwrap()
-        .unwrap();
-        assert!(r.success, "{r:?}");
+        reset_ok().await;
     });
 }
