@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[2]
 OUT = Path(__file__).resolve().parent
 PAIRS = ["cmu_18_01_19_01_handshake", "cmu_18_04_19_04_pull", "cmu_18_07_19_07_lead",
          "cmu_20_02_21_02_link_arms", "cmu_20_11_21_11_high_five", "cmu_22_12_23_12_stumble",
-         # added 2026-12-18 for the eleven-pair student (the six above keep their files byte for byte)
+         # added 2026-12-18 (a rerun rewrites the earlier files with equal tensors and metadata; the
+         # metadata keys may come out in another order, so the committed files were kept as they were)
          "cmu_18_05_19_05_pull_elbow", "cmu_20_09_21_09_ring_around", "cmu_22_08_23_08_hold_hands",
          "cmu_22_13_23_13_pass_soda", "cmu_20_13_21_13_blind_mans_bluff"]
 SINGLES = ["cmu_141_16_wave"]
