@@ -184,7 +184,14 @@ pub fn evaluate_policy(req: &EvalRequest) -> Result<(eval::EvalReport, serde_jso
         "synthetic": part(&|c| c.synthetic),
         "pairs": part(&|c| c.pair),
         "singles": part(&|c| !c.pair),
-        "per_clip": report.clips.iter().map(|c| serde_json::json!({"name": c.name, "frames": c.frames, "success": c.success, "mpjpe_mm": c.mpjpe_mm})).collect::<Vec<_>>(),
+        "per_clip": report.clips.iter().map(|c| {
+            let mut j = serde_json::json!({"name": c.name, "frames": c.frames, "success": c.success, "mpjpe_mm": c.mpjpe_mm});
+            if let Some(s) = c.sway_ns {
+                j["sway_ns"] = serde_json::json!(s);
+            }
+            j
+        }).collect::<Vec<_>>(),
+        "still": still_summary(&report),
     });
     if perturb::perturbed(&task) {
         summary["obs_noise"] = serde_json::json!(task.obs_noise);
@@ -196,26 +203,57 @@ pub fn evaluate_policy(req: &EvalRequest) -> Result<(eval::EvalReport, serde_jso
     Ok((report, summary))
 }
 
-/// The per-clip table `eval` prints (markdown), ending with the line over all clips.
+/// The still clips' sway (`eval::ClipResult::sway_ns`): how many, the largest and the mean of their
+/// figures; null when the data has no still clip.
+fn still_summary(report: &eval::EvalReport) -> serde_json::Value {
+    let sways: Vec<f64> = report.clips.iter().filter_map(|c| c.sway_ns).collect();
+    if sways.is_empty() {
+        return serde_json::Value::Null;
+    }
+    serde_json::json!({
+        "clips": sways.len(),
+        "sway_ns_max": sways.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        "sway_ns_mean": sways.iter().sum::<f64>() / sways.len() as f64,
+    })
+}
+
+/// The per-clip table `eval` prints (markdown), ending with the line over all clips. The sway column
+/// (N s, still clips only) appears when the data has a still clip.
 pub fn table(report: &eval::EvalReport, summary: &serde_json::Value) -> String {
-    let mut t =
-        String::from("| clip | kind | frames | success | MPJPE mm |\n|---|---|---|---|---|\n");
+    let sway = report.clips.iter().any(|c| c.sway_ns.is_some());
+    let mut t = String::from("| clip | kind | frames | success | MPJPE mm |");
+    t += if sway {
+        " sway N s |\n|---|---|---|---|---|---|\n"
+    } else {
+        "\n|---|---|---|---|---|\n"
+    };
     for c in &report.clips {
         t += &format!(
-            "| {} | {} | {} | {} | {:.1} |\n",
+            "| {} | {} | {} | {} | {:.1} |",
             c.name,
             if c.synthetic { "composed" } else { "real" },
             c.frames,
             if c.success { "yes" } else { "no" },
             c.mpjpe_mm
         );
+        if sway {
+            t += &c.sway_ns.map_or(" |".into(), |s| format!(" {s:.2} |"));
+        }
+        t += "\n";
     }
     t += &format!(
-        "| all ({}) | | {} | {:.0}% | {:.1} |\n",
+        "| all ({}) | | {} | {:.0}% | {:.1} |",
         summary["split"].as_str().unwrap_or(""),
         report.frames,
         100.0 * report.success,
         report.mpjpe_mm
     );
+    if sway {
+        t += &format!(
+            " max {:.2} |",
+            summary["still"]["sway_ns_max"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    t += "\n";
     t
 }

@@ -116,6 +116,15 @@ impl Clip {
         self.characters.len() == 2
     }
 
+    /// Whether every frame repeats the first (a held pose: the reference stands still), so that any
+    /// motion of a character tracking it is the policy's own sway.
+    pub fn is_still(&self) -> bool {
+        self.characters.iter().all(|m| {
+            m.root_pos.iter().all(|p| *p == m.root_pos[0])
+                && m.local_rot.iter().all(|r| *r == m.local_rot[0])
+        })
+    }
+
     /// Checks what the file format promises: 1 or 2 characters, equal frame counts, finite values,
     /// unit quaternions, positive fps. `file` names the clip in errors.
     pub fn validate(&self, file: &str) -> Result<()> {

@@ -22,6 +22,10 @@ const EVAL_SEED: u64 = 0x5EED_E7A1;
 /// Success threshold on the mean body distance, m.
 pub const SUCCESS_DISTANCE: f64 = 0.5;
 
+/// Time a still clip's characters get to settle onto their feet before their sway counts, s (they
+/// start on the reference pose, which the feet's contact first has to take up).
+pub const SWAY_SETTLE_S: f64 = 1.0;
+
 #[derive(Clone, Debug, Serialize)]
 pub struct ClipResult {
     pub name: String,
@@ -32,6 +36,12 @@ pub struct ClipResult {
     pub synthetic: bool,
     /// Whether this clip has two characters (an interaction) rather than one, kept apart in reports.
     pub pair: bool,
+    /// Still clips only (`Clip::is_still`): the largest change of a scored character's horizontal
+    /// linear momentum over one control step after `SWAY_SETTLE_S`, N s. A character standing on a held
+    /// pose should not move by itself: this is the offline form of the "a moved" figure of the node's
+    /// throw test (tests/python/test_node_interfaces.py), where a student that swayed 0.7-4.8 N s
+    /// failed and the default moves 0.01 (docs/learning.md).
+    pub sway_ns: Option<f64>,
     /// Mean body distance per frame (mean over the scored characters), mm: where tracking drifts.
     #[serde(skip)]
     pub frame_error_mm: Vec<f64>,
@@ -76,6 +86,9 @@ pub fn evaluate(
         let steps = ((entry.clip.duration() / dt) + 1e-9).floor() as usize;
         let (mut err_sum, mut n, mut success) = (0.0, 0usize, true);
         let mut frame_error_mm = Vec::with_capacity(steps);
+        let still = entry.clip.is_still();
+        let mut sway_ns: Option<f64> = None;
+        let mut momentum = Character::ALL.map(|c| world.state(c).linear_momentum(humanoid));
         for k in 0..steps {
             let t = k as f64 * dt;
             let goals = Goals::of_clip(lib, ci, t + dt);
@@ -95,6 +108,16 @@ pub fn evaluate(
                 frame_sum += d;
             }
             frame_error_mm.push(1000.0 * frame_sum / scored as f64);
+            if still {
+                for c in &Character::ALL[..scored] {
+                    let p = world.state(*c).linear_momentum(humanoid);
+                    let step = (p - momentum[c.index()]).xy().norm();
+                    momentum[c.index()] = p;
+                    if t + dt > SWAY_SETTLE_S {
+                        sway_ns = Some(sway_ns.map_or(step, |s: f64| s.max(step)));
+                    }
+                }
+            }
         }
         let synthetic = entry.clip.meta.synthetic;
         clips.push(ClipResult {
@@ -104,6 +127,7 @@ pub fn evaluate(
             mpjpe_mm: 1000.0 * err_sum / n.max(1) as f64,
             synthetic,
             pair,
+            sway_ns,
             frame_error_mm,
         });
     }
