@@ -66,7 +66,7 @@ def main():
             clips.append(entry)
     text = "# the standing experiment's data: real training clips and held frames (make_held.py)\n" + yaml.safe_dump({"clips": clips}, sort_keys=False, width=200)
     (OUT / "manifest.yaml").write_text(rest_pairs(text))
-    print(len(clips) + 3, "clips")
+    print(len(yaml.safe_load((OUT / "manifest.yaml").read_text())["clips"]), "clips")
 
 
 
