@@ -1,0 +1,42 @@
+#!/usr/bin/env python3
+"""The choice rule of docs/learning.md over a distillation run's kept candidates (`distill --keep-best N`):
+every training clip tracked, the hand-shake <= 56.1 mm (1 mm under policies/mlp-handshake's 57.1), a
+sway under 0.5 N s standing on the node's throw-test pose (`raised_arm_pair_100cm`, in no training),
+then the lowest mean MPJPE. Prints one line per candidate and the chosen round.
+
+    python3 experiments/distill/choose.py experiments/distill/RUN      (from the repository root)
+"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+HANDSHAKE = "cmu_18_01_19_01_handshake"
+HANDSHAKE_MAX_MM = 56.1
+SWAY_CLIP = "raised_arm_pair_100cm"
+SWAY_MAX_NS = 0.5
+TRAIN = Path("target/release/duet-train")
+
+
+def sway(policy):
+    out = subprocess.run([str(TRAIN), "eval", "--policy", str(policy), "--data", "experiments/standing/manifest.yaml",
+                          "--clips", SWAY_CLIP], check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])["per_clip"][0]["sway_ns"]
+
+
+def main(run):
+    kept = json.loads((run / "candidates.json").read_text())
+    rows = []
+    for k in sorted(kept, key=lambda k: k["mpjpe_mm"]):
+        hs = k["per_clip_mm"][HANDSHAKE]
+        s = sway(run / "candidates" / f"round-{k['round']:05d}")
+        ok = k["success"] == 1.0 and hs <= HANDSHAKE_MAX_MM and s < SWAY_MAX_NS
+        rows.append((k, ok))
+        print(f"round {k['round']}: success {100 * k['success']:.0f} %, mean {k['mpjpe_mm']:.1f} mm, "
+              f"hand-shake {hs:.1f}, sway {s:.2f} N s{'  <- passes' if ok else ''}")
+    chosen = next((k for k, ok in rows if ok), None)
+    print(f"chosen: round {chosen['round']}" if chosen else "chosen: none passes")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]))
