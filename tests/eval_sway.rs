@@ -58,7 +58,7 @@ fn the_default_policy_stands_still_where_a_jerking_policy_does_not() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut jerky = |obs: &[f32]| -> duet::Result<Vec<f32>> {
         Ok((0..obs.len() / OBS_DIM * NUM_DOFS)
-            .map(|_| rng.gen_range(-0.2f32..0.2))
+            .map(|_| rng.random_range(-0.2f32..0.2))
             .collect())
     };
     let unbalanced = eval::evaluate(
