@@ -44,6 +44,12 @@ pub struct DistillConfig {
     /// Standard deviation of the Gaussian noise added to the executed action (states off the
     /// teacher's path, so the student learns to come back), in action units.
     pub action_noise: f64,
+    /// Polyak averaging of the student's weights: after every round, average = decay * average +
+    /// (1 - decay) * weights; `on_round` sees (evaluates, saves) the average, the rollouts and the
+    /// training use the weights themselves. 0: off. A student's figures swing from one evaluation to
+    /// the next at a constant rate (docs/learning.md); the average smooths the last 1 / (1 - decay)
+    /// rounds.
+    pub average_decay: f64,
     pub seed: u64,
 }
 
@@ -60,6 +66,7 @@ impl Default for DistillConfig {
             max_grad_norm: 1.0,
             teacher_steer_samples: 200_000,
             action_noise: 0.05,
+            average_decay: 0.0,
             seed: 1,
         }
     }
@@ -96,6 +103,9 @@ impl DistillConfig {
         }
         if !(self.action_noise >= 0.0 && self.action_noise.is_finite()) {
             return Err(bad("action_noise", "must be a non-negative number"));
+        }
+        if !(0.0..1.0).contains(&self.average_decay) {
+            return Err(bad("average_decay", "must be in [0, 1) (0: off)"));
         }
         Ok(())
     }
@@ -221,6 +231,7 @@ pub fn distill(
     let mut obs = vec![0.0f32; rows * OBS_DIM];
     let mut out = StepOutput::default();
     let (mut samples, mut round) = (0u64, 0u64);
+    let mut average: Option<Vec<Tensor>> = None;
     while samples < cfg.total_samples {
         round += 1;
         let share = if cfg.teacher_steer_samples == 0 {
@@ -281,7 +292,37 @@ pub fn distill(
             teacher_share: steered as f64 / (rows * cfg.horizon) as f64,
             mean_track_reward: track_sum / (rows * cfg.horizon) as f64,
         };
-        on_round(&stats, student)?;
+        if cfg.average_decay > 0.0 {
+            let avg = match average.take() {
+                None => vars
+                    .iter()
+                    .map(|(_, v)| v.as_tensor().copy())
+                    .collect::<candle_core::Result<Vec<_>>>()?,
+                Some(avg) => avg
+                    .iter()
+                    .zip(&vars)
+                    .map(|(a, (_, v))| {
+                        (a * cfg.average_decay)? + (v.as_tensor() * (1.0 - cfg.average_decay))?
+                    })
+                    .collect::<candle_core::Result<Vec<_>>>()?,
+            };
+            // The average in the student's place while `on_round` looks, then the weights back.
+            let own = vars
+                .iter()
+                .map(|(_, v)| v.as_tensor().copy())
+                .collect::<candle_core::Result<Vec<_>>>()?;
+            for ((_, v), a) in vars.iter().zip(&avg) {
+                v.set(a)?;
+            }
+            let seen = on_round(&stats, student);
+            for ((_, v), w) in vars.iter().zip(&own) {
+                v.set(w)?;
+            }
+            seen?;
+            average = Some(avg);
+        } else {
+            on_round(&stats, student)?;
+        }
     }
     Ok(())
 }

@@ -214,3 +214,75 @@ fn a_teacher_with_other_task_settings_or_a_bad_spec_is_refused_by_name() {
     assert!(!ok && stderr.contains("no_such_clip"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--average-decay`: the training is the same run (losses and teacher shares to the last digit), what is
+/// evaluated and saved is the average of the weights, which scores otherwise, and the saved policy is
+/// the one evaluated.
+#[test]
+fn averaging_the_weights_changes_what_is_evaluated_and_not_the_training() {
+    let run = |name: &str, decay: &str| {
+        let out = tmp(name);
+        let (ok, _, stderr) = distill(&[
+            "--teacher",
+            "cmu_18_01_19_01_handshake=policies/mlp-handshake",
+            "--out",
+            out.to_str().unwrap(),
+            "--samples",
+            "4096",
+            "--worlds",
+            "4",
+            "--eval-every",
+            "8",
+            "--average-decay",
+            decay,
+        ]);
+        assert!(ok, "{stderr}");
+        let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+        // round, samples, loss, teacher share, track reward (wall_s differs)
+        let training: Vec<String> = read("distill.csv")
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect();
+        (out.clone(), training, read("eval_curve.csv"))
+    };
+    let (plain_dir, plain, plain_curve) = run("plain", "0");
+    let (avg_dir, averaged, avg_curve) = run("averaged", "0.8");
+    assert_eq!(plain.len(), 17, "header and 16 rounds");
+    assert_eq!(plain, averaged, "the training does not see the average");
+    assert_ne!(plain_curve, avg_curve, "the evaluated students differ");
+    let weights = |d: &Path| std::fs::read(d.join("policy/policy.safetensors")).unwrap();
+    assert_ne!(weights(&plain_dir), weights(&avg_dir));
+    let o = Command::new(env!("CARGO_BIN_EXE_duet-train"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["eval", "--policy", avg_dir.join("policy").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    let last: f64 = avg_curve
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(3)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (json["mpjpe_mm"].as_f64().unwrap() - last).abs() < 0.01,
+        "the saved policy is the evaluated average: {json} vs {last}"
+    );
+    // Out of range: refused by name.
+    let (ok, _, stderr) = distill(&[
+        "--teacher",
+        "cmu_18_01_19_01_handshake=policies/mlp-handshake",
+        "--out",
+        tmp("bad_decay").to_str().unwrap(),
+        "--average-decay",
+        "1",
+    ]);
+    assert!(!ok && stderr.contains("average_decay"), "{stderr}");
+    for d in [plain_dir, avg_dir] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}

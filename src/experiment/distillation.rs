@@ -45,6 +45,8 @@ pub struct DistillRequest {
     pub buffer_samples: usize,
     pub teacher_steer_samples: u64,
     pub action_noise: f64,
+    /// Polyak averaging of the student's weights (`DistillConfig::average_decay`; 0: off).
+    pub average_decay: f64,
     /// Evaluate and save the student every this many rounds.
     pub eval_every: u64,
     /// Also keep the students of the best this many evaluations (by `better`) under `candidates/`, with
@@ -174,6 +176,7 @@ pub fn run_distillation(
         max_grad_norm: cfg.ppo.max_grad_norm,
         teacher_steer_samples: req.teacher_steer_samples,
         action_noise: req.action_noise,
+        average_decay: req.average_decay,
         seed: cfg.seed,
     };
     let mut env = TrackingEnv::new(

@@ -49,6 +49,10 @@ pub struct DistillArgs {
     teacher_steer: u64,
     #[arg(long, default_value_t = DistillConfig::default().action_noise)]
     action_noise: f64,
+    /// Evaluate and ship the Polyak average of the student's weights (average = D * average + (1 - D) *
+    /// weights after every round); the training itself is unchanged. 0: off.
+    #[arg(long, default_value_t = DistillConfig::default().average_decay)]
+    average_decay: f64,
     /// Evaluate (eval_curve.csv) and save the student every this many rounds.
     #[arg(long, default_value_t = 25)]
     eval_every: u64,
@@ -80,6 +84,7 @@ pub fn run(a: DistillArgs) -> Result<()> {
         buffer_samples: a.buffer,
         teacher_steer_samples: a.teacher_steer,
         action_noise: a.action_noise,
+        average_decay: a.average_decay,
         eval_every: a.eval_every,
         keep_best: a.keep_best as usize,
     };
