@@ -129,6 +129,33 @@ def arm_pose_pairs(clips, template, count=8, seed=18):
         clips.append(entry)
 
 
+# The still clips the default trains on (3 s each) and the throw-test pose; held 10 s as measures.
+LONG_HOLDS = ["held_first_cmu_18_01_19_01_handshake", "held_first_cmu_18_04_19_04_pull",
+              "held_last_cmu_18_07_19_07_lead", "held_last_cmu_20_02_21_02_link_arms",
+              "held_first_cmu_20_11_21_11_high_five", "held_last_cmu_20_11_21_11_high_five",
+              "held_last_cmu_22_12_23_12_stumble", "rest_pose_pair_80cm", "rest_pose_pair_120cm",
+              "rest_pose_pair_160cm", "raised_arm_pair_100cm"]
+LONG_FRAMES = 301  # 10 s at 30 Hz
+
+
+def long_holds(clips):
+    """10 s versions of the 3 s still clips (added 12-18, evening): the node's `hold` keeps a frame for as
+    long as no reference comes, and a policy that stands 3 s on a frame can still fall later (the default
+    on the lead's last frame falls near 7.5 s). Measures, in no training."""
+    by_name = {c["name"]: c for c in clips}
+    for name in LONG_HOLDS:
+        arrays, meta = read_clip(OUT / f"{name}.safetensors")
+        held = {k: np.ascontiguousarray(np.repeat(v[:1], LONG_FRAMES, axis=0)) for k, v in arrays.items()}
+        m = dict(meta)
+        m["description"] = f"{meta.get('description', name)}; held 10 s"
+        long_name = f"long_{name}"
+        save_file(held, str(OUT / f"{long_name}.safetensors"), metadata=m)
+        entry = dict(by_name[name])
+        entry.update({"name": long_name, "path": f"{long_name}.safetensors", "frames": LONG_FRAMES,
+                      "duration_s": (LONG_FRAMES - 1) / 30.0})
+        clips.append(entry)
+
+
 def rest_pairs(manifest_text):
     """Rest-pose pairs at 0.8, 1.2 and 1.6 m, added to the manifest, and the throw test's pose."""
     clips = yaml.safe_load(manifest_text)["clips"]
@@ -153,6 +180,7 @@ def rest_pairs(manifest_text):
                   "source": meta["source"], "licence": meta["licence"], "contact_kinds": ["none"], "penetration_max_mm": 0.0})
     clips.append(entry)
     arm_pose_pairs(clips, template)
+    long_holds(clips)
     return "# the standing experiment's data: real training clips, held frames and rest-pose pairs (make_held.py)\n" + yaml.safe_dump({"clips": clips}, sort_keys=False, width=200)
 
 
