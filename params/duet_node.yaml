@@ -8,8 +8,8 @@ duet_node:
   ros__parameters:
     # Policy directory (policies/<name>/, relative to the working directory); empty: PD targets are the
     # reference pose itself. The progressive policy distilled from per-pair teachers and a standing teacher:
-    # 50.3 mm on the demo (policies/mlp-handshake 57.1), 10 of the 13 real pairs tracked (both held-out
-    # second takes among them), stands still on held frames (3 s; held 10 s it falls on one of eleven) and in the rest pose (policies/progressive/eval.md, docs/learning.md).
+    # 54.7 mm on the demo (policies/mlp-handshake 57.1), 11 of the 13 real pairs tracked (both held-out
+    # second takes among them), stands still on held frames for 10 s (policies/progressive/eval.md).
     policy: "policies/progressive"
     # Two-character clip tracked while nothing streams /duet/reference; empty: the shipped hand-shake.
     demo_motion: ""

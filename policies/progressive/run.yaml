@@ -1,5 +1,5 @@
 train:
-  seed: 1
+  seed: 2
   ppo:
     gamma: 0.99
     gae_lambda: 0.95
@@ -23,7 +23,7 @@ train:
     every_updates: 25
     keep: 2
   task:
-    sampling: duration
+    sampling: uniform
     temperature: 0.1
     worlds: 64
     reward:
@@ -82,16 +82,17 @@ clips:
 - cmu_20_02_21_02_link_arms
 - cmu_20_11_21_11_high_five
 - cmu_22_12_23_12_stumble
+- cmu_18_05_19_05_pull_elbow
 - cmu_22_08_23_08_hold_hands
 - cmu_22_13_23_13_pass_soda
 - cmu_141_16_wave
-- held_first_cmu_18_01_19_01_handshake
-- held_first_cmu_18_04_19_04_pull
-- held_last_cmu_18_07_19_07_lead
-- held_last_cmu_20_02_21_02_link_arms
-- held_first_cmu_20_11_21_11_high_five
-- held_last_cmu_20_11_21_11_high_five
-- held_last_cmu_22_12_23_12_stumble
-- rest_pose_pair_80cm
-- rest_pose_pair_120cm
-- rest_pose_pair_160cm
+- long_held_first_cmu_18_01_19_01_handshake
+- long_held_first_cmu_18_04_19_04_pull
+- long_held_last_cmu_18_07_19_07_lead
+- long_held_last_cmu_20_02_21_02_link_arms
+- long_held_first_cmu_20_11_21_11_high_five
+- long_held_last_cmu_20_11_21_11_high_five
+- long_held_last_cmu_22_12_23_12_stumble
+- long_rest_pose_pair_80cm
+- long_rest_pose_pair_120cm
+- long_rest_pose_pair_160cm
