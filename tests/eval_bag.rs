@@ -108,8 +108,8 @@ fn a_bag_of_the_demo_scores_as_eval_scores_the_clip() {
     );
     // The node steps the same world with the same policy, each loop started moving on the clip's first
     // frame as eval starts it, towards the same goals (the demo's come from its clip as eval's do,
-    // velocities differenced centrally). Measured 2026-12-18: bag 51.09 mm, eval 50.31 mm with the eight-pair
-    // default (0.78 mm); bag 53.46, eval 53.84 with the six-pair one before it (0.38 mm; other students of that night 51.79 against 52.20 and 54.08 against 53.92; the default of 12-17,
+    // velocities differenced centrally). Measured 2026-12-18: bag 55.32 mm, eval 54.72 mm with the nine-pair
+    // default (0.60 mm); bag 51.09, eval 50.31 with the eight-pair one (0.78 mm); bag 53.46, eval 53.84 with the six-pair one before it (0.38 mm; other students of that night 51.79 against 52.20 and 54.08 against 53.92; the default of 12-17,
     // policies/progressive-standing, 52.34 against 52.29;
     // policies/progressive-three-pairs 54.23 against 53.97; another standing student 58.34 against 59.10). Before the demo's goals were the clip's (differenced backward,
     // as a stream's) the standing student's bag was 7.8 mm off its eval. What is left is the dynamics'
